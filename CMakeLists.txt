@@ -1,0 +1,36 @@
+cmake_minimum_required(VERSION 3.22)
+project(stereonav VERSION 0.1.0 DESCRIPTION "Stereo obstacle avoidance and navigation module" LANGUAGES CXX)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(STEREONAV_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
+option(STEREONAV_BUILD_TESTS "Build the unit tests" ON)
+option(STEREONAV_BUILD_BENCH "Build the benchmarks (Google Benchmark; PCL side-by-side when found)" ON)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+
+# Our own code is warning-free; third-party headers are included as SYSTEM.
+add_library(stereonav_warnings INTERFACE)
+target_compile_options(stereonav_warnings INTERFACE -Wall -Wextra -Werror -Wshadow -Wnon-virtual-dtor)
+
+if(STEREONAV_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+add_subdirectory(hal)
+add_subdirectory(algo)
+add_subdirectory(board)
+add_subdirectory(app)
+
+if(STEREONAV_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,18 @@
+# algo/: the pipeline stages. Pure C++17 + Eigen: this target may link Eigen and nothing else
+# (no OpenCV, no OS headers, no hal/); the check below and the algo_purity test enforce it.
+add_library(stereonav_algo STATIC
+  src/extrinsics.cpp
+)
+add_library(stereonav::algo ALIAS stereonav_algo)
+target_include_directories(stereonav_algo PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(stereonav_algo PUBLIC Eigen3::Eigen PRIVATE stereonav_warnings)
+# No exceptions or RTTI needed by the stages; keep them out of the hot path's code size.
+target_compile_options(stereonav_algo PRIVATE -fno-exceptions)
+
+get_target_property(_algo_links stereonav_algo LINK_LIBRARIES)
+foreach(_lib IN LISTS _algo_links)
+  string(REGEX REPLACE "^\\$<LINK_ONLY:(.*)>$" "\\1" _lib "${_lib}")
+  if(NOT _lib MATCHES "^(Eigen3::Eigen|stereonav_warnings)$")
+    message(FATAL_ERROR "stereonav_algo must link Eigen only, found: ${_lib}")
+  endif()
+endforeach()

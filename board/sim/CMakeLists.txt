@@ -1,0 +1,5 @@
+file(GLOB _sim_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+add_library(stereonav_sim STATIC ${_sim_sources})
+add_library(stereonav::sim ALIAS stereonav_sim)
+target_include_directories(stereonav_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(stereonav_sim PUBLIC stereonav_algo PRIVATE stereonav_warnings)

@@ -1,0 +1,22 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# Real clouds and maps shared beside the project (read by tests only; the product never needs them).
+get_filename_component(STEREONAV_SHARED_DATA "${PROJECT_SOURCE_DIR}/../shared/data" ABSOLUTE)
+
+# stereonav_unit_test(NAME SOURCES a.cpp ... LIBS lib ...): one gtest binary, every test case
+# registered with ctest under the label `unit`, the allocation guard linked in.
+function(stereonav_unit_test name)
+  cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${T_SOURCES})
+  target_link_libraries(${name} PRIVATE ${T_LIBS} stereonav_alloc_guard stereonav_hal
+                        GTest::gtest GTest::gtest_main stereonav_warnings)
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
+  target_compile_definitions(${name} PRIVATE STEREONAV_SHARED_DATA="${STEREONAV_SHARED_DATA}")
+  gtest_discover_tests(${name} PROPERTIES LABELS unit DISCOVERY_TIMEOUT 120)
+endfunction()
+
+add_subdirectory(unit)
+if(STEREONAV_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

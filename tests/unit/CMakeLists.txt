@@ -1,0 +1,5 @@
+add_subdirectory(algo)
+add_subdirectory(hal)
+add_subdirectory(io)
+add_subdirectory(sim)
+add_subdirectory(app)
