@@ -18,7 +18,9 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 
 # Our own code is warning-free; third-party headers are included as SYSTEM.
 add_library(stereonav_warnings INTERFACE)
-target_compile_options(stereonav_warnings INTERFACE -Wall -Wextra -Werror -Wshadow -Wnon-virtual-dtor)
+target_compile_options(stereonav_warnings INTERFACE -Wall -Wextra -Werror -Wshadow -Wnon-virtual-dtor
+  # `&` on comparisons is deliberate in the per-point loops: no short-circuit, so they vectorise.
+  $<$<CXX_COMPILER_ID:Clang>:-Wno-bitwise-instead-of-logical>)
 
 if(STEREONAV_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)

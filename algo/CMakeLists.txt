@@ -2,12 +2,20 @@
 # (no OpenCV, no OS headers, no hal/); the check below and the algo_purity test enforce it.
 add_library(stereonav_algo STATIC
   src/extrinsics.cpp
+  src/point_filter.cpp
+  src/voxel_grid.cpp
+  src/filter_voxel_pass.cpp
+  src/ransac_plane.cpp
+  src/obstacle_split.cpp
+  src/core_pipeline.cpp
 )
 add_library(stereonav::algo ALIAS stereonav_algo)
 target_include_directories(stereonav_algo PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(stereonav_algo PUBLIC Eigen3::Eigen PRIVATE stereonav_warnings)
 # No exceptions or RTTI needed by the stages; keep them out of the hot path's code size.
-target_compile_options(stereonav_algo PRIVATE -fno-exceptions)
+# -fno-trapping-math lets GCC if-convert the comparisons of the per-point loops so they vectorise
+# (we never enable FP exceptions; results are unchanged, unlike -ffast-math).
+target_compile_options(stereonav_algo PRIVATE -fno-exceptions -fno-trapping-math)
 
 get_target_property(_algo_links stereonav_algo LINK_LIBRARIES)
 foreach(_lib IN LISTS _algo_links)

@@ -5,14 +5,13 @@ add_library(stereonav::io ALIAS stereonav_io)
 target_include_directories(stereonav_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(stereonav_io PUBLIC stereonav_algo PRIVATE stereonav_warnings)
 
-# STEREONAV_APP_BEGIN
-#add_executable(stereonav
-#  main.cpp
-#  cli_args.cpp
-#  json_writer.cpp
-#  cmd_process.cpp
-#  cmd_synth.cpp
-#)
-#target_link_libraries(stereonav PRIVATE stereonav_io stereonav_sim stereonav_algo stereonav_hal
-#                      stereonav_alloc_guard stereonav_warnings)
-#install(TARGETS stereonav RUNTIME DESTINATION bin)
+add_executable(stereonav
+  main.cpp
+  cli_args.cpp
+  json_writer.cpp
+  cmd_process.cpp
+  cmd_synth.cpp
+)
+target_link_libraries(stereonav PRIVATE stereonav_io stereonav_sim stereonav_algo stereonav_hal
+                      stereonav_alloc_guard stereonav_warnings)
+install(TARGETS stereonav RUNTIME DESTINATION bin)

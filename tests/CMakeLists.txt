@@ -17,6 +17,7 @@ function(stereonav_unit_test name)
 endfunction()
 
 add_subdirectory(unit)
+add_subdirectory(fuzz)
 if(STEREONAV_BUILD_BENCH)
   add_subdirectory(bench)
 endif()

@@ -46,7 +46,10 @@ void set_abort_on_allocation(bool enabled) { t_abort_on_allocation = enabled; }
 
 #if defined(STEREONAV_GUARD_USE_SANITIZER_HOOKS)
 
-#include <sanitizer/allocator_interface.h>
+// Declared here: GCC's Debian packages do not ship <sanitizer/allocator_interface.h>, but both
+// GCC's and clang's ASan runtimes export this function.
+extern "C" int __sanitizer_install_malloc_and_free_hooks(void (*malloc_hook)(const volatile void*, std::size_t),
+                                                         void (*free_hook)(const volatile void*));
 
 namespace {
 void malloc_hook(const volatile void*, std::size_t) { on_allocation(); }

@@ -1,1 +1,30 @@
-# benchmarks
+# Benchmarks (ctest label `bench`, not part of `make test`; run with `make bench`).
+find_package(benchmark QUIET)
+if(NOT benchmark_FOUND)
+  message(STATUS "Google Benchmark not found: benchmarks not built")
+  return()
+endif()
+
+add_executable(bench_core bench_core.cpp)
+target_link_libraries(bench_core PRIVATE stereonav_algo stereonav_sim stereonav_io stereonav_alloc_guard
+                      benchmark::benchmark stereonav_warnings)
+target_compile_definitions(bench_core PRIVATE STEREONAV_SHARED_DATA="${STEREONAV_SHARED_DATA}")
+add_test(NAME bench_core COMMAND bench_core --benchmark_min_time=0.2)
+set_tests_properties(bench_core PROPERTIES LABELS bench)
+
+# Side by side with PCL in one process, when libpcl-dev is installed. Found through pkg-config:
+# PCL's CMake package drags in VTK (and its MPI targets), which we do not need.
+find_package(PkgConfig QUIET)
+if(PKG_CONFIG_FOUND)
+  pkg_check_modules(PCL_PC QUIET IMPORTED_TARGET pcl_segmentation pcl_filters pcl_sample_consensus pcl_common)
+endif()
+if(PCL_PC_FOUND)
+  add_executable(bench_vs_pcl bench_vs_pcl.cpp)
+  target_link_libraries(bench_vs_pcl PRIVATE stereonav_algo stereonav_sim stereonav_io stereonav_alloc_guard
+                        PkgConfig::PCL_PC stereonav_warnings)
+  target_compile_definitions(bench_vs_pcl PRIVATE STEREONAV_SHARED_DATA="${STEREONAV_SHARED_DATA}")
+  add_test(NAME bench_vs_pcl COMMAND bench_vs_pcl)
+  set_tests_properties(bench_vs_pcl PROPERTIES LABELS bench)
+else()
+  message(STATUS "PCL not found: the side-by-side benchmark bench_vs_pcl is not built (apt-get install libpcl-dev)")
+endif()

@@ -1,1 +1,1 @@
-# tests for app/
+# tests for app/ (the stereonav binary)

@@ -1,1 +1,2 @@
-# tests for hal/
+stereonav_unit_test(test_alloc_guard SOURCES test_alloc_guard.cpp)
+stereonav_unit_test(test_clock SOURCES test_clock.cpp)

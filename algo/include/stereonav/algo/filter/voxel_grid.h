@@ -1,0 +1,174 @@
+// Voxel grid downsampling (paper eq. 3–5) over a hand-written open-addressing hash.
+// Voxel index = floor(p / leaf), aligned to the frame's origin as PCL's VoxelGrid does, so the
+// voxel counts match on the same points; each voxel outputs the centroid of its points.
+// All memory is sized at construction; a frame with more voxels than capacity is marked degraded
+// and the refused points are counted: never an overwrite, never a pass-through of raw points.
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+
+#include "stereonav/algo/cloud/point_cloud.h"
+#include "stereonav/algo/fixed/fixed_vector.h"
+#include "stereonav/algo/fixed/status.h"
+
+namespace stereonav {
+
+struct VoxelGridConfig {
+  float leaf_m = 0.05f;               // cube edge
+  std::uint32_t max_voxels = 65536;   // occupied voxels per frame
+};
+
+const char* validate(const VoxelGridConfig& c);
+
+struct VoxelStats {
+  std::uint32_t voxels = 0;                 // occupied voxels output
+  std::uint64_t overflow_points = 0;        // points refused because the table was full
+  std::uint64_t out_of_range_points = 0;    // points whose index does not fit the 21-bit key
+  bool degraded() const { return overflow_points != 0 || out_of_range_points != 0; }
+};
+
+class VoxelGrid {
+ public:
+  static constexpr std::int32_t kKeyBits = 21;  // per axis: ±2^20 voxels (±52 km at 5 cm)
+  static constexpr std::int32_t kKeyBias = 1 << (kKeyBits - 1);
+  static constexpr std::uint64_t kEmpty = ~std::uint64_t{0};  // never a packed key (63 bits max)
+
+  explicit VoxelGrid(const VoxelGridConfig& c);
+
+  const VoxelGridConfig& config() const { return config_; }
+
+  // Starts a frame: forgets last frame's voxels (cost proportional to them, not to the table).
+  void begin_frame();
+
+  // Accumulates one point (metres, already filtered). False when refused (counted).
+  bool add(float x, float y, float z) {
+    std::int32_t ix, iy, iz;
+    if (!index_of(x, y, z, ix, iy, iz)) {
+      ++stats_.out_of_range_points;
+      return false;
+    }
+    return add_indexed(pack(ix, iy, iz), x, y, z);
+  }
+
+  // A run of consecutive points in one voxel, summed by the caller (the fused pass) and added
+  // to the table at once.
+  struct Run {
+    std::uint64_t key = kEmpty;
+    float sx = 0.0f, sy = 0.0f, sz = 0.0f;
+    std::uint32_t n = 0;
+    void start(std::uint64_t k) {
+      key = k;
+      sx = sy = sz = 0.0f;
+      n = 0;
+    }
+    void add(float x, float y, float z) {
+      sx += x;
+      sy += y;
+      sz += z;
+      ++n;
+    }
+  };
+
+  // Adds a run's sums (no-op for an empty run). False when refused (its points are counted).
+  bool add_run(const Run& r) {
+    if (r.n == 0) return true;
+    const std::uint32_t v = find_or_insert(r.key);
+    if (v == kNone) {
+      stats_.overflow_points += r.n;
+      return false;
+    }
+    sum_x_[v] += r.sx;
+    sum_y_[v] += r.sy;
+    sum_z_[v] += r.sz;
+    count_[v] += r.n;
+    return true;
+  }
+
+  // A block of points prepared by a vectorised loop: robot-frame points as (x, y, z, 1) — the
+  // fourth lane counts — with their voxel indices, and a use flag (0: skip the point).
+  struct Block {
+    static constexpr std::size_t kSize = 256;  // points; the scratch stays in L1
+    alignas(16) float p[kSize][4];
+    alignas(16) std::int32_t ix[kSize], iy[kSize], iz[kSize];
+    alignas(16) std::int32_t use[kSize];
+    alignas(16) std::uint64_t key[kSize];
+    alignas(16) float parked_sum[kSize][4];  // runs evicted while adding this block
+    std::uint64_t parked_key[kSize];
+    std::size_t n = 0;
+  };
+
+  // Two open runs, most recent first, each summing (x, y, z, count) in one 4-float vector.
+  // Noisy floor points straddle a voxel boundary (the floor sits exactly on z = 0) and
+  // alternate between two voxels; two runs absorb that without a table lookup or a
+  // mispredicted branch per point.
+  struct RunPair {
+    std::uint64_t key_a = kEmpty, key_b = kEmpty;
+    Eigen::Array4f a = Eigen::Array4f::Zero(), b = Eigen::Array4f::Zero();
+  };
+
+  // Adds the points of a prepared block, continuing (and leaving open) `runs`.
+  void add_block(Block& block, RunPair& runs);
+  // Flushes both runs into the table (end of frame).
+  void close_runs(RunPair& runs);
+
+  // One point with its voxel key already computed.
+  bool add_indexed(std::uint64_t key, float x, float y, float z) {
+    Run r;
+    r.start(key);
+    r.add(x, y, z);
+    return add_run(r);
+  }
+
+  // floor(p * inv_leaf) per axis, exactly as std::floor for |v| < 2^31; false when out of key range.
+  bool index_of(float x, float y, float z, std::int32_t& ix, std::int32_t& iy, std::int32_t& iz) const {
+    const float fx = x * inv_leaf_, fy = y * inv_leaf_, fz = z * inv_leaf_;
+    constexpr float kLim = static_cast<float>(kKeyBias);
+    if (!(fx > -kLim && fx < kLim && fy > -kLim && fy < kLim && fz > -kLim && fz < kLim)) return false;
+    ix = floor_to_int(fx);
+    iy = floor_to_int(fy);
+    iz = floor_to_int(fz);
+    return true;
+  }
+  static std::int32_t floor_to_int(float v) {
+    const std::int32_t i = static_cast<std::int32_t>(v);  // truncates toward zero
+    return i - (v < static_cast<float>(i) ? 1 : 0);
+  }
+  static std::uint64_t pack(std::int32_t ix, std::int32_t iy, std::int32_t iz) {
+    return (static_cast<std::uint64_t>(ix + kKeyBias) << (2 * kKeyBits)) |
+           (static_cast<std::uint64_t>(iy + kKeyBias) << kKeyBits) |
+           static_cast<std::uint64_t>(iz + kKeyBias);
+  }
+
+  // Writes the centroids (out's capacity must be >= max_voxels) and the frame's stats.
+  Status finish(PointCloud& out, VoxelStats& stats) const;
+
+  // Convenience: begin_frame + add every finite point + finish.
+  Status downsample(CloudView in, PointCloud& out, VoxelStats& stats);
+
+  float inverse_leaf() const { return inv_leaf_; }
+  std::uint32_t voxel_count() const { return static_cast<std::uint32_t>(count_.size()); }
+  std::size_t table_slots() const { return slots_.size(); }
+
+ private:
+  static constexpr std::uint32_t kNone = ~std::uint32_t{0};
+  struct Slot {
+    std::uint64_t key;
+    std::uint32_t voxel;
+    std::uint32_t pad;
+  };
+  static_assert(sizeof(Slot) == 16, "four slots per cache line");
+
+  std::uint32_t find_or_insert(std::uint64_t key);
+
+  VoxelGridConfig config_;
+  float inv_leaf_;
+  std::uint32_t shift_;  // 64 - log2(table slots)
+  FixedVector<Slot> slots_;
+  FixedVector<float> sum_x_, sum_y_, sum_z_;
+  FixedVector<std::uint32_t> count_;
+  FixedVector<std::uint32_t> slot_of_;  // voxel → its slot, to clear only what was used
+  VoxelStats stats_;
+};
+
+}  // namespace stereonav

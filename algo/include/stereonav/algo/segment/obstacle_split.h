@@ -1,0 +1,31 @@
+// Obstacle extraction: voxels that are not floor inliers and stand between min_obstacle_height
+// and the ceiling above the floor are obstacles; floor inliers are kept as free-space evidence.
+#pragma once
+
+#include <cstdint>
+
+#include "stereonav/algo/cloud/point_cloud.h"
+#include "stereonav/algo/segment/ransac_plane.h"
+
+namespace stereonav {
+
+struct ObstacleConfig {
+  float min_obstacle_height_m = 0.05f;  // lower bumps are driven over
+  float ceiling_m = 1.2f;               // higher points pass over the robot
+};
+
+const char* validate(const ObstacleConfig& c);
+
+struct SplitStats {
+  std::uint32_t floor_points = 0;
+  std::uint32_t obstacle_points = 0;
+  std::uint32_t ignored_points = 0;  // neither: near the floor but off the plane, or above the ceiling
+};
+
+// Height above the floor is the distance to the fitted plane when there is one, else robot z
+// (the floor the extrinsics predict). Outputs must each hold as many points as `voxels`.
+Status split_obstacles(CloudView voxels, const FloorFit& floor, const std::uint8_t* inlier_mask,
+                       const ObstacleConfig& c, PointCloud& floor_out, PointCloud& obstacles_out,
+                       SplitStats& stats);
+
+}  // namespace stereonav

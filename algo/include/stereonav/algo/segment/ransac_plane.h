@@ -1,0 +1,103 @@
+// Hand-written RANSAC for the floor plane (paper eq. 7–8), constrained to normals within
+// max_tilt of the up axis so a wall is never taken for the floor.
+//  - deterministic: a seeded PCG32 generator (same seed, same result on every platform);
+//  - preview scoring: each hypothesis is first scored on a fixed random subset, the best few
+//    are then scored on every point (the classic cost of RANSAC is scoring losers fully);
+//  - adaptive hypothesis count from the inlier ratio found so far (confidence, max_iterations);
+//  - least-squares refinement (PCA of the inliers, Eigen), repeated with the inliers re-selected.
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+
+#include "stereonav/algo/cloud/extrinsics.h"
+#include "stereonav/algo/cloud/point_cloud.h"
+#include "stereonav/algo/fixed/fixed_vector.h"
+#include "stereonav/algo/fixed/status.h"
+
+namespace stereonav {
+
+struct RansacConfig {
+  float distance_threshold_m = 0.02f;       // eq. 8 distance for an inlier
+  float max_tilt_rad = deg_to_rad(15.0f);   // normal within this angle of `up`
+  Eigen::Vector3f up = Eigen::Vector3f::UnitZ();  // in the cloud's frame (robot: +z)
+  std::uint32_t max_iterations = 500;       // hypotheses that pass the tilt test
+  float confidence = 0.999f;                // of having drawn an all-inlier sample
+  std::uint32_t min_inliers = 50;           // fewer: "no floor"
+  std::uint32_t preview_points = 512;       // subset each hypothesis is first scored on
+  std::uint32_t finalists = 4;              // hypotheses scored on all points
+  std::uint32_t refine_iterations = 3;      // least-squares + re-select rounds
+  std::uint64_t seed = 0x5EEDu;
+};
+
+const char* validate(const RansacConfig& c);
+
+struct FloorFit {
+  bool found = false;
+  Plane plane;                    // n·p + d = 0, unit n with n·up > 0
+  std::uint32_t inliers = 0;      // of the points given
+  std::uint32_t hypotheses = 0;   // samples that passed the degeneracy and tilt tests
+  std::uint32_t samples = 0;      // samples drawn
+};
+
+// PCG32 (O'Neill, pcg-random.org): small state, fast, identical output everywhere.
+class Pcg32 {
+ public:
+  explicit Pcg32(std::uint64_t seed) { reseed(seed); }
+  void reseed(std::uint64_t seed) {
+    state_ = 0;
+    next();
+    state_ += seed;
+    next();
+  }
+  std::uint32_t next() {
+    const std::uint64_t old = state_;
+    state_ = old * 6364136223846793005ull + kInc;
+    const auto xorshifted = static_cast<std::uint32_t>(((old >> 18u) ^ old) >> 27u);
+    const auto rot = static_cast<std::uint32_t>(old >> 59u);
+    return (xorshifted >> rot) | (xorshifted << ((32u - rot) & 31u));
+  }
+  // Uniform in [0, n) (Lemire's multiply-shift; the tiny bias is irrelevant for sampling).
+  std::uint32_t below(std::uint32_t n) {
+    return static_cast<std::uint32_t>((static_cast<std::uint64_t>(next()) * n) >> 32);
+  }
+
+ private:
+  static constexpr std::uint64_t kInc = 1442695040888963407ull;
+  std::uint64_t state_ = 0;
+};
+
+class RansacPlane {
+ public:
+  // Sized for clouds of up to `max_points`. Init-time only.
+  RansacPlane(std::size_t max_points, const RansacConfig& c);
+
+  const RansacConfig& config() const { return config_; }
+
+  // Fits the floor. kNoFloor when no plane within the tilt limit has min_inliers;
+  // kCapacityExceeded when the cloud is larger than max_points (nothing is fitted).
+  Status fit(CloudView pts, FloorFit& out);
+
+  // 1 for each inlier of the last successful fit (indices of the cloud given to fit()).
+  const std::uint8_t* inlier_mask() const { return mask_.data(); }
+
+ private:
+  static constexpr std::uint32_t kLocalSpan = 48;  // points either side of a local sample's first
+
+  std::uint32_t count_inliers(CloudView pts, const Plane& p) const;
+  bool refine(CloudView pts, Plane& plane) const;
+  void select_inliers(CloudView pts, const Plane& p);
+  std::uint32_t local_index(std::uint32_t i0, std::uint32_t n) {
+    const std::uint32_t lo = i0 > kLocalSpan ? i0 - kLocalSpan : 0;
+    const std::uint32_t hi = (i0 + kLocalSpan < n) ? i0 + kLocalSpan : n - 1;
+    return lo + rng_.below(hi - lo + 1);
+  }
+
+  RansacConfig config_;
+  float cos_max_tilt_;
+  Pcg32 rng_;
+  FixedVector<float> px_, py_, pz_;  // the preview subset
+  FixedVector<std::uint8_t> mask_;
+};
+
+}  // namespace stereonav

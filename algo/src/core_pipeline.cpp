@@ -1,0 +1,74 @@
+#include "stereonav/algo/pipeline/core_pipeline.h"
+
+#include "stereonav/algo/filter/filter_voxel_pass.h"
+
+namespace stereonav {
+namespace {
+
+struct ScopedStage {
+  ScopedStage(StageTimer* t, Stage s) : timer(t), stage(s) {
+    if (timer != nullptr) timer->stage_begin(stage);
+  }
+  ~ScopedStage() {
+    if (timer != nullptr) timer->stage_end(stage);
+  }
+  ScopedStage(const ScopedStage&) = delete;
+  ScopedStage& operator=(const ScopedStage&) = delete;
+  StageTimer* timer;
+  Stage stage;
+};
+
+}  // namespace
+
+const char* validate(const CoreConfig& c) {
+  if (const char* f = validate(c.filter)) return f;
+  if (const char* f = validate(c.voxel)) return f;
+  if (const char* f = validate(c.ransac)) return f;
+  if (const char* f = validate(c.obstacle)) return f;
+  if (!c.fuse_filter_voxel && c.max_input_points == 0) return "max_input_points";
+  return nullptr;
+}
+
+CorePipeline::CorePipeline(const CoreConfig& c)
+    : config_(c), grid_(c.voxel), ransac_(c.voxel.max_voxels, c.ransac) {
+  if (!c.fuse_filter_voxel) filtered_.reserve_at_init(c.max_input_points);
+  frame_.voxels.reserve_at_init(c.voxel.max_voxels);
+  frame_.floor_points.reserve_at_init(c.voxel.max_voxels);
+  frame_.obstacle_points.reserve_at_init(c.voxel.max_voxels);
+}
+
+Status CorePipeline::process(CloudView in, const RigidTransform& sensor_to_robot, StageTimer* timer) {
+  frame_.degraded = false;
+  Status st = Status::kOk;
+  if (config_.fuse_filter_voxel) {
+    ScopedStage s(timer, Stage::kVoxel);
+    st = filter_and_voxelize(in, sensor_to_robot, config_.filter, grid_, frame_.voxels, frame_.filter,
+                             frame_.voxel);
+  } else {
+    {
+      ScopedStage s(timer, Stage::kFilter);
+      st = filter_points(in, sensor_to_robot, config_.filter, filtered_, frame_.filter);
+    }
+    ScopedStage s(timer, Stage::kVoxel);
+    // Points that did not fit the filtered buffer are lost for voxelisation: degraded.
+    const Status vs = grid_.downsample(filtered_.view(), frame_.voxels, frame_.voxel);
+    if (st == Status::kOk) st = vs;
+  }
+  if (st == Status::kInvalidArgument) return st;
+  if (st == Status::kCapacityExceeded) frame_.degraded = true;
+
+  Status floor_status;
+  {
+    ScopedStage s(timer, Stage::kRansac);
+    floor_status = ransac_.fit(frame_.voxels.view(), frame_.floor);
+  }
+  {
+    ScopedStage s(timer, Stage::kSplit);
+    split_obstacles(frame_.voxels.view(), frame_.floor, ransac_.inlier_mask(), config_.obstacle,
+                    frame_.floor_points, frame_.obstacle_points, frame_.split);
+  }
+  if (frame_.degraded) return Status::kCapacityExceeded;
+  return floor_status == Status::kOk ? Status::kOk : Status::kNoFloor;
+}
+
+}  // namespace stereonav

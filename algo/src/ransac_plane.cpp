@@ -1,0 +1,217 @@
+#include "stereonav/algo/segment/ransac_plane.h"
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+
+namespace stereonav {
+namespace {
+
+struct Candidate {
+  Plane plane;
+  std::uint32_t preview_inliers = 0;
+};
+
+// Orients n toward `up` and checks the tilt; false when the plane is too steep.
+bool orient_and_check(Plane& p, const Eigen::Vector3f& up, float cos_max_tilt) {
+  float c = p.n.dot(up);
+  if (c < 0.0f) {
+    p.n = -p.n;
+    p.d = -p.d;
+    c = -c;
+  }
+  return c >= cos_max_tilt;
+}
+
+// Branch-free count so the compiler vectorises it.
+std::uint32_t count_within(const float* x, const float* y, const float* z, std::size_t n, const Plane& p,
+                           float threshold) {
+  const float a = p.n.x(), b = p.n.y(), c = p.n.z(), d = p.d;
+  std::uint32_t count = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    count += std::fabs(a * x[i] + b * y[i] + c * z[i] + d) <= threshold ? 1u : 0u;
+  }
+  return count;
+}
+
+}  // namespace
+
+const char* validate(const RansacConfig& c) {
+  if (!(c.distance_threshold_m > 0.0f) || !(c.distance_threshold_m < 10.0f)) return "distance_threshold_m";
+  if (!(c.max_tilt_rad >= 0.0f) || !(c.max_tilt_rad < deg_to_rad(90.0f))) return "max_tilt_rad";
+  if (!(std::fabs(c.up.norm() - 1.0f) < 1e-3f)) return "up";
+  if (c.max_iterations == 0) return "max_iterations";
+  if (!(c.confidence > 0.0f && c.confidence < 1.0f)) return "confidence";
+  if (c.min_inliers < 3) return "min_inliers";
+  if (c.preview_points < 16) return "preview_points";
+  if (c.finalists == 0 || c.finalists > 16) return "finalists";
+  return nullptr;
+}
+
+RansacPlane::RansacPlane(std::size_t max_points, const RansacConfig& c)
+    : config_(c), cos_max_tilt_(std::cos(c.max_tilt_rad)), rng_(c.seed) {
+  px_.reserve_at_init(c.preview_points);
+  py_.reserve_at_init(c.preview_points);
+  pz_.reserve_at_init(c.preview_points);
+  mask_.reserve_at_init(max_points);
+}
+
+std::uint32_t RansacPlane::count_inliers(CloudView pts, const Plane& p) const {
+  return count_within(pts.x, pts.y, pts.z, pts.size, p, config_.distance_threshold_m);
+}
+
+void RansacPlane::select_inliers(CloudView pts, const Plane& p) {
+  const float a = p.n.x(), b = p.n.y(), c = p.n.z(), d = p.d, t = config_.distance_threshold_m;
+  std::uint8_t* m = mask_.data();
+  for (std::size_t i = 0; i < pts.size; ++i) {
+    m[i] = std::fabs(a * pts.x[i] + b * pts.y[i] + c * pts.z[i] + d) <= t ? 1 : 0;
+  }
+}
+
+// Least-squares plane through the inliers of `plane` (smallest-eigenvalue direction of their
+// covariance). Accumulates in double about a reference point so far-off clouds stay exact.
+bool RansacPlane::refine(CloudView pts, Plane& plane) const {
+  const float a = plane.n.x(), b = plane.n.y(), c = plane.n.z(), d = plane.d, t = config_.distance_threshold_m;
+  const Eigen::Vector3d ref = (-static_cast<double>(d) * plane.n.cast<double>());
+  Eigen::Vector3d s = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d ss = Eigen::Matrix3d::Zero();
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < pts.size; ++i) {
+    if (!(std::fabs(a * pts.x[i] + b * pts.y[i] + c * pts.z[i] + d) <= t)) continue;
+    const Eigen::Vector3d q(pts.x[i] - ref.x(), pts.y[i] - ref.y(), pts.z[i] - ref.z());
+    s += q;
+    ss += q * q.transpose();
+    ++n;
+  }
+  if (n < 3) return false;
+  const Eigen::Vector3d mean = s / static_cast<double>(n);
+  const Eigen::Matrix3d cov = ss / static_cast<double>(n) - mean * mean.transpose();
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
+  if (eig.info() != Eigen::Success) return false;
+  const Eigen::Vector3d normal = eig.eigenvectors().col(0).normalized();  // eigenvalues ascending
+  Plane refined;
+  refined.n = normal.cast<float>();
+  refined.d = static_cast<float>(-normal.dot(mean + ref));
+  if (!orient_and_check(refined, config_.up, cos_max_tilt_)) return false;
+  plane = refined;
+  return true;
+}
+
+Status RansacPlane::fit(CloudView pts, FloorFit& out) {
+  out = FloorFit{};
+  if (pts.size > mask_.capacity()) return Status::kCapacityExceeded;
+  mask_.resize(pts.size);
+  std::fill(mask_.begin(), mask_.end(), std::uint8_t{0});
+  if (pts.size < config_.min_inliers || pts.size < 3) return Status::kNoFloor;
+  rng_.reseed(config_.seed);  // each frame is reproducible on its own
+  const auto n = static_cast<std::uint32_t>(pts.size);
+
+  // Preview subset: all points when the cloud is small, else a random sample.
+  const std::uint32_t np = std::min<std::uint32_t>(n, config_.preview_points);
+  px_.resize(np);
+  py_.resize(np);
+  pz_.resize(np);
+  for (std::uint32_t i = 0; i < np; ++i) {
+    const std::uint32_t j = (np == n) ? i : rng_.below(n);
+    px_[i] = pts.x[j];
+    py_[i] = pts.y[j];
+    pz_[i] = pts.z[j];
+  }
+
+  Candidate best[16];
+  std::uint32_t nbest = 0;
+  const std::uint32_t k_finalists = config_.finalists;
+  const double log_fail = std::log(1.0 - static_cast<double>(config_.confidence));
+  std::uint64_t needed = config_.max_iterations;
+  const std::uint64_t max_samples = std::uint64_t{config_.max_iterations} * 8;
+
+  while (out.hypotheses < needed && out.samples < max_samples) {
+    ++out.samples;
+    // Every other sample is local (NAPSAC-style): the second and third points are drawn near the
+    // first in cloud order. Voxels come out in scan order, so index neighbours are mostly spatial
+    // neighbours, and a floor that is a small part of the view still yields all-floor triples.
+    const std::uint32_t i0 = rng_.below(n);
+    std::uint32_t i1, i2;
+    if ((out.samples & 1u) == 0 && n > 2 * kLocalSpan) {
+      i1 = local_index(i0, n);
+      i2 = local_index(i0, n);
+    } else {
+      i1 = rng_.below(n);
+      i2 = rng_.below(n);
+    }
+    const Eigen::Vector3f p0(pts.x[i0], pts.y[i0], pts.z[i0]);
+    const Eigen::Vector3f p1(pts.x[i1], pts.y[i1], pts.z[i1]);
+    const Eigen::Vector3f p2(pts.x[i2], pts.y[i2], pts.z[i2]);
+    Eigen::Vector3f nrm = (p1 - p0).cross(p2 - p0);
+    const float len = nrm.norm();
+    // Degenerate (repeated or collinear points): area below 1 mm² — no plane to speak of.
+    if (!(len > 1e-6f)) continue;
+    Plane h;
+    h.n = nrm / len;
+    h.d = -h.n.dot(p0);
+    if (!orient_and_check(h, config_.up, cos_max_tilt_)) continue;
+    ++out.hypotheses;
+    const std::uint32_t score =
+        count_within(px_.data(), py_.data(), pz_.data(), np, h, config_.distance_threshold_m);
+    // Keep the top finalists, best first (insertion into a tiny sorted array).
+    if (nbest < k_finalists || score > best[nbest - 1].preview_inliers) {
+      std::uint32_t pos = nbest < k_finalists ? nbest++ : nbest - 1;
+      while (pos > 0 && best[pos - 1].preview_inliers < score) {
+        best[pos] = best[pos - 1];
+        --pos;
+      }
+      best[pos] = Candidate{h, score};
+      // Adaptive count: draws needed for an all-inlier triple with the given confidence.
+      const double w = static_cast<double>(best[0].preview_inliers) / np;
+      const double p_good = w * w * w;
+      if (p_good >= 1.0) {
+        needed = 1;
+      } else if (p_good > 0.0) {
+        const double k = log_fail / std::log(1.0 - p_good);
+        needed = std::min<std::uint64_t>(config_.max_iterations, static_cast<std::uint64_t>(std::ceil(k)));
+      }
+    }
+  }
+  if (nbest == 0) return Status::kNoFloor;
+
+  // Finalists scored on every point, best first. A finalist whose inliers, fitted by least squares,
+  // form a plane steeper than the limit is a slope or wall seen in a slice: it is dropped, not kept
+  // as a floor that fits nothing.
+  std::uint32_t counts[16];
+  for (std::uint32_t i = 0; i < nbest; ++i) counts[i] = count_inliers(pts, best[i].plane);
+  std::uint32_t best_count = 0;
+  Plane plane;
+  bool have_plane = false;
+  for (std::uint32_t round = 0; round < nbest && !have_plane; ++round) {
+    std::uint32_t pick = 0;
+    for (std::uint32_t i = 1; i < nbest; ++i) {
+      if (counts[i] > counts[pick]) pick = i;
+    }
+    if (counts[pick] == 0) break;
+    plane = best[pick].plane;
+    best_count = counts[pick];
+    counts[pick] = 0;
+    have_plane = refine(pts, plane);
+    if (have_plane) best_count = count_inliers(pts, plane);
+  }
+  if (!have_plane) return Status::kNoFloor;
+  // Further rounds re-select the inliers, kept only while they do not lose any.
+  for (std::uint32_t it = 1; it < config_.refine_iterations; ++it) {
+    Plane refined = plane;
+    if (!refine(pts, refined)) break;
+    const std::uint32_t c = count_inliers(pts, refined);
+    if (c < best_count) break;
+    const bool converged = (refined.n - plane.n).norm() < 1e-6f && std::fabs(refined.d - plane.d) < 1e-6f;
+    plane = refined;
+    best_count = c;
+    if (converged) break;
+  }
+  if (best_count < config_.min_inliers) return Status::kNoFloor;
+  select_inliers(pts, plane);
+  out.found = true;
+  out.plane = plane;
+  out.inliers = best_count;
+  return Status::kOk;
+}
+
+}  // namespace stereonav

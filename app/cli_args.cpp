@@ -1,0 +1,67 @@
+#include "cli_args.h"
+
+#include <cerrno>
+#include <cmath>
+#include <cstdlib>
+
+namespace stereonav::app {
+
+CliArgs::CliArgs(int argc, char** argv, int first, const std::vector<OptionSpec>& specs) {
+  for (int i = first; i < argc; ++i) {
+    const std::string arg = argv[i];
+    if (arg.rfind("--", 0) != 0 || arg.size() < 3) throw UsageError("unexpected argument '" + arg + "'");
+    std::string name = arg.substr(2);
+    std::optional<std::string> inline_value;
+    if (const auto eq = name.find('='); eq != std::string::npos) {
+      inline_value = name.substr(eq + 1);
+      name = name.substr(0, eq);
+    }
+    const OptionSpec* spec = nullptr;
+    for (const auto& s : specs) {
+      if (s.name == name) spec = &s;
+    }
+    if (spec == nullptr) throw UsageError("unknown option --" + name);
+    if (values_.count(name) != 0) throw UsageError("option --" + name + " given twice");
+    if (!spec->takes_value) {
+      if (inline_value) throw UsageError("option --" + name + " takes no value");
+      values_[name] = "";
+    } else if (inline_value) {
+      values_[name] = *inline_value;
+    } else {
+      if (i + 1 >= argc) throw UsageError("option --" + name + " needs a value");
+      values_[name] = argv[++i];
+    }
+  }
+}
+
+std::optional<std::string> CliArgs::str(const std::string& name) const {
+  const auto it = values_.find(name);
+  if (it == values_.end()) return std::nullopt;
+  return it->second;
+}
+
+std::string CliArgs::str_or(const std::string& name, const std::string& fallback) const {
+  return str(name).value_or(fallback);
+}
+
+std::optional<double> CliArgs::number(const std::string& name, double min, double max) const {
+  const auto s = str(name);
+  if (!s) return std::nullopt;
+  errno = 0;
+  char* end = nullptr;
+  const double v = std::strtod(s->c_str(), &end);
+  if (s->empty() || end != s->c_str() + s->size() || errno == ERANGE || !std::isfinite(v)) {
+    throw UsageError("option --" + name + ": '" + *s + "' is not a number");
+  }
+  if (v < min || v > max) {
+    throw UsageError("option --" + name + ": " + *s + " is outside [" + std::to_string(min) + ", " +
+                     std::to_string(max) + "]");
+  }
+  return v;
+}
+
+double CliArgs::number_or(const std::string& name, double fallback, double min, double max) const {
+  return number(name, min, max).value_or(fallback);
+}
+
+}  // namespace stereonav::app

@@ -1,0 +1,219 @@
+// `stereonav process`: the core pipeline on a PCD file, with per-stage timings measured inside
+// the process and the heap allocations counted after the first frame.
+#include <algorithm>
+#include <array>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "cli_args.h"
+#include "commands.h"
+#include "json_writer.h"
+#include "stereonav/algo/pipeline/core_pipeline.h"
+#include "stereonav/hal/alloc_guard.h"
+#include "stereonav/hal/clock.h"
+#include "stereonav/io/pcd.h"
+
+namespace stereonav::app {
+namespace {
+
+constexpr const char* kHelp =
+    "usage: stereonav process --pcd FILE [--frame optical|robot] [--camera-height M]\n"
+    "         [--camera-pitch DEG] [--camera-roll DEG] [--camera-yaw DEG] [--ceiling M]\n"
+    "         [--floor-tolerance M] [--voxel M] [--max-voxels N] [--max-floor-tilt DEG]\n"
+    "         [--distance-threshold M] [--min-obstacle-height M] [--min-range M] [--max-range M]\n"
+    "         [--seed N] [--unfused] [--repeat N] [--json]\n"
+    "  --frame optical (default): points in the camera optical frame (x right, y down, z forward),\n"
+    "      converted to the robot frame with the camera extrinsics; without --camera-height no\n"
+    "      passthrough is applied.\n"
+    "  --frame robot: points already in the robot frame (x forward, y left, z up, floor at z = 0).\n"
+    "  The floor is printed as n.p + d = 0 in the input file's own frame, n pointing up.\n";
+
+constexpr std::size_t kStages = static_cast<std::size_t>(Stage::kCount);
+
+// Stage durations of one frame, measured with the injected clock.
+class ClockStageTimer final : public StageTimer {
+ public:
+  explicit ClockStageTimer(const hal::Clock& c) : clock_(c) {}
+  void reset() { ns_.fill(0); }
+  void stage_begin(Stage s) override { start_[static_cast<std::size_t>(s)] = clock_.now_ns(); }
+  void stage_end(Stage s) override {
+    const auto i = static_cast<std::size_t>(s);
+    ns_[i] += clock_.now_ns() - start_[i];
+  }
+  std::int64_t ns(Stage s) const { return ns_[static_cast<std::size_t>(s)]; }
+
+ private:
+  const hal::Clock& clock_;
+  std::array<std::int64_t, kStages> start_{};
+  std::array<std::int64_t, kStages> ns_{};
+};
+
+double median_ms(std::vector<std::int64_t> v) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  const double mid = (n % 2 == 1) ? static_cast<double>(v[n / 2])
+                                  : 0.5 * (static_cast<double>(v[n / 2 - 1]) + static_cast<double>(v[n / 2]));
+  return mid / 1.0e6;
+}
+
+// Which command-line option sets each validated config field, for error messages.
+std::string option_for_field(const std::string& field) {
+  static const std::pair<const char*, const char*> kMap[] = {
+      {"leaf_m", "--voxel"}, {"max_voxels", "--max-voxels"}, {"ceiling_m", "--ceiling"},
+      {"floor_tolerance_m", "--floor-tolerance"}, {"max_tilt_rad", "--max-floor-tilt"},
+      {"distance_threshold_m", "--distance-threshold"}, {"min_obstacle_height_m", "--min-obstacle-height"},
+      {"min_range_m", "--min-range"}, {"max_range_m", "--max-range"}};
+  for (const auto& [f, opt] : kMap) {
+    if (field == f) return opt;
+  }
+  return field;
+}
+
+}  // namespace
+
+int cmd_process(int argc, char** argv) {
+  const std::vector<OptionSpec> specs = {
+      {"help", false}, {"pcd", true}, {"frame", true}, {"camera-height", true}, {"camera-pitch", true},
+      {"camera-roll", true}, {"camera-yaw", true}, {"ceiling", true}, {"floor-tolerance", true},
+      {"voxel", true}, {"max-voxels", true}, {"max-floor-tilt", true}, {"distance-threshold", true},
+      {"min-obstacle-height", true}, {"min-range", true}, {"max-range", true}, {"seed", true},
+      {"unfused", false}, {"repeat", true}, {"json", false}};
+  const CliArgs args(argc, argv, 2, specs);
+  if (args.has("help")) {
+    std::fputs(kHelp, stdout);
+    return 0;
+  }
+  const auto path = args.str("pcd");
+  if (!path) throw UsageError("--pcd FILE is required");
+  const std::string frame = args.str_or("frame", "optical");
+  if (frame != "optical" && frame != "robot") throw UsageError("--frame must be 'optical' or 'robot', not '" + frame + "'");
+  const bool optical = frame == "optical";
+
+  CoreConfig cfg;
+  const auto height = args.number("camera-height", 0.0, 100.0);
+  Extrinsics ext;
+  ext.height_m = static_cast<float>(height.value_or(0.0));
+  ext.pitch_rad = deg_to_rad(static_cast<float>(args.number_or("camera-pitch", 0.0, -90.0, 90.0)));
+  ext.roll_rad = deg_to_rad(static_cast<float>(args.number_or("camera-roll", 0.0, -90.0, 90.0)));
+  ext.yaw_rad = deg_to_rad(static_cast<float>(args.number_or("camera-yaw", 0.0, -180.0, 180.0)));
+  // The floor height is known when the camera height is given, or when points are in the robot frame.
+  cfg.filter.passthrough = !optical || height.has_value();
+  cfg.filter.ceiling_m = static_cast<float>(args.number_or("ceiling", cfg.filter.ceiling_m, 0.0, 1000.0));
+  cfg.obstacle.ceiling_m = cfg.filter.ceiling_m;
+  cfg.filter.floor_tolerance_m =
+      static_cast<float>(args.number_or("floor-tolerance", cfg.filter.floor_tolerance_m, 0.0, 1000.0));
+  cfg.filter.min_range_m = static_cast<float>(args.number_or("min-range", cfg.filter.min_range_m, 0.0, 1e6));
+  cfg.filter.max_range_m = static_cast<float>(args.number_or("max-range", cfg.filter.max_range_m, 0.0, 1e6));
+  cfg.voxel.leaf_m = static_cast<float>(args.number_or("voxel", cfg.voxel.leaf_m, 0.0, 100.0));
+  cfg.voxel.max_voxels = static_cast<std::uint32_t>(args.number_or("max-voxels", cfg.voxel.max_voxels, 1.0, 1 << 26));
+  cfg.ransac.max_tilt_rad =
+      deg_to_rad(static_cast<float>(args.number_or("max-floor-tilt", rad_to_deg(cfg.ransac.max_tilt_rad), 0.0, 89.9)));
+  cfg.ransac.distance_threshold_m =
+      static_cast<float>(args.number_or("distance-threshold", cfg.ransac.distance_threshold_m, 0.0, 10.0));
+  cfg.ransac.seed = static_cast<std::uint64_t>(args.number_or("seed", static_cast<double>(cfg.ransac.seed), 0.0, 1e15));
+  cfg.obstacle.min_obstacle_height_m =
+      static_cast<float>(args.number_or("min-obstacle-height", cfg.obstacle.min_obstacle_height_m, 0.0, 10.0));
+  const auto repeat = static_cast<std::size_t>(args.number_or("repeat", 1.0, 1.0, 1e6));
+  const bool json = args.has("json");
+
+  PointCloud cloud;
+  const io::PcdInfo info = io::read_pcd(*path, cloud);
+  cfg.fuse_filter_voxel = !args.has("unfused");
+  cfg.max_input_points = std::max<std::size_t>(cloud.size(), 1);
+  if (const char* bad = validate(cfg)) throw UsageError(option_for_field(bad) + " is out of range");
+
+  const RigidTransform to_robot = optical ? optical_to_robot(ext) : RigidTransform{};
+  CorePipeline pipeline(cfg);
+  hal::SteadyClock clock;
+  ClockStageTimer timer(clock);
+  std::array<std::vector<std::int64_t>, kStages> stage_ns;
+  std::vector<std::int64_t> total_ns;
+  for (auto& v : stage_ns) v.reserve(repeat);
+  total_ns.reserve(repeat);
+
+  Status status = Status::kOk;
+  std::uint64_t allocations_after_first = 0;
+  for (std::size_t i = 0; i < repeat; ++i) {
+    hal::alloc_guard::Scope guard;
+    timer.reset();
+    status = pipeline.process(cloud.view(), to_robot, &timer);
+    if (i > 0) allocations_after_first += guard.allocations();
+    std::int64_t total = 0;
+    for (std::size_t s = 0; s < kStages; ++s) {
+      const std::int64_t ns = timer.ns(static_cast<Stage>(s));
+      stage_ns[s].push_back(ns);
+      total += ns;
+    }
+    total_ns.push_back(total);
+  }
+  if (status == Status::kInvalidArgument) throw UsageError("the filter configuration is invalid");
+
+  const CoreFrame& f = pipeline.frame();
+  const Plane floor_in_file = transform_plane(f.floor.plane, to_robot.inverse());
+  auto ms = [&](Stage s) { return median_ms(stage_ns[static_cast<std::size_t>(s)]); };
+
+  if (!json) {
+    std::printf("%s: %zu points (%ux%u), %llu valid, %llu kept, %u voxels%s\n", path->c_str(), cloud.size(),
+                info.width, info.height, static_cast<unsigned long long>(f.filter.points_valid),
+                static_cast<unsigned long long>(f.filter.points_kept), f.voxel.voxels,
+                f.degraded ? " (DEGRADED: voxel capacity exceeded)" : "");
+    if (f.floor.found) {
+      std::printf("floor: n = (%.4f, %.4f, %.4f), d = %.4f m, %u inliers\n", floor_in_file.n.x(),
+                  floor_in_file.n.y(), floor_in_file.n.z(), floor_in_file.d, f.floor.inliers);
+    } else {
+      std::printf("floor: none found\n");
+    }
+    std::printf("obstacle voxels: %u, floor voxels: %u\n", f.split.obstacle_points, f.split.floor_points);
+    std::printf("median ms over %zu: filter %.3f, voxel %.3f, ransac %.3f, total %.3f; heap allocations after the "
+                "first frame: %llu\n",
+                repeat, ms(Stage::kFilter), ms(Stage::kVoxel), ms(Stage::kRansac), median_ms(total_ns),
+                static_cast<unsigned long long>(allocations_after_first));
+    return 0;
+  }
+
+  JsonWriter w;
+  w.begin_object();
+  w.value("points_in", static_cast<std::uint64_t>(f.filter.points_in));
+  w.value("points_valid", static_cast<std::uint64_t>(f.filter.points_valid));
+  w.value("points_kept", static_cast<std::uint64_t>(f.filter.points_kept));
+  w.value("voxels", static_cast<std::uint64_t>(f.voxel.voxels));
+  w.begin_object("floor");
+  w.value("found", f.floor.found);
+  if (f.floor.found) {
+    w.begin_array("normal");
+    w.value(nullptr, static_cast<double>(floor_in_file.n.x()));
+    w.value(nullptr, static_cast<double>(floor_in_file.n.y()));
+    w.value(nullptr, static_cast<double>(floor_in_file.n.z()));
+    w.end_array();
+    w.value("d", static_cast<double>(floor_in_file.d));
+  } else {
+    w.null("normal");
+    w.null("d");
+  }
+  w.value("inliers", static_cast<std::uint64_t>(f.floor.inliers));
+  w.value("hypotheses", static_cast<std::uint64_t>(f.floor.hypotheses));
+  w.end_object();
+  w.value("obstacle_points", static_cast<std::uint64_t>(f.split.obstacle_points));
+  w.value("floor_points", static_cast<std::uint64_t>(f.split.floor_points));
+  w.begin_object("timings_ms");
+  w.value("filter", ms(Stage::kFilter));
+  w.value("voxel", ms(Stage::kVoxel));
+  w.value("ransac", ms(Stage::kRansac));
+  w.value("split", ms(Stage::kSplit));
+  w.value("total", median_ms(total_ns));
+  w.end_object();
+  w.value("heap_allocations", allocations_after_first);
+  w.value("degraded", f.degraded);
+  w.value("voxel_overflow_points", f.voxel.overflow_points + f.voxel.out_of_range_points);
+  w.value("fused", cfg.fuse_filter_voxel);
+  w.value("frame", frame);
+  w.value("repeat", static_cast<std::uint64_t>(repeat));
+  w.value("status", std::string(to_string(status)));
+  w.end_object();
+  std::printf("%s\n", w.str().c_str());
+  return 0;
+}
+
+}  // namespace stereonav::app

@@ -1,0 +1,135 @@
+// Per-stage benchmarks of the core pipeline on a 1280×720 synthetic stereo room (and the shared
+// PCL clouds when present). Memory bandwidth is measured too: the floor for the fused pass.
+#include <benchmark/benchmark.h>
+
+#include <cmath>
+#include <memory>
+#include <string>
+
+#include "stereonav/algo/filter/filter_voxel_pass.h"
+#include "stereonav/algo/pipeline/core_pipeline.h"
+#include "stereonav/io/pcd.h"
+#include "stereonav/sim/synthetic_room.h"
+
+namespace stereonav {
+namespace {
+
+struct Scene {
+  sim::SyntheticCloudConfig cfg;
+  PointCloud cloud{1280 * 720};
+  RigidTransform to_robot;
+  Scene() {
+    sim::render_room_cloud(cfg, cloud);
+    to_robot = optical_to_robot(cfg.extrinsics);
+  }
+};
+
+const Scene& scene() {
+  static const Scene s;
+  return s;
+}
+
+void BM_ReadInputOnce(benchmark::State& state) {
+  const CloudView v = scene().cloud.view();
+  for (auto _ : state) {
+    float sx = 0, sy = 0, sz = 0;
+    for (std::size_t i = 0; i < v.size; ++i) {
+      sx += std::isnan(v.x[i]) ? 0.0f : v.x[i];
+      sy += std::isnan(v.y[i]) ? 0.0f : v.y[i];
+      sz += std::isnan(v.z[i]) ? 0.0f : v.z[i];
+    }
+    benchmark::DoNotOptimize(sx + sy + sz);
+  }
+  state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(v.size));
+}
+BENCHMARK(BM_ReadInputOnce)->Unit(benchmark::kMillisecond);
+
+void BM_FilterOnly(benchmark::State& state) {
+  const Scene& s = scene();
+  PointCloud out(s.cloud.size());
+  FilterStats st;
+  FilterConfig c;
+  for (auto _ : state) {
+    filter_points(s.cloud.view(), s.to_robot, c, out, st);
+    benchmark::DoNotOptimize(out.x());
+  }
+  state.counters["kept"] = static_cast<double>(st.points_kept);
+}
+BENCHMARK(BM_FilterOnly)->Unit(benchmark::kMillisecond);
+
+void BM_FilterVoxelFused(benchmark::State& state) {
+  const Scene& s = scene();
+  VoxelGridConfig vc;
+  vc.leaf_m = static_cast<float>(state.range(0)) / 1000.0f;
+  vc.max_voxels = 1 << 20;
+  VoxelGrid grid(vc);
+  PointCloud out(vc.max_voxels);
+  FilterStats fs;
+  VoxelStats vs;
+  for (auto _ : state) {
+    filter_and_voxelize(s.cloud.view(), s.to_robot, FilterConfig{}, grid, out, fs, vs);
+    benchmark::DoNotOptimize(out.x());
+  }
+  state.counters["voxels"] = vs.voxels;
+}
+BENCHMARK(BM_FilterVoxelFused)->Arg(20)->Arg(50)->Arg(100)->Arg(1000)->Unit(benchmark::kMillisecond);
+
+void BM_Ransac(benchmark::State& state) {
+  const Scene& s = scene();
+  CoreConfig cc;
+  CorePipeline p(cc);
+  p.process(s.cloud.view(), s.to_robot);
+  RansacPlane r(cc.voxel.max_voxels, cc.ransac);
+  FloorFit fit;
+  for (auto _ : state) {
+    r.fit(p.frame().voxels.view(), fit);
+    benchmark::DoNotOptimize(fit);
+  }
+  state.counters["voxels"] = static_cast<double>(p.frame().voxels.size());
+  state.counters["hypotheses"] = fit.hypotheses;
+}
+BENCHMARK(BM_Ransac)->Unit(benchmark::kMillisecond);
+
+void BM_CorePipeline(benchmark::State& state) {
+  const Scene& s = scene();
+  CorePipeline p(CoreConfig{});
+  for (auto _ : state) {
+    p.process(s.cloud.view(), s.to_robot);
+    benchmark::DoNotOptimize(p.frame().floor);
+  }
+}
+BENCHMARK(BM_CorePipeline)->Unit(benchmark::kMillisecond);
+
+// The table scene of PCL's test suite (640×480 stereo), when the shared data is present.
+void BM_CorePipelinePclTableScene(benchmark::State& state) {
+  static PointCloud cloud;
+  static bool loaded = false;
+  if (!loaded) {
+    try {
+      io::read_pcd(std::string(STEREONAV_SHARED_DATA) + "/pcl/table_scene_mug_stereo_textured.pcd", cloud);
+      loaded = true;
+    } catch (const std::exception& e) {
+      state.SkipWithError(e.what());
+      return;
+    }
+  }
+  CoreConfig cc;
+  cc.filter.passthrough = false;
+  cc.ransac.max_tilt_rad = deg_to_rad(20.0f);
+  cc.voxel.leaf_m = 0.01f;
+  CorePipeline p(cc);
+  Extrinsics e;
+  e.pitch_rad = deg_to_rad(33.0f);
+  const RigidTransform T = optical_to_robot(e);
+  for (auto _ : state) {
+    p.process(cloud.view(), T);
+    benchmark::DoNotOptimize(p.frame().floor);
+  }
+  state.counters["voxels"] = p.frame().voxel.voxels;
+}
+BENCHMARK(BM_CorePipelinePclTableScene)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+}  // namespace stereonav
+
+BENCHMARK_MAIN();

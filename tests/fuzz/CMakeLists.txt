@@ -1,0 +1,25 @@
+# libFuzzer target for the PCD reader and the LZF codec. Built only with clang and
+# -DSTEREONAV_FUZZ=ON; otherwise this directory adds nothing.
+option(STEREONAV_FUZZ "Build the libFuzzer targets (clang only)" OFF)
+if(NOT STEREONAV_FUZZ)
+  return()
+endif()
+if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  message(STATUS "STEREONAV_FUZZ is ON but ${CMAKE_CXX_COMPILER_ID} is not clang: no fuzz targets")
+  return()
+endif()
+
+# The code under test gets its own copy compiled with coverage instrumentation
+# (-fsanitize=fuzzer-no-link), so the product's stereonav_io keeps its normal flags.
+get_filename_component(_io_dir "${CMAKE_CURRENT_SOURCE_DIR}/../../app" ABSOLUTE)
+file(GLOB _fuzz_io_sources CONFIGURE_DEPENDS ${_io_dir}/io/*.cpp)
+add_library(stereonav_io_fuzz STATIC ${_fuzz_io_sources})
+target_include_directories(stereonav_io_fuzz PUBLIC ${_io_dir}/include)
+target_link_libraries(stereonav_io_fuzz PUBLIC stereonav_algo PRIVATE stereonav_warnings)
+target_compile_options(stereonav_io_fuzz PRIVATE -fsanitize=fuzzer-no-link,address,undefined
+                       -fno-sanitize-recover=undefined)
+
+add_executable(pcd_fuzz pcd_fuzz.cpp)
+target_link_libraries(pcd_fuzz PRIVATE stereonav_io_fuzz stereonav_warnings)
+target_compile_options(pcd_fuzz PRIVATE -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined)
+target_link_options(pcd_fuzz PRIVATE -fsanitize=fuzzer,address,undefined)

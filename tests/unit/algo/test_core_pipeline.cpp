@@ -1,0 +1,91 @@
+// The whole core pipeline on a synthetic stereo room: correct floor, obstacles found, and zero
+// heap allocations over 1000 steady-state frames.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "stereonav/algo/pipeline/core_pipeline.h"
+#include "stereonav/hal/alloc_guard.h"
+#include "stereonav/sim/synthetic_room.h"
+
+namespace stereonav {
+namespace {
+
+sim::SyntheticCloudConfig small_room(std::uint32_t w, std::uint32_t h) {
+  sim::SyntheticCloudConfig cfg;
+  cfg.camera.width = w;
+  cfg.camera.height = h;
+  cfg.camera.fx = cfg.camera.fy = 700.0f * static_cast<float>(w) / 1280.0f;
+  cfg.camera.cx = (static_cast<float>(w) - 1.0f) / 2.0f;
+  cfg.camera.cy = (static_cast<float>(h) - 1.0f) / 2.0f;
+  return cfg;
+}
+
+TEST(CorePipeline, FindsTheFloorOfASyntheticRoomAndItsObstacles) {
+  const sim::SyntheticCloudConfig cfg = small_room(640, 360);
+  PointCloud cloud(640 * 360);
+  sim::render_room_cloud(cfg, cloud);
+  CoreConfig cc;
+  ASSERT_EQ(validate(cc), nullptr);
+  CorePipeline p(cc);
+  const Status st = p.process(cloud.view(), optical_to_robot(cfg.extrinsics));
+  ASSERT_EQ(st, Status::kOk);
+  const CoreFrame& f = p.frame();
+  ASSERT_TRUE(f.floor.found);
+  // Robot frame with the true extrinsics: the floor is z = 0.
+  EXPECT_GT(f.floor.plane.n.z(), std::cos(deg_to_rad(0.5f)));
+  EXPECT_NEAR(f.floor.plane.d, 0.0f, 0.01f);
+  EXPECT_GT(f.split.obstacle_points, 100u);
+  EXPECT_GT(f.split.floor_points, 100u);
+  EXPECT_FALSE(f.degraded);
+  for (std::size_t i = 0; i < f.obstacle_points.size(); ++i) {
+    EXPECT_GE(f.obstacle_points.z()[i], 0.04f);
+    EXPECT_LE(f.obstacle_points.z()[i], 1.21f);
+  }
+}
+
+TEST(CorePipeline, FusedAndUnfusedModesAgree) {
+  const sim::SyntheticCloudConfig cfg = small_room(320, 180);
+  PointCloud cloud(320 * 180);
+  sim::render_room_cloud(cfg, cloud);
+  CoreConfig fused, unfused;
+  unfused.fuse_filter_voxel = false;
+  unfused.max_input_points = cloud.size();
+  CorePipeline a(fused), b(unfused);
+  const RigidTransform T = optical_to_robot(cfg.extrinsics);
+  ASSERT_EQ(a.process(cloud.view(), T), b.process(cloud.view(), T));
+  EXPECT_EQ(a.frame().voxel.voxels, b.frame().voxel.voxels);
+  EXPECT_EQ(a.frame().floor.inliers, b.frame().floor.inliers);
+  EXPECT_EQ(a.frame().split.obstacle_points, b.frame().split.obstacle_points);
+}
+
+TEST(CorePipeline, OneThousandSteadyStateFramesAllocateNothing) {
+  ASSERT_TRUE(hal::alloc_guard::active());
+  const sim::SyntheticCloudConfig cfg = small_room(320, 180);
+  PointCloud frames[2] = {PointCloud(320 * 180), PointCloud(320 * 180)};
+  sim::render_room_cloud(cfg, frames[0]);
+  sim::SyntheticCloudConfig other = cfg;
+  other.seed = 2;
+  other.extrinsics.pitch_rad += deg_to_rad(2.0f);
+  sim::render_room_cloud(other, frames[1]);
+  CorePipeline p(CoreConfig{});
+  const RigidTransform T = optical_to_robot(cfg.extrinsics);
+  p.process(frames[0].view(), T);  // the first frame may warm anything up
+  hal::alloc_guard::Scope guard;
+  std::uint32_t floors = 0;
+  for (int i = 0; i < 1000; ++i) {
+    p.process(frames[i % 2].view(), T);
+    floors += p.frame().floor.found ? 1u : 0u;
+  }
+  EXPECT_EQ(guard.allocations(), 0u);
+  EXPECT_EQ(floors, 1000u);
+}
+
+TEST(CorePipeline, InvalidConfigNamesTheField) {
+  CoreConfig c;
+  c.voxel.leaf_m = -1.0f;
+  EXPECT_STREQ(validate(c), "leaf_m");
+}
+
+}  // namespace
+}  // namespace stereonav
