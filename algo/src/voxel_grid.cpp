@@ -2,8 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstring>
 #include <limits>
+
+// add_block uses Eigen's packet layer (SSE on x86-64, NEON on Jetson) directly: the run
+// accumulators must stay in vector registers. PacketBlock<__m128> trips this GCC warning.
+#pragma GCC diagnostic ignored "-Wignored-attributes"
 
 namespace stereonav {
 namespace {
@@ -31,46 +34,33 @@ VoxelGrid::VoxelGrid(const VoxelGridConfig& c)
   shift_ = 64 - bits;
   slots_.reserve_at_init(std::size_t{1} << bits);
   slots_.resize(slots_.capacity());
-  for (Slot& s : slots_) s = Slot{kEmpty, kNone, 0};
-  sum_x_.reserve_at_init(c.max_voxels);
-  sum_y_.reserve_at_init(c.max_voxels);
-  sum_z_.reserve_at_init(c.max_voxels);
-  count_.reserve_at_init(c.max_voxels);
-  slot_of_.reserve_at_init(c.max_voxels);
+  for (Slot& s : slots_) s = Slot{kEmpty, 0.0f, 0.0f, 0.0f, 0};
+  used_.reserve_at_init(c.max_voxels);
 }
 
 void VoxelGrid::begin_frame() {
-  for (std::uint32_t s : slot_of_) slots_[s].key = kEmpty;
-  sum_x_.clear();
-  sum_y_.clear();
-  sum_z_.clear();
-  count_.clear();
-  slot_of_.clear();
+  for (std::uint32_t s : used_) slots_[s].key = kEmpty;
+  used_.clear();
   stats_ = VoxelStats{};
 }
 
-std::uint32_t VoxelGrid::find_or_insert(std::uint64_t key) {
+VoxelGrid::Slot* VoxelGrid::find_or_insert(std::uint64_t key) {
   const std::size_t mask = slots_.size() - 1;
-  std::size_t s = static_cast<std::size_t>((key * 0x9E3779B97F4A7C15ull) >> shift_);
+  std::size_t s = home_slot(key);
   for (;;) {
     Slot& slot = slots_[s];
-    if (slot.key == key) return slot.voxel;
+    if (slot.key == key) return &slot;
     if (slot.key == kEmpty) break;
     s = (s + 1) & mask;
   }
-  if (count_.full()) return kNone;
-  const auto v = static_cast<std::uint32_t>(count_.size());
-  slots_[s] = Slot{key, v, 0};
-  sum_x_.push_back(0.0f);
-  sum_y_.push_back(0.0f);
-  sum_z_.push_back(0.0f);
-  count_.push_back(0);
-  slot_of_.push_back(static_cast<std::uint32_t>(s));
-  return v;
+  if (used_.full()) return nullptr;
+  used_.push_back(static_cast<std::uint32_t>(s));
+  slots_[s] = Slot{key, 0.0f, 0.0f, 0.0f, 0};
+  return &slots_[s];
 }
 
 Status VoxelGrid::finish(PointCloud& out, VoxelStats& stats) const {
-  const std::size_t n = count_.size();
+  const std::size_t n = used_.size();
   stats = stats_;
   stats.voxels = static_cast<std::uint32_t>(n);
   if (out.resize(n) != Status::kOk) {
@@ -81,27 +71,17 @@ Status VoxelGrid::finish(PointCloud& out, VoxelStats& stats) const {
   float* oy = out.y();
   float* oz = out.z();
   for (std::size_t v = 0; v < n; ++v) {
+    const Slot& s = slots_[used_[v]];
     // Division, not a reciprocal multiply: the same rounding as PCL's centroid.
-    const float n_v = static_cast<float>(count_[v]);
-    ox[v] = sum_x_[v] / n_v;
-    oy[v] = sum_y_[v] / n_v;
-    oz[v] = sum_z_[v] / n_v;
+    const float n_v = static_cast<float>(s.n);
+    ox[v] = s.sx / n_v;
+    oy[v] = s.sy / n_v;
+    oz[v] = s.sz / n_v;
   }
   return stats.degraded() ? Status::kCapacityExceeded : Status::kOk;
 }
 
 namespace {
-
-// 1.0f when a == b, else 0.0f, by integer arithmetic only: GCC compiles (a == b) ? 1 : 0 on
-// the hot path into a branch, which mispredicts on alternating voxels.
-inline float unit_if_equal(std::uint64_t a, std::uint64_t b) {
-  const std::uint64_t diff = a ^ b;
-  const auto differ = static_cast<std::uint32_t>((diff | (0 - diff)) >> 63);  // 1 unless equal
-  const std::uint32_t bits = (differ - 1u) & 0x3f800000u;                      // 1.0f or +0.0f
-  float w;
-  std::memcpy(&w, &bits, sizeof w);
-  return w;
-}
 
 // By value, so the caller's accumulator never has its address taken and stays in a register
 // (a spilled accumulator turns the per-point add into a store-to-load chain).
@@ -121,32 +101,66 @@ void VoxelGrid::close_runs(RunPair& runs) {
 }
 
 void VoxelGrid::add_block(Block& blk, RunPair& runs) {
+  using Eigen::internal::Packet4f;
+  using Eigen::internal::padd;
+  using Eigen::internal::pset1;
+  using Eigen::internal::pand;
+  using Eigen::internal::pandnot;
+  using Eigen::internal::por;
+  using Eigen::internal::pset1frombits;
+  const std::size_t n = blk.n;  // a local: the parked stores below could alias blk.n
+  // Pad to a multiple of 4 with unused points: the loop below takes points four at a time.
+  for (std::size_t i = n; i < ((n + 3) & ~std::size_t{3}); ++i) {
+    blk.use[i] = 0;
+    blk.x[i] = blk.y[i] = blk.z[i] = 0.0f;
+    blk.ix[i] = blk.iy[i] = blk.iz[i] = 0;
+  }
   // Keys in their own loop: it widens to 64 bits and vectorises on its own.
-  for (std::size_t i = 0; i < blk.n; ++i) blk.key[i] = pack(blk.ix[i], blk.iy[i], blk.iz[i]);
-  // Both runs live in registers inside the loop. A point adds to A or B by weight, not by
-  // branch (GCC turns a select into a branch, which mispredicts on exactly the alternating
-  // pattern this is for); only a third key branches.
-  // Evicted runs are parked and added after the loop: no call inside it, so the accumulators
-  // stay in (caller-saved) vector registers instead of round-tripping through the stack.
+  for (std::size_t i = 0; i < n; ++i) blk.key[i] = pack(blk.ix[i], blk.iy[i], blk.iz[i]);
+
+  // Both runs live in vector registers as (x, y, z, count). A point adds to A or B by bit mask,
+  // not by branch, and a third voxel evicts B (parked, added to the table after the loop) without
+  // a branch either: the park is always written and only kept (parked += evict) when it happened.
+  // Runs flip between two voxels on a noisy floor and evict unpredictably as a row crosses
+  // voxels; branches there mispredict on nearly every point (measured: 2x slower).
+  static_assert(Eigen::internal::unpacket_traits<Packet4f>::size == 4, "needs 4-float SIMD packets");
   std::uint64_t ka = runs.key_a, kb = runs.key_b;
-  Eigen::Array4f a = runs.a, b = runs.b;
+  Packet4f a = Eigen::internal::ploadu<Packet4f>(runs.a.data());
+  Packet4f b = Eigen::internal::ploadu<Packet4f>(runs.b.data());
+  const Packet4f one = pset1<Packet4f>(1.0f);
   std::size_t parked = 0;
-  for (std::size_t i = 0; i < blk.n; ++i) {
-    if (blk.use[i] == 0) continue;
-    const std::uint64_t k = blk.key[i];
-    if (k != ka && k != kb) {
+  for (std::size_t i0 = 0; i0 < n; i0 += 4) {
+    // Four points from SoA to (x, y, z, 1) each, in registers (a scalar build of the vector
+    // would stall on store forwarding).
+    Eigen::internal::PacketBlock<Packet4f, 4> pts;
+    pts.packet[0] = Eigen::internal::pload<Packet4f>(blk.x + i0);
+    pts.packet[1] = Eigen::internal::pload<Packet4f>(blk.y + i0);
+    pts.packet[2] = Eigen::internal::pload<Packet4f>(blk.z + i0);
+    pts.packet[3] = one;
+    Eigen::internal::ptranspose(pts);
+    for (std::size_t j = 0; j < 4; ++j) {
+      const std::size_t i = i0 + j;
+      if (blk.use[i] == 0) continue;
+      const std::uint64_t k = blk.key[i];
+      const std::uint32_t differ_a = k != ka;
+      const std::uint32_t evict = differ_a & static_cast<std::uint32_t>(k != kb);
+      Eigen::internal::pstore(blk.parked_sum[parked], b);
       blk.parked_key[parked] = kb;
-      Eigen::Map<Eigen::Array4f, Eigen::Aligned16>(blk.parked_sum[parked]) = b;
-      ++parked;
-      kb = ka;
-      b = a;
-      ka = k;
-      a.setZero();
+      parked += evict;
+      // Arithmetic selects: GCC compiles `evict ? ka : kb` here into a branch, not a cmov.
+      const std::uint64_t keep_mask = std::uint64_t{evict} - 1;  // all ones unless evicting
+      kb = (kb & keep_mask) | (ka & ~keep_mask);
+      ka = (ka & keep_mask) | (k & ~keep_mask);
+      // Bit-mask selects (latency 1) rather than multiplies keep the run chains short.
+      const Packet4f em = pset1frombits<Packet4f>(0u - evict);  // all ones when evicting
+      b = por(pandnot(b, em), pand(a, em));
+      a = pandnot(a, em);
+      // The point joins A after an eviction or when it matches A; else it matches B.
+      const std::uint32_t to_a = 1u - (differ_a & (1u - evict));
+      const Packet4f am = pset1frombits<Packet4f>(0u - to_a);
+      a = padd(a, pand(pts.packet[j], am));
+      b = padd(b, pandnot(pts.packet[j], am));
     }
-    const Eigen::Array4f p = Eigen::Map<const Eigen::Array4f, Eigen::Aligned16>(blk.p[i]);
-    const Eigen::Array4f pa = p * unit_if_equal(k, ka);
-    a += pa;
-    b += p - pa;
   }
   for (std::size_t j = 0; j < parked; ++j) {
     const float* v = blk.parked_sum[j];
@@ -154,8 +168,8 @@ void VoxelGrid::add_block(Block& blk, RunPair& runs) {
   }
   runs.key_a = ka;
   runs.key_b = kb;
-  runs.a = a;
-  runs.b = b;
+  Eigen::internal::pstoreu(runs.a.data(), a);
+  Eigen::internal::pstoreu(runs.b.data(), b);
   // Counts ride in a float lane, exact below 2^24: flush long runs well before that.
   if (runs.a[3] > 8.0e6f || runs.b[3] > 8.0e6f) close_runs(runs);
 }
@@ -181,10 +195,9 @@ Status VoxelGrid::downsample(CloudView in, PointCloud& out, VoxelStats& stats) {
       blk.ix[i] = floor_to_int(in_key ? fx : 0.0f);
       blk.iy[i] = floor_to_int(in_key ? fy : 0.0f);
       blk.iz[i] = floor_to_int(in_key ? fz : 0.0f);
-      blk.p[i][0] = x;
-      blk.p[i][1] = y;
-      blk.p[i][2] = z;
-      blk.p[i][3] = 1.0f;
+      blk.x[i] = x;
+      blk.y[i] = y;
+      blk.z[i] = z;
       blk.use[i] = static_cast<std::int32_t>(finite & in_key);
       oor += static_cast<std::uint32_t>(finite & !in_key);
     }

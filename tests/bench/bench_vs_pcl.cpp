@@ -1,1 +1,251 @@
-int main() { return 0; }
+// stereonav's core stages side by side with PCL 1.x on the same input, in one process:
+// times (medians), heap allocations per frame, voxel counts and floor planes, with ratios.
+//   bench_vs_pcl [--repeat N] [--pcd FILE [--camera-height M] --camera-pitch DEG] [--max-floor-tilt DEG]
+//                [--voxel M]
+// Default input: the 1280×720 synthetic stereo room (board/sim), camera 0.8 m up, 12° down.
+#include <pcl/common/transforms.h>
+#include <pcl/filters/filter.h>
+#include <pcl/filters/passthrough.h>
+#include <pcl/filters/voxel_grid.h>
+#include <pcl/point_cloud.h>
+#include <pcl/point_types.h>
+#include <pcl/segmentation/sac_segmentation.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "stereonav/algo/filter/filter_voxel_pass.h"
+#include "stereonav/algo/segment/ransac_plane.h"
+#include "stereonav/hal/alloc_guard.h"
+#include "stereonav/io/pcd.h"
+#include "stereonav/sim/synthetic_room.h"
+
+namespace {
+
+using namespace stereonav;
+using Clock = std::chrono::steady_clock;
+
+struct Timing {
+  double median_ms = 0;
+  std::uint64_t allocations_per_run = 0;  // on the last run
+};
+
+Timing time_it(int repeat, const std::function<void()>& fn) {
+  fn();  // warm-up: first-touch of buffers
+  std::vector<double> ms;
+  std::uint64_t allocs = 0;
+  for (int i = 0; i < repeat; ++i) {
+    hal::alloc_guard::Scope guard;
+    const auto t0 = Clock::now();
+    fn();
+    const auto t1 = Clock::now();
+    allocs = guard.allocations();
+    ms.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
+  }
+  std::sort(ms.begin(), ms.end());
+  return Timing{ms[ms.size() / 2], allocs};
+}
+
+double angle_deg(Eigen::Vector3f a, Eigen::Vector3f b) {
+  return std::acos(std::min(1.0f, std::fabs(a.normalized().dot(b.normalized())))) * 57.29578;
+}
+
+pcl::PointCloud<pcl::PointXYZ>::Ptr to_pcl(CloudView v) {
+  pcl::PointCloud<pcl::PointXYZ>::Ptr c(new pcl::PointCloud<pcl::PointXYZ>);
+  c->resize(v.size);
+  c->width = v.width;
+  c->height = v.height;
+  c->is_dense = false;
+  for (std::size_t i = 0; i < v.size; ++i) (*c)[i] = pcl::PointXYZ(v.x[i], v.y[i], v.z[i]);
+  return c;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  int repeat = 15;
+  std::string pcd;
+  float pitch_deg = 12.0f, height_m = -1.0f, tilt_deg = 15.0f, leaf = 0.05f;
+  bool passthrough = true;
+  for (int i = 1; i + 1 < argc; i += 2) {
+    const std::string k = argv[i];
+    const char* v = argv[i + 1];
+    if (k == "--repeat") repeat = std::atoi(v);
+    else if (k == "--pcd") pcd = v;
+    else if (k == "--camera-pitch") pitch_deg = static_cast<float>(std::atof(v));
+    else if (k == "--camera-height") height_m = static_cast<float>(std::atof(v));
+    else if (k == "--max-floor-tilt") tilt_deg = static_cast<float>(std::atof(v));
+    else if (k == "--voxel") leaf = static_cast<float>(std::atof(v));
+    else {
+      std::fprintf(stderr, "unknown option %s\n", k.c_str());
+      return 2;
+    }
+  }
+
+  // Input: an organized optical-frame cloud and the extrinsics that take it to the robot frame.
+  PointCloud optical;
+  Extrinsics ext;
+  ext.pitch_rad = deg_to_rad(pitch_deg);
+  if (pcd.empty()) {
+    sim::SyntheticCloudConfig cfg;
+    optical.reserve_at_init(std::size_t{cfg.camera.width} * cfg.camera.height);
+    sim::render_room_cloud(cfg, optical);
+    ext = cfg.extrinsics;
+    pcd = "synthetic room 1280x720";
+  } else {
+    io::read_pcd(pcd, optical);
+    // Without a camera height there is no passthrough, as in `stereonav process`.
+    passthrough = height_m >= 0.0f;
+    ext.height_m = passthrough ? height_m : 0.0f;
+  }
+  const RigidTransform T = optical_to_robot(ext);
+
+  // The robot-frame copy, organized with NaN kept (so both sides see the same input).
+  PointCloud robot(optical.size());
+  robot.resize(optical.size(), optical.width(), optical.height());
+  for (std::size_t i = 0; i < optical.size(); ++i) {
+    const Eigen::Vector3f p = T.apply({optical.x()[i], optical.y()[i], optical.z()[i]});
+    robot.x()[i] = p.x();
+    robot.y()[i] = p.y();
+    robot.z()[i] = p.z();
+  }
+  std::size_t valid = 0;
+  for (std::size_t i = 0; i < optical.size(); ++i) valid += std::isfinite(optical.z()[i]) ? 1 : 0;
+
+  FilterConfig fc;
+  fc.passthrough = passthrough;
+  fc.min_range_m = 0.0f;     // PCL's chain has no range limit: keep every finite point
+  fc.max_range_m = 1.0e5f;
+  VoxelGridConfig vc;
+  vc.leaf_m = leaf;
+  vc.max_voxels = 1u << 21;
+  VoxelGrid grid(vc);
+  PointCloud ours_vox(vc.max_voxels);
+  FilterStats fs;
+  VoxelStats vs;
+
+  // ---- stereonav: filter + voxel, fused, from the optical cloud (transform included) ----
+  const Timing ours_opt = time_it(repeat, [&] {
+    filter_and_voxelize(optical.view(), T, fc, grid, ours_vox, fs, vs);
+  });
+  const std::uint32_t ours_voxels_optical = vs.voxels;
+  // ---- stereonav: the same on the robot-frame copy (identity transform) ----
+  const Timing ours_rob = time_it(repeat, [&] {
+    filter_and_voxelize(robot.view(), RigidTransform{}, fc, grid, ours_vox, fs, vs);
+  });
+  const std::uint32_t ours_voxels_robot = vs.voxels;
+
+  // ---- PCL: NaN removal + PassThrough + VoxelGrid on the robot-frame copy ----
+  const auto pcl_robot = to_pcl(robot.view());
+  pcl::PointCloud<pcl::PointXYZ>::Ptr no_nan(new pcl::PointCloud<pcl::PointXYZ>);
+  pcl::PointCloud<pcl::PointXYZ>::Ptr passed(new pcl::PointCloud<pcl::PointXYZ>);
+  pcl::PointCloud<pcl::PointXYZ>::Ptr pcl_vox(new pcl::PointCloud<pcl::PointXYZ>);
+  std::vector<int> idx;
+  const Timing pcl_filter = time_it(repeat, [&] {
+    pcl::removeNaNFromPointCloud(*pcl_robot, *no_nan, idx);
+    pcl::PointCloud<pcl::PointXYZ>::Ptr src = no_nan;
+    if (passthrough) {
+      pcl::PassThrough<pcl::PointXYZ> pass;
+      pass.setInputCloud(no_nan);
+      pass.setFilterFieldName("z");
+      pass.setFilterLimits(-fc.floor_tolerance_m, fc.ceiling_m);
+      pass.filter(*passed);
+      src = passed;
+    }
+    pcl::VoxelGrid<pcl::PointXYZ> vg;
+    vg.setInputCloud(src);
+    vg.setLeafSize(leaf, leaf, leaf);
+    vg.filter(*pcl_vox);
+  });
+  // PCL's transform, for reference (we fuse ours into the pass above).
+  const auto pcl_optical = to_pcl(optical.view());
+  pcl::PointCloud<pcl::PointXYZ> transformed;
+  Eigen::Affine3f A = Eigen::Affine3f::Identity();
+  A.linear() = T.R;
+  A.translation() = T.t;
+  const Timing pcl_transform = time_it(repeat, [&] { pcl::transformPointCloud(*pcl_optical, transformed, A); });
+
+  // ---- RANSAC floor on the same voxel cloud (PCL's), both sides ----
+  PointCloud seg_in(pcl_vox->size());
+  for (const auto& p : *pcl_vox) seg_in.push_back(p.x, p.y, p.z);
+  RansacConfig rc;
+  rc.max_tilt_rad = deg_to_rad(tilt_deg);
+  RansacPlane ransac(seg_in.size(), rc);
+  FloorFit fit;
+  const Timing ours_ransac = time_it(repeat, [&] { ransac.fit(seg_in.view(), fit); });
+
+  pcl::ModelCoefficients coeff;
+  pcl::PointIndices inliers;
+  const Timing pcl_ransac = time_it(repeat, [&] {
+    pcl::SACSegmentation<pcl::PointXYZ> seg;
+    seg.setOptimizeCoefficients(true);
+    seg.setModelType(pcl::SACMODEL_PERPENDICULAR_PLANE);
+    seg.setMethodType(pcl::SAC_RANSAC);
+    seg.setDistanceThreshold(rc.distance_threshold_m);
+    seg.setAxis(Eigen::Vector3f::UnitZ());
+    seg.setEpsAngle(rc.max_tilt_rad);
+    seg.setInputCloud(pcl_vox);
+    seg.segment(inliers, coeff);
+  });
+  Eigen::Vector3f pcl_n(0, 0, 1);
+  float pcl_d = 0;
+  if (coeff.values.size() == 4) {
+    pcl_n = Eigen::Vector3f(coeff.values[0], coeff.values[1], coeff.values[2]);
+    pcl_d = coeff.values[3] / pcl_n.norm();
+    pcl_n.normalize();
+    if (pcl_n.z() < 0) {
+      pcl_n = -pcl_n;
+      pcl_d = -pcl_d;
+    }
+  }
+  // Both planes back in the input file's frame.
+  const Plane ours_file = transform_plane(fit.plane, T.inverse());
+  const Plane pcl_file = transform_plane(Plane{pcl_n, pcl_d}, T.inverse());
+
+  const double filter_ratio = pcl_filter.median_ms / ours_opt.median_ms;
+  const double ransac_ratio = pcl_ransac.median_ms / ours_ransac.median_ms;
+  const double count_dev_robot =
+      100.0 * (static_cast<double>(ours_voxels_robot) - static_cast<double>(pcl_vox->size())) / pcl_vox->size();
+  const double count_dev_opt =
+      100.0 * (static_cast<double>(ours_voxels_optical) - static_cast<double>(pcl_vox->size())) / pcl_vox->size();
+
+  std::printf("input: %s, %zu points, %zu finite, leaf %.3f m, passthrough %s, %d repeats (medians)\n", pcd.c_str(),
+              optical.size(), valid, leaf, passthrough ? "on" : "off", repeat);
+  std::printf("filter+voxel  stereonav fused, optical input   %8.3f ms  allocs/frame %llu  voxels %u\n",
+              ours_opt.median_ms, static_cast<unsigned long long>(ours_opt.allocations_per_run), ours_voxels_optical);
+  std::printf("filter+voxel  stereonav fused, robot input     %8.3f ms  allocs/frame %llu  voxels %u\n",
+              ours_rob.median_ms, static_cast<unsigned long long>(ours_rob.allocations_per_run), ours_voxels_robot);
+  std::printf("filter+voxel  PCL NaN+PassThrough+VoxelGrid    %8.3f ms  allocs/frame %llu  voxels %zu\n",
+              pcl_filter.median_ms, static_cast<unsigned long long>(pcl_filter.allocations_per_run), pcl_vox->size());
+  std::printf("              (PCL transformPointCloud alone   %8.3f ms, not counted above)\n", pcl_transform.median_ms);
+  std::printf("ransac        stereonav                        %8.3f ms  allocs/frame %llu  inliers %u  hypotheses %u\n",
+              ours_ransac.median_ms, static_cast<unsigned long long>(ours_ransac.allocations_per_run), fit.inliers,
+              fit.hypotheses);
+  std::printf("ransac        PCL SACSegmentation (perp. plane) %7.3f ms  allocs/frame %llu  inliers %zu\n",
+              pcl_ransac.median_ms, static_cast<unsigned long long>(pcl_ransac.allocations_per_run),
+              inliers.indices.size());
+  std::printf("ratio PCL/stereonav: filter+voxel %.1fx, ransac %.1fx\n", filter_ratio, ransac_ratio);
+  std::printf("voxel count vs PCL: robot input %+.3f%%, optical input + extrinsics %+.3f%%\n", count_dev_robot,
+              count_dev_opt);
+  std::printf("floor (file frame): stereonav n=(%.4f %.4f %.4f) d=%.4f | PCL n=(%.4f %.4f %.4f) d=%.4f | "
+              "angle %.3f deg, d diff %.4f m\n",
+              ours_file.n.x(), ours_file.n.y(), ours_file.n.z(), ours_file.d, pcl_file.n.x(), pcl_file.n.y(),
+              pcl_file.n.z(), pcl_file.d, angle_deg(ours_file.n, pcl_file.n), std::fabs(ours_file.d - pcl_file.d));
+  std::printf("{\"input\":\"%s\",\"ours_filter_voxel_ms\":%.4f,\"pcl_filter_voxel_ms\":%.4f,\"filter_ratio\":%.2f,"
+              "\"ours_ransac_ms\":%.4f,\"pcl_ransac_ms\":%.4f,\"ransac_ratio\":%.2f,\"ours_voxels_robot\":%u,"
+              "\"ours_voxels_optical\":%u,\"pcl_voxels\":%zu,\"plane_angle_deg\":%.4f,\"plane_d_diff_m\":%.5f,"
+              "\"ours_allocs_per_frame\":%llu,\"pcl_allocs_per_frame\":%llu}\n",
+              pcd.c_str(), ours_opt.median_ms, pcl_filter.median_ms, filter_ratio, ours_ransac.median_ms,
+              pcl_ransac.median_ms, ransac_ratio, ours_voxels_robot, ours_voxels_optical, pcl_vox->size(),
+              angle_deg(ours_file.n, pcl_file.n), std::fabs(ours_file.d - pcl_file.d),
+              static_cast<unsigned long long>(ours_opt.allocations_per_run + ours_ransac.allocations_per_run),
+              static_cast<unsigned long long>(pcl_filter.allocations_per_run + pcl_ransac.allocations_per_run));
+  return 0;
+}

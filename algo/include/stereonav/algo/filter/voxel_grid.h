@@ -73,28 +73,29 @@ class VoxelGrid {
   // Adds a run's sums (no-op for an empty run). False when refused (its points are counted).
   bool add_run(const Run& r) {
     if (r.n == 0) return true;
-    const std::uint32_t v = find_or_insert(r.key);
-    if (v == kNone) {
+    Slot* slot = find_or_insert(r.key);
+    if (slot == nullptr) {
       stats_.overflow_points += r.n;
       return false;
     }
-    sum_x_[v] += r.sx;
-    sum_y_[v] += r.sy;
-    sum_z_[v] += r.sz;
-    count_[v] += r.n;
+    slot->sx += r.sx;
+    slot->sy += r.sy;
+    slot->sz += r.sz;
+    slot->n += r.n;
     return true;
   }
 
-  // A block of points prepared by a vectorised loop: robot-frame points as (x, y, z, 1) — the
-  // fourth lane counts — with their voxel indices, and a use flag (0: skip the point).
+  // A block of points prepared by a vectorised loop: robot-frame points (SoA) with their voxel
+  // indices and a use flag (0: skip the point).
   struct Block {
     static constexpr std::size_t kSize = 256;  // points; the scratch stays in L1
-    alignas(16) float p[kSize][4];
+    alignas(16) float x[kSize], y[kSize], z[kSize];  // metres
     alignas(16) std::int32_t ix[kSize], iy[kSize], iz[kSize];
     alignas(16) std::int32_t use[kSize];
+    static_assert(kSize % 4 == 0, "add_block takes points four at a time");
     alignas(16) std::uint64_t key[kSize];
-    alignas(16) float parked_sum[kSize][4];  // runs evicted while adding this block
-    std::uint64_t parked_key[kSize];
+    alignas(16) float parked_sum[kSize + 1][4];  // runs evicted while adding this block (+1: the
+    std::uint64_t parked_key[kSize + 1];         // branch-free park always writes one slot ahead)
     std::size_t n = 0;
   };
 
@@ -147,27 +148,30 @@ class VoxelGrid {
   Status downsample(CloudView in, PointCloud& out, VoxelStats& stats);
 
   float inverse_leaf() const { return inv_leaf_; }
-  std::uint32_t voxel_count() const { return static_cast<std::uint32_t>(count_.size()); }
+  std::uint32_t voxel_count() const { return static_cast<std::uint32_t>(used_.size()); }
   std::size_t table_slots() const { return slots_.size(); }
 
  private:
-  static constexpr std::uint32_t kNone = ~std::uint32_t{0};
-  struct Slot {
+  // A voxel lives entirely in its slot (key and sums in one cache line), so adding a run costs
+  // one memory access, not one per field.
+  struct alignas(32) Slot {
     std::uint64_t key;
-    std::uint32_t voxel;
-    std::uint32_t pad;
+    float sx, sy, sz;  // metres, summed as PCL does (float)
+    std::uint32_t n;   // points
   };
-  static_assert(sizeof(Slot) == 16, "four slots per cache line");
+  static_assert(sizeof(Slot) == 32, "two slots per cache line, never straddling one");
 
-  std::uint32_t find_or_insert(std::uint64_t key);
+  Slot* find_or_insert(std::uint64_t key);
+  // Fibonacci hashing: the top bits of key × 2^64/φ.
+  std::size_t home_slot(std::uint64_t key) const {
+    return static_cast<std::size_t>((key * 0x9E3779B97F4A7C15ull) >> shift_);
+  }
 
   VoxelGridConfig config_;
   float inv_leaf_;
   std::uint32_t shift_;  // 64 - log2(table slots)
   FixedVector<Slot> slots_;
-  FixedVector<float> sum_x_, sum_y_, sum_z_;
-  FixedVector<std::uint32_t> count_;
-  FixedVector<std::uint32_t> slot_of_;  // voxel → its slot, to clear only what was used
+  FixedVector<std::uint32_t> used_;  // slots in first-use order: the output order, and what to clear
   VoxelStats stats_;
 };
 
