@@ -1,10 +1,21 @@
 #include "cli_args.h"
 
+#include <cctype>
 #include <cerrno>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 
 namespace stereonav::app {
+namespace {
+
+std::string format_bound(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", v);
+  return buf;
+}
+
+}  // namespace
 
 CliArgs::CliArgs(int argc, char** argv, int first, const std::vector<OptionSpec>& specs) {
   for (int i = first; i < argc; ++i) {
@@ -49,15 +60,28 @@ std::optional<double> CliArgs::number(const std::string& name, double min, doubl
   if (!s) return std::nullopt;
   errno = 0;
   char* end = nullptr;
-  const double v = std::strtod(s->c_str(), &end);
-  if (s->empty() || end != s->c_str() + s->size() || errno == ERANGE || !std::isfinite(v)) {
+  const bool starts_ok = !s->empty() && std::isspace(static_cast<unsigned char>((*s)[0])) == 0;
+  const double v = starts_ok ? std::strtod(s->c_str(), &end) : 0.0;
+  if (!starts_ok || end != s->c_str() + s->size() || !std::isfinite(v)) {
     throw UsageError("option --" + name + ": '" + *s + "' is not a number");
   }
+  if (errno == ERANGE) throw UsageError("option --" + name + ": '" + *s + "' is out of the representable range");
   if (v < min || v > max) {
-    throw UsageError("option --" + name + ": " + *s + " is outside [" + std::to_string(min) + ", " +
-                     std::to_string(max) + "]");
+    throw UsageError("option --" + name + ": " + *s + " is outside [" + format_bound(min) + ", " + format_bound(max) + "]");
   }
   return v;
+}
+
+std::optional<std::int64_t> CliArgs::integer(const std::string& name, std::int64_t min, std::int64_t max) const {
+  const auto v = number(name, static_cast<double>(min), static_cast<double>(max));
+  if (!v) return std::nullopt;
+  if (std::floor(*v) != *v) throw UsageError("option --" + name + ": '" + *str(name) + "' is not a whole number");
+  return static_cast<std::int64_t>(*v);
+}
+
+std::int64_t CliArgs::integer_or(const std::string& name, std::int64_t fallback, std::int64_t min,
+                                 std::int64_t max) const {
+  return integer(name, min, max).value_or(fallback);
 }
 
 double CliArgs::number_or(const std::string& name, double fallback, double min, double max) const {

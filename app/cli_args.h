@@ -2,6 +2,7 @@
 // options the subcommand declares, with errors that name the option.
 #pragma once
 
+#include <cstdint>
 #include <map>
 #include <optional>
 #include <stdexcept>
@@ -30,6 +31,9 @@ class CliArgs {
   // Numbers must parse completely and be finite; `min`/`max` bound them (UsageError otherwise).
   std::optional<double> number(const std::string& name, double min, double max) const;
   double number_or(const std::string& name, double fallback, double min, double max) const;
+  // Whole numbers: a fraction ("2.5") is an error, not truncated.
+  std::optional<std::int64_t> integer(const std::string& name, std::int64_t min, std::int64_t max) const;
+  std::int64_t integer_or(const std::string& name, std::int64_t fallback, std::int64_t min, std::int64_t max) const;
 
  private:
   std::map<std::string, std::string> values_;

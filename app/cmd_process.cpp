@@ -90,6 +90,11 @@ int cmd_process(int argc, char** argv) {
   const std::string frame = args.str_or("frame", "optical");
   if (frame != "optical" && frame != "robot") throw UsageError("--frame must be 'optical' or 'robot', not '" + frame + "'");
   const bool optical = frame == "optical";
+  if (!optical) {
+    for (const char* opt : {"camera-height", "camera-pitch", "camera-roll", "camera-yaw"}) {
+      if (args.has(opt)) throw UsageError(std::string("--") + opt + " applies to --frame optical only");
+    }
+  }
 
   CoreConfig cfg;
   const auto height = args.number("camera-height", 0.0, 100.0);
@@ -107,15 +112,16 @@ int cmd_process(int argc, char** argv) {
   cfg.filter.min_range_m = static_cast<float>(args.number_or("min-range", cfg.filter.min_range_m, 0.0, 1e6));
   cfg.filter.max_range_m = static_cast<float>(args.number_or("max-range", cfg.filter.max_range_m, 0.0, 1e6));
   cfg.voxel.leaf_m = static_cast<float>(args.number_or("voxel", cfg.voxel.leaf_m, 0.0, 100.0));
-  cfg.voxel.max_voxels = static_cast<std::uint32_t>(args.number_or("max-voxels", cfg.voxel.max_voxels, 1.0, 1 << 26));
+  cfg.voxel.max_voxels = static_cast<std::uint32_t>(args.integer_or("max-voxels", cfg.voxel.max_voxels, 1, 1 << 26));
   cfg.ransac.max_tilt_rad =
       deg_to_rad(static_cast<float>(args.number_or("max-floor-tilt", rad_to_deg(cfg.ransac.max_tilt_rad), 0.0, 89.9)));
   cfg.ransac.distance_threshold_m =
       static_cast<float>(args.number_or("distance-threshold", cfg.ransac.distance_threshold_m, 0.0, 10.0));
-  cfg.ransac.seed = static_cast<std::uint64_t>(args.number_or("seed", static_cast<double>(cfg.ransac.seed), 0.0, 1e15));
+  cfg.ransac.seed = static_cast<std::uint64_t>(
+      args.integer_or("seed", static_cast<std::int64_t>(cfg.ransac.seed), 0, std::int64_t{1} << 53));
   cfg.obstacle.min_obstacle_height_m =
       static_cast<float>(args.number_or("min-obstacle-height", cfg.obstacle.min_obstacle_height_m, 0.0, 10.0));
-  const auto repeat = static_cast<std::size_t>(args.number_or("repeat", 1.0, 1.0, 1e6));
+  const auto repeat = static_cast<std::size_t>(args.integer_or("repeat", 1, 1, 1000000));
   const bool json = args.has("json");
 
   PointCloud cloud;

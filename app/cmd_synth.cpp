@@ -34,8 +34,8 @@ int cmd_synth(int argc, char** argv) {
   const auto out = args.str("out");
   if (!out) throw UsageError("--out FILE.pcd is required");
   sim::SyntheticCloudConfig cfg;
-  const double width = args.number_or("width", cfg.camera.width, 1, 8192);
-  const double height = args.number_or("height", cfg.camera.height, 1, 8192);
+  const auto width = static_cast<double>(args.integer_or("width", cfg.camera.width, 1, 8192));
+  const auto height = static_cast<double>(args.integer_or("height", cfg.camera.height, 1, 8192));
   // Keep the 1280x720 field of view at other resolutions.
   const double scale = width / 1280.0;
   cfg.camera.width = static_cast<std::uint32_t>(width);
@@ -48,7 +48,8 @@ int cmd_synth(int argc, char** argv) {
       deg_to_rad(static_cast<float>(args.number_or("camera-pitch", rad_to_deg(cfg.extrinsics.pitch_rad), -60, 80)));
   cfg.disparity_noise_px = static_cast<float>(args.number_or("noise", cfg.disparity_noise_px, 0, 10));
   cfg.hole_fraction = static_cast<float>(args.number_or("holes", cfg.hole_fraction, 0, 1));
-  cfg.seed = static_cast<std::uint64_t>(args.number_or("seed", static_cast<double>(cfg.seed), 0, 1e15));
+  cfg.seed = static_cast<std::uint64_t>(args.integer_or("seed", static_cast<std::int64_t>(cfg.seed), 0,
+                                                       std::int64_t{1} << 53));
   const std::string enc = args.str_or("encoding", "binary_compressed");
   io::PcdEncoding encoding;
   if (enc == "ascii") {

@@ -18,6 +18,8 @@ class JsonWriter {
   JsonWriter& value(const char* key, std::int64_t v);
   JsonWriter& value(const char* key, bool v);
   JsonWriter& value(const char* key, const std::string& v);
+  // Without this, a string literal would convert to bool and print `true`.
+  JsonWriter& value(const char* key, const char* v) { return value(key, std::string(v)); }
   JsonWriter& null(const char* key);
   const std::string& str() const { return out_; }
 

@@ -2,6 +2,8 @@
 // docs/formats-pcd.md.
 #include "stereonav/io/pcd.h"
 
+#include <sys/stat.h>
+
 #include <cerrno>
 #include <charconv>
 #include <cstdio>
@@ -497,9 +499,13 @@ PcdInfo read_pcd(const std::string& path, PointCloud& out) {
   std::FILE* f = std::fopen(path.c_str(), "rb");
   if (f == nullptr) throw PcdError(path + ": cannot open: " + std::strerror(errno));
   std::unique_ptr<std::FILE, int (*)(std::FILE*)> closer(f, &std::fclose);
+  // fopen succeeds on a directory, whose "size" is then garbage: refuse anything but a file or pipe.
+  struct stat st {};
+  if (fstat(fileno(f), &st) != 0) throw PcdError(path + ": cannot stat: " + std::strerror(errno));
+  if (S_ISDIR(st.st_mode)) throw PcdError(path + ": is a directory, not a PCD file");
   std::vector<std::uint8_t> bytes;
   long len = -1;
-  if (std::fseek(f, 0, SEEK_END) == 0) {
+  if (S_ISREG(st.st_mode) && std::fseek(f, 0, SEEK_END) == 0) {
     len = std::ftell(f);
     std::rewind(f);
   }
