@@ -34,7 +34,7 @@ VoxelGrid::VoxelGrid(const VoxelGridConfig& c)
   shift_ = 64 - bits;
   slots_.reserve_at_init(std::size_t{1} << bits);
   slots_.resize(slots_.capacity());
-  for (Slot& s : slots_) s = Slot{kEmpty, 0.0f, 0.0f, 0.0f, 0};
+  for (Slot& s : slots_) s = Slot{{0.0f, 0.0f, 0.0f, 0.0f}, kEmpty, 0};
   used_.reserve_at_init(c.max_voxels);
 }
 
@@ -55,7 +55,7 @@ VoxelGrid::Slot* VoxelGrid::find_or_insert(std::uint64_t key) {
   }
   if (used_.full()) return nullptr;
   used_.push_back(static_cast<std::uint32_t>(s));
-  slots_[s] = Slot{key, 0.0f, 0.0f, 0.0f, 0};
+  slots_[s] = Slot{{0.0f, 0.0f, 0.0f, 0.0f}, key, 0};
   return &slots_[s];
 }
 
@@ -73,30 +73,17 @@ Status VoxelGrid::finish(PointCloud& out, VoxelStats& stats) const {
   for (std::size_t v = 0; v < n; ++v) {
     const Slot& s = slots_[used_[v]];
     // Division, not a reciprocal multiply: the same rounding as PCL's centroid.
-    const float n_v = static_cast<float>(s.n);
-    ox[v] = s.sx / n_v;
-    oy[v] = s.sy / n_v;
-    oz[v] = s.sz / n_v;
+    const float n_v = s.sum[3];
+    ox[v] = s.sum[0] / n_v;
+    oy[v] = s.sum[1] / n_v;
+    oz[v] = s.sum[2] / n_v;
   }
   return stats.degraded() ? Status::kCapacityExceeded : Status::kOk;
 }
 
-namespace {
-
-// By value, so the caller's accumulator never has its address taken and stays in a register
-// (a spilled accumulator turns the per-point add into a store-to-load chain).
-VoxelGrid::Run run_of(std::uint64_t key, Eigen::Array4f sums) {
-  alignas(16) float v[4];
-  Eigen::Map<Eigen::Array4f, Eigen::Aligned16> out(v);
-  out = sums;
-  return VoxelGrid::Run{key, v[0], v[1], v[2], static_cast<std::uint32_t>(v[3])};
-}
-
-}  // namespace
-
 void VoxelGrid::close_runs(RunPair& runs) {
-  add_run(run_of(runs.key_b, runs.b));
-  add_run(run_of(runs.key_a, runs.a));
+  add_sums(runs.key_b, runs.b);
+  add_sums(runs.key_a, runs.a);
   runs = RunPair{};
 }
 
@@ -125,8 +112,8 @@ void VoxelGrid::add_block(Block& blk, RunPair& runs) {
   // voxels; branches there mispredict on nearly every point (measured: 2x slower).
   static_assert(Eigen::internal::unpacket_traits<Packet4f>::size == 4, "needs 4-float SIMD packets");
   std::uint64_t ka = runs.key_a, kb = runs.key_b;
-  Packet4f a = Eigen::internal::ploadu<Packet4f>(runs.a.data());
-  Packet4f b = Eigen::internal::ploadu<Packet4f>(runs.b.data());
+  Packet4f a = Eigen::internal::pload<Packet4f>(runs.a);
+  Packet4f b = Eigen::internal::pload<Packet4f>(runs.b);
   const Packet4f one = pset1<Packet4f>(1.0f);
   std::size_t parked = 0;
   for (std::size_t i0 = 0; i0 < n; i0 += 4) {
@@ -162,19 +149,19 @@ void VoxelGrid::add_block(Block& blk, RunPair& runs) {
       b = padd(b, pandnot(pts.packet[j], am));
     }
   }
-  for (std::size_t j = 0; j < parked; ++j) {
-    const float* v = blk.parked_sum[j];
-    add_run(Run{blk.parked_key[j], v[0], v[1], v[2], static_cast<std::uint32_t>(v[3])});
-  }
+  for (std::size_t j = 0; j < parked; ++j) add_sums(blk.parked_key[j], blk.parked_sum[j]);
   runs.key_a = ka;
   runs.key_b = kb;
-  Eigen::internal::pstoreu(runs.a.data(), a);
-  Eigen::internal::pstoreu(runs.b.data(), b);
-  // Counts ride in a float lane, exact below 2^24: flush long runs well before that.
-  if (runs.a[3] > 8.0e6f || runs.b[3] > 8.0e6f) close_runs(runs);
+  Eigen::internal::pstore(runs.a, a);
+  Eigen::internal::pstore(runs.b, b);
 }
 
 Status VoxelGrid::downsample(CloudView in, PointCloud& out, VoxelStats& stats) {
+  if (in.size > kMaxFramePoints) {
+    stats = VoxelStats{};
+    out.clear();
+    return Status::kInvalidArgument;
+  }
   // The same block path as the fused pass, so both give bit-identical sums.
   Block blk;
   begin_frame();

@@ -77,5 +77,17 @@ TEST(FilterVoxelPass, HugeTranslationPointsAreCountedOutOfRange) {
   EXPECT_EQ(vs.voxels, 0u);
 }
 
+TEST(FilterVoxelPass, FrameLargerThanTheExactCountLimitIsRefusedUnread) {
+  float one = 1.0f;
+  CloudView huge{&one, &one, &one, VoxelGrid::kMaxFramePoints + 1, 1, 1};  // never dereferenced past [0]
+  VoxelGrid grid(VoxelGridConfig{0.05f, 16});
+  PointCloud out(16);
+  FilterStats fs;
+  VoxelStats vs;
+  EXPECT_EQ(filter_and_voxelize(huge, RigidTransform{}, FilterConfig{}, grid, out, fs, vs), Status::kInvalidArgument);
+  EXPECT_EQ(grid.downsample(huge, out, vs), Status::kInvalidArgument);
+  EXPECT_EQ(vs.voxels, 0u);
+}
+
 }  // namespace
 }  // namespace stereonav

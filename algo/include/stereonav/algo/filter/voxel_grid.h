@@ -33,6 +33,9 @@ class VoxelGrid {
   static constexpr std::int32_t kKeyBits = 21;  // per axis: ±2^20 voxels (±52 km at 5 cm)
   static constexpr std::int32_t kKeyBias = 1 << (kKeyBits - 1);
   static constexpr std::uint64_t kEmpty = ~std::uint64_t{0};  // never a packed key (63 bits max)
+  // Counts are summed in float beside the coordinates (one vector add); they are exact below
+  // 2^24, so a frame may hold at most that many points (larger frames are refused).
+  static constexpr std::size_t kMaxFramePoints = std::size_t{1} << 24;
 
   explicit VoxelGrid(const VoxelGridConfig& c);
 
@@ -48,40 +51,21 @@ class VoxelGrid {
       ++stats_.out_of_range_points;
       return false;
     }
-    return add_indexed(pack(ix, iy, iz), x, y, z);
+    alignas(16) const float sums[4] = {x, y, z, 1.0f};
+    return add_sums(pack(ix, iy, iz), sums);
   }
 
-  // A run of consecutive points in one voxel, summed by the caller (the fused pass) and added
-  // to the table at once.
-  struct Run {
-    std::uint64_t key = kEmpty;
-    float sx = 0.0f, sy = 0.0f, sz = 0.0f;
-    std::uint32_t n = 0;
-    void start(std::uint64_t k) {
-      key = k;
-      sx = sy = sz = 0.0f;
-      n = 0;
-    }
-    void add(float x, float y, float z) {
-      sx += x;
-      sy += y;
-      sz += z;
-      ++n;
-    }
-  };
-
-  // Adds a run's sums (no-op for an empty run). False when refused (its points are counted).
-  bool add_run(const Run& r) {
-    if (r.n == 0) return true;
-    Slot* slot = find_or_insert(r.key);
+  // Adds the sums (x, y, z, count) of points in one voxel; a zero count is a no-op. False when
+  // the table is full: the points are counted as overflow. `sums` is 16-byte aligned.
+  bool add_sums(std::uint64_t key, const float* sums) {
+    if (sums[3] == 0.0f) return true;
+    Slot* slot = find_or_insert(key);
     if (slot == nullptr) {
-      stats_.overflow_points += r.n;
+      stats_.overflow_points += static_cast<std::uint64_t>(sums[3]);
       return false;
     }
-    slot->sx += r.sx;
-    slot->sy += r.sy;
-    slot->sz += r.sz;
-    slot->n += r.n;
+    Eigen::Map<Eigen::Array4f, Eigen::Aligned16>(slot->sum) +=
+        Eigen::Map<const Eigen::Array4f, Eigen::Aligned16>(sums);
     return true;
   }
 
@@ -105,21 +89,14 @@ class VoxelGrid {
   // mispredicted branch per point.
   struct RunPair {
     std::uint64_t key_a = kEmpty, key_b = kEmpty;
-    Eigen::Array4f a = Eigen::Array4f::Zero(), b = Eigen::Array4f::Zero();
+    alignas(16) float a[4] = {0, 0, 0, 0};
+    alignas(16) float b[4] = {0, 0, 0, 0};
   };
 
   // Adds the points of a prepared block, continuing (and leaving open) `runs`.
   void add_block(Block& block, RunPair& runs);
   // Flushes both runs into the table (end of frame).
   void close_runs(RunPair& runs);
-
-  // One point with its voxel key already computed.
-  bool add_indexed(std::uint64_t key, float x, float y, float z) {
-    Run r;
-    r.start(key);
-    r.add(x, y, z);
-    return add_run(r);
-  }
 
   // floor(p * inv_leaf) per axis, exactly as std::floor for |v| < 2^31; false when out of key range.
   bool index_of(float x, float y, float z, std::int32_t& ix, std::int32_t& iy, std::int32_t& iz) const {
@@ -155,9 +132,9 @@ class VoxelGrid {
   // A voxel lives entirely in its slot (key and sums in one cache line), so adding a run costs
   // one memory access, not one per field.
   struct alignas(32) Slot {
+    float sum[4];  // x, y, z in metres (summed in float, as PCL does), and the point count
     std::uint64_t key;
-    float sx, sy, sz;  // metres, summed as PCL does (float)
-    std::uint32_t n;   // points
+    std::uint64_t unused;
   };
   static_assert(sizeof(Slot) == 32, "two slots per cache line, never straddling one");
 

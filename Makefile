@@ -1,0 +1,49 @@
+# Thin wrapper over CMake presets (as PX4's Makefile is). Every target installs what is missing first.
+#   make demo   build and run the main job on its embedded default (synthetic scene)
+#   make test   build and run the whole test suite (release, then ASan + UBSan)
+#   make bench  benchmarks, with the PCL side-by-side (installs libpcl-dev)
+JOBS ?= $(shell nproc 2>/dev/null || echo 2)
+RELEASE := build/host-release
+DEBUG := build/host-debug
+DEMO_DIR := $(RELEASE)/demo
+
+.PHONY: all deps deps-bench build build-debug demo test test-release test-debug bench clean
+
+all: build
+
+deps:
+	@toolchains/install-deps.sh
+
+deps-bench:
+	@toolchains/install-deps.sh --bench
+
+build: deps
+	cmake --preset host-release
+	cmake --build --preset host-release -j $(JOBS)
+
+build-debug: deps
+	cmake --preset host-debug
+	cmake --build --preset host-debug -j $(JOBS)
+
+# Until the simulator lands, the embedded default is the core pipeline on a synthetic stereo room.
+demo: build
+	@mkdir -p $(DEMO_DIR)
+	$(RELEASE)/app/stereonav synth --out $(DEMO_DIR)/room.pcd
+	$(RELEASE)/app/stereonav process --pcd $(DEMO_DIR)/room.pcd --camera-height 0.8 --camera-pitch 12 --repeat 20
+	$(RELEASE)/app/stereonav process --pcd $(DEMO_DIR)/room.pcd --camera-height 0.8 --camera-pitch 12 --repeat 20 --json
+
+test-release: build
+	ctest --preset host-release -j $(JOBS)
+
+test-debug: build-debug
+	ctest --preset host-debug -j $(JOBS)
+
+test: test-release test-debug
+
+bench: deps-bench build
+	$(RELEASE)/tests/bench/bench_core --benchmark_min_time=0.5
+	@if [ -x $(RELEASE)/tests/bench/bench_vs_pcl ]; then $(RELEASE)/tests/bench/bench_vs_pcl --repeat 21; \
+	else echo "bench_vs_pcl not built (PCL not found)"; fi
+
+clean:
+	rm -rf build
