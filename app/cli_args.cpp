@@ -11,7 +11,7 @@ namespace {
 
 std::string format_bound(double v) {
   char buf[32];
-  std::snprintf(buf, sizeof buf, "%g", v);
+  std::snprintf(buf, sizeof buf, "%.16g", v);
   return buf;
 }
 

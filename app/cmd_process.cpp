@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cstdio>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -58,17 +59,28 @@ double median_ms(std::vector<std::int64_t> v) {
   return mid / 1.0e6;
 }
 
-// Which command-line option sets each validated config field, for error messages.
-std::string option_for_field(const std::string& field) {
-  static const std::pair<const char*, const char*> kMap[] = {
-      {"leaf_m", "--voxel"}, {"max_voxels", "--max-voxels"}, {"ceiling_m", "--ceiling"},
-      {"floor_tolerance_m", "--floor-tolerance"}, {"max_tilt_rad", "--max-floor-tilt"},
-      {"distance_threshold_m", "--distance-threshold"}, {"min_obstacle_height_m", "--min-obstacle-height"},
-      {"min_range_m", "--min-range"}, {"max_range_m", "--max-range"}};
-  for (const auto& [f, opt] : kMap) {
-    if (field == f) return opt;
+// The option that sets each validated config field, and the rule it broke, for error messages.
+std::string explain(const ConfigError& e) {
+  struct Rule {
+    const char* section;
+    const char* field;
+    const char* message;
+  };
+  static const Rule kRules[] = {
+      {"filter", "min_range_m", "--min-range must be >= 0 m"},
+      {"filter", "max_range_m", "--max-range must exceed --min-range and be below 1e6 m"},
+      {"filter", "ceiling_m", "--ceiling must be in (0, 1000) m"},
+      {"filter", "floor_tolerance_m", "--floor-tolerance must be in [0, 1000) m"},
+      {"voxel", "leaf_m", "--voxel must be in [0.0001, 100] m"},
+      {"voxel", "max_voxels", "--max-voxels must be in [1, 67108864]"},
+      {"ransac", "distance_threshold_m", "--distance-threshold must be in (0, 10) m"},
+      {"ransac", "max_tilt_rad", "--max-floor-tilt must be in [0, 90) degrees"},
+      {"obstacle", "min_obstacle_height_m", "--min-obstacle-height must be in [0, 10) m"},
+      {"obstacle", "ceiling_m", "--ceiling must exceed --min-obstacle-height"}};
+  for (const Rule& r : kRules) {
+    if (std::string(e.section) == r.section && std::string(e.field) == r.field) return r.message;
   }
-  return field;
+  return std::string("configuration field ") + e.section + "." + e.field + " is out of range";
 }
 
 }  // namespace
@@ -128,7 +140,7 @@ int cmd_process(int argc, char** argv) {
   const io::PcdInfo info = io::read_pcd(*path, cloud);
   cfg.fuse_filter_voxel = !args.has("unfused");
   cfg.max_input_points = std::max<std::size_t>(cloud.size(), 1);
-  if (const char* bad = validate(cfg)) throw UsageError(option_for_field(bad) + " is out of range");
+  if (const ConfigError bad = validate(cfg)) throw UsageError(explain(bad));
 
   const RigidTransform to_robot = optical ? optical_to_robot(ext) : RigidTransform{};
   CorePipeline pipeline(cfg);
@@ -154,7 +166,12 @@ int cmd_process(int argc, char** argv) {
     }
     total_ns.push_back(total);
   }
-  if (status == Status::kInvalidArgument) throw UsageError("the filter configuration is invalid");
+  // The config was validated above and the PCD reader caps the size, so this means a frame over
+  // the pipeline's point limit.
+  if (status == Status::kInvalidArgument) {
+    throw std::runtime_error("the cloud has more points than one frame may hold (" +
+                             std::to_string(VoxelGrid::kMaxFramePoints) + ")");
+  }
 
   const CoreFrame& f = pipeline.frame();
   const Plane floor_in_file = transform_plane(f.floor.plane, to_robot.inverse());

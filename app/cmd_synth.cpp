@@ -36,7 +36,7 @@ int cmd_synth(int argc, char** argv) {
   sim::SyntheticCloudConfig cfg;
   const auto width = static_cast<double>(args.integer_or("width", cfg.camera.width, 1, 8192));
   const auto height = static_cast<double>(args.integer_or("height", cfg.camera.height, 1, 8192));
-  // Keep the 1280x720 field of view at other resolutions.
+  // Keep the 1280x720 horizontal field of view at other widths (fx = fy scale with the width).
   const double scale = width / 1280.0;
   cfg.camera.width = static_cast<std::uint32_t>(width);
   cfg.camera.height = static_cast<std::uint32_t>(height);

@@ -20,13 +20,13 @@ struct ScopedStage {
 
 }  // namespace
 
-const char* validate(const CoreConfig& c) {
-  if (const char* f = validate(c.filter)) return f;
-  if (const char* f = validate(c.voxel)) return f;
-  if (const char* f = validate(c.ransac)) return f;
-  if (const char* f = validate(c.obstacle)) return f;
-  if (!c.fuse_filter_voxel && c.max_input_points == 0) return "max_input_points";
-  return nullptr;
+ConfigError validate(const CoreConfig& c) {
+  if (const char* f = validate(c.filter)) return {"filter", f};
+  if (const char* f = validate(c.voxel)) return {"voxel", f};
+  if (const char* f = validate(c.ransac)) return {"ransac", f};
+  if (const char* f = validate(c.obstacle)) return {"obstacle", f};
+  if (!c.fuse_filter_voxel && c.max_input_points == 0) return {"core", "max_input_points"};
+  return {};
 }
 
 CorePipeline::CorePipeline(const CoreConfig& c)
@@ -54,7 +54,15 @@ Status CorePipeline::process(CloudView in, const RigidTransform& sensor_to_robot
     const Status vs = grid_.downsample(filtered_.view(), frame_.voxels, frame_.voxel);
     if (st == Status::kOk) st = vs;
   }
-  if (st == Status::kInvalidArgument) return st;
+  if (st == Status::kInvalidArgument) {
+    // Nothing of this frame is valid: leave no stale result of the previous one behind.
+    frame_.voxels.clear();
+    frame_.floor = FloorFit{};
+    frame_.split = SplitStats{};
+    frame_.floor_points.clear();
+    frame_.obstacle_points.clear();
+    return st;
+  }
   if (st == Status::kCapacityExceeded) frame_.degraded = true;
 
   Status floor_status;

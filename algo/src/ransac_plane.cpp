@@ -45,6 +45,7 @@ const char* validate(const RansacConfig& c) {
   if (c.min_inliers < 3) return "min_inliers";
   if (c.preview_points < 16) return "preview_points";
   if (c.finalists == 0 || c.finalists > 16) return "finalists";
+  if (c.refine_iterations == 0 || c.refine_iterations > 100) return "refine_iterations";
   return nullptr;
 }
 
@@ -144,7 +145,7 @@ Status RansacPlane::fit(CloudView pts, FloorFit& out) {
     const Eigen::Vector3f p2(pts.x[i2], pts.y[i2], pts.z[i2]);
     Eigen::Vector3f nrm = (p1 - p0).cross(p2 - p0);
     const float len = nrm.norm();
-    // Degenerate (repeated or collinear points): area below 1 mm² — no plane to speak of.
+    // Degenerate (repeated or collinear points): |cross| (twice the triangle's area) below 1 mm².
     if (!(len > 1e-6f)) continue;
     Plane h;
     h.n = nrm / len;

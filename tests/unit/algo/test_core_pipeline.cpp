@@ -26,7 +26,7 @@ TEST(CorePipeline, FindsTheFloorOfASyntheticRoomAndItsObstacles) {
   PointCloud cloud(640 * 360);
   sim::render_room_cloud(cfg, cloud);
   CoreConfig cc;
-  ASSERT_EQ(validate(cc), nullptr);
+  ASSERT_FALSE(validate(cc));
   CorePipeline p(cc);
   const Status st = p.process(cloud.view(), optical_to_robot(cfg.extrinsics));
   ASSERT_EQ(st, Status::kOk);
@@ -81,10 +81,32 @@ TEST(CorePipeline, OneThousandSteadyStateFramesAllocateNothing) {
   EXPECT_EQ(floors, 1000u);
 }
 
-TEST(CorePipeline, InvalidConfigNamesTheField) {
+TEST(CorePipeline, InvalidConfigNamesTheSectionAndField) {
   CoreConfig c;
   c.voxel.leaf_m = -1.0f;
-  EXPECT_STREQ(validate(c), "leaf_m");
+  EXPECT_STREQ(validate(c).section, "voxel");
+  EXPECT_STREQ(validate(c).field, "leaf_m");
+  c = CoreConfig{};
+  c.obstacle.min_obstacle_height_m = 2.0f;  // above the 1.2 m ceiling
+  EXPECT_STREQ(validate(c).section, "obstacle");
+  EXPECT_STREQ(validate(c).field, "ceiling_m");
+}
+
+TEST(CorePipeline, OversizedFrameLeavesNoStaleResult) {
+  const sim::SyntheticCloudConfig cfg = small_room(160, 90);
+  PointCloud cloud(160 * 90);
+  sim::render_room_cloud(cfg, cloud);
+  CorePipeline p(CoreConfig{});
+  const RigidTransform T = optical_to_robot(cfg.extrinsics);
+  ASSERT_EQ(p.process(cloud.view(), T), Status::kOk);
+  ASSERT_TRUE(p.frame().floor.found);
+  CloudView huge = cloud.view();
+  huge.size = VoxelGrid::kMaxFramePoints + 1;  // refused before anything is read
+  huge.height = 1;
+  EXPECT_EQ(p.process(huge, T), Status::kInvalidArgument);
+  EXPECT_FALSE(p.frame().floor.found);
+  EXPECT_EQ(p.frame().voxels.size(), 0u);
+  EXPECT_EQ(p.frame().obstacle_points.size(), 0u);
 }
 
 }  // namespace

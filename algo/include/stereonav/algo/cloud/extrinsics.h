@@ -1,6 +1,6 @@
 // Camera mounting and the frames it connects.
 //   optical frame: x right, y down, z forward (what a stereo camera and PCD files give)
-//   robot frame:   x forward, y left, z up, origin on the floor under the camera
+//   robot frame:   x forward, y left, z up, origin on the floor (under the camera when x_m = y_m = 0)
 // p_robot = R * p_optical + t, with R = Rz(yaw) * Ry(pitch) * Rx(roll) * R_optical_to_body.
 #pragma once
 

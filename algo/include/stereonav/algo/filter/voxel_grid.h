@@ -16,7 +16,7 @@ namespace stereonav {
 
 struct VoxelGridConfig {
   float leaf_m = 0.05f;               // cube edge
-  std::uint32_t max_voxels = 65536;   // occupied voxels per frame
+  std::uint32_t max_voxels = 131072;  // occupied voxels per frame (a 1280×720 room at 5 cm: ~43k)
 };
 
 const char* validate(const VoxelGridConfig& c);

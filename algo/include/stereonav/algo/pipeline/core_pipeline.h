@@ -22,8 +22,14 @@ struct CoreConfig {
   std::size_t max_input_points = 1280 * 720;  // only used unfused: the filtered-cloud buffer
 };
 
-// Returns the dotted name of the first invalid field ("voxel.leaf_m"), or nullptr.
-const char* validate(const CoreConfig& c);
+// The first invalid field of a CoreConfig: its section ("filter", "voxel", "ransac", "obstacle",
+// "core") and field name ("leaf_m"); empty (false) when the config is usable.
+struct ConfigError {
+  const char* section = nullptr;
+  const char* field = nullptr;
+  explicit operator bool() const { return field != nullptr; }
+};
+ConfigError validate(const CoreConfig& c);
 
 enum class Stage : std::uint8_t { kFilter = 0, kVoxel, kRansac, kSplit, kCount };
 constexpr const char* to_string(Stage s) {
@@ -50,7 +56,9 @@ struct CoreFrame {
   VoxelStats voxel;
   FloorFit floor;
   SplitStats split;
-  bool degraded = false;  // voxel table overflowed or the input exceeded a buffer: do not trust fully
+  // The voxel table overflowed, a point fell outside the voxel key range, or the filtered cloud
+  // overflowed its buffer (unfused mode): the results are partial, do not trust them fully.
+  bool degraded = false;
   PointCloud voxels;          // robot frame
   PointCloud floor_points;    // robot frame, floor inliers (free-space evidence)
   PointCloud obstacle_points; // robot frame
@@ -58,12 +66,14 @@ struct CoreFrame {
 
 class CorePipeline {
  public:
-  explicit CorePipeline(const CoreConfig& c);  // c must validate
+  // Sizes every buffer. `c` must validate (checked by the caller at init, where it can report).
+  explicit CorePipeline(const CoreConfig& c);
 
   const CoreConfig& config() const { return config_; }
 
   // kOk; kNoFloor (obstacles still extracted against the predicted floor); kCapacityExceeded
-  // (frame degraded, results partial but consistent); kInvalidArgument (bad filter config).
+  // (frame degraded, results partial but consistent); kInvalidArgument (bad filter config or a
+  // frame over VoxelGrid::kMaxFramePoints: the frame's outputs are then empty).
   Status process(CloudView in, const RigidTransform& sensor_to_robot, StageTimer* timer = nullptr);
 
   const CoreFrame& frame() const { return frame_; }

@@ -19,7 +19,9 @@ const char* validate(const ObstacleConfig& c);
 struct SplitStats {
   std::uint32_t floor_points = 0;
   std::uint32_t obstacle_points = 0;
-  std::uint32_t ignored_points = 0;  // neither: near the floor but off the plane, or above the ceiling
+  // Neither: below min_obstacle_height (near, or below, the floor but not an inlier) or above the
+  // ceiling; with no floor found, every point below min_obstacle_height too.
+  std::uint32_t ignored_points = 0;
 };
 
 // Height above the floor is the distance to the fitted plane when there is one, else robot z

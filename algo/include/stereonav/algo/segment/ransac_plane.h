@@ -26,7 +26,7 @@ struct RansacConfig {
   std::uint32_t min_inliers = 50;           // fewer: "no floor"
   std::uint32_t preview_points = 512;       // subset each hypothesis is first scored on
   std::uint32_t finalists = 4;              // hypotheses scored on all points
-  std::uint32_t refine_iterations = 3;      // least-squares + re-select rounds
+  std::uint32_t refine_iterations = 3;      // least-squares + re-select rounds, >= 1
   std::uint64_t seed = 0x5EEDu;
 };
 
