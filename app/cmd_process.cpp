@@ -23,12 +23,14 @@ constexpr const char* kHelp =
     "         [--camera-pitch DEG] [--camera-roll DEG] [--camera-yaw DEG] [--ceiling M]\n"
     "         [--floor-tolerance M] [--voxel M] [--max-voxels N] [--max-floor-tilt DEG]\n"
     "         [--distance-threshold M] [--min-obstacle-height M] [--min-range M] [--max-range M]\n"
-    "         [--seed N] [--unfused] [--repeat N] [--json]\n"
+    "         [--seed N] [--unfused] [--repeat N] [--abort-on-allocation] [--json]\n"
     "  --frame optical (default): points in the camera optical frame (x right, y down, z forward),\n"
     "      converted to the robot frame with the camera extrinsics; without --camera-height no\n"
     "      passthrough is applied.\n"
     "  --frame robot: points already in the robot frame (x forward, y left, z up, floor at z = 0).\n"
-    "  The floor is printed as n.p + d = 0 in the input file's own frame, n pointing up.\n";
+    "  The floor is printed as n.p + d = 0 in the input file's own frame, n pointing up.\n"
+    "  --abort-on-allocation: abort the process on any heap allocation in frames after the first\n"
+    "      (the firmware policy; heap_allocations counts them otherwise).\n";
 
 constexpr std::size_t kStages = static_cast<std::size_t>(Stage::kCount);
 
@@ -91,7 +93,7 @@ int cmd_process(int argc, char** argv) {
       {"camera-roll", true}, {"camera-yaw", true}, {"ceiling", true}, {"floor-tolerance", true},
       {"voxel", true}, {"max-voxels", true}, {"max-floor-tilt", true}, {"distance-threshold", true},
       {"min-obstacle-height", true}, {"min-range", true}, {"max-range", true}, {"seed", true},
-      {"unfused", false}, {"repeat", true}, {"json", false}};
+      {"unfused", false}, {"repeat", true}, {"abort-on-allocation", false}, {"json", false}};
   const CliArgs args(argc, argv, 2, specs);
   if (args.has("help")) {
     std::fputs(kHelp, stdout);
@@ -153,10 +155,14 @@ int cmd_process(int argc, char** argv) {
 
   Status status = Status::kOk;
   std::uint64_t allocations_after_first = 0;
+  const bool abort_on_allocation = args.has("abort-on-allocation");
   for (std::size_t i = 0; i < repeat; ++i) {
     hal::alloc_guard::Scope guard;
     timer.reset();
+    // The first frame may warm anything up; from the second on, the loop must not allocate.
+    hal::alloc_guard::set_abort_on_allocation(abort_on_allocation && i > 0);
     status = pipeline.process(cloud.view(), to_robot, &timer);
+    hal::alloc_guard::set_abort_on_allocation(false);
     if (i > 0) allocations_after_first += guard.allocations();
     std::int64_t total = 0;
     for (std::size_t s = 0; s < kStages; ++s) {

@@ -69,30 +69,63 @@ void RansacPlane::select_inliers(CloudView pts, const Plane& p) {
   }
 }
 
-// Least-squares plane through the inliers of `plane` (smallest-eigenvalue direction of their
-// covariance). Accumulates in double about a reference point so far-off clouds stay exact.
+// Least-squares plane through the inliers of `plane`: the smallest-eigenvalue direction of their
+// covariance. Two branch-free passes (mean, then covariance about it) that vectorise: sums are
+// kept in float within blocks of kBlock points and in double across blocks, and centring on the
+// mean first keeps the covariance free of cancellation.
 bool RansacPlane::refine(CloudView pts, Plane& plane) const {
+  constexpr std::size_t kBlock = 1024;
   const float a = plane.n.x(), b = plane.n.y(), c = plane.n.z(), d = plane.d, t = config_.distance_threshold_m;
-  const Eigen::Vector3d ref = (-static_cast<double>(d) * plane.n.cast<double>());
-  Eigen::Vector3d s = Eigen::Vector3d::Zero();
-  Eigen::Matrix3d ss = Eigen::Matrix3d::Zero();
-  std::size_t n = 0;
-  for (std::size_t i = 0; i < pts.size; ++i) {
-    if (!(std::fabs(a * pts.x[i] + b * pts.y[i] + c * pts.z[i] + d) <= t)) continue;
-    const Eigen::Vector3d q(pts.x[i] - ref.x(), pts.y[i] - ref.y(), pts.z[i] - ref.z());
-    s += q;
-    ss += q * q.transpose();
-    ++n;
+  double n = 0, sx = 0, sy = 0, sz = 0;
+  for (std::size_t base = 0; base < pts.size; base += kBlock) {
+    const std::size_t end = std::min(pts.size, base + kBlock);
+    float bn = 0, bx = 0, by = 0, bz = 0;
+    for (std::size_t i = base; i < end; ++i) {
+      const float x = pts.x[i], y = pts.y[i], z = pts.z[i];
+      const float w = std::fabs(a * x + b * y + c * z + d) <= t ? 1.0f : 0.0f;
+      bn += w;
+      bx += w * x;
+      by += w * y;
+      bz += w * z;
+    }
+    n += bn;
+    sx += bx;
+    sy += by;
+    sz += bz;
   }
   if (n < 3) return false;
-  const Eigen::Vector3d mean = s / static_cast<double>(n);
-  const Eigen::Matrix3d cov = ss / static_cast<double>(n) - mean * mean.transpose();
+  const auto mx = static_cast<float>(sx / n), my = static_cast<float>(sy / n), mz = static_cast<float>(sz / n);
+  double cxx = 0, cxy = 0, cxz = 0, cyy = 0, cyz = 0, czz = 0;
+  for (std::size_t base = 0; base < pts.size; base += kBlock) {
+    const std::size_t end = std::min(pts.size, base + kBlock);
+    float bxx = 0, bxy = 0, bxz = 0, byy = 0, byz = 0, bzz = 0;
+    for (std::size_t i = base; i < end; ++i) {
+      const float x = pts.x[i], y = pts.y[i], z = pts.z[i];
+      const float w = std::fabs(a * x + b * y + c * z + d) <= t ? 1.0f : 0.0f;
+      const float qx = w * (x - mx), qy = w * (y - my), qz = w * (z - mz);  // w² = w
+      bxx += qx * qx;
+      bxy += qx * qy;
+      bxz += qx * qz;
+      byy += qy * qy;
+      byz += qy * qz;
+      bzz += qz * qz;
+    }
+    cxx += bxx;
+    cxy += bxy;
+    cxz += bxz;
+    cyy += byy;
+    cyz += byz;
+    czz += bzz;
+  }
+  Eigen::Matrix3d cov;
+  cov << cxx, cxy, cxz, cxy, cyy, cyz, cxz, cyz, czz;
+  cov /= n;
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
   if (eig.info() != Eigen::Success) return false;
   const Eigen::Vector3d normal = eig.eigenvectors().col(0).normalized();  // eigenvalues ascending
   Plane refined;
   refined.n = normal.cast<float>();
-  refined.d = static_cast<float>(-normal.dot(mean + ref));
+  refined.d = static_cast<float>(-normal.dot(Eigen::Vector3d(sx / n, sy / n, sz / n)));
   if (!orient_and_check(refined, config_.up, cos_max_tilt_)) return false;
   plane = refined;
   return true;

@@ -603,6 +603,13 @@ TEST_F(ProcessCommandErrors, UnknownOptionIsAUsageErrorNamingIt) {
   expect_no_json(r);
 }
 
+TEST_F(ProcessCommandErrors, AbortOnAllocationRunsCleanlyBecauseTheLoopDoesNotAllocate) {
+  const RunResult r = stereonav({"process", "--pcd", good_pcd_, "--camera-height", "0.8", "--camera-pitch", "12",
+                                 "--repeat", "5", "--abort-on-allocation", "--json"});
+  EXPECT_EQ(r.exit_code, 0) << r;
+  EXPECT_CONTAINS(r.out, "\"heap_allocations\":0");
+}
+
 TEST_F(ProcessCommandErrors, CameraOptionsWithRobotFrameAreRefused) {
   const RunResult r = stereonav({"process", "--pcd", good_pcd_, "--frame", "robot", "--camera-pitch", "10", "--json"});
   EXPECT_EQ(r.exit_code, 2) << r;
