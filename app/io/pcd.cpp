@@ -68,6 +68,15 @@ class Parser {
 
   std::uint64_t parse_uint(std::string_view key, std::string_view tok) const;
   std::size_t field_index(const char* name) const;
+  // The line starting at `pos` (without its '\n'); moves `pos` past it.
+  std::string_view next_line(std::size_t& pos) const {
+    const void* nl = std::memchr(data_ + pos, '\n', size_ - pos);
+    const std::size_t end =
+        nl != nullptr ? static_cast<std::size_t>(static_cast<const std::uint8_t*>(nl) - data_) : size_;
+    const std::string_view line(reinterpret_cast<const char*>(data_ + pos), end - pos);
+    pos = end < size_ ? end + 1 : size_;
+    return line;
+  }
 
   std::string name_;
   const std::uint8_t* data_;
@@ -150,11 +159,7 @@ void Parser::parse_header() {
     seen = true;
   };
   while (pos < size_) {
-    const void* nl = std::memchr(data_ + pos, '\n', size_ - pos);
-    const std::size_t end =
-        nl != nullptr ? static_cast<std::size_t>(static_cast<const std::uint8_t*>(nl) - data_) : size_;
-    const std::string_view line(reinterpret_cast<const char*>(data_ + pos), end - pos);
-    pos = end < size_ ? end + 1 : size_;
+    const std::string_view line = next_line(pos);
     ++header_lines_;
 
     split(line, toks);
@@ -343,11 +348,7 @@ void Parser::read_ascii(PointCloud& out) {
   std::size_t line_no = header_lines_;
   std::size_t point = 0;
   while (pos < size_) {
-    const void* nl = std::memchr(data_ + pos, '\n', size_ - pos);
-    const std::size_t end =
-        nl != nullptr ? static_cast<std::size_t>(static_cast<const std::uint8_t*>(nl) - data_) : size_;
-    const std::string_view line(reinterpret_cast<const char*>(data_ + pos), end - pos);
-    pos = end < size_ ? end + 1 : size_;
+    const std::string_view line = next_line(pos);
     ++line_no;
     split(line, toks);
     if (toks.empty()) continue;  // blank lines carry no point
