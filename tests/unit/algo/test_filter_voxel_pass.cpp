@@ -1,7 +1,10 @@
 // The fused filter+voxel pass gives exactly what the unfused stages give.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <limits>
+#include <map>
+#include <tuple>
 
 #include "cloud_builders.h"
 #include "stereonav/algo/filter/filter_voxel_pass.h"
@@ -75,6 +78,77 @@ TEST(FilterVoxelPass, HugeTranslationPointsAreCountedOutOfRange) {
   EXPECT_EQ(filter_and_voxelize(in.view(), T, fc, grid, out, fs, vs), Status::kCapacityExceeded);
   EXPECT_EQ(vs.out_of_range_points, 2u);
   EXPECT_EQ(vs.voxels, 0u);
+}
+
+// Straightforward reference: transform, filter and voxelise point by point into a std::map.
+struct RefVoxel {
+  double x = 0, y = 0, z = 0;
+  int n = 0;
+};
+std::map<std::tuple<int, int, int>, RefVoxel> reference_voxels(CloudView in, const RigidTransform& T,
+                                                               const FilterConfig& c, float leaf) {
+  std::map<std::tuple<int, int, int>, RefVoxel> m;
+  const float inv = 1.0f / leaf;
+  // The same per-point arithmetic as the pass (so rounding at cell borders agrees), with
+  // std::floor and a map in place of the block loops and the hash.
+  const PointFilterKernel k = PointFilterKernel::make(T, c);
+  for (std::size_t i = 0; i < in.size; ++i) {
+    if (!k.valid(in.x[i], in.y[i], in.z[i])) continue;
+    float px, py, pz;
+    k.to_robot(in.x[i], in.y[i], in.z[i], px, py, pz);
+    if (!k.in_band(pz)) continue;
+    RefVoxel& v = m[{static_cast<int>(std::floor(px * inv)), static_cast<int>(std::floor(py * inv)),
+                     static_cast<int>(std::floor(pz * inv))}];
+    v.x += px;
+    v.y += py;
+    v.z += pz;
+    ++v.n;
+  }
+  return m;
+}
+
+TEST(FilterVoxelPass, MatchesAPointByPointReferenceOnAwkwardShapesAndValues) {
+  test::TestRng rng(21);
+  const float nan = std::numeric_limits<float>::quiet_NaN(), inf = std::numeric_limits<float>::infinity();
+  const RigidTransform T = optical_to_robot(Extrinsics{0.7f, deg_to_rad(15.0f), deg_to_rad(-2.0f), 0.1f});
+  FilterConfig fc;
+  fc.max_range_m = 8.0f;
+  // Organized widths below, at and around the tile/block sizes, and one unorganized cloud.
+  for (const auto& [w, h] : {std::pair<std::uint32_t, std::uint32_t>{1, 1}, {3, 5}, {31, 9}, {32, 8}, {33, 17},
+                            {257, 3}, {1000, 1}}) {
+    PointCloud c(std::size_t{w} * h);
+    c.resize(std::size_t{w} * h, w, h);
+    for (std::size_t i = 0; i < c.size(); ++i) {
+      const float u = rng.uniform(0, 1);
+      // Clusters of repeated points (runs), plus NaN, ±Inf, huge and out-of-range values.
+      const float base = (i / 7) * 0.013f;
+      c.x()[i] = u < 0.05f ? nan : u < 0.07f ? inf : u < 0.08f ? 1e30f : rng.uniform(-2, 2) * 0.1f + base;
+      c.y()[i] = u < 0.09f ? -inf : rng.uniform(-0.5f, 0.9f);
+      c.z()[i] = rng.uniform(0.05f, 9.0f);
+    }
+    for (const float leaf : {0.02f, 0.05f, 0.5f}) {
+      VoxelGrid grid(VoxelGridConfig{leaf, 1u << 16});
+      PointCloud out(1u << 16);
+      FilterStats fs;
+      VoxelStats vs;
+      ASSERT_EQ(filter_and_voxelize(c.view(), T, fc, grid, out, fs, vs), Status::kOk);
+      const auto ref = reference_voxels(c.view(), T, fc, leaf);
+      ASSERT_EQ(out.size(), ref.size()) << w << "x" << h << " leaf " << leaf;
+      std::size_t kept = 0;
+      for (const auto& [key, v] : ref) kept += static_cast<std::size_t>(v.n);
+      EXPECT_EQ(fs.points_kept, kept);
+      for (std::size_t i = 0; i < out.size(); ++i) {
+        const float inv = 1.0f / leaf;
+        const auto it = ref.find({static_cast<int>(std::floor(out.x()[i] * inv)),
+                                  static_cast<int>(std::floor(out.y()[i] * inv)),
+                                  static_cast<int>(std::floor(out.z()[i] * inv))});
+        ASSERT_NE(it, ref.end());
+        EXPECT_NEAR(out.x()[i], it->second.x / it->second.n, 1e-4);
+        EXPECT_NEAR(out.y()[i], it->second.y / it->second.n, 1e-4);
+        EXPECT_NEAR(out.z()[i], it->second.z / it->second.n, 1e-4);
+      }
+    }
+  }
 }
 
 TEST(FilterVoxelPass, FrameLargerThanTheExactCountLimitIsRefusedUnread) {
