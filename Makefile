@@ -41,9 +41,10 @@ test-debug: build-debug
 test: test-release test-debug
 
 bench: deps-bench build
+	cmake --build --preset host-release --target bench_vs_pcl -j $(JOBS) || true
 	$(RELEASE)/tests/bench/bench_core --benchmark_min_time=0.5
 	@if [ -x $(RELEASE)/tests/bench/bench_vs_pcl ]; then $(RELEASE)/tests/bench/bench_vs_pcl --repeat 21; \
-	else echo "bench_vs_pcl not built (PCL not found)"; fi
+	else echo "bench_vs_pcl not built (PCL not found, or its build failed: see above)"; fi
 
 clean:
 	rm -rf build

@@ -19,7 +19,8 @@ if(PKG_CONFIG_FOUND)
   pkg_check_modules(PCL_PC QUIET IMPORTED_TARGET pcl_segmentation pcl_filters pcl_sample_consensus pcl_common)
 endif()
 if(PCL_PC_FOUND)
-  add_executable(bench_vs_pcl bench_vs_pcl.cpp)
+  # Not part of the default build (PCL's headers are slow to compile): `make bench` builds it.
+  add_executable(bench_vs_pcl EXCLUDE_FROM_ALL bench_vs_pcl.cpp)
   target_link_libraries(bench_vs_pcl PRIVATE stereonav_algo stereonav_sim stereonav_io stereonav_alloc_guard
                         PkgConfig::PCL_PC stereonav_warnings)
   target_compile_definitions(bench_vs_pcl PRIVATE STEREONAV_SHARED_DATA="${STEREONAV_SHARED_DATA}")
