@@ -579,28 +579,26 @@ class ProcessCommandErrors : public StereonavRun {
     const RunResult r = stereonav({"synth", "--out", good_pcd_, "--width", "64", "--height", "36"});
     ASSERT_EQ(r.exit_code, 0) << r;
   }
+  // Runs `args`; expects exit code `code`, stderr naming `named`, and no JSON on stdout.
+  void expect_refused(const std::vector<std::string>& args, int code, const std::string& named) {
+    const RunResult r = stereonav(args);
+    EXPECT_EQ(r.exit_code, code) << r;
+    EXPECT_CONTAINS(r.err, named);
+    expect_no_json(r);
+  }
   std::string good_pcd_;
 };
 
 TEST_F(ProcessCommandErrors, MissingPcdIsAUsageError) {
-  const RunResult r = stereonav({"process", "--json"});
-  EXPECT_EQ(r.exit_code, 2) << r;
-  EXPECT_CONTAINS(r.err, "--pcd");
-  expect_no_json(r);
+  expect_refused({"process", "--json"}, 2, "--pcd");
 }
 
 TEST_F(ProcessCommandErrors, PcdWithoutItsValueIsAUsageError) {
-  const RunResult r = stereonav({"process", "--json", "--pcd"});
-  EXPECT_EQ(r.exit_code, 2) << r;
-  EXPECT_CONTAINS(r.err, "--pcd");
-  expect_no_json(r);
+  expect_refused({"process", "--json", "--pcd"}, 2, "--pcd");
 }
 
 TEST_F(ProcessCommandErrors, UnknownOptionIsAUsageErrorNamingIt) {
-  const RunResult r = stereonav({"process", "--pcd", good_pcd_, "--json", "--fast-please"});
-  EXPECT_EQ(r.exit_code, 2) << r;
-  EXPECT_CONTAINS(r.err, "--fast-please");
-  expect_no_json(r);
+  expect_refused({"process", "--pcd", good_pcd_, "--json", "--fast-please"}, 2, "--fast-please");
 }
 
 TEST_F(ProcessCommandErrors, AbortOnAllocationRunsCleanlyBecauseTheLoopDoesNotAllocate) {
@@ -611,24 +609,15 @@ TEST_F(ProcessCommandErrors, AbortOnAllocationRunsCleanlyBecauseTheLoopDoesNotAl
 }
 
 TEST_F(ProcessCommandErrors, CameraOptionsWithRobotFrameAreRefused) {
-  const RunResult r = stereonav({"process", "--pcd", good_pcd_, "--frame", "robot", "--camera-pitch", "10", "--json"});
-  EXPECT_EQ(r.exit_code, 2) << r;
-  EXPECT_CONTAINS(r.err, "--camera-pitch");
-  expect_no_json(r);
+  expect_refused({"process", "--pcd", good_pcd_, "--frame", "robot", "--camera-pitch", "10", "--json"}, 2, "--camera-pitch");
 }
 
 TEST_F(ProcessCommandErrors, FractionalRepeatIsAUsageErrorNamingIt) {
-  const RunResult r = stereonav({"process", "--pcd", good_pcd_, "--repeat", "2.5", "--json"});
-  EXPECT_EQ(r.exit_code, 2) << r;
-  EXPECT_CONTAINS(r.err, "--repeat");
-  expect_no_json(r);
+  expect_refused({"process", "--pcd", good_pcd_, "--repeat", "2.5", "--json"}, 2, "--repeat");
 }
 
 TEST_F(ProcessCommandErrors, NonNumericVoxelIsAUsageErrorNamingIt) {
-  const RunResult r = stereonav({"process", "--pcd", good_pcd_, "--json", "--voxel", "abc"});
-  EXPECT_EQ(r.exit_code, 2) << r;
-  EXPECT_CONTAINS(r.err, "--voxel");
-  expect_no_json(r);
+  expect_refused({"process", "--pcd", good_pcd_, "--json", "--voxel", "abc"}, 2, "--voxel");
 }
 
 TEST_F(ProcessCommandErrors, ZeroVoxelIsRefusedNamingIt) {
@@ -639,10 +628,7 @@ TEST_F(ProcessCommandErrors, ZeroVoxelIsRefusedNamingIt) {
 }
 
 TEST_F(ProcessCommandErrors, BadFrameIsAUsageErrorNamingIt) {
-  const RunResult r = stereonav({"process", "--pcd", good_pcd_, "--json", "--frame", "world"});
-  EXPECT_EQ(r.exit_code, 2) << r;
-  EXPECT_CONTAINS(r.err, "--frame");
-  expect_no_json(r);
+  expect_refused({"process", "--pcd", good_pcd_, "--json", "--frame", "world"}, 2, "--frame");
 }
 
 TEST_F(ProcessCommandErrors, NonexistentFileFailsNamingIt) {
@@ -698,17 +684,11 @@ TEST_F(ProcessCommandErrors, DirectoryAsPcdFailsNamingIt) {
 }
 
 TEST_F(ProcessCommandErrors, SynthWithoutOutIsAUsageError) {
-  const RunResult r = stereonav({"synth", "--json"});
-  EXPECT_EQ(r.exit_code, 2) << r;
-  EXPECT_CONTAINS(r.err, "--out");
-  expect_no_json(r);
+  expect_refused({"synth", "--json"}, 2, "--out");
 }
 
 TEST_F(ProcessCommandErrors, SynthBadEncodingIsAUsageErrorNamingIt) {
-  const RunResult r = stereonav({"synth", "--out", path("x.pcd"), "--encoding", "zip", "--json"});
-  EXPECT_EQ(r.exit_code, 2) << r;
-  EXPECT_CONTAINS(r.err, "--encoding");
-  expect_no_json(r);
+  expect_refused({"synth", "--out", path("x.pcd"), "--encoding", "zip", "--json"}, 2, "--encoding");
 }
 
 // ---------------------------------------------------------------------------------------------
