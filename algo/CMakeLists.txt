@@ -1,14 +1,8 @@
 # algo/: the pipeline stages. Pure C++17 + Eigen: this target may link Eigen and nothing else
 # (no OpenCV, no OS headers, no hal/); the check below and the algo_purity test enforce it.
-add_library(stereonav_algo STATIC
-  src/extrinsics.cpp
-  src/point_filter.cpp
-  src/voxel_grid.cpp
-  src/filter_voxel_pass.cpp
-  src/ransac_plane.cpp
-  src/obstacle_split.cpp
-  src/core_pipeline.cpp
-)
+# One library of every stage: src/<stage>.cpp, headers under include/stereonav/algo/<area>/.
+file(GLOB _algo_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+add_library(stereonav_algo STATIC ${_algo_sources})
 add_library(stereonav::algo ALIAS stereonav_algo)
 target_include_directories(stereonav_algo PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(stereonav_algo PUBLIC Eigen3::Eigen PRIVATE stereonav_warnings)

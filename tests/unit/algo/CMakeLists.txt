@@ -1,7 +1,9 @@
-foreach(t fixed_vector extrinsics point_filter voxel_grid filter_voxel_pass ransac_plane obstacle_split)
-  stereonav_unit_test(test_${t} SOURCES test_${t}.cpp LIBS stereonav_algo)
+# One test binary per unit: test_<unit>.cpp. All link algo and the simulator (for synthetic inputs).
+file(GLOB _algo_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
+foreach(_src IN LISTS _algo_tests)
+  get_filename_component(_name ${_src} NAME_WE)
+  stereonav_unit_test(${_name} SOURCES ${_src} LIBS stereonav_algo stereonav_sim)
 endforeach()
-stereonav_unit_test(test_core_pipeline SOURCES test_core_pipeline.cpp LIBS stereonav_algo stereonav_sim)
 
 # algo/ may include only the C++ library and Eigen: no OpenCV, no OS headers, no hal/.
 add_test(NAME algo_includes_only_cxx_and_eigen
