@@ -4,6 +4,9 @@ add_library(stereonav_io STATIC ${_io_sources})
 add_library(stereonav::io ALIAS stereonav_io)
 target_include_directories(stereonav_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(stereonav_io PUBLIC stereonav_algo PRIVATE stereonav_warnings)
+# PNG pictures and PNG map images (deflate).
+find_package(ZLIB REQUIRED)
+target_link_libraries(stereonav_io PRIVATE ZLIB::ZLIB)
 
 add_executable(stereonav
   main.cpp

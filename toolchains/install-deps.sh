@@ -5,7 +5,7 @@
 #   toolchains/install-deps.sh --bench  also the benchmark peers (PCL)
 set -euo pipefail
 
-packages=(cmake ninja-build g++ make pkg-config libeigen3-dev libgtest-dev libgmock-dev libbenchmark-dev)
+packages=(cmake ninja-build g++ make pkg-config libeigen3-dev libgtest-dev libgmock-dev libbenchmark-dev zlib1g-dev)
 if [[ "${1:-}" == "--bench" ]]; then
   packages+=(libpcl-dev)
 fi
