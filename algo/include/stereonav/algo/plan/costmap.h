@@ -1,0 +1,84 @@
+// The planning costmap: which cells a robot of a given size may occupy, and what each cell costs.
+// Built from a trinary map (StateGrid) with the exact distance transform: a cell whose centre lies
+// closer to a blocked square than the lethal radius is lethal; beyond it a decaying cost keeps
+// clearance (nav2's inflation layer, with an exact distance instead of a propagated one).
+#pragma once
+
+#include <cstdint>
+
+#include "stereonav/algo/fixed/fixed_vector.h"
+#include "stereonav/algo/map/grid.h"
+#include "stereonav/algo/plan/distance_transform.h"
+
+namespace stereonav::plan {
+
+// Cell costs (nav2's conventions, so pictures and tools read the same).
+namespace cost {
+constexpr std::uint8_t kFree = 0;
+constexpr std::uint8_t kMaxInflated = 252;  // highest cost a robot centre may still stand on
+constexpr std::uint8_t kLethal = 253;       // robot centre here: the robot overlaps a blocked cell
+constexpr std::uint8_t kObstacle = 254;     // the cell itself is occupied (or out of bounds)
+constexpr std::uint8_t kUnknown = 255;      // unknown and not allowed
+}  // namespace cost
+
+// Clearances equal to the lethal radius up to this (metres) count as equal: float rounding of
+// e.g. 3.5 cells x 0.1 m must not close a passage exactly as wide as required.
+constexpr float kClearanceToleranceM = 1e-4f;
+
+struct InflationConfig {
+  float robot_radius_m = 0.30f;       // the robot's circumscribed radius
+  float drift_margin_m = 0.05f;       // odometry drift / control error allowance (paper 3.5)
+  float min_passage_width_m = 0.70f;  // narrower passages are closed (paper: 7 cells of 0.1 m)
+  float inflation_m = 0.50f;          // decaying cost extends this far beyond the lethal radius
+  float cost_decay_per_m = 3.0f;      // cost = 252 * exp(-decay * (distance - lethal radius))
+  bool allow_unknown = false;         // unknown cells traversable (as free) when set
+
+  // A robot centre closer than this to a blocked square collides (or breaks the width rule).
+  float lethal_radius_m() const {
+    const float r = robot_radius_m + drift_margin_m, w = 0.5f * min_passage_width_m;
+    return r > w ? r : w;
+  }
+  // nullptr when valid, else the name of the offending field.
+  const char* invalid_field() const;
+};
+
+class Costmap {
+ public:
+  Costmap() = default;
+  // Buffers for maps up to max_width x max_height cells. Init-time only.
+  Costmap(int max_width, int max_height) { reserve_at_init(max_width, max_height); }
+  void reserve_at_init(int max_width, int max_height);
+
+  // Rebuilds everything from states with config c. kInvalidArgument for a bad config or a map
+  // larger than the init size (the costmap is then empty: nothing is traversable). No allocation.
+  Status build(const map::StateGrid& states, const InflationConfig& c);
+
+  const map::GridGeometry& geometry() const { return cost_.geometry(); }
+  const InflationConfig& config() const { return config_; }
+  float lethal_radius_m() const { return config_.lethal_radius_m(); }
+  // Per cell: 0..252 traversable, 253 lethal, 254 obstacle, 255 unknown (see cost::).
+  const map::Grid<std::uint8_t>& costs() const { return cost_; }
+  // Per cell: metres from the cell centre to the nearest blocked cell's square (0 in blocked cells,
+  // 1e9 when nothing is blocked). The TEB's clearance field.
+  const map::Grid<float>& clearance_m() const { return clearance_; }
+  // Per cell: 1 when blocked (occupied, or unknown and not allowed).
+  const std::uint8_t* blocked() const { return blocked_.data(); }
+
+  bool traversable(int i, int j) const {
+    return cost_.geometry().contains(i, j) && cost_.at(i, j) <= cost::kMaxInflated;
+  }
+
+  // Exact minimum distance (metres) from the segment p0-p1 (map frame) to any blocked square within
+  // `search_m` of it; returns search_m when none is that close. Outside the map counts as blocked.
+  float segment_clearance_m(float x0, float y0, float x1, float y1, float search_m) const;
+
+ private:
+  InflationConfig config_;
+  DistanceTransform edt_;
+  FixedVector<std::uint8_t> blocked_;
+  map::Grid<float> clearance_;
+  map::Grid<std::uint8_t> cost_;
+  FixedVector<std::uint8_t> cost_by_quarter_d2_;  // cost for squared distance in quarter cells^2
+};
+
+}  // namespace stereonav::plan

@@ -1,0 +1,96 @@
+// Global shortest path (paper eq. 10) over the costmap: A* on the 8-connected grid with an indexed
+// binary heap whose capacity is the cell count (sized at init), then string-pulling into straight
+// segments that keep at least the clearance the cell path had. Unreachable goals (behind a passage
+// narrower than the robot's width, inside an obstacle, or cut off) give the path to the reachable
+// cell closest to the goal and reachable = false (Fig. 5d).
+#pragma once
+
+#include <cstdint>
+
+#include "stereonav/algo/fixed/fixed_vector.h"
+#include "stereonav/algo/plan/costmap.h"
+
+namespace stereonav::plan {
+
+struct Point2 {
+  float x_m = 0.0f;
+  float y_m = 0.0f;
+};
+
+struct GlobalPlannerConfig {
+  float cost_weight = 0.5f;         // step cost = length * (1 + cost_weight * cell cost / 252)
+  float max_escape_m = 1.0f;        // start inside the inflation: escape to a free cell at most this far
+  float keep_clearance_m = 0.15f;   // shortcuts stay this far beyond the lethal radius where the cell path did
+  bool smooth = true;               // string-pull the cell path into straight segments
+  const char* invalid_field() const;
+};
+
+enum class PlanOutcome : std::uint8_t {
+  kReachedGoal,        // path ends at the goal
+  kClosestReachable,   // goal unreachable: path ends at the reachable cell closest to it
+  kStartOutsideMap,    // refused: start is not on the map
+  kStartInObstacle,    // refused: start cell is occupied
+  kStartTrapped,       // refused: start is in the inflation with no free cell within max_escape_m
+  kGoalOutsideMap,     // goal off the map: planned to the closest reachable cell, reachable = false
+  kInvalid,            // bad config, empty costmap, NaN coordinates
+  kPathCapacity,       // the path did not fit its buffer (counted), no path returned
+};
+const char* to_string(PlanOutcome o);
+
+struct PlanResult {
+  PlanOutcome outcome = PlanOutcome::kInvalid;
+  bool reachable = false;        // the path ends at the goal
+  bool has_path = false;         // a path (possibly to the closest reachable point) was produced
+  bool escaped_start = false;    // the path begins by leaving the inflation around the start
+  Point2 end;                    // where the path ends (the goal, or the closest reachable point)
+  float path_length_m = 0.0f;    // along the straight segments
+  float cell_path_length_m = 0.0f;  // along the 8-connected cell path before smoothing
+  float min_clearance_m = 0.0f;  // exact: from the segments (after any escape) to the nearest blocked square, capped at 5 m
+  std::uint32_t expanded = 0;    // cells expanded by A*
+};
+
+class GlobalPlanner {
+ public:
+  // Buffers for maps up to max_width x max_height cells. Init-time only.
+  GlobalPlanner(int max_width, int max_height, const GlobalPlannerConfig& c = {});
+
+  // Plans on `cm` from start to goal (map frame). Fills result; allocates nothing.
+  // kOk when a path exists (result.reachable tells whether it reaches the goal); kInvalidArgument
+  // for refused or invalid queries (result.outcome says why); kCapacityExceeded for path overflow.
+  Status plan(const Costmap& cm, Point2 start, Point2 goal, PlanResult* result);
+
+  // The last plan's vertices, start first: straight segments between them are collision-free.
+  const FixedVector<Point2>& path() const { return path_; }
+  // The last plan's 8-connected cell path (cell indices), start first.
+  const FixedVector<std::int32_t>& cells() const { return cells_; }
+  const GlobalPlannerConfig& config() const { return config_; }
+  void set_config(const GlobalPlannerConfig& c) { config_ = c; }
+
+ private:
+  struct HeapEntry {
+    float f;
+    float g;
+    std::int32_t cell;
+  };
+  bool search(const Costmap& cm, std::int32_t start, std::int32_t goal_i, std::int32_t goal_j, bool escape,
+              std::int32_t* end_cell);
+  void heap_push_or_decrease(std::int32_t cell, float f, float g);
+  HeapEntry heap_pop();
+  void sift_up(std::int32_t k);
+  void sift_down(std::int32_t k);
+  bool smooth(const Costmap& cm, Point2 start, Point2 end, bool end_exact, std::size_t escape_cells);
+
+  GlobalPlannerConfig config_;
+  std::uint32_t stamp_ = 0;                 // search generation: a cell's data is valid iff seen_ == stamp_
+  FixedVector<std::uint32_t> seen_;
+  FixedVector<float> g_;                    // cost from the start, cells
+  FixedVector<std::uint8_t> parent_dir_;    // direction (0..7) towards the parent; 8 = root
+  FixedVector<std::int32_t> heap_pos_;      // index in heap_, -1 when closed
+  FixedVector<HeapEntry> heap_;
+  FixedVector<std::int32_t> cells_;
+  FixedVector<std::int32_t> scratch_cells_;
+  FixedVector<Point2> path_;
+  std::uint32_t expanded_ = 0;
+};
+
+}  // namespace stereonav::plan

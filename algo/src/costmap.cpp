@@ -1,0 +1,212 @@
+// Costmap build: blocked mask -> exact square-metric distance -> clearance (m) and cost per cell.
+#include "stereonav/algo/plan/costmap.h"
+
+#include <cmath>
+
+namespace stereonav::plan {
+namespace {
+
+constexpr std::size_t kCostTableSize = 1u << 16;  // entries: squared distances up to 16384 cells^2
+
+inline bool finite_nonneg(float v) { return std::isfinite(v) && v >= 0.0f; }
+
+// Exact distance from point (px,py) to the axis-aligned box [x0,x1] x [y0,y1] (0 inside).
+inline float point_box_distance(float px, float py, float x0, float y0, float x1, float y1) {
+  const float dx = px < x0 ? x0 - px : (px > x1 ? px - x1 : 0.0f);
+  const float dy = py < y0 ? y0 - py : (py > y1 ? py - y1 : 0.0f);
+  return std::sqrt(dx * dx + dy * dy);
+}
+
+inline float point_segment_distance(float px, float py, float ax, float ay, float bx, float by) {
+  const float vx = bx - ax, vy = by - ay;
+  const float l2 = vx * vx + vy * vy;
+  float t = l2 > 0.0f ? ((px - ax) * vx + (py - ay) * vy) / l2 : 0.0f;
+  t = t < 0.0f ? 0.0f : (t > 1.0f ? 1.0f : t);
+  const float dx = px - (ax + t * vx), dy = py - (ay + t * vy);
+  return std::sqrt(dx * dx + dy * dy);
+}
+
+// Slab test: does the segment a-b touch the box?
+inline bool segment_hits_box(float ax, float ay, float bx, float by, float x0, float y0, float x1, float y1) {
+  float t0 = 0.0f, t1 = 1.0f;
+  const float d[2] = {bx - ax, by - ay}, a[2] = {ax, ay}, lo[2] = {x0, y0}, hi[2] = {x1, y1};
+  for (int k = 0; k < 2; ++k) {
+    if (d[k] == 0.0f) {
+      if (a[k] < lo[k] || a[k] > hi[k]) return false;
+      continue;
+    }
+    float ta = (lo[k] - a[k]) / d[k], tb = (hi[k] - a[k]) / d[k];
+    if (ta > tb) {
+      const float t = ta;
+      ta = tb;
+      tb = t;
+    }
+    t0 = ta > t0 ? ta : t0;
+    t1 = tb < t1 ? tb : t1;
+    if (t0 > t1) return false;
+  }
+  return true;
+}
+
+// Segment-to-box distance: 0 when they touch, else attained at a feature vertex.
+inline float segment_box_distance(float ax, float ay, float bx, float by, float x0, float y0, float x1, float y1) {
+  if (segment_hits_box(ax, ay, bx, by, x0, y0, x1, y1)) return 0.0f;
+  float d = point_box_distance(ax, ay, x0, y0, x1, y1);
+  const float e = point_box_distance(bx, by, x0, y0, x1, y1);
+  d = e < d ? e : d;
+  const float cx[4] = {x0, x1, x0, x1}, cy[4] = {y0, y0, y1, y1};
+  for (int k = 0; k < 4; ++k) {
+    const float c = point_segment_distance(cx[k], cy[k], ax, ay, bx, by);
+    d = c < d ? c : d;
+  }
+  return d;
+}
+
+}  // namespace
+
+const char* InflationConfig::invalid_field() const {
+  if (!finite_nonneg(robot_radius_m) || robot_radius_m > 10.0f) return "robot_radius_m";
+  if (!finite_nonneg(drift_margin_m) || drift_margin_m > 10.0f) return "drift_margin_m";
+  if (!finite_nonneg(min_passage_width_m) || min_passage_width_m > 20.0f) return "min_passage_width_m";
+  if (!finite_nonneg(inflation_m) || inflation_m > 20.0f) return "inflation_m";
+  if (!finite_nonneg(cost_decay_per_m) || cost_decay_per_m > 1000.0f) return "cost_decay_per_m";
+  return nullptr;
+}
+
+void Costmap::reserve_at_init(int max_width, int max_height) {
+  map::GridGeometry g;
+  g.width = max_width;
+  g.height = max_height;
+  edt_.reserve_at_init(max_width, max_height);
+  blocked_.reserve_at_init(g.cell_count());
+  clearance_.reserve_at_init(g);
+  cost_.reserve_at_init(g);
+  cost_by_quarter_d2_.reserve_at_init(kCostTableSize);
+  cost_by_quarter_d2_.resize(kCostTableSize);
+  map::GridGeometry empty;
+  (void)clearance_.set_geometry(empty);
+  (void)cost_.set_geometry(empty);
+}
+
+Status Costmap::build(const map::StateGrid& states, const InflationConfig& c) {
+  const map::GridGeometry& g = states.geometry();
+  map::GridGeometry empty;
+  if (c.invalid_field() != nullptr || !g.valid() || g.cell_count() > blocked_.capacity() ||
+      g.cell_count() > cost_.capacity()) {
+    (void)cost_.set_geometry(empty);
+    (void)clearance_.set_geometry(empty);
+    return Status::kInvalidArgument;
+  }
+  config_ = c;
+  const std::size_t n = g.cell_count();
+  blocked_.resize(n);
+  const map::CellState* s = states.data();
+  std::uint8_t* b = blocked_.data();
+  const bool unknown_blocks = !c.allow_unknown;
+  for (std::size_t k = 0; k < n; ++k) {
+    b[k] = static_cast<std::uint8_t>(s[k] == map::CellState::kOccupied ||
+                                     (unknown_blocks && s[k] == map::CellState::kUnknown));
+  }
+  if (edt_.squared(b, g, DistanceTo::kCellSquares, unknown_blocks, &clearance_) != Status::kOk ||
+      cost_.set_geometry(g) != Status::kOk) {
+    (void)cost_.set_geometry(empty);
+    (void)clearance_.set_geometry(empty);
+    return Status::kInvalidArgument;
+  }
+
+  // Cost by squared distance: the square metric's squared distances are multiples of 1/4 cell^2.
+  const float res = g.resolution_m;
+  const float lethal = c.lethal_radius_m(), reach = lethal + c.inflation_m;
+  auto cost_at = [&](float d_m) -> std::uint8_t {
+    if (d_m < lethal - kClearanceToleranceM) return cost::kLethal;
+    if (d_m > reach) return cost::kFree;
+    const float v = static_cast<float>(cost::kMaxInflated) * std::exp(-c.cost_decay_per_m * (d_m - lethal));
+    return static_cast<std::uint8_t>(v < 1.0f ? 1.0f : v);
+  };
+  std::uint8_t* table = cost_by_quarter_d2_.data();
+  for (std::size_t q = 0; q < kCostTableSize; ++q) {
+    table[q] = cost_at(std::sqrt(0.25f * static_cast<float>(q)) * res);
+  }
+
+  float* d = clearance_.data();
+  std::uint8_t* out = cost_.data();
+  for (std::size_t k = 0; k < n; ++k) {
+    const float d2 = d[k];
+    std::uint8_t v;
+    if (b[k] != 0) {
+      v = s[k] == map::CellState::kUnknown ? cost::kUnknown : cost::kObstacle;
+    } else {
+      const float q = 4.0f * d2 + 0.5f;
+      v = q < static_cast<float>(kCostTableSize) ? table[static_cast<std::size_t>(q)] : cost_at(std::sqrt(d2) * res);
+    }
+    out[k] = v;
+    d[k] = d2 >= DistanceTransform::kInfinity ? 1e9f : std::sqrt(d2) * res;
+  }
+  return Status::kOk;
+}
+
+float Costmap::segment_clearance_m(float x0, float y0, float x1, float y1, float search_m) const {
+  const map::GridGeometry& g = cost_.geometry();
+  if (!g.valid()) return 0.0f;
+  float best = search_m;
+  const bool outside_blocks = !config_.allow_unknown;
+  // Work in grid coordinates (cells); convert back at the end.
+  float ax, ay, bx, by;
+  g.world_to_grid(x0, y0, &ax, &ay);
+  g.world_to_grid(x1, y1, &bx, &by);
+  const float res = g.resolution_m;
+  float best_c = best / res;
+  if (outside_blocks) {
+    // Distance to the map's outside is concave along a segment inside it: the minimum is at an end.
+    auto edge = [&](float px, float py) {
+      float e = px;
+      e = g.width - px < e ? g.width - px : e;
+      e = py < e ? py : e;
+      e = g.height - py < e ? g.height - py : e;
+      return e < 0.0f ? 0.0f : e;
+    };
+    const float ea = edge(ax, ay), eb = edge(bx, by);
+    best_c = ea < best_c ? ea : best_c;
+    best_c = eb < best_c ? eb : best_c;
+  }
+  // Chunks of <= 2 cells: the clearance field bounds each chunk's distance from below (the field is
+  // exact at cell centres and 1-Lipschitz), so only chunks that may come closer than best are
+  // searched exactly, over the blocked squares near them.
+  const float len = std::sqrt((bx - ax) * (bx - ax) + (by - ay) * (by - ay));
+  const int chunks = 1 + static_cast<int>(len / 2.0f);
+  const float* field = clearance_.data();
+  const std::uint8_t* blk = blocked_.data();
+  for (int k = 0; k < chunks; ++k) {
+    const float t0 = static_cast<float>(k) / chunks, t1 = static_cast<float>(k + 1) / chunks;
+    const float cx0 = ax + t0 * (bx - ax), cy0 = ay + t0 * (by - ay);
+    const float cx1 = ax + t1 * (bx - ax), cy1 = ay + t1 * (by - ay);
+    const float mx = 0.5f * (cx0 + cx1), my = 0.5f * (cy0 + cy1);
+    const float half = 0.5f * len / chunks;
+    int ci = static_cast<int>(std::floor(mx)), cj = static_cast<int>(std::floor(my));
+    ci = ci < 0 ? 0 : (ci >= g.width ? g.width - 1 : ci);
+    cj = cj < 0 ? 0 : (cj >= g.height ? g.height - 1 : cj);
+    const float dcx = mx - (ci + 0.5f), dcy = my - (cj + 0.5f);
+    const float lower = field[g.index(ci, cj)] / res - std::sqrt(dcx * dcx + dcy * dcy) - half;
+    if (lower >= best_c) continue;
+    const float lo_x = (cx0 < cx1 ? cx0 : cx1) - best_c, hi_x = (cx0 < cx1 ? cx1 : cx0) + best_c;
+    const float lo_y = (cy0 < cy1 ? cy0 : cy1) - best_c, hi_y = (cy0 < cy1 ? cy1 : cy0) + best_c;
+    int i0 = static_cast<int>(std::floor(lo_x)), i1 = static_cast<int>(std::floor(hi_x));
+    int j0 = static_cast<int>(std::floor(lo_y)), j1 = static_cast<int>(std::floor(hi_y));
+    i0 = i0 < 0 ? 0 : i0;
+    j0 = j0 < 0 ? 0 : j0;
+    i1 = i1 >= g.width ? g.width - 1 : i1;
+    j1 = j1 >= g.height ? g.height - 1 : j1;
+    for (int j = j0; j <= j1; ++j) {
+      for (int i = i0; i <= i1; ++i) {
+        if (blk[g.index(i, j)] == 0) continue;
+        const float e = segment_box_distance(cx0, cy0, cx1, cy1, static_cast<float>(i), static_cast<float>(j),
+                                             static_cast<float>(i + 1), static_cast<float>(j + 1));
+        best_c = e < best_c ? e : best_c;
+      }
+    }
+  }
+  const float out = best_c * res;
+  return out < search_m ? out : search_m;
+}
+
+}  // namespace stereonav::plan
