@@ -1,25 +1,31 @@
-// A* with an indexed binary heap over the costmap, escape from the inflation, string pulling.
+// A* with an exact bucket queue over the costmap, escape from the inflation, string pulling.
 #include "stereonav/algo/plan/global_planner.h"
 
 #include <cmath>
+#include <cstdint>
 
 namespace stereonav::plan {
 namespace {
 
 constexpr int kDx[8] = {1, 1, 0, -1, -1, -1, 0, 1};
 constexpr int kDy[8] = {0, 1, 1, 1, 0, -1, -1, -1};
-constexpr float kStep[8] = {1.0f, 1.41421356f, 1.0f, 1.41421356f, 1.0f, 1.41421356f, 1.0f, 1.41421356f};
 constexpr std::uint8_t kRoot = 8;
 constexpr float kReportCapM = 5.0f;
+constexpr std::uint32_t kUnit = 1024;                   // cost units per cell of length
+constexpr std::size_t kBuckets = std::size_t{1} << 16;  // > the largest f step: max move + max heuristic drop
+constexpr float kMaxCostWeight = 20.0f;                 // keeps a move's cost below kBuckets - 1449 units
+constexpr std::uint32_t kMaxG = 0xFFFFFFFFu - 2 * kBuckets;
 
-inline float octile(int di, int dj) {
+inline bool finite2(Point2 p) { return std::isfinite(p.x_m) && std::isfinite(p.y_m); }
+
+inline std::uint32_t octile_units(int di, int dj) {
   di = di < 0 ? -di : di;
   dj = dj < 0 ? -dj : dj;
   const int lo = di < dj ? di : dj, hi = di < dj ? dj : di;
-  return static_cast<float>(hi - lo) + 1.41421356f * static_cast<float>(lo);
+  // floor(kUnit * (hi - lo + sqrt2 * lo)) from below: 1448.15466 units per diagonal step.
+  return static_cast<std::uint32_t>(hi - lo) * kUnit + static_cast<std::uint32_t>(lo) * 1448u +
+         static_cast<std::uint32_t>((static_cast<std::uint64_t>(lo) * 154u) / 1000u);
 }
-
-inline bool finite2(Point2 p) { return std::isfinite(p.x_m) && std::isfinite(p.y_m); }
 
 }  // namespace
 
@@ -38,7 +44,7 @@ const char* to_string(PlanOutcome o) {
 }
 
 const char* GlobalPlannerConfig::invalid_field() const {
-  if (!std::isfinite(cost_weight) || cost_weight < 0.0f || cost_weight > 100.0f) return "cost_weight";
+  if (!std::isfinite(cost_weight) || cost_weight < 0.0f || cost_weight > kMaxCostWeight) return "cost_weight";
   if (!std::isfinite(max_escape_m) || max_escape_m < 0.0f || max_escape_m > 100.0f) return "max_escape_m";
   if (!std::isfinite(keep_clearance_m) || keep_clearance_m < 0.0f || keep_clearance_m > 10.0f) {
     return "keep_clearance_m";
@@ -49,81 +55,38 @@ const char* GlobalPlannerConfig::invalid_field() const {
 GlobalPlanner::GlobalPlanner(int max_width, int max_height, const GlobalPlannerConfig& c) : config_(c) {
   const std::size_t n = static_cast<std::size_t>(max_width > 0 ? max_width : 0) *
                         static_cast<std::size_t>(max_height > 0 ? max_height : 0);
-  seen_.reserve_at_init(n);
-  seen_.resize(n);
-  for (auto& s : seen_) s = 0;
-  g_.reserve_at_init(n);
-  g_.resize(n);
-  parent_dir_.reserve_at_init(n);
-  parent_dir_.resize(n);
-  heap_pos_.reserve_at_init(n);
-  heap_pos_.resize(n);
-  heap_.reserve_at_init(n);
+  nodes_.reserve_at_init(n);
+  nodes_.resize(n);
+  for (auto& d : nodes_) d = Node{0, 0, -1, -1, kRoot, false};
+  bucket_head_.reserve_at_init(kBuckets);
+  bucket_head_.resize(kBuckets);
+  for (auto& h : bucket_head_) h = -1;
   cells_.reserve_at_init(n);
   scratch_cells_.reserve_at_init(n);
   path_.reserve_at_init(n + 2);
 }
 
-void GlobalPlanner::sift_up(std::int32_t k) {
-  HeapEntry e = heap_[static_cast<std::size_t>(k)];
-  while (k > 0) {
-    const std::int32_t p = (k - 1) >> 1;
-    const HeapEntry& q = heap_[static_cast<std::size_t>(p)];
-    // Ties on f go to the deeper node (larger g): fewer expansions on open ground.
-    if (q.f < e.f || (q.f == e.f && q.g >= e.g)) break;
-    heap_[static_cast<std::size_t>(k)] = q;
-    heap_pos_[static_cast<std::size_t>(q.cell)] = k;
-    k = p;
-  }
-  heap_[static_cast<std::size_t>(k)] = e;
-  heap_pos_[static_cast<std::size_t>(e.cell)] = k;
+void GlobalPlanner::bucket_insert(std::int32_t cell, std::uint32_t f) {
+  const std::size_t b = f & (kBuckets - 1);
+  Node* nd = nodes_.data();
+  const std::int32_t head = bucket_head_[b];
+  nd[cell].next = head;
+  nd[cell].prev = -2 - static_cast<std::int32_t>(b);
+  if (head >= 0) nd[head].prev = cell;
+  bucket_head_[b] = cell;
+  ++queued_;
 }
 
-void GlobalPlanner::sift_down(std::int32_t k) {
-  const std::int32_t n = static_cast<std::int32_t>(heap_.size());
-  HeapEntry e = heap_[static_cast<std::size_t>(k)];
-  for (;;) {
-    std::int32_t c = 2 * k + 1;
-    if (c >= n) break;
-    if (c + 1 < n) {
-      const HeapEntry& a = heap_[static_cast<std::size_t>(c)];
-      const HeapEntry& b = heap_[static_cast<std::size_t>(c + 1)];
-      if (b.f < a.f || (b.f == a.f && b.g > a.g)) ++c;
-    }
-    const HeapEntry& q = heap_[static_cast<std::size_t>(c)];
-    if (e.f < q.f || (e.f == q.f && e.g >= q.g)) break;
-    heap_[static_cast<std::size_t>(k)] = q;
-    heap_pos_[static_cast<std::size_t>(q.cell)] = k;
-    k = c;
+void GlobalPlanner::bucket_remove(std::int32_t cell) {
+  Node* nd = nodes_.data();
+  const std::int32_t next = nd[cell].next, prev = nd[cell].prev;
+  if (prev >= 0) {
+    nd[prev].next = next;
+  } else {
+    bucket_head_[static_cast<std::size_t>(-2 - prev)] = next;
   }
-  heap_[static_cast<std::size_t>(k)] = e;
-  heap_pos_[static_cast<std::size_t>(e.cell)] = k;
-}
-
-void GlobalPlanner::heap_push_or_decrease(std::int32_t cell, float f, float g) {
-  const std::size_t c = static_cast<std::size_t>(cell);
-  if (seen_[c] == stamp_ && heap_pos_[c] >= 0) {
-    heap_[static_cast<std::size_t>(heap_pos_[c])].f = f;
-    heap_[static_cast<std::size_t>(heap_pos_[c])].g = g;
-    sift_up(heap_pos_[c]);
-    return;
-  }
-  // Capacity is the cell count and each cell is in the heap at most once: this cannot overflow.
-  (void)heap_.push_back(HeapEntry{f, g, cell});
-  sift_up(static_cast<std::int32_t>(heap_.size() - 1));
-}
-
-GlobalPlanner::HeapEntry GlobalPlanner::heap_pop() {
-  HeapEntry top = heap_[0];
-  heap_pos_[static_cast<std::size_t>(top.cell)] = -1;
-  const HeapEntry last = heap_[heap_.size() - 1];
-  (void)heap_.resize(heap_.size() - 1);
-  if (!heap_.empty()) {
-    heap_[0] = last;
-    heap_pos_[static_cast<std::size_t>(last.cell)] = 0;
-    sift_down(0);
-  }
-  return top;
+  if (next >= 0) nd[next].prev = prev;
+  --queued_;
 }
 
 // escape = false: A* to (goal_i, goal_j) over traversable cells; *end_cell = the goal, or the closed
@@ -134,81 +97,103 @@ bool GlobalPlanner::search(const Costmap& cm, std::int32_t start, std::int32_t g
   const map::GridGeometry& geo = cm.geometry();
   const int w = geo.width, h = geo.height;
   const std::uint8_t* cost = cm.costs().data();
-  const float weight = config_.cost_weight / static_cast<float>(cost::kMaxInflated);
-  const float escape_cells = config_.max_escape_m / geo.resolution_m;
+  // Move costs by (diagonal, cell cost), rounded up; escape moves cost their length only.
+  std::uint32_t move_cost[2][256];
+  for (int c = 0; c < 256; ++c) {
+    const float mult = escape ? 1.0f : 1.0f + config_.cost_weight * static_cast<float>(c) / cost::kMaxInflated;
+    move_cost[0][c] = static_cast<std::uint32_t>(std::ceil(static_cast<double>(kUnit) * mult));
+    move_cost[1][c] = static_cast<std::uint32_t>(std::ceil(static_cast<double>(kUnit) * 1.4142135623730951 * mult));
+  }
+  const std::uint32_t escape_units =
+      static_cast<std::uint32_t>(static_cast<double>(config_.max_escape_m) / geo.resolution_m * kUnit);
+  // A move into a cell of cost c is passable when it is traversable (escape: anything but an obstacle).
+  auto passable = [&](std::uint8_t c) { return escape ? c != cost::kObstacle : c <= cost::kMaxInflated; };
   ++stamp_;
   if (stamp_ == 0) {  // wrapped after 2^32 searches: forget everything once
-    for (auto& s : seen_) s = 0;
+    for (auto& d : nodes_) d.stamp = 0;
     stamp_ = 1;
   }
-  heap_.clear();
-  const std::size_t s0 = static_cast<std::size_t>(start);
-  seen_[s0] = stamp_;
-  g_[s0] = 0.0f;
-  parent_dir_[s0] = kRoot;
-  heap_pos_[s0] = -1;
+  // Empty the queue left by an earlier search that stopped early.
+  if (queued_ != 0) {
+    for (auto& b : bucket_head_) b = -1;
+    queued_ = 0;
+  }
+  Node* nd = nodes_.data();
   const int si = start % w, sj = start / w;
-  heap_push_or_decrease(start, escape ? 0.0f : octile(goal_i - si, goal_j - sj), 0.0f);
+  auto heuristic = [&](int i, int j) { return escape ? 0u : octile_units(goal_i - i, goal_j - j); };
+  nd[start] = Node{stamp_, 0, -1, -1, kRoot, false};
+  std::uint32_t f_cur = heuristic(si, sj);
+  bucket_insert(start, f_cur);
 
   const bool goal_inside = geo.contains(goal_i, goal_j);
   const std::int32_t goal = goal_inside ? static_cast<std::int32_t>(geo.index(goal_i, goal_j)) : -1;
   std::int32_t best = start;
-  float best_d2 = 1e30f;
+  std::int64_t best_d2 = INT64_MAX;
   std::uint32_t expanded = 0;
-  while (!heap_.empty()) {
-    const HeapEntry e = heap_pop();
-    const std::int32_t cell = e.cell;
-    const int i = cell % w, j = cell / w;
+  const std::int32_t offset[8] = {1, 1 + w, w, w - 1, -1, -1 - w, -w, 1 - w};
+  bool found = false;
+  while (queued_ != 0) {
+    // f never decreases (consistent heuristic): scan forward to the next non-empty bucket.
+    std::size_t b = f_cur & (kBuckets - 1);
+    while (bucket_head_[b] < 0) {
+      ++f_cur;
+      b = f_cur & (kBuckets - 1);
+    }
+    const std::int32_t cell = bucket_head_[b];
+    bucket_remove(cell);
+    Node& cur = nd[cell];
+    cur.closed = true;
+    const int j = cell / w, i = cell - j * w;
     ++expanded;
     if (escape) {
       if (cost[cell] <= cost::kMaxInflated) {
         *end_cell = cell;
-        return true;
+        found = true;
+        break;
       }
-      if (e.g > escape_cells) return false;
+      if (cur.g > escape_units) break;
     } else {
       if (cell == goal) {
         *end_cell = cell;
-        expanded_ = expanded;
-        return true;
+        found = true;
+        break;
       }
-      const float di = static_cast<float>(i - goal_i), dj = static_cast<float>(j - goal_j);
-      const float d2 = di * di + dj * dj;
+      const std::int64_t di = i - goal_i, dj = j - goal_j;
+      const std::int64_t d2 = di * di + dj * dj;
       if (d2 < best_d2) {
         best_d2 = d2;
         best = cell;
       }
     }
-    const float gc = g_[static_cast<std::size_t>(cell)];
+    if (cur.g > kMaxG) break;  // cost overflow guard (pathological paths): the search ends here
+    // Which of the 8 moves stay on the map and enter passable cells; a diagonal also needs both
+    // orthogonal neighbours passable (no cutting corners).
+    const bool xp = i + 1 < w, xm = i > 0, yp = j + 1 < h, ym = j > 0;
+    const bool e0 = xp && passable(cost[cell + 1]), e2 = yp && passable(cost[cell + w]);
+    const bool e4 = xm && passable(cost[cell - 1]), e6 = ym && passable(cost[cell - w]);
+    const bool ok[8] = {e0, e0 && e2, e2, e2 && e4, e4, e4 && e6, e6, e6 && e0};
+    const std::uint32_t gc = cur.g;
     for (int k = 0; k < 8; ++k) {
-      const int ni = i + kDx[k], nj = j + kDy[k];
-      if (ni < 0 || nj < 0 || ni >= w || nj >= h) continue;
-      const std::int32_t nb = cell + kDy[k] * w + kDx[k];
+      if (!ok[k]) continue;
+      const std::int32_t nb = cell + offset[k];
       const std::uint8_t c = cost[nb];
-      if (escape ? c == cost::kObstacle : c > cost::kMaxInflated) continue;
-      if ((k & 1) != 0) {
-        // Diagonal: both orthogonal neighbours must be passable too (no cutting corners).
-        const std::uint8_t ca = cost[cell + kDx[k]], cb = cost[cell + kDy[k] * w];
-        if (escape ? (ca == cost::kObstacle || cb == cost::kObstacle)
-                   : (ca > cost::kMaxInflated || cb > cost::kMaxInflated)) {
-          continue;
-        }
-      }
-      const std::size_t nu = static_cast<std::size_t>(nb);
-      const float step = escape ? kStep[k] : kStep[k] * (1.0f + weight * static_cast<float>(c));
-      const float gn = gc + step;
-      if (seen_[nu] == stamp_) {
-        if (heap_pos_[nu] < 0 || gn >= g_[nu]) continue;  // closed (consistent heuristic), or no better
+      if ((k & 1) != 0 && !passable(c)) continue;  // orthogonal targets were checked above
+      Node& n = nd[nb];
+      const std::uint32_t gn = gc + move_cost[k & 1][c];
+      if (n.stamp == stamp_) {
+        if (n.closed || gn >= n.g) continue;  // closed (consistent heuristic), or no better
+        bucket_remove(nb);
       } else {
-        seen_[nu] = stamp_;
-        heap_pos_[nu] = -1;
+        n.stamp = stamp_;
+        n.closed = false;
       }
-      g_[nu] = gn;
-      parent_dir_[nu] = static_cast<std::uint8_t>((k + 4) & 7);
-      heap_push_or_decrease(nb, gn + (escape ? 0.0f : octile(goal_i - ni, goal_j - nj)), gn);
+      n.g = gn;
+      n.parent_dir = static_cast<std::uint8_t>((k + 4) & 7);
+      bucket_insert(nb, gn + heuristic(i + kDx[k], j + kDy[k]));
     }
   }
   expanded_ = expanded;
+  if (found) return true;
   if (escape) return false;
   *end_cell = best;
   return false;
@@ -285,7 +270,7 @@ Status GlobalPlanner::plan(const Costmap& cm, Point2 start, Point2 goal, PlanRes
   cells_.clear();
   path_.clear();
   const map::GridGeometry& geo = cm.geometry();
-  if (config_.invalid_field() != nullptr || !geo.valid() || geo.cell_count() > seen_.size() || !finite2(start) ||
+  if (config_.invalid_field() != nullptr || !geo.valid() || geo.cell_count() > nodes_.size() || !finite2(start) ||
       !finite2(goal)) {
     *result = r;
     return Status::kInvalidArgument;
@@ -313,7 +298,7 @@ Status GlobalPlanner::plan(const Costmap& cm, Point2 start, Point2 goal, PlanRes
     }
     for (std::int32_t c = free_cell;;) {
       if (scratch_cells_.push_back(c) != Status::kOk) break;
-      const std::uint8_t d = parent_dir_[static_cast<std::size_t>(c)];
+      const std::uint8_t d = nodes_[static_cast<std::size_t>(c)].parent_dir;
       if (d == kRoot) break;
       c += kDy[d] * geo.width + kDx[d];
     }
@@ -338,7 +323,7 @@ Status GlobalPlanner::plan(const Costmap& cm, Point2 start, Point2 goal, PlanRes
       *result = r;
       return Status::kCapacityExceeded;
     }
-    const std::uint8_t d = parent_dir_[static_cast<std::size_t>(c)];
+    const std::uint8_t d = nodes_[static_cast<std::size_t>(c)].parent_dir;
     if (d == kRoot) break;
     c += kDy[d] * geo.width + kDx[d];
   }

@@ -12,6 +12,11 @@ target_compile_definitions(bench_core PRIVATE STEREONAV_SHARED_DATA="${STEREONAV
 add_test(NAME bench_core COMMAND bench_core --benchmark_min_time=0.2)
 set_tests_properties(bench_core PROPERTIES LABELS bench)
 
+add_executable(bench_plan bench_plan.cpp)
+target_link_libraries(bench_plan PRIVATE stereonav_algo stereonav_sim benchmark::benchmark stereonav_warnings)
+add_test(NAME bench_plan COMMAND bench_plan --benchmark_min_time=0.2)
+set_tests_properties(bench_plan PROPERTIES LABELS bench)
+
 # Side by side with PCL in one process, when libpcl-dev is installed. Found through pkg-config:
 # PCL's CMake package drags in VTK (and its MPI targets), which we do not need.
 find_package(PkgConfig QUIET)

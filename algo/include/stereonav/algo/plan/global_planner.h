@@ -67,26 +67,28 @@ class GlobalPlanner {
   void set_config(const GlobalPlannerConfig& c) { config_ = c; }
 
  private:
-  struct HeapEntry {
-    float f;
-    float g;
-    std::int32_t cell;
-  };
   bool search(const Costmap& cm, std::int32_t start, std::int32_t goal_i, std::int32_t goal_j, bool escape,
               std::int32_t* end_cell);
-  void heap_push_or_decrease(std::int32_t cell, float f, float g);
-  HeapEntry heap_pop();
-  void sift_up(std::int32_t k);
-  void sift_down(std::int32_t k);
   bool smooth(const Costmap& cm, Point2 start, Point2 end, bool end_exact, std::size_t escape_cells);
 
   GlobalPlannerConfig config_;
-  std::uint32_t stamp_ = 0;                 // search generation: a cell's data is valid iff seen_ == stamp_
-  FixedVector<std::uint32_t> seen_;
-  FixedVector<float> g_;                    // cost from the start, cells
-  FixedVector<std::uint8_t> parent_dir_;    // direction (0..7) towards the parent; 8 = root
-  FixedVector<std::int32_t> heap_pos_;      // index in heap_, -1 when closed
-  FixedVector<HeapEntry> heap_;
+  // Per cell search state in one record (one cache line visit per neighbour); valid iff stamp ==
+  // the current search's stamp_. Costs are integers in 1/1024 cell, rounded up so the octile
+  // heuristic (rounded down) stays consistent: A* stays exact and f never decreases, which lets a
+  // bucket queue (Dial) replace the heap: O(1) push, decrease and pop.
+  struct Node {
+    std::uint32_t stamp;
+    std::uint32_t g;          // cost from the start, 1/1024 cell
+    std::int32_t next, prev;  // doubly linked bucket list (-1 ends); prev = -2 - bucket for a head
+    std::uint8_t parent_dir;  // direction (0..7) towards the parent; 8 = root
+    bool closed;
+  };
+  void bucket_insert(std::int32_t cell, std::uint32_t f);
+  void bucket_remove(std::int32_t cell);
+  std::uint32_t stamp_ = 0;
+  FixedVector<Node> nodes_;
+  FixedVector<std::int32_t> bucket_head_;  // circular: bucket f % size holds the cells with that f
+  std::size_t queued_ = 0;
   FixedVector<std::int32_t> cells_;
   FixedVector<std::int32_t> scratch_cells_;
   FixedVector<Point2> path_;

@@ -1,0 +1,70 @@
+// Planning benchmarks: inflation (costmap build) and global plan on floor plans of 400 x 400 and
+// 1000 x 1700 cells (the sizes), corner to corner. Run: make bench (or build bench_plan).
+#include <benchmark/benchmark.h>
+
+#include "stereonav/algo/plan/costmap.h"
+#include "stereonav/algo/plan/global_planner.h"
+#include "stereonav/sim/synthetic_floorplan.h"
+
+namespace {
+
+using namespace stereonav;
+
+struct Scene {
+  map::StateGrid grid;
+  plan::Costmap costmap;
+  plan::GlobalPlanner planner;
+  plan::Point2 start, goal;
+  Scene(int w, int h)
+      : costmap(w, h), planner(w, h) {
+    sim::FloorplanConfig c;
+    c.width = w;
+    c.height = h;
+    sim::render_floorplan(c, &grid);
+    const float r = c.resolution_m, b = c.unknown_border * r;
+    start = {b + 1.0f, b + 1.0f};
+    goal = {w * r - b - 1.0f, h * r - b - 1.0f};
+  }
+};
+
+Scene& scene(int w, int /*h*/) {
+  static Scene small(400, 400), large(1000, 1700);
+  return w == 400 ? small : large;
+}
+
+void BM_Inflate(benchmark::State& st) {
+  Scene& s = scene(static_cast<int>(st.range(0)), static_cast<int>(st.range(1)));
+  for (auto _ : st) {
+    benchmark::DoNotOptimize(s.costmap.build(s.grid, plan::InflationConfig{}));
+  }
+}
+
+void BM_GlobalPlan(benchmark::State& st) {
+  Scene& s = scene(static_cast<int>(st.range(0)), static_cast<int>(st.range(1)));
+  s.costmap.build(s.grid, plan::InflationConfig{});
+  plan::PlanResult r;
+  for (auto _ : st) {
+    benchmark::DoNotOptimize(s.planner.plan(s.costmap, s.start, s.goal, &r));
+  }
+  st.counters["reachable"] = r.reachable;
+  st.counters["expanded"] = r.expanded;
+  st.counters["path_m"] = r.path_length_m;
+}
+
+void BM_InflateAndPlan(benchmark::State& st) {
+  Scene& s = scene(static_cast<int>(st.range(0)), static_cast<int>(st.range(1)));
+  plan::PlanResult r;
+  for (auto _ : st) {
+    s.costmap.build(s.grid, plan::InflationConfig{});
+    benchmark::DoNotOptimize(s.planner.plan(s.costmap, s.start, s.goal, &r));
+  }
+  st.counters["reachable"] = r.reachable;
+}
+
+BENCHMARK(BM_Inflate)->Args({400, 400})->Args({1000, 1700})->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_GlobalPlan)->Args({400, 400})->Args({1000, 1700})->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_InflateAndPlan)->Args({400, 400})->Args({1000, 1700})->Unit(benchmark::kMillisecond);
+
+}  // namespace
+
+BENCHMARK_MAIN();
