@@ -1,4 +1,4 @@
-# libFuzzer target for the PCD reader and the LZF codec. Built only with clang and
+# libFuzzer targets for the file readers: PCD + LZF, and the map formats (YAML, PGM, PNG). Built only with clang and
 # -DSTEREONAV_FUZZ=ON; otherwise this directory adds nothing.
 option(STEREONAV_FUZZ "Build the libFuzzer targets (clang only)" OFF)
 if(NOT STEREONAV_FUZZ)
@@ -15,11 +15,14 @@ get_filename_component(_io_dir "${CMAKE_CURRENT_SOURCE_DIR}/../../app" ABSOLUTE)
 file(GLOB _fuzz_io_sources CONFIGURE_DEPENDS ${_io_dir}/io/*.cpp)
 add_library(stereonav_io_fuzz STATIC ${_fuzz_io_sources})
 target_include_directories(stereonav_io_fuzz PUBLIC ${_io_dir}/include)
-target_link_libraries(stereonav_io_fuzz PUBLIC stereonav_algo PRIVATE stereonav_warnings)
+find_package(ZLIB REQUIRED)
+target_link_libraries(stereonav_io_fuzz PUBLIC stereonav_algo ZLIB::ZLIB PRIVATE stereonav_warnings)
 target_compile_options(stereonav_io_fuzz PRIVATE -fsanitize=fuzzer-no-link,address,undefined
                        -fno-sanitize-recover=undefined)
 
-add_executable(pcd_fuzz pcd_fuzz.cpp)
-target_link_libraries(pcd_fuzz PRIVATE stereonav_io_fuzz stereonav_warnings)
-target_compile_options(pcd_fuzz PRIVATE -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined)
-target_link_options(pcd_fuzz PRIVATE -fsanitize=fuzzer,address,undefined)
+foreach(_fuzz pcd_fuzz map_formats_fuzz)
+  add_executable(${_fuzz} ${_fuzz}.cpp)
+  target_link_libraries(${_fuzz} PRIVATE stereonav_io_fuzz stereonav_warnings)
+  target_compile_options(${_fuzz} PRIVATE -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined)
+  target_link_options(${_fuzz} PRIVATE -fsanitize=fuzzer,address,undefined)
+endforeach()

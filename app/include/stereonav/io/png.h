@@ -1,0 +1,51 @@
+// PNG images (RFC 2083 / W3C PNG): reading and writing 8-bit gray, gray+alpha, RGB and RGBA,
+// non-interlaced. Used for map images (map_server accepts PNG) and for pictures of maps and plans.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace stereonav::io {
+
+class PngError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// Refusal limit per side (pixels) when reading: far above any map or picture we handle, low
+// enough that a corrupt header cannot make the reader ask for gigabytes.
+inline constexpr int kPngMaxSide = 20000;
+
+struct PngImage {
+  int width = 0;
+  int height = 0;
+  int channels = 0;                   // 1 gray, 2 gray+alpha, 3 RGB, 4 RGBA
+  std::vector<std::uint8_t> pixels;  // width * height * channels, row 0 at the top, channels interleaved
+  std::uint8_t at(int x, int y, int c) const {
+    return pixels[(static_cast<std::size_t>(y) * static_cast<std::size_t>(width) + static_cast<std::size_t>(x)) *
+                      static_cast<std::size_t>(channels) +
+                  static_cast<std::size_t>(c)];
+  }
+};
+
+// Reads a PNG file: bit depth 8, colour types 0 (gray), 2 (RGB), 4 (gray+alpha), 6 (RGBA), no
+// interlacing; ancillary chunks (tRNS, gAMA, text, ...) are ignored. Throws PngError naming the
+// file and the problem: bad signature or CRC, unsupported depth / colour type / interlacing, a side
+// above kPngMaxSide, corrupt or truncated compressed data, bad filter types.
+PngImage read_png(const std::string& path);
+
+// The same from bytes in memory; `name` starts every error message.
+PngImage parse_png(const std::uint8_t* data, std::size_t size, const std::string& name = "PNG");
+
+// The bytes of a PNG holding `pixels` (width * height * channels, row 0 at the top; channels 1..4
+// as in PngImage), 8 bits per sample, per-row filter chosen by the minimum-sum-of-absolute-
+// differences heuristic. Throws PngError on bad arguments.
+std::string format_png(int width, int height, int channels, const std::uint8_t* pixels);
+
+// Writes format_png's bytes to `path`; throws PngError when the file cannot be written.
+void write_png(const std::string& path, int width, int height, int channels, const std::uint8_t* pixels);
+
+}  // namespace stereonav::io
