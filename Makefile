@@ -1,7 +1,7 @@
 # Thin wrapper over CMake presets (as PX4's Makefile is). Every target installs what is missing first.
 #   make demo   build and run the main job on its embedded default (synthetic scene)
 #   make test   build and run the whole test suite (release, then ASan + UBSan)
-#   make bench  benchmarks, with the PCL side-by-side (installs libpcl-dev)
+#   make bench  benchmarks, with the PCL and OpenCV side-by-sides (installs libpcl-dev, libopencv-dev)
 JOBS ?= $(shell nproc 2>/dev/null || echo 2)
 RELEASE := build/host-release
 DEBUG := build/host-debug
@@ -42,7 +42,12 @@ test: test-release test-debug
 
 bench: deps-bench build
 	cmake --build --preset host-release --target bench_vs_pcl -j $(JOBS) || true
+	cmake --build --preset host-release --target bench_vs_opencv -j $(JOBS) || true
 	$(RELEASE)/tests/bench/bench_core --benchmark_min_time=0.5
+	$(RELEASE)/tests/bench/bench_plan --benchmark_min_time=0.5
+	@if [ -x $(RELEASE)/tests/bench/bench_teb ]; then $(RELEASE)/tests/bench/bench_teb --benchmark_min_time=0.5; fi
+	@if [ -x $(RELEASE)/tests/bench/bench_vs_opencv ]; then $(RELEASE)/tests/bench/bench_vs_opencv 21; \
+	else echo "bench_vs_opencv not built (OpenCV not found)"; fi
 	@if [ -x $(RELEASE)/tests/bench/bench_vs_pcl ]; then $(RELEASE)/tests/bench/bench_vs_pcl --repeat 21; \
 	else echo "bench_vs_pcl not built (PCL not found, or its build failed: see above)"; fi
 

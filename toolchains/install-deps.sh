@@ -2,12 +2,12 @@
 # Installs the Debian 12 packages a fresh machine lacks for building and testing stereonav.
 # Idempotent: installs only what is missing, and runs `apt-get update` only when it must.
 #   toolchains/install-deps.sh          build + test packages
-#   toolchains/install-deps.sh --bench  also the benchmark peers (PCL)
+#   toolchains/install-deps.sh --bench  also the benchmark peers (PCL, OpenCV)
 set -euo pipefail
 
 packages=(cmake ninja-build g++ make pkg-config libeigen3-dev libgtest-dev libgmock-dev libbenchmark-dev zlib1g-dev)
 if [[ "${1:-}" == "--bench" ]]; then
-  packages+=(libpcl-dev)
+  packages+=(libpcl-dev libopencv-dev)
 fi
 
 missing=()

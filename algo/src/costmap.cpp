@@ -107,7 +107,17 @@ Status Costmap::build(const map::StateGrid& states, const InflationConfig& c) {
     b[k] = static_cast<std::uint8_t>(s[k] == map::CellState::kOccupied ||
                                      (unknown_blocks && s[k] == map::CellState::kUnknown));
   }
-  if (edt_.squared(b, g, DistanceTo::kCellSquares, unknown_blocks, &clearance_) != Status::kOk ||
+  const float res = g.resolution_m;
+  const float lethal = c.lethal_radius_m(), reach = lethal + c.inflation_m;
+  cap_m_ = reach + 0.5f;
+  float cap_cells = cap_m_ / res;
+  // The cost table covers every squared distance up to the cap (quarter cells^2).
+  const float table_cap = std::sqrt(static_cast<float>(kCostTableSize - 1) * 0.25f);
+  if (cap_cells > table_cap) {
+    cap_cells = table_cap;
+    cap_m_ = cap_cells * res;
+  }
+  if (edt_.squared(b, g, DistanceTo::kCellSquares, unknown_blocks, &clearance_, cap_cells) != Status::kOk ||
       cost_.set_geometry(g) != Status::kOk) {
     (void)cost_.set_geometry(empty);
     (void)clearance_.set_geometry(empty);
@@ -115,8 +125,6 @@ Status Costmap::build(const map::StateGrid& states, const InflationConfig& c) {
   }
 
   // Cost by squared distance: the square metric's squared distances are multiples of 1/4 cell^2.
-  const float res = g.resolution_m;
-  const float lethal = c.lethal_radius_m(), reach = lethal + c.inflation_m;
   auto cost_at = [&](float d_m) -> std::uint8_t {
     if (d_m < lethal - kClearanceToleranceM) return cost::kLethal;
     if (d_m > reach) return cost::kFree;
@@ -124,24 +132,23 @@ Status Costmap::build(const map::StateGrid& states, const InflationConfig& c) {
     return static_cast<std::uint8_t>(v < 1.0f ? 1.0f : v);
   };
   std::uint8_t* table = cost_by_quarter_d2_.data();
-  for (std::size_t q = 0; q < kCostTableSize; ++q) {
-    table[q] = cost_at(std::sqrt(0.25f * static_cast<float>(q)) * res);
+  if (!(table_lethal_ == lethal && table_reach_ == reach && table_decay_ == c.cost_decay_per_m && table_res_ == res)) {
+    for (std::size_t q = 0; q < kCostTableSize; ++q) {
+      table[q] = cost_at(std::sqrt(0.25f * static_cast<float>(q)) * res);
+    }
+    table_lethal_ = lethal;
+    table_reach_ = reach;
+    table_decay_ = c.cost_decay_per_m;
+    table_res_ = res;
   }
 
   float* d = clearance_.data();
   std::uint8_t* out = cost_.data();
   for (std::size_t k = 0; k < n; ++k) {
-    const float d2 = d[k];
-    std::uint8_t v;
-    if (b[k] != 0) {
-      v = s[k] == map::CellState::kUnknown ? cost::kUnknown : cost::kObstacle;
-    } else {
-      const float q = 4.0f * d2 + 0.5f;
-      v = q < static_cast<float>(kCostTableSize) ? table[static_cast<std::size_t>(q)] : cost_at(std::sqrt(d2) * res);
-    }
-    out[k] = v;
-    d[k] = d2 >= DistanceTransform::kInfinity ? 1e9f : std::sqrt(d2) * res;
+    const std::uint8_t v = table[static_cast<std::size_t>(4.0f * d[k] + 0.5f)];
+    out[k] = b[k] == 0 ? v : (s[k] == map::CellState::kUnknown ? cost::kUnknown : cost::kObstacle);
   }
+  for (std::size_t k = 0; k < n; ++k) d[k] = std::sqrt(d[k]) * res;  // vectorises
   return Status::kOk;
 }
 

@@ -35,13 +35,14 @@ void DistanceTransform::reserve_at_init(int max_width, int max_height) {
 
 // row[i] holds the vertical term G(i) (cells^2, kInf when the column has no blocked cell). Replaces
 // it with min_q G(q) + h(i - q), h the metric's per-axis cost.
-void DistanceTransform::lower_envelope_row(float* row, int n, DistanceTo metric, bool border_blocked) {
+void DistanceTransform::lower_envelope_row(float* row, int n, DistanceTo metric, bool border_blocked, float cap2) {
   float* v = vertex_.data();
   float* val = value_.data();
   float* z = bound_.data();
   int m = 0;  // parabolas in the envelope
+  // A parabola whose height is already at the cap cannot bring any cell below it.
   auto add = [&](float pos, float height) {
-    if (!(height < kInf)) return;
+    if (!(height < cap2)) return;
     while (m > 0) {
       const float s = ((height + pos * pos) - (val[m - 1] + v[m - 1] * v[m - 1])) / (2.0f * (pos - v[m - 1]));
       if (s > z[m - 1]) {
@@ -78,20 +79,24 @@ void DistanceTransform::lower_envelope_row(float* row, int n, DistanceTo metric,
     }
     for (int q = 0; q < n; ++q) f[q] = row[q];
   }
-  if (m == 0) return;  // nothing blocked anywhere on this row's reach: stays kInf
+  if (m == 0) {  // nothing within the cap on this row's reach
+    for (int i = 0; i < n; ++i) row[i] = f[i] < cap2 ? f[i] : cap2;
+    return;
+  }
   z[m] = kInf;
   int k = 0;
   for (int i = 0; i < n; ++i) {
     const float x = static_cast<float>(i);
     while (z[k + 1] < x) ++k;
     const float d = x - v[k];
-    const float e = d * d + val[k];
-    row[i] = e < f[i] ? e : f[i];
+    float e = d * d + val[k];
+    e = e < f[i] ? e : f[i];
+    row[i] = e < cap2 ? e : cap2;
   }
 }
 
 Status DistanceTransform::squared(const std::uint8_t* blocked, const map::GridGeometry& g, DistanceTo metric,
-                                  bool border_blocked, map::Grid<float>* out) {
+                                  bool border_blocked, map::Grid<float>* out, float cap_cells) {
   if (!g.valid() || g.width > max_width_ || g.height > max_height_ || out == nullptr ||
       out->capacity() < g.cell_count()) {
     return Status::kInvalidArgument;
@@ -123,7 +128,8 @@ Status DistanceTransform::squared(const std::uint8_t* blocked, const map::GridGe
       r[i] = d >= 1e9f ? kInf : c;
     }
   }
-  for (int j = 0; j < h; ++j) lower_envelope_row(o + static_cast<std::size_t>(j) * w, w, metric, border_blocked);
+    const float cap2 = cap_cells > 0.0f ? cap_cells * cap_cells : kInf;
+  for (int j = 0; j < h; ++j) lower_envelope_row(o + static_cast<std::size_t>(j) * w, w, metric, border_blocked, cap2);
   return Status::kOk;
 }
 

@@ -10,7 +10,6 @@ namespace {
 constexpr int kDx[8] = {1, 1, 0, -1, -1, -1, 0, 1};
 constexpr int kDy[8] = {0, 1, 1, 1, 0, -1, -1, -1};
 constexpr std::uint8_t kRoot = 8;
-constexpr float kReportCapM = 5.0f;
 constexpr std::uint32_t kUnit = 1024;                   // cost units per cell of length
 constexpr std::size_t kBuckets = std::size_t{1} << 16;  // > the largest f step: max move + max heuristic drop
 constexpr float kMaxCostWeight = 20.0f;                 // keeps a move's cost below kBuckets - 1449 units
@@ -55,9 +54,13 @@ const char* GlobalPlannerConfig::invalid_field() const {
 GlobalPlanner::GlobalPlanner(int max_width, int max_height, const GlobalPlannerConfig& c) : config_(c) {
   const std::size_t n = static_cast<std::size_t>(max_width > 0 ? max_width : 0) *
                         static_cast<std::size_t>(max_height > 0 ? max_height : 0);
-  nodes_.reserve_at_init(n);
-  nodes_.resize(n);
-  for (auto& d : nodes_) d = Node{0, 0, -1, -1, kRoot, false};
+  hot_.reserve_at_init(n);
+  hot_.resize(n);
+  for (auto& d : hot_) d = Hot{0, 0};
+  links_.reserve_at_init(n);
+  links_.resize(n);
+  parent_.reserve_at_init(n);
+  parent_.resize(n);
   bucket_head_.reserve_at_init(kBuckets);
   bucket_head_.resize(kBuckets);
   for (auto& h : bucket_head_) h = -1;
@@ -68,7 +71,7 @@ GlobalPlanner::GlobalPlanner(int max_width, int max_height, const GlobalPlannerC
 
 void GlobalPlanner::bucket_insert(std::int32_t cell, std::uint32_t f) {
   const std::size_t b = f & (kBuckets - 1);
-  Node* nd = nodes_.data();
+  Link* nd = links_.data();
   const std::int32_t head = bucket_head_[b];
   nd[cell].next = head;
   nd[cell].prev = -2 - static_cast<std::int32_t>(b);
@@ -78,7 +81,7 @@ void GlobalPlanner::bucket_insert(std::int32_t cell, std::uint32_t f) {
 }
 
 void GlobalPlanner::bucket_remove(std::int32_t cell) {
-  Node* nd = nodes_.data();
+  Link* nd = links_.data();
   const std::int32_t next = nd[cell].next, prev = nd[cell].prev;
   if (prev >= 0) {
     nd[prev].next = next;
@@ -109,19 +112,22 @@ bool GlobalPlanner::search(const Costmap& cm, std::int32_t start, std::int32_t g
   // A move into a cell of cost c is passable when it is traversable (escape: anything but an obstacle).
   auto passable = [&](std::uint8_t c) { return escape ? c != cost::kObstacle : c <= cost::kMaxInflated; };
   ++stamp_;
-  if (stamp_ == 0) {  // wrapped after 2^32 searches: forget everything once
-    for (auto& d : nodes_) d.stamp = 0;
+  if (stamp_ >= (1u << 31)) {  // wrapped after 2^31 searches: forget everything once
+    for (auto& d : hot_) d.tag = 0;
     stamp_ = 1;
   }
+  const std::uint32_t open_tag = stamp_ << 1, closed_tag = open_tag | 1u;
   // Empty the queue left by an earlier search that stopped early.
   if (queued_ != 0) {
     for (auto& b : bucket_head_) b = -1;
     queued_ = 0;
   }
-  Node* nd = nodes_.data();
+  Hot* nd = hot_.data();
+  std::uint8_t* parent = parent_.data();
   const int si = start % w, sj = start / w;
   auto heuristic = [&](int i, int j) { return escape ? 0u : octile_units(goal_i - i, goal_j - j); };
-  nd[start] = Node{stamp_, 0, -1, -1, kRoot, false};
+  nd[start] = Hot{open_tag, 0};
+  parent[start] = kRoot;
   std::uint32_t f_cur = heuristic(si, sj);
   bucket_insert(start, f_cur);
 
@@ -141,8 +147,8 @@ bool GlobalPlanner::search(const Costmap& cm, std::int32_t start, std::int32_t g
     }
     const std::int32_t cell = bucket_head_[b];
     bucket_remove(cell);
-    Node& cur = nd[cell];
-    cur.closed = true;
+    Hot& cur = nd[cell];
+    cur.tag = closed_tag;
     const int j = cell / w, i = cell - j * w;
     ++expanded;
     if (escape) {
@@ -178,17 +184,18 @@ bool GlobalPlanner::search(const Costmap& cm, std::int32_t start, std::int32_t g
       const std::int32_t nb = cell + offset[k];
       const std::uint8_t c = cost[nb];
       if ((k & 1) != 0 && !passable(c)) continue;  // orthogonal targets were checked above
-      Node& n = nd[nb];
+      Hot& n = nd[nb];
       const std::uint32_t gn = gc + move_cost[k & 1][c];
-      if (n.stamp == stamp_) {
-        if (n.closed || gn >= n.g) continue;  // closed (consistent heuristic), or no better
+      if (n.tag == open_tag) {
+        if (gn >= n.g) continue;  // no better
         bucket_remove(nb);
+      } else if (n.tag == closed_tag) {
+        continue;  // closed: final (consistent heuristic)
       } else {
-        n.stamp = stamp_;
-        n.closed = false;
+        n.tag = open_tag;
       }
       n.g = gn;
-      n.parent_dir = static_cast<std::uint8_t>((k + 4) & 7);
+      parent[nb] = static_cast<std::uint8_t>((k + 4) & 7);
       bucket_insert(nb, gn + heuristic(i + kDx[k], j + kDy[k]));
     }
   }
@@ -270,7 +277,7 @@ Status GlobalPlanner::plan(const Costmap& cm, Point2 start, Point2 goal, PlanRes
   cells_.clear();
   path_.clear();
   const map::GridGeometry& geo = cm.geometry();
-  if (config_.invalid_field() != nullptr || !geo.valid() || geo.cell_count() > nodes_.size() || !finite2(start) ||
+  if (config_.invalid_field() != nullptr || !geo.valid() || geo.cell_count() > hot_.size() || !finite2(start) ||
       !finite2(goal)) {
     *result = r;
     return Status::kInvalidArgument;
@@ -298,7 +305,7 @@ Status GlobalPlanner::plan(const Costmap& cm, Point2 start, Point2 goal, PlanRes
     }
     for (std::int32_t c = free_cell;;) {
       if (scratch_cells_.push_back(c) != Status::kOk) break;
-      const std::uint8_t d = nodes_[static_cast<std::size_t>(c)].parent_dir;
+      const std::uint8_t d = parent_[static_cast<std::size_t>(c)];
       if (d == kRoot) break;
       c += kDy[d] * geo.width + kDx[d];
     }
@@ -323,7 +330,7 @@ Status GlobalPlanner::plan(const Costmap& cm, Point2 start, Point2 goal, PlanRes
       *result = r;
       return Status::kCapacityExceeded;
     }
-    const std::uint8_t d = nodes_[static_cast<std::size_t>(c)].parent_dir;
+    const std::uint8_t d = parent_[static_cast<std::size_t>(c)];
     if (d == kRoot) break;
     c += kDy[d] * geo.width + kDx[d];
   }
@@ -359,7 +366,7 @@ Status GlobalPlanner::plan(const Costmap& cm, Point2 start, Point2 goal, PlanRes
     r.cell_path_length_m += (d == 1 || d == -1 || d == geo.width || d == -geo.width ? 1.0f : 1.41421356f);
   }
   r.cell_path_length_m *= geo.resolution_m;
-  float best = kReportCapM;
+  float best = cm.clearance_cap_m();  // clearances beyond the cap are not needed (nor exact)
   const std::size_t first = r.escaped_start ? 1 : 0;
   for (std::size_t q = 1; q < path_.size(); ++q) {
     const Point2 a = path_[q - 1], b = path_[q];

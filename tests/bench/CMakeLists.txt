@@ -13,7 +13,8 @@ add_test(NAME bench_core COMMAND bench_core --benchmark_min_time=0.2)
 set_tests_properties(bench_core PROPERTIES LABELS bench)
 
 add_executable(bench_plan bench_plan.cpp)
-target_link_libraries(bench_plan PRIVATE stereonav_algo stereonav_sim benchmark::benchmark stereonav_warnings)
+target_link_libraries(bench_plan PRIVATE stereonav_algo stereonav_sim stereonav_io benchmark::benchmark stereonav_warnings)
+target_compile_definitions(bench_plan PRIVATE STEREONAV_SHARED_DATA="${STEREONAV_SHARED_DATA}")
 add_test(NAME bench_plan COMMAND bench_plan --benchmark_min_time=0.2)
 set_tests_properties(bench_plan PROPERTIES LABELS bench)
 
@@ -33,4 +34,17 @@ if(PCL_PC_FOUND)
   set_tests_properties(bench_vs_pcl PROPERTIES LABELS bench)
 else()
   message(STATUS "PCL not found: the side-by-side benchmark bench_vs_pcl is not built (apt-get install libpcl-dev)")
+endif()
+
+# The distance transform beside OpenCV's exact one, when libopencv-dev is installed (make bench).
+if(PKG_CONFIG_FOUND)
+  pkg_check_modules(OPENCV_PC QUIET IMPORTED_TARGET opencv4)
+endif()
+if(OPENCV_PC_FOUND)
+  add_executable(bench_vs_opencv EXCLUDE_FROM_ALL bench_vs_opencv.cpp)
+  target_link_libraries(bench_vs_opencv PRIVATE stereonav_algo stereonav_sim stereonav_io PkgConfig::OPENCV_PC
+                        stereonav_warnings)
+  target_compile_definitions(bench_vs_opencv PRIVATE STEREONAV_SHARED_DATA="${STEREONAV_SHARED_DATA}")
+else()
+  message(STATUS "OpenCV not found: bench_vs_opencv is not built (apt-get install libopencv-dev)")
 endif()

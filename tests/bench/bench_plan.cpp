@@ -1,9 +1,11 @@
 // Planning benchmarks: inflation (costmap build) and global plan on floor plans of 400 x 400 and
-// 1000 x 1700 cells (the sizes), corner to corner. Run: make bench (or build bench_plan).
+// 1000 x 1700 cells (the sizes), corner to corner, and on the real nav2 map (tb3_sandbox,
+// 384 x 384) across its pillars. Run: make bench (or build bench_plan).
 #include <benchmark/benchmark.h>
 
 #include "stereonav/algo/plan/costmap.h"
 #include "stereonav/algo/plan/global_planner.h"
+#include "stereonav/io/ros_map.h"
 #include "stereonav/sim/synthetic_floorplan.h"
 
 namespace {
@@ -27,9 +29,19 @@ struct Scene {
   }
 };
 
+// The recorded nav2 map: from the sandbox's west side to its east side between the pillars.
+struct Nav2Scene : Scene {
+  Nav2Scene() : Scene(384, 384) {
+    stereonav::io::load_ros_map(std::string(STEREONAV_SHARED_DATA) + "/maps/tb3_sandbox.yaml", &grid);
+    start = {-2.0f, -0.5f};
+    goal = {1.9f, 0.5f};
+  }
+};
+
 Scene& scene(int w, int /*h*/) {
   static Scene small(400, 400), large(1000, 1700);
-  return w == 400 ? small : large;
+  static Nav2Scene nav2;
+  return w == 400 ? small : (w == 384 ? static_cast<Scene&>(nav2) : large);
 }
 
 void BM_Inflate(benchmark::State& st) {
@@ -61,9 +73,10 @@ void BM_InflateAndPlan(benchmark::State& st) {
   st.counters["reachable"] = r.reachable;
 }
 
-BENCHMARK(BM_Inflate)->Args({400, 400})->Args({1000, 1700})->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_GlobalPlan)->Args({400, 400})->Args({1000, 1700})->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_InflateAndPlan)->Args({400, 400})->Args({1000, 1700})->Unit(benchmark::kMillisecond);
+// Args: map width, height (384 x 384 = the nav2 map).
+BENCHMARK(BM_Inflate)->Args({384, 384})->Args({400, 400})->Args({1000, 1700})->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_GlobalPlan)->Args({384, 384})->Args({400, 400})->Args({1000, 1700})->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_InflateAndPlan)->Args({384, 384})->Args({400, 400})->Args({1000, 1700})->Unit(benchmark::kMillisecond);
 
 }  // namespace
 

@@ -96,7 +96,8 @@ TEST(Costmap, UnknownAndTheMapEdgeBlockUnlessAllowed) {
   c.allow_unknown = true;
   ASSERT_EQ(cm.build(g, c), Status::kOk);
   EXPECT_TRUE(cm.traversable(5, 2));
-  EXPECT_GT(cm.clearance_m().at(0, 0), 100.0f);  // nothing blocked anywhere
+  EXPECT_FLOAT_EQ(cm.clearance_m().at(0, 0), cm.clearance_cap_m());  // nothing blocked anywhere
+  EXPECT_NEAR(cm.clearance_cap_m(), 0.05f + 0.5f + 0.5f, 1e-5f);
 }
 
 TEST(Costmap, SegmentClearanceIsExact) {

@@ -9,6 +9,7 @@
 #include "reference_planner.h"
 #include "stereonav/algo/plan/global_planner.h"
 #include "stereonav/hal/alloc_guard.h"
+#include "stereonav/sim/synthetic_floorplan.h"
 
 namespace stereonav::plan {
 namespace {
@@ -225,6 +226,29 @@ TEST(GlobalPlanner, RepeatedPlansAllocateNothing) {
     ASSERT_TRUE(r.reachable);
   }
   EXPECT_EQ(s.allocations(), 0u);
+}
+
+}  // namespace
+}  // namespace stereonav::plan
+
+namespace stereonav::plan {
+namespace {
+
+TEST(GlobalPlannerLargeMaps, PlansAcrossA2000By2000FloorPlan) {
+  sim::FloorplanConfig c;
+  c.width = 2000;
+  c.height = 2000;
+  map::StateGrid g;
+  sim::render_floorplan(c, &g);
+  Costmap cm(2000, 2000);
+  ASSERT_EQ(cm.build(g, InflationConfig{}), Status::kOk);
+  GlobalPlanner p(2000, 2000);
+  PlanResult r;
+  const float b = c.unknown_border * c.resolution_m;
+  ASSERT_EQ(p.plan(cm, {b + 1.0f, b + 1.0f}, {100.0f - b - 1.0f, 100.0f - b - 1.0f}, &r), Status::kOk);
+  EXPECT_TRUE(r.reachable);
+  EXPECT_GT(r.path_length_m, std::hypot(96.0f, 96.0f));
+  EXPECT_GE(r.min_clearance_m, cm.lethal_radius_m() - 1e-3f);
 }
 
 }  // namespace

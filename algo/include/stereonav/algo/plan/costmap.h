@@ -56,10 +56,13 @@ class Costmap {
   const map::GridGeometry& geometry() const { return cost_.geometry(); }
   const InflationConfig& config() const { return config_; }
   float lethal_radius_m() const { return config_.lethal_radius_m(); }
+  // Clearances are exact up to this (lethal radius + inflation + 0.5 m) and saturate there: nothing
+  // farther changes a cost, and the cap keeps open space out of the distance transform's work.
+  float clearance_cap_m() const { return cap_m_; }
   // Per cell: 0..252 traversable, 253 lethal, 254 obstacle, 255 unknown (see cost::).
   const map::Grid<std::uint8_t>& costs() const { return cost_; }
-  // Per cell: metres from the cell centre to the nearest blocked cell's square (0 in blocked cells,
-  // 1e9 when nothing is blocked). The TEB's clearance field.
+  // Per cell: metres from the cell centre to the nearest blocked cell's square (0 in blocked
+  // cells), saturating at clearance_cap_m(). The TEB's clearance field.
   const map::Grid<float>& clearance_m() const { return clearance_; }
   // Per cell: 1 when blocked (occupied, or unknown and not allowed).
   const std::uint8_t* blocked() const { return blocked_.data(); }
@@ -74,11 +77,13 @@ class Costmap {
 
  private:
   InflationConfig config_;
+  float cap_m_ = 0.0f;
   DistanceTransform edt_;
   FixedVector<std::uint8_t> blocked_;
   map::Grid<float> clearance_;
   map::Grid<std::uint8_t> cost_;
   FixedVector<std::uint8_t> cost_by_quarter_d2_;  // cost for squared distance in quarter cells^2
+  float table_lethal_ = -1.0f, table_reach_ = -1.0f, table_decay_ = -1.0f, table_res_ = -1.0f;  // what it was built for
 };
 
 }  // namespace stereonav::plan

@@ -28,14 +28,16 @@ class DistanceTransform {
   // blocked[j * width + i] != 0 marks blocked cells of g. out (capacity >= g's cells) receives, per
   // cell, the SQUARED distance in cells^2 (0 in blocked cells; kInfinity when nothing is blocked).
   // border_blocked: everything outside the grid counts as blocked (unknown beyond the map edge).
-  // kInvalidArgument when g exceeds the init size or out is too small. Allocates nothing.
+  // cap_cells > 0: distances beyond it are not needed and come out as exactly cap_cells^2 (far
+  // faster: open space adds no parabolas). kInvalidArgument when g exceeds the init size or out is
+  // too small. Allocates nothing.
   Status squared(const std::uint8_t* blocked, const map::GridGeometry& g, DistanceTo metric,
-                 bool border_blocked, map::Grid<float>* out);
+                 bool border_blocked, map::Grid<float>* out, float cap_cells = 0.0f);
 
   static constexpr float kInfinity = 1e20f;  // cells^2: "no blocked cell anywhere"
 
  private:
-  void lower_envelope_row(float* row, int n, DistanceTo metric, bool border_blocked);
+  void lower_envelope_row(float* row, int n, DistanceTo metric, bool border_blocked, float cap2);
 
   int max_width_ = 0, max_height_ = 0;
   FixedVector<float> column_;   // per column: distance (cells) to the nearest blocked cell seen so far

@@ -18,7 +18,7 @@ struct Point2 {
 };
 
 struct GlobalPlannerConfig {
-  float cost_weight = 0.5f;         // step cost = length * (1 + cost_weight * cell cost / 252)
+  float cost_weight = 0.25f;        // step cost = length * (1 + cost_weight * cell cost / 252)
   float max_escape_m = 1.0f;        // start inside the inflation: escape to a free cell at most this far
   float keep_clearance_m = 0.15f;   // shortcuts stay this far beyond the lethal radius where the cell path did
   bool smooth = true;               // string-pull the cell path into straight segments
@@ -45,7 +45,7 @@ struct PlanResult {
   Point2 end;                    // where the path ends (the goal, or the closest reachable point)
   float path_length_m = 0.0f;    // along the straight segments
   float cell_path_length_m = 0.0f;  // along the 8-connected cell path before smoothing
-  float min_clearance_m = 0.0f;  // exact: from the segments (after any escape) to the nearest blocked square, capped at 5 m
+  float min_clearance_m = 0.0f;  // exact: segments (after any escape) to the nearest blocked square, up to Costmap::clearance_cap_m()
   std::uint32_t expanded = 0;    // cells expanded by A*
 };
 
@@ -72,21 +72,24 @@ class GlobalPlanner {
   bool smooth(const Costmap& cm, Point2 start, Point2 end, bool end_exact, std::size_t escape_cells);
 
   GlobalPlannerConfig config_;
-  // Per cell search state in one record (one cache line visit per neighbour); valid iff stamp ==
-  // the current search's stamp_. Costs are integers in 1/1024 cell, rounded up so the octile
-  // heuristic (rounded down) stays consistent: A* stays exact and f never decreases, which lets a
-  // bucket queue (Dial) replace the heap: O(1) push, decrease and pop.
-  struct Node {
-    std::uint32_t stamp;
-    std::uint32_t g;          // cost from the start, 1/1024 cell
+  // Per cell search state, split hot (read for every neighbour) from cold (queue links, parent).
+  // A cell's state is valid iff tag >> 1 == the current search's stamp_; tag & 1 = closed. Costs
+  // are integers in 1/1024 cell, rounded up so the octile heuristic (rounded down) stays
+  // consistent: A* stays exact and f never decreases, which lets a bucket queue (Dial) replace the
+  // heap: O(1) push, decrease and pop.
+  struct Hot {
+    std::uint32_t tag;
+    std::uint32_t g;  // cost from the start, 1/1024 cell
+  };
+  struct Link {
     std::int32_t next, prev;  // doubly linked bucket list (-1 ends); prev = -2 - bucket for a head
-    std::uint8_t parent_dir;  // direction (0..7) towards the parent; 8 = root
-    bool closed;
   };
   void bucket_insert(std::int32_t cell, std::uint32_t f);
   void bucket_remove(std::int32_t cell);
-  std::uint32_t stamp_ = 0;
-  FixedVector<Node> nodes_;
+  std::uint32_t stamp_ = 0;  // < 2^31
+  FixedVector<Hot> hot_;
+  FixedVector<Link> links_;
+  FixedVector<std::uint8_t> parent_;  // direction (0..7) towards the parent; 8 = root
   FixedVector<std::int32_t> bucket_head_;  // circular: bucket f % size holds the cells with that f
   std::size_t queued_ = 0;
   FixedVector<std::int32_t> cells_;
