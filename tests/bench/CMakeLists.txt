@@ -18,6 +18,11 @@ target_compile_definitions(bench_plan PRIVATE STEREONAV_SHARED_DATA="${STEREONAV
 add_test(NAME bench_plan COMMAND bench_plan --benchmark_min_time=0.2)
 set_tests_properties(bench_plan PROPERTIES LABELS bench)
 
+add_executable(bench_teb bench_teb.cpp)
+target_link_libraries(bench_teb PRIVATE stereonav_algo benchmark::benchmark stereonav_warnings)
+add_test(NAME bench_teb COMMAND bench_teb --benchmark_min_time=0.2)
+set_tests_properties(bench_teb PROPERTIES LABELS bench)
+
 # Side by side with PCL in one process, when libpcl-dev is installed. Found through pkg-config:
 # PCL's CMake package drags in VTK (and its MPI targets), which we do not need.
 find_package(PkgConfig QUIET)

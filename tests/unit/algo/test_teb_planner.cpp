@@ -1,0 +1,841 @@
+// TEB local planner: closed-loop runs against a unicycle simulator on small synthetic maps (free
+// path, obstacle appearing, blocked passage, off-path start, goal behind), limits, stop reasons,
+// warm start, config and input checks, zero allocations; and the banded Cholesky it solves with.
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
+#include <cmath>
+#include <cstdio>  // TEMP-TRACE
+#include <cstdlib>  // TEMP-TRACE
+#include <vector>
+
+#include "grid_builders.h"
+#include "stereonav/algo/plan/teb_banded_cholesky.h"
+#include "stereonav/algo/plan/teb_planner.h"
+#include "stereonav/algo/segment/ransac_plane.h"  // Pcg32: scenes identical on every platform
+#include "stereonav/hal/alloc_guard.h"
+
+namespace stereonav::plan {
+namespace {
+
+constexpr float kPi = 3.14159265f;
+
+// Brute force: metres from each cell centre to the nearest blocked cell centre (0 when blocked).
+void clearance_from(const map::StateGrid& s, map::Grid<float>* out) {
+  const map::GridGeometry& g = s.geometry();
+  out->reserve_at_init(g);
+  std::vector<std::pair<float, float>> blocked;
+  for (int j = 0; j < g.height; ++j) {
+    for (int i = 0; i < g.width; ++i) {
+      if (s.at(i, j) == map::CellState::kFree) continue;
+      float x, y;
+      g.cell_center(i, j, &x, &y);
+      blocked.emplace_back(x, y);
+    }
+  }
+  for (int j = 0; j < g.height; ++j) {
+    for (int i = 0; i < g.width; ++i) {
+      float x, y;
+      g.cell_center(i, j, &x, &y);
+      float best = 1000.0f;
+      for (const auto& b : blocked) best = std::fmin(best, std::hypot(x - b.first, y - b.second));
+      out->at(i, j) = best;
+    }
+  }
+}
+
+// A free map of w x h metres at 5 cm with its lower-left corner at (x0, y0).
+void free_map(float w, float h, float x0, float y0, map::StateGrid* s) {
+  test::free_grid(static_cast<int>(w / 0.05f + 0.5f), static_cast<int>(h / 0.05f + 0.5f), 0.05f, s);
+  map::GridGeometry g = s->geometry();
+  g.origin_x_m = x0;
+  g.origin_y_m = y0;
+  ASSERT_EQ(s->set_geometry(g), Status::kOk);
+}
+
+void fill_disc(map::StateGrid* s, float cx, float cy, float r) {
+  const map::GridGeometry& g = s->geometry();
+  for (int j = 0; j < g.height; ++j) {
+    for (int i = 0; i < g.width; ++i) {
+      float x, y;
+      g.cell_center(i, j, &x, &y);
+      if (std::hypot(x - cx, y - cy) <= r) s->at(i, j) = map::CellState::kOccupied;
+    }
+  }
+}
+
+std::vector<Eigen::Vector2f> line_path(float x0, float y0, float x1, float y1, float spacing = 0.05f) {
+  const float len = std::hypot(x1 - x0, y1 - y0);
+  const int n = static_cast<int>(std::ceil(len / spacing));
+  std::vector<Eigen::Vector2f> p;
+  for (int k = 0; k <= n; ++k) {
+    const float t = static_cast<float>(k) / static_cast<float>(n);
+    p.emplace_back(x0 + t * (x1 - x0), y0 + t * (y1 - y0));
+  }
+  return p;
+}
+
+float wrap(float a) { return std::remainder(a, 2.0f * kPi); }
+
+// Closed loop: the planner's command is integrated exactly (unicycle) over one control period
+// and reported back as the odometry velocity. Every command is checked against the limits.
+class Loop {
+ public:
+  Loop(const TebConfig& c, map::Pose2 start) : planner(c), config(c), pose(start) {}
+
+  TebOutput cycle(const std::vector<Eigen::Vector2f>& path, const map::Grid<float>& field, bool goal = true) {
+    TebInput in;
+    in.pose = pose;
+    in.velocity = velocity;
+    in.path = path.data();
+    in.path_size = path.size();
+    in.path_ends_at_goal = goal;
+    in.has_goal_yaw = has_goal_yaw;
+    in.goal_yaw_rad = goal_yaw;
+    const TebOutput out = planner.step(in, field);
+    if (std::getenv("TEB_TRACE")) {  // TEMP-TRACE
+      std::printf("%3zu pose %.3f %.3f %.3f | v %.3f w %.3f stop %d n %u it %u cost %.4g->%.4g det %u mc %.3f re %d fc %d\n",
+                  commands.size(), pose.x_m, pose.y_m, pose.yaw_rad, out.command.v_mps, out.command.omega_radps,
+                  static_cast<int>(out.stop), out.diagnostics.band_size, out.diagnostics.iterations,
+                  out.diagnostics.initial_cost, out.diagnostics.final_cost, out.diagnostics.detour_poses,
+                  out.diagnostics.min_clearance_m, out.diagnostics.reinitialised, out.diagnostics.first_collision_pose);
+      if (std::getenv("TEB_BAND")) {
+        for (std::size_t i = 0; i < planner.band_size(); ++i) {
+          const map::Pose2 b = planner.band_pose(i);
+          std::printf("   [%zu] %.3f %.3f %.3f\n", i, b.x_m, b.y_m, b.yaw_rad);
+        }
+      }
+    }
+    check_limits(out.command);
+    if (moves) integrate(out.command);
+    velocity = moves ? out.command : map::Twist2{};
+    commands.push_back(out.command);
+    stops.push_back(out.stop);
+    float gx, gy;
+    field.geometry().world_to_grid(pose.x_m, pose.y_m, &gx, &gy);
+    min_clearance = std::fmin(min_clearance, map::sample_bilinear(field, gx, gy));
+    return out;
+  }
+
+  // Runs until the planner reports `until` (true) or `max_cycles` pass (false).
+  bool run_until(TebStop until, int max_cycles, const std::vector<Eigen::Vector2f>& path,
+                 const map::Grid<float>& field, bool goal = true) {
+    for (int k = 0; k < max_cycles; ++k) {
+      if (cycle(path, field, goal).stop == until) return true;
+    }
+    return false;
+  }
+
+  int omega_sign_changes(float deadband = 0.02f) const {
+    int changes = 0, last = 0;
+    for (const map::Twist2& c : commands) {
+      const int s = c.omega_radps > deadband ? 1 : (c.omega_radps < -deadband ? -1 : 0);
+      if (s != 0 && last != 0 && s != last) ++changes;
+      if (s != 0) last = s;
+    }
+    return changes;
+  }
+  float min_v() const {
+    float m = 1e9f;
+    for (const map::Twist2& c : commands) m = std::fmin(m, c.v_mps);
+    return m;
+  }
+
+  TebPlanner planner;
+  TebConfig config;
+  map::Pose2 pose;
+  map::Twist2 velocity;
+  bool moves = true;  // false: the wheels are blocked (odometry reads zero)
+  int euler_steps = 0;  // > 0: integrate in that many Euler steps (odometry that drifts off arcs)
+  bool has_goal_yaw = false;
+  float goal_yaw = 0.0f;
+  std::vector<map::Twist2> commands;
+  std::vector<TebStop> stops;
+  float min_clearance = 1e9f;
+  int limit_violations = 0;
+
+ private:
+  void check_limits(const map::Twist2& c) {
+    const float eps = 1e-4f;
+    const float dv = config.acc_lin_mps2 * config.control_period_s;
+    const float dw = config.acc_ang_radps2 * config.control_period_s;
+    const bool ok = c.v_mps <= config.v_max_mps + eps && c.v_mps >= -config.v_max_backward_mps - eps &&
+                    std::fabs(c.omega_radps) <= config.omega_max_radps + eps &&
+                    std::fabs(c.v_mps - velocity.v_mps) <= dv + eps &&
+                    std::fabs(c.omega_radps - velocity.omega_radps) <= dw + eps;
+    if (!ok) ++limit_violations;
+  }
+  void integrate(const map::Twist2& c) {
+    if (euler_steps > 0) {
+      const float h = config.control_period_s / static_cast<float>(euler_steps);
+      for (int k = 0; k < euler_steps; ++k) {
+        pose.x_m += c.v_mps * std::cos(pose.yaw_rad) * h;
+        pose.y_m += c.v_mps * std::sin(pose.yaw_rad) * h;
+        pose.yaw_rad += c.omega_radps * h;
+      }
+      pose.yaw_rad = wrap(pose.yaw_rad);
+      return;
+    }
+    const float t = config.control_period_s, v = c.v_mps, w = c.omega_radps, th = pose.yaw_rad;
+    if (std::fabs(w) < 1e-6f) {
+      pose.x_m += v * std::cos(th) * t;
+      pose.y_m += v * std::sin(th) * t;
+    } else {
+      pose.x_m += v / w * (std::sin(th + w * t) - std::sin(th));
+      pose.y_m -= v / w * (std::cos(th + w * t) - std::cos(th));
+    }
+    pose.yaw_rad = wrap(th + w * t);
+  }
+};
+
+map::Pose2 pose_at(float x, float y, float yaw) {
+  map::Pose2 p;
+  p.x_m = x;
+  p.y_m = y;
+  p.yaw_rad = yaw;
+  return p;
+}
+
+float dist(const map::Pose2& p, float x, float y) { return std::hypot(p.x_m - x, p.y_m - y); }
+
+struct FreeScene {
+  map::StateGrid state;
+  map::Grid<float> field;
+  FreeScene() {
+    free_map(8.0f, 4.0f, -2.0f, -2.0f, &state);
+    clearance_from(state, &field);
+  }
+};
+
+TEST(TebPlanner, StraightFreePathReachesGoalWithoutReversingOrOscillating) {
+  const FreeScene s;
+  const auto path = line_path(0, 0, 4, 0);
+  Loop loop(TebConfig{}, pose_at(0, 0, 0));
+  ASSERT_TRUE(loop.run_until(TebStop::kGoalReached, 400, path, s.field));
+  EXPECT_LE(dist(loop.pose, 4, 0), loop.config.goal_tolerance_m);
+  EXPECT_GE(loop.min_v(), 0.0f);
+  EXPECT_LE(loop.omega_sign_changes(), 2);
+  EXPECT_EQ(loop.limit_violations, 0);
+  // It got going: close to cruise speed on the way.
+  float vmax = 0;
+  for (const auto& c : loop.commands) vmax = std::fmax(vmax, c.v_mps);
+  EXPECT_GT(vmax, 0.3f);
+
+  // More cycles at the goal: it stays stopped, at rest, and does not move.
+  for (int k = 0; k < 10; ++k) loop.cycle(path, s.field);  // braking from any residual speed
+  const map::Pose2 parked = loop.pose;
+  for (int k = 0; k < 50; ++k) {
+    const TebOutput o = loop.cycle(path, s.field);
+    EXPECT_EQ(o.stop, TebStop::kGoalReached);
+    EXPECT_EQ(o.command.v_mps, 0.0f);
+    EXPECT_EQ(o.command.omega_radps, 0.0f);
+  }
+  EXPECT_EQ(loop.pose.x_m, parked.x_m);
+  EXPECT_EQ(loop.pose.y_m, parked.y_m);
+  EXPECT_LE(dist(loop.pose, 4, 0), loop.config.goal_tolerance_m);
+}
+
+TEST(TebPlanner, ObstacleAppearingOnThePathIsDrivenAround) {
+  map::StateGrid state;
+  free_map(8.0f, 4.0f, -2.0f, -2.0f, &state);
+  map::Grid<float> before, after;
+  clearance_from(state, &before);
+  fill_disc(&state, 2.5f, 0.0f, 0.2f);  // centred on the path: no gradient says which side
+  clearance_from(state, &after);
+  const auto path = line_path(0, 0, 5, 0);
+  Loop loop(TebConfig{}, pose_at(0, 0, 0));
+  for (int k = 0; k < 15; ++k) ASSERT_EQ(loop.cycle(path, before).stop, TebStop::kNone);
+  float max_dev_before = 0;
+  for (std::size_t i = 0; i < loop.planner.band_size(); ++i) {
+    max_dev_before = std::fmax(max_dev_before, std::fabs(loop.planner.band_pose(i).y_m));
+  }
+  EXPECT_LT(max_dev_before, 0.05f);
+
+  const TebOutput first = loop.cycle(path, after);
+  EXPECT_EQ(first.stop, TebStop::kNone);
+  EXPECT_GT(first.diagnostics.detour_poses, 0u);
+  float max_dev = 0;
+  for (std::size_t i = 0; i < loop.planner.band_size(); ++i) {
+    max_dev = std::fmax(max_dev, std::fabs(loop.planner.band_pose(i).y_m));
+  }
+  // Around the obstacle: its radius plus the robot radius at least.
+  EXPECT_GT(max_dev, 0.4f);
+  EXPECT_GT(first.diagnostics.min_clearance_m, loop.config.robot_radius_m);
+
+  ASSERT_TRUE(loop.run_until(TebStop::kGoalReached, 500, path, after));
+  EXPECT_GT(loop.min_clearance, loop.config.robot_radius_m);
+  EXPECT_LE(dist(loop.pose, 5, 0), loop.config.goal_tolerance_m);
+  EXPECT_GE(loop.min_v(), 0.0f);
+  EXPECT_EQ(loop.limit_violations, 0);
+}
+
+// A corridor (walls at y = ±1) closed across at x = 2.5 except for a gap of `gap` metres.
+void blocked_corridor(float gap, float wall_len, map::StateGrid* state, map::Grid<float>* field) {
+  free_map(7.0f, 3.0f, -1.0f, -1.5f, state);
+  test::fill_rect(state, -1.0f, 1.0f, 6.0f, 1.5f, map::CellState::kOccupied);
+  test::fill_rect(state, -1.0f, -1.5f, 6.0f, -1.0f, map::CellState::kOccupied);
+  test::fill_rect(state, 2.5f, 0.5f * gap, 2.5f + wall_len, 1.0f, map::CellState::kOccupied);
+  test::fill_rect(state, 2.5f, -1.0f, 2.5f + wall_len, -0.5f * gap, map::CellState::kOccupied);
+  clearance_from(*state, field);
+}
+
+void expect_says_no_feasible_band(const map::Grid<float>& field) {
+  const auto path = line_path(0, 0, 5, 0);
+  Loop loop(TebConfig{}, pose_at(0, 0, 0));
+  ASSERT_TRUE(loop.run_until(TebStop::kNoFeasibleBand, 400, path, field));
+  EXPECT_GT(loop.min_clearance, loop.config.robot_radius_m);
+  // It stays stopped and keeps saying why: no creeping on, no oscillating.
+  for (int k = 0; k < 20; ++k) loop.cycle(path, field);  // braking
+  const map::Pose2 held = loop.pose;
+  for (int k = 0; k < 100; ++k) {
+    const TebOutput o = loop.cycle(path, field);
+    EXPECT_EQ(o.stop, TebStop::kNoFeasibleBand);
+    EXPECT_GE(o.diagnostics.first_collision_pose, 1);
+  }
+  EXPECT_LT(dist(loop.pose, held.x_m, held.y_m), 0.02f);
+  EXPECT_LT(loop.pose.x_m, 2.5f - loop.config.robot_radius_m);
+  EXPECT_GT(loop.min_clearance, loop.config.robot_radius_m);
+  EXPECT_EQ(loop.limit_violations, 0);
+}
+
+TEST(TebPlanner, WallAcrossThePathStopsWithNoFeasibleBand) {
+  map::StateGrid state;
+  map::Grid<float> field;
+  blocked_corridor(0.0f, 0.1f, &state, &field);
+  expect_says_no_feasible_band(field);
+}
+
+TEST(TebPlanner, PassageNarrowerThanTheRobotStopsWithNoFeasibleBand) {
+  map::StateGrid state;
+  map::Grid<float> field;
+  blocked_corridor(0.3f, 1.0f, &state, &field);  // 0.3 m < 0.4 m robot diameter, 1 m long
+  expect_says_no_feasible_band(field);
+}
+
+TEST(TebPlanner, PassageWiderThanTheRobotIsDrivenThrough) {
+  map::StateGrid state;
+  map::Grid<float> field;
+  blocked_corridor(0.6f, 0.5f, &state, &field);  // the same corridor, a gap the robot fits
+  const auto path = line_path(0, 0, 5, 0);
+  Loop loop(TebConfig{}, pose_at(0, 0, 0));
+  ASSERT_TRUE(loop.run_until(TebStop::kGoalReached, 500, path, field));
+  EXPECT_GT(loop.min_clearance, loop.config.robot_radius_m);
+}
+
+TEST(TebPlanner, RobotStartingOffThePathFacingAwayConvergesWithoutReversing) {
+  const FreeScene s;
+  const auto path = line_path(0, 0, 5, 0);
+  Loop loop(TebConfig{}, pose_at(0.0f, 0.6f, 0.5f * kPi));  // beside the path, facing away
+  ASSERT_TRUE(loop.run_until(TebStop::kGoalReached, 600, path, s.field));
+  EXPECT_GE(loop.min_v(), 0.0f);
+  EXPECT_EQ(loop.limit_violations, 0);
+  EXPECT_LE(dist(loop.pose, 5, 0), loop.config.goal_tolerance_m);
+}
+
+TEST(TebPlanner, RobotPushedSidewaysMidRunRejoinsThePath) {
+  const FreeScene s;
+  const auto path = line_path(0, 0, 5, 0);
+  Loop loop(TebConfig{}, pose_at(0, 0, 0));
+  for (int k = 0; k < 20; ++k) loop.cycle(path, s.field);
+  loop.pose.y_m += 0.4f;  // pushed
+  bool rejoined = false;
+  for (int k = 0; k < 60 && !rejoined; ++k) {
+    loop.cycle(path, s.field);
+    rejoined = std::fabs(loop.pose.y_m) < 0.05f;
+  }
+  EXPECT_TRUE(rejoined);
+  ASSERT_TRUE(loop.run_until(TebStop::kGoalReached, 400, path, s.field));
+  EXPECT_GE(loop.min_v(), 0.0f);
+}
+
+TEST(TebPlanner, GoalBehindTurnsInPlaceInsteadOfReversing) {
+  const FreeScene s;
+  const auto path = line_path(0, 0, -1.5f, 0);
+  Loop loop(TebConfig{}, pose_at(0, 0, 0));
+  float max_x = 0, max_drift_while_turning = 0;
+  bool reached = false;
+  for (int k = 0; k < 400 && !reached; ++k) {
+    const float heading_err = std::fabs(wrap(kPi - loop.pose.yaw_rad));
+    reached = loop.cycle(path, s.field).stop == TebStop::kGoalReached;
+    max_x = std::fmax(max_x, loop.pose.x_m);
+    if (heading_err > kPi / 2) max_drift_while_turning = std::fmax(max_drift_while_turning, dist(loop.pose, 0, 0));
+  }
+  EXPECT_TRUE(reached);
+  EXPECT_GE(loop.min_v(), 0.0f);
+  EXPECT_LT(max_x, 0.05f);                    // never moved away from the goal
+  EXPECT_LT(max_drift_while_turning, 0.05f);  // the turn was made on the spot
+  EXPECT_EQ(loop.limit_violations, 0);
+}
+
+TEST(TebPlanner, GoalYawIsReachedByTurningAtTheGoal) {
+  const FreeScene s;
+  const auto path = line_path(0, 0, 3, 0);
+  Loop loop(TebConfig{}, pose_at(0, 0, 0));
+  loop.has_goal_yaw = true;
+  loop.goal_yaw = 0.5f * kPi;
+  ASSERT_TRUE(loop.run_until(TebStop::kGoalReached, 400, path, s.field));
+  EXPECT_LE(std::fabs(wrap(loop.pose.yaw_rad - 0.5f * kPi)), loop.config.goal_yaw_tolerance_rad + 0.05f);
+  EXPECT_LE(dist(loop.pose, 3, 0), loop.config.goal_tolerance_m);
+}
+
+TEST(TebPlanner, VelocityAndAccelerationLimitsHoldEveryCycle) {
+  map::StateGrid state;
+  free_map(8.0f, 6.0f, -2.0f, -3.0f, &state);
+  fill_disc(&state, 1.5f, 0.3f, 0.15f);
+  map::Grid<float> field;
+  clearance_from(state, &field);
+  // An S-shaped path with tight turns.
+  std::vector<Eigen::Vector2f> path;
+  for (int k = 0; k <= 100; ++k) {
+    const float x = 0.04f * static_cast<float>(k);
+    path.emplace_back(x, 0.8f * std::sin(1.6f * x));
+  }
+  TebConfig c;
+  c.v_max_mps = 0.35f;
+  c.omega_max_radps = 0.7f;
+  c.acc_lin_mps2 = 0.3f;
+  c.acc_ang_radps2 = 0.8f;
+  c.capacity = 96;  // slower: more poses for the same horizon
+  ASSERT_EQ(validate(c), nullptr);
+  Loop loop(c, pose_at(0, 0, 0.9f));
+  ASSERT_TRUE(loop.run_until(TebStop::kGoalReached, 800, path, field));
+  EXPECT_EQ(loop.limit_violations, 0);
+  EXPECT_GE(loop.min_v(), 0.0f);
+  EXPECT_GT(loop.min_clearance, c.robot_radius_m);
+}
+
+TEST(TebPlanner, AllowedReverseSpeedIsNeverExceeded) {
+  const FreeScene s;
+  TebConfig c;
+  c.v_max_backward_mps = 0.1f;
+  const auto path = line_path(0, 0, -1.5f, 0);
+  Loop loop(c, pose_at(0, 0, 0));
+  ASSERT_TRUE(loop.run_until(TebStop::kGoalReached, 400, path, s.field));
+  EXPECT_GE(loop.min_v(), -0.1f - 1e-5f);
+  EXPECT_EQ(loop.limit_violations, 0);
+}
+
+TEST(TebPlanner, WheelsThatDoNotTurnAreReportedStuck) {
+  const FreeScene s;
+  TebConfig c;
+  c.stuck_time_s = 2.0f;
+  const auto path = line_path(0, 0, 4, 0);
+  Loop loop(c, pose_at(0, 0, 0));
+  loop.moves = false;
+  ASSERT_TRUE(loop.run_until(TebStop::kStuck, 40, path, s.field));
+  EXPECT_GE(loop.stops.size(), 20u);  // not before stuck_time_s
+  EXPECT_EQ(loop.cycle(path, s.field).stop, TebStop::kStuck);  // latched
+  loop.planner.reset();
+  EXPECT_EQ(loop.cycle(path, s.field).stop, TebStop::kNone);
+}
+
+TEST(TebPlanner, HorizonEndIsNotAGoal) {
+  const FreeScene s;
+  const auto path = line_path(0, 0, 1.0f, 0);
+  Loop loop(TebConfig{}, pose_at(0, 0, 0));
+  for (int k = 0; k < 200; ++k) EXPECT_NE(loop.cycle(path, s.field, /*goal=*/false).stop, TebStop::kGoalReached);
+  EXPECT_LT(dist(loop.pose, 1.0f, 0), 0.2f);  // it drove there, and was not told to stop
+}
+
+TEST(TebPlanner, BandIsKeptBetweenCyclesAndRebuiltWhenThePathChanges) {
+  const FreeScene s;
+  const auto path = line_path(0, 0, 4, 0);
+  Loop loop(TebConfig{}, pose_at(0, 0, 0));
+  EXPECT_TRUE(loop.cycle(path, s.field).diagnostics.reinitialised);
+  for (int k = 0; k < 10; ++k) {
+    const map::Pose2 robot = loop.pose;
+    const TebOutput o = loop.cycle(path, s.field);
+    EXPECT_FALSE(o.diagnostics.reinitialised);
+    // Re-anchored: pose 0 is the robot.
+    EXPECT_NEAR(loop.planner.band_pose(0).x_m, robot.x_m, 1e-4f);
+    EXPECT_NEAR(loop.planner.band_pose(0).y_m, robot.y_m, 1e-4f);
+  }
+  const auto other = line_path(loop.pose.x_m, loop.pose.y_m, 1.0f, 1.5f);
+  EXPECT_TRUE(loop.cycle(other, s.field).diagnostics.reinitialised);
+  EXPECT_FALSE(loop.cycle(other, s.field).diagnostics.reinitialised);
+  loop.planner.reset();
+  EXPECT_TRUE(loop.cycle(other, s.field).diagnostics.reinitialised);
+}
+
+TEST(TebPlanner, ObstacleAppearingCloseAheadAtSpeedIsNotHit) {
+  map::StateGrid state;
+  free_map(8.0f, 4.0f, -2.0f, -2.0f, &state);
+  map::Grid<float> before, after;
+  clearance_from(state, &before);
+  const auto path = line_path(0, 0, 5, 0);
+  Loop loop(TebConfig{}, pose_at(0, 0, 0));
+  while (loop.pose.x_m < 1.5f) ASSERT_EQ(loop.cycle(path, before).stop, TebStop::kNone);
+  ASSERT_GT(loop.velocity.v_mps, 0.35f);  // at cruise speed
+  // 0.75 m ahead, surface 0.55 m from the robot's centre: 0.35 m to the robot's edge, about
+  // the distance it needs to brake.
+  fill_disc(&state, loop.pose.x_m + 0.75f, 0.05f, 0.2f);
+  clearance_from(state, &after);
+  for (int k = 0; k < 300; ++k) {
+    const TebStop s = loop.cycle(path, after).stop;
+    if (s == TebStop::kGoalReached) break;
+  }
+  EXPECT_GT(loop.min_clearance, loop.config.robot_radius_m);
+  EXPECT_EQ(loop.limit_violations, 0);
+}
+
+TEST(TebPlanner, GoalCloserToAnObstacleThanTheMarginIsReached) {
+  map::StateGrid state;
+  free_map(8.0f, 4.0f, -2.0f, -2.0f, &state);
+  test::fill_rect(&state, 3.21f, -1.0f, 3.6f, 1.0f, map::CellState::kOccupied);  // a wall behind the goal
+  map::Grid<float> field;
+  clearance_from(state, &field);
+  // The goal is 0.225 m from the wall's first cell centres: inside radius + margin (0.35 m), so
+  // no pose at the goal can satisfy the clearance term unrelaxed.
+  const auto path = line_path(0, 0, 3.0f, 0);
+  Loop loop(TebConfig{}, pose_at(0, 0, 0));
+  ASSERT_TRUE(loop.run_until(TebStop::kGoalReached, 400, path, field));
+  EXPECT_LE(dist(loop.pose, 3.0f, 0), loop.config.goal_tolerance_m);
+  EXPECT_GT(loop.min_clearance, loop.config.robot_radius_m);
+}
+
+// A cluttered scene: posts (discs) round the curved path y = amp sin(freq x), x in [0, 6] m,
+// in a room 7.5 x 5.5 m with walls beyond |y| = 2.8 m.
+struct Post {
+  float x, y, r;
+};
+struct PostScene {
+  float amp, freq;
+  std::vector<Post> posts;
+  map::Pose2 start;
+};
+
+struct SceneRun {
+  TebStop last = TebStop::kNone;
+  bool ended = false;      // at the goal, stuck, or stopped (kNoFeasibleBand) for 30 cycles
+  float max_spin = 0.0f;   // largest rotation (rad) while within 5 cm of one spot
+  float extra_turn = 0.0f; // net rotation beyond what the path asks: ±2π is a loop
+  float min_clearance = 0.0f, min_v = 0.0f;
+  int limit_violations = 0;
+};
+
+SceneRun run_scene(const PostScene& sc, int euler_steps = 0) {
+  std::vector<Eigen::Vector2f> path;
+  for (int k = 0; k <= 120; ++k) {
+    const float x = 0.05f * static_cast<float>(k);
+    path.emplace_back(x, sc.amp * std::sin(sc.freq * x));
+  }
+  map::StateGrid state;
+  free_map(9.0f, 6.0f, -1.5f, -3.0f, &state);
+  test::fill_rect(&state, -1.5f, 2.8f, 7.5f, 3.0f, map::CellState::kOccupied);
+  test::fill_rect(&state, -1.5f, -3.0f, 7.5f, -2.8f, map::CellState::kOccupied);
+  for (const Post& p : sc.posts) fill_disc(&state, p.x, p.y, p.r);
+  map::Grid<float> field;
+  clearance_from(state, &field);
+
+  Loop loop(TebConfig{}, sc.start);
+  loop.euler_steps = euler_steps;
+  SceneRun r;
+  float anchor_x = loop.pose.x_m, anchor_y = loop.pose.y_m, unwrapped = loop.pose.yaw_rad, anchor_yaw = unwrapped;
+  int held = 0;
+  for (int k = 0; k < 700 && !r.ended; ++k) {
+    const float before = loop.pose.yaw_rad;
+    r.last = loop.cycle(path, field).stop;
+    unwrapped += wrap(loop.pose.yaw_rad - before);
+    if (dist(loop.pose, anchor_x, anchor_y) > 0.05f) {
+      anchor_x = loop.pose.x_m;
+      anchor_y = loop.pose.y_m;
+      anchor_yaw = unwrapped;
+    }
+    r.max_spin = std::fmax(r.max_spin, std::fabs(unwrapped - anchor_yaw));
+    held = r.last == TebStop::kNoFeasibleBand ? held + 1 : 0;
+    r.ended = r.last == TebStop::kGoalReached || r.last == TebStop::kStuck || held >= 30;
+  }
+  auto dir = [&](std::size_t j) { return std::atan2(path[j + 1].y() - path[j].y(), path[j + 1].x() - path[j].x()); };
+  const float need = dir(path.size() - 2) - dir(0) - wrap(sc.start.yaw_rad - dir(0));
+  r.extra_turn = (unwrapped - sc.start.yaw_rad) - need;
+  r.min_clearance = loop.min_clearance;
+  r.min_v = loop.min_v();
+  r.limit_violations = loop.limit_violations;
+  return r;
+}
+
+void expect_safe_and_ended(const SceneRun& r) {
+  EXPECT_TRUE(r.ended) << "still " << to_string(r.last) << " after 70 s";
+  EXPECT_GT(r.min_clearance, TebConfig{}.robot_radius_m - 0.005f);
+  EXPECT_GE(r.min_v, 0.0f);
+  EXPECT_EQ(r.limit_violations, 0);
+  EXPECT_LT(r.max_spin, kPi + 0.5f);  // half a turn at a start facing away, never a full one
+}
+
+// Scenes that once went wrong (kept as numbers: a generator's floats are not portable).
+TEST(TebPlanner, TurnsInPlaceTakeTheShortWayRoundInClutter) {
+  // Where the band bunched between posts the solver once wound a turn in place the long way
+  // round and the robot looped. Odometry is integrated in 10 ms Euler steps (it drifts off the
+  // commanded arcs, as real odometry does).
+  const PostScene scenes[] = {
+      {-0.553417802f, 0.463328093f,
+       {{1.2743367f, -0.221774995f, 0.177154198f}, {1.02681339f, -0.869375765f, 0.190182209f},
+        {4.01707888f, -0.962552547f, 0.138476312f}, {4.12383509f, -0.281645805f, 0.140932858f},
+        {4.64375591f, -1.11907184f, 0.311134219f}},
+       pose_at(0.0f, 0.264606506f, 0.349699795f)},
+      {-0.928821921f, 0.508115768f,
+       {{5.43910742f, -0.0844005644f, 0.34836179f}, {1.71444821f, -1.56211257f, 0.160415471f},
+        {2.31334543f, -0.102289915f, 0.191028059f}, {2.96098733f, -0.551885605f, 0.286334336f},
+        {4.62443686f, -1.1854459f, 0.348161012f}, {2.71305633f, -1.5475781f, 0.211726025f}},
+       pose_at(0.0f, 0.224919796f, 0.698926628f)},
+  };
+  for (const PostScene& sc : scenes) {
+    SCOPED_TRACE(testing::Message() << "scene with path amplitude " << sc.amp);
+    const SceneRun r = run_scene(sc, /*euler_steps=*/10);
+    expect_safe_and_ended(r);
+    EXPECT_LT(std::fabs(r.extra_turn), 3.5f);  // no loop: ±2π of extra turning
+  }
+}
+
+TEST(TebPlanner, HorizonEndWithinAnObstaclesReachMovesPastIt) {
+  // The band's end, held hard, once sat in a post's reach and folded the poses before it: the
+  // robot ended stuck in both scenes. The first is blocked further on (a gap narrower than the
+  // robot), the second passable.
+  struct Case {
+    PostScene scene;
+    TebStop expected;
+  };
+  const Case cases[] = {
+      {{0.0278866291f, 0.760946751f,
+        {{4.12780523f, 0.596461117f, 0.19157061f}, {0.831522465f, -0.542360961f, 0.177433982f},
+         {2.11964989f, 0.759835064f, 0.15549852f}, {3.21332431f, -0.272479296f, 0.179571107f},
+         {2.61881614f, 0.088321209f, 0.234753162f}, {2.03708386f, 0.318060875f, 0.301620334f}},
+        pose_at(0.0f, 0.0209701899f, -0.991142511f)},
+       TebStop::kNoFeasibleBand},
+      {{-0.813783407f, 0.647534728f,
+        {{5.39225292f, 0.257111758f, 0.161988735f}, {2.28207636f, -0.0162184238f, 0.232780963f},
+         {4.14706135f, -0.652196646f, 0.231895596f}, {4.75959396f, -0.302206755f, 0.110275038f},
+         {1.762007f, -1.40210629f, 0.271203548f}, {4.3587122f, -0.513550937f, 0.112857178f},
+         {3.18234396f, -0.30706504f, 0.197203249f}},
+        pose_at(0.0f, -0.294516653f, -0.726905465f)},
+       TebStop::kGoalReached},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(testing::Message() << "scene with path amplitude " << c.scene.amp);
+    const SceneRun r = run_scene(c.scene);
+    expect_safe_and_ended(r);
+    EXPECT_EQ(r.last, c.expected) << to_string(r.last);
+  }
+}
+
+TEST(TebPlanner, BandsThatFoldOrRunBackwardsAreRebuiltSoTheRobotNeverLoops) {
+  const PostScene scenes[] = {
+      {0.0278866291f, 0.760946751f,
+       {{4.12780523f, 0.596461117f, 0.19157061f}, {0.831522465f, -0.542360961f, 0.177433982f},
+        {2.11964989f, 0.759835064f, 0.15549852f}, {3.21332431f, -0.272479296f, 0.179571107f},
+        {2.61881614f, 0.088321209f, 0.234753162f}, {2.03708386f, 0.318060875f, 0.301620334f}},
+       pose_at(0.0f, 0.0209701899f, -0.991142511f)},
+      {0.457014441f, 0.343819499f,
+       {{4.41704702f, 1.17683709f, 0.306189716f}, {1.77426088f, 0.819788575f, 0.301839799f},
+        {1.33434296f, -0.007270962f, 0.330372304f}, {1.79442942f, 0.246553987f, 0.164787814f},
+        {2.91228604f, 0.587139964f, 0.301333368f}},
+       pose_at(0.0f, -0.280463457f, 0.773851693f)},
+      {0.762615085f, 0.380665898f,
+       {{4.52499962f, 1.34318733f, 0.283849895f}, {4.96658945f, 1.46319652f, 0.327447593f},
+        {4.62327147f, 1.33440912f, 0.104096912f}, {3.31678319f, 1.42774701f, 0.210308611f},
+        {1.14807475f, 0.470330626f, 0.189648986f}, {1.19477737f, 0.0114337206f, 0.20459564f},
+        {2.94297981f, 1.30357027f, 0.104092628f}},
+       pose_at(0.0f, -0.233448893f, 0.275219321f)},
+  };
+  for (const PostScene& sc : scenes) {
+    const SceneRun r = run_scene(sc);
+    SCOPED_TRACE(testing::Message() << "scene with path amplitude " << sc.amp);
+    expect_safe_and_ended(r);
+    EXPECT_LT(std::fabs(r.extra_turn), 3.5f);  // no loop: ±2π of extra turning
+  }
+}
+
+// Random posts round a random curved path, random starts (some facing away). Whatever happens,
+// the robot never comes closer than its radius, never reverses, never breaks a limit, never
+// spins on the spot, and every run ends: at the goal, or stopped with a reason it keeps giving.
+TEST(TebPlanner, ClutteredScenesNeverCollideReverseOrSpinAndAlwaysEndWithAReason) {
+  int goals = 0, runs = 0;
+  for (std::uint64_t seed = 1; seed <= 12; ++seed) {
+    Pcg32 rng(seed);
+    auto uniform = [&rng]() { return static_cast<float>(rng.next()) / 4294967296.0f; };
+    PostScene sc;
+    sc.amp = 1.6f * (uniform() - 0.5f);
+    sc.freq = 0.3f + 0.5f * uniform();
+    const int posts = 2 + static_cast<int>(rng.below(5));
+    for (int i = 0; i < posts; ++i) {
+      const float x = 1.0f + 3.8f * uniform();
+      const float y = sc.amp * std::sin(sc.freq * x) + 1.4f * (uniform() - 0.5f);
+      sc.posts.push_back({x + 0.4f * (uniform() - 0.5f), y, 0.1f + 0.22f * uniform()});
+    }
+    const float yaw = uniform() < 0.3f ? kPi * (2.0f * uniform() - 1.0f) : 0.6f * (uniform() - 0.5f);
+    sc.start = pose_at(0.0f, 0.5f * (uniform() - 0.5f), yaw);
+    bool clear_start = true;
+    for (const Post& p : sc.posts) clear_start = clear_start && std::hypot(p.x, p.y - sc.start.y_m) > p.r + 0.45f;
+    if (!clear_start) continue;
+    ++runs;
+    SCOPED_TRACE(testing::Message() << "seed " << seed);
+    const SceneRun r = run_scene(sc);
+    expect_safe_and_ended(r);
+    goals += r.last == TebStop::kGoalReached ? 1 : 0;
+  }
+  ASSERT_GE(runs, 8);
+  EXPECT_GE(goals * 10, runs * 6);  // most scenes are passable: it is not just stopping
+}
+
+TEST(TebPlanner, InvalidConfigIsNamed) {
+  EXPECT_EQ(validate(TebConfig{}), nullptr);
+  struct Case {
+    const char* field;
+    void (*spoil)(TebConfig&);
+  };
+  const Case cases[] = {
+      {"capacity", [](TebConfig& c) { c.capacity = 2; }},
+      {"capacity", [](TebConfig& c) { c.horizon_m = 20.0f; }},  // too small for the horizon
+      {"dt_s", [](TebConfig& c) { c.dt_s = 0.0f; }},
+      {"dt_s", [](TebConfig& c) { c.dt_s = NAN; }},
+      {"v_max_mps", [](TebConfig& c) { c.v_max_mps = -1.0f; }},
+      {"v_max_backward_mps", [](TebConfig& c) { c.v_max_backward_mps = -0.1f; }},
+      {"omega_max_radps", [](TebConfig& c) { c.omega_max_radps = 0.0f; }},
+      {"acc_lin_mps2", [](TebConfig& c) { c.acc_lin_mps2 = 0.0f; }},
+      {"acc_ang_radps2", [](TebConfig& c) { c.acc_ang_radps2 = INFINITY; }},
+      {"robot_radius_m", [](TebConfig& c) { c.robot_radius_m = 0.0f; }},
+      {"clearance_margin_m", [](TebConfig& c) { c.clearance_margin_m = -0.1f; }},
+      {"cruise_fraction", [](TebConfig& c) { c.cruise_fraction = 1.5f; }},
+      {"weights.obstacle", [](TebConfig& c) { c.weights.obstacle = -1.0f; }},
+      {"weights.goal", [](TebConfig& c) { c.weights.goal = 0.0f; }},
+      {"weights.kinematics", [](TebConfig& c) { c.weights.kinematics = NAN; }},
+      {"iterations", [](TebConfig& c) { c.iterations = 0; }},
+      {"goal_tolerance_m", [](TebConfig& c) { c.goal_tolerance_m = 0.0f; }},
+      {"feasibility_poses", [](TebConfig& c) { c.feasibility_poses = 0; }},
+      {"control_period_s", [](TebConfig& c) { c.control_period_s = 0.0f; }},
+      {"stuck_time_s", [](TebConfig& c) { c.stuck_time_s = 0.0f; }},
+  };
+  const FreeScene s;
+  const auto path = line_path(0, 0, 4, 0);
+  for (const Case& k : cases) {
+    TebConfig c;
+    k.spoil(c);
+    ASSERT_NE(validate(c), nullptr) << k.field;
+    EXPECT_STREQ(validate(c), k.field);
+    TebPlanner p(c);
+    EXPECT_STREQ(p.config_error(), k.field);
+    TebInput in;
+    in.velocity.v_mps = 0.3f;
+    in.path = path.data();
+    in.path_size = path.size();
+    const TebOutput o = p.step(in, s.field);
+    EXPECT_EQ(o.stop, TebStop::kInvalidConfig);
+    EXPECT_EQ(o.command.v_mps, 0.0f);
+    EXPECT_EQ(o.command.omega_radps, 0.0f);
+  }
+}
+
+TEST(TebPlanner, InvalidInputStopsWithZeroCommand) {
+  const FreeScene s;
+  auto path = line_path(0, 0, 4, 0);
+  TebPlanner p{TebConfig{}};
+  auto good = [&]() {
+    TebInput in;
+    in.velocity.v_mps = 0.3f;  // moving: the stop is still v = ω = 0
+    in.velocity.omega_radps = 0.2f;
+    in.path = path.data();
+    in.path_size = path.size();
+    return in;
+  };
+  ASSERT_EQ(p.step(good(), s.field).stop, TebStop::kNone);
+  auto expect_refused = [&](const TebInput& in, const map::Grid<float>& field) {
+    const TebOutput o = p.step(in, field);
+    EXPECT_EQ(o.stop, TebStop::kInvalidInput);
+    EXPECT_EQ(o.command.v_mps, 0.0f);
+    EXPECT_EQ(o.command.omega_radps, 0.0f);
+  };
+  TebInput in = good();
+  in.pose.x_m = NAN;
+  expect_refused(in, s.field);
+  in = good();
+  in.pose.yaw_rad = INFINITY;
+  expect_refused(in, s.field);
+  in = good();
+  in.velocity.v_mps = NAN;
+  expect_refused(in, s.field);
+  in = good();
+  in.path_size = 0;
+  expect_refused(in, s.field);
+  in = good();
+  in.path = nullptr;
+  expect_refused(in, s.field);
+  in = good();
+  in.has_goal_yaw = true;
+  in.goal_yaw_rad = NAN;
+  expect_refused(in, s.field);
+  path[40].y() = NAN;
+  expect_refused(good(), s.field);
+  path[40].y() = 0.0f;
+  const map::Grid<float> empty;
+  expect_refused(good(), empty);
+  // And it recovers once the input is good again.
+  EXPECT_EQ(p.step(good(), s.field).stop, TebStop::kNone);
+}
+
+TEST(TebPlanner, HundredCyclesAllocateNothing) {
+  map::StateGrid state;
+  free_map(8.0f, 4.0f, -2.0f, -2.0f, &state);
+  map::Grid<float> before, after;
+  clearance_from(state, &before);
+  fill_disc(&state, 2.0f, 0.0f, 0.2f);
+  clearance_from(state, &after);
+  const auto path = line_path(0, 0, 4, 0);
+  TebPlanner planner{TebConfig{}};
+  map::Pose2 pose;
+  map::Twist2 vel;
+  int detours = 0;
+  hal::alloc_guard::Scope scope;
+  for (int k = 0; k < 100; ++k) {
+    TebInput in;
+    in.pose = pose;
+    in.velocity = vel;
+    in.path = path.data();
+    in.path_size = path.size();
+    const TebOutput o = planner.step(in, k < 30 ? before : after);  // rebuild, warm start, detour
+    detours += o.diagnostics.detour_poses > 0 ? 1 : 0;
+    vel = o.command;
+    pose.x_m += vel.v_mps * std::cos(pose.yaw_rad) * 0.1f;
+    pose.y_m += vel.v_mps * std::sin(pose.yaw_rad) * 0.1f;
+    pose.yaw_rad += vel.omega_radps * 0.1f;
+  }
+  EXPECT_EQ(scope.allocations(), 0u);
+  EXPECT_GT(detours, 0);  // the detour path ran inside the guarded cycles
+}
+
+TEST(TebBandedCholesky, SolvesABandedSystemLikeADenseSolver) {
+  const std::size_t n = 30, b = 8;
+  Eigen::MatrixXd a = Eigen::MatrixXd::Zero(n, n);
+  for (std::size_t i = 0; i < n; ++i) {
+    for (std::size_t j = (i > b ? i - b : 0); j <= i; ++j) {
+      const double v = i == j ? 20.0 + static_cast<double>(i % 3) : std::sin(static_cast<double>(3 * i + j));
+      a(i, j) = v;
+      a(j, i) = v;
+    }
+  }
+  Eigen::VectorXd rhs(n);
+  for (std::size_t i = 0; i < n; ++i) rhs(i) = std::cos(static_cast<double>(i));
+  BandedCholesky ch;
+  ch.reserve_at_init(40, b);
+  ch.clear(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    for (std::size_t j = (i > b ? i - b : 0); j <= i; ++j) ch.lower(i, j) = a(i, j);
+  }
+  ASSERT_TRUE(ch.factor());
+  std::vector<double> x(n);
+  ch.solve(rhs.data(), x.data());
+  const Eigen::VectorXd ref = a.ldlt().solve(rhs);
+  for (std::size_t i = 0; i < n; ++i) EXPECT_NEAR(x[i], ref(static_cast<Eigen::Index>(i)), 1e-10);
+}
+
+TEST(TebBandedCholesky, RefusesAMatrixThatIsNotPositiveDefinite) {
+  BandedCholesky ch;
+  ch.reserve_at_init(3, 1);
+  ch.clear(2);
+  ch.lower(0, 0) = 1.0;
+  ch.lower(1, 0) = 2.0;  // [[1, 2], [2, 1]]: eigenvalues 3 and -1
+  ch.lower(1, 1) = 1.0;
+  EXPECT_FALSE(ch.factor());
+}
+
+}  // namespace
+}  // namespace stereonav::plan
