@@ -1,0 +1,133 @@
+// One navigation cycle: costmap refresh, replanning triggers, waypoint advance, local planner.
+#include "stereonav/algo/plan/navigator.h"
+
+#include <cmath>
+
+namespace stereonav::plan {
+
+const char* to_string(ReplanReason r) {
+  switch (r) {
+    case ReplanReason::kNone: return "none";
+    case ReplanReason::kNewGoal: return "new_goal";
+    case ReplanReason::kStrayed: return "strayed";
+    case ReplanReason::kBlockedAhead: return "blocked_ahead";
+    case ReplanReason::kLocalBlocked: return "local_blocked";
+  }
+  return "unknown";
+}
+
+const char* NavigatorConfig::invalid_field() const {
+  if (const char* f = inflation.invalid_field()) return f;
+  if (const char* f = global.invalid_field()) return f;
+  if (const char* f = waypoints.invalid_field()) return f;
+  if (const char* f = validate(teb)) return f;
+  if (max_path_points < 2) return "max_path_points";
+  return nullptr;
+}
+
+Navigator::Navigator(int max_width, int max_height, const NavigatorConfig& c)
+    : config_(c),
+      costmap_(max_width, max_height),
+      planner_(max_width, max_height, c.global),
+      tracker_(c.waypoints, c.max_path_points),
+      teb_(c.teb),
+      local_path_(new Eigen::Vector2f[c.max_path_points + 1]),
+      local_capacity_(c.max_path_points + 1) {}
+
+void Navigator::set_goal(Point2 goal) {
+  goal_ = goal;
+  has_goal_ = true;
+  pending_ = ReplanReason::kNewGoal;
+  arrived_ = false;
+  replans_ = 0;
+  tracker_.clear();
+  teb_.reset();
+}
+
+void Navigator::clear_goal() {
+  has_goal_ = false;
+  pending_ = ReplanReason::kNone;
+  tracker_.clear();
+  teb_.reset();
+}
+
+bool Navigator::replan(const map::Pose2& pose, NavigatorStatus* s) {
+  PlanResult r;
+  const Status st = planner_.plan(costmap_, {pose.x_m, pose.y_m}, goal_, &r);
+  outcome_ = r.outcome;
+  ++replans_;
+  pending_ = ReplanReason::kNone;
+  if (st != Status::kOk || !r.has_path || tracker_.set_path(planner_.path(), r.reachable) != Status::kOk) {
+    tracker_.clear();
+    reachable_ = false;
+    s->has_path = false;
+    return false;
+  }
+  reachable_ = r.reachable;
+  return true;
+}
+
+NavigatorStatus Navigator::step(const map::StateGrid& states, bool map_changed, const map::Pose2& pose,
+                                const map::Twist2& velocity) {
+  NavigatorStatus s;
+  if (map_changed || !costmap_ready_) {
+    costmap_ready_ = costmap_.build(states, config_.inflation) == Status::kOk;
+  }
+  if (!has_goal_ || !costmap_ready_ || !std::isfinite(pose.x_m) || !std::isfinite(pose.y_m) ||
+      !std::isfinite(pose.yaw_rad)) {
+    s.replans = replans_;
+    return s;  // nothing to do, or nothing safe to do: stand still
+  }
+  ReplanReason why = pending_;
+  if (why == ReplanReason::kNone && map_changed && tracker_.blocked_ahead(costmap_)) why = ReplanReason::kBlockedAhead;
+  if (why == ReplanReason::kNone && !arrived_) {
+    s.waypoint_event = tracker_.update(pose);
+    if (s.waypoint_event == WaypointEvent::kStrayed) why = ReplanReason::kStrayed;
+  }
+  if (why != ReplanReason::kNone) {
+    s.replanned = why;
+    if (!replan(pose, &s)) {
+      s.plan_outcome = outcome_;
+      s.replans = replans_;
+      return s;  // no path: stopped
+    }
+    s.waypoint_event = tracker_.update(pose);
+  }
+  s.has_path = tracker_.size() > 0;
+  s.reachable = reachable_;
+  s.plan_outcome = outcome_;
+  s.replans = replans_;
+
+  // The local planner follows the waypoints from the next unreached one; the last waypoint is a
+  // stop point either way (the goal, or the closest reachable point).
+  const std::size_t first = tracker_.done() ? tracker_.size() - 1 : tracker_.next_index();
+  std::size_t n = 0;
+  for (std::size_t k = first; k < tracker_.size() && n < local_capacity_; ++k) {
+    local_path_[n++] = {tracker_[k].x_m, tracker_[k].y_m};
+  }
+  TebInput in;
+  in.pose = pose;
+  in.velocity = velocity;
+  in.path = local_path_.get();
+  in.path_size = n;
+  in.path_ends_at_goal = true;
+  const TebOutput out = teb_.step(in, costmap_.clearance_m());
+  s.local_stop = out.stop;
+  s.command = out.command;
+  if (out.stop == TebStop::kGoalReached && tracker_.done()) arrived_ = true;
+  // The closest reachable point lies on the inflation's edge, where the band's clearance cost holds
+  // the robot off it: within the waypoint tolerance of it counts as arrived, and the robot stops.
+  if (tracker_.done() && !reachable_) arrived_ = true;
+  if (arrived_ && out.stop != TebStop::kGoalReached) s.command = map::Twist2{};
+  s.goal_reached = arrived_;
+  if (out.stop == TebStop::kNoFeasibleBand || (out.stop == TebStop::kStuck && !arrived_)) {
+    // The band cannot pass (or made no progress): the map may have closed the path without the
+    // caller flagging it, or the band wandered; regenerate the path from here next cycle and
+    // rebuild the band. The robot stands still meanwhile.
+    pending_ = ReplanReason::kLocalBlocked;
+    teb_.reset();
+  }
+  return s;
+}
+
+}  // namespace stereonav::plan
