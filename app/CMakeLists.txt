@@ -14,6 +14,9 @@ add_executable(stereonav
   json_writer.cpp
   cmd_process.cpp
   cmd_synth.cpp
+  cmd_plan.cpp
+  cmd_synth_map.cpp
+  plan_picture.cpp
 )
 target_link_libraries(stereonav PRIVATE stereonav_io stereonav_sim stereonav_algo stereonav_hal
                       stereonav_alloc_guard stereonav_warnings)

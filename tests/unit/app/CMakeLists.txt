@@ -9,3 +9,7 @@ target_include_directories(test_cli_args PRIVATE ${PROJECT_SOURCE_DIR}/app)
 stereonav_unit_test(test_process_command SOURCES test_process_command.cpp LIBS stereonav_io)
 target_compile_definitions(test_process_command PRIVATE STEREONAV_BIN="$<TARGET_FILE:stereonav>")
 add_dependencies(test_process_command stereonav)
+
+stereonav_unit_test(test_plan_command SOURCES test_plan_command.cpp LIBS stereonav_io stereonav_algo)
+target_compile_definitions(test_plan_command PRIVATE STEREONAV_BIN="$<TARGET_FILE:stereonav>")
+add_dependencies(test_plan_command stereonav)

@@ -1,0 +1,126 @@
+// Plan pictures: cells as scale x scale pixel blocks (row 0 at the top = the map's largest y),
+// then lines and markers drawn in pixel coordinates.
+#include "plan_picture.h"
+
+#include <cmath>
+#include <cstdint>
+#include <vector>
+
+#include "stereonav/io/png.h"
+
+namespace stereonav::app {
+namespace {
+
+struct Rgb {
+  std::uint8_t r, g, b;
+};
+
+class Canvas {
+ public:
+  Canvas(int w, int h) : w_(w), h_(h), px_(static_cast<std::size_t>(w) * h * 3, 255) {}
+  void set(int x, int y, Rgb c) {
+    if (x < 0 || y < 0 || x >= w_ || y >= h_) return;
+    std::uint8_t* p = &px_[(static_cast<std::size_t>(y) * w_ + x) * 3];
+    p[0] = c.r;
+    p[1] = c.g;
+    p[2] = c.b;
+  }
+  void line(double x0, double y0, double x1, double y1, Rgb c, int thick) {
+    const double len = std::hypot(x1 - x0, y1 - y0);
+    const int n = 1 + static_cast<int>(len * 2.0);
+    for (int k = 0; k <= n; ++k) {
+      const double t = static_cast<double>(k) / n;
+      disk(x0 + t * (x1 - x0), y0 + t * (y1 - y0), 0.5 * thick, c);
+    }
+  }
+  void disk(double cx, double cy, double r, Rgb c) {
+    const int x0 = static_cast<int>(std::floor(cx - r)), x1 = static_cast<int>(std::ceil(cx + r));
+    const int y0 = static_cast<int>(std::floor(cy - r)), y1 = static_cast<int>(std::ceil(cy + r));
+    for (int y = y0; y <= y1; ++y) {
+      for (int x = x0; x <= x1; ++x) {
+        if (std::hypot(x + 0.5 - cx, y + 0.5 - cy) <= r + 0.5) set(x, y, c);
+      }
+    }
+  }
+  void circle(double cx, double cy, double r, Rgb c) {
+    const int n = 16 + static_cast<int>(r * 8.0);
+    for (int k = 0; k < n; ++k) {
+      const double a0 = 2.0 * M_PI * k / n, a1 = 2.0 * M_PI * (k + 1) / n;
+      line(cx + r * std::cos(a0), cy + r * std::sin(a0), cx + r * std::cos(a1), cy + r * std::sin(a1), c, 1);
+    }
+  }
+  const std::uint8_t* data() const { return px_.data(); }
+
+ private:
+  int w_, h_;
+  std::vector<std::uint8_t> px_;
+};
+
+Rgb cell_colour(map::CellState s, std::uint8_t cost) {
+  if (s == map::CellState::kOccupied) return {0, 0, 0};
+  if (s == map::CellState::kUnknown && cost == plan::cost::kUnknown) return {205, 205, 205};
+  const Rgb base = s == map::CellState::kUnknown ? Rgb{205, 205, 205} : Rgb{255, 255, 255};
+  if (cost == plan::cost::kLethal) return {255, 170, 170};
+  if (cost == plan::cost::kFree || cost > plan::cost::kMaxInflated) return base;
+  const double t = static_cast<double>(cost) / plan::cost::kMaxInflated;  // inflation: towards blue
+  return {static_cast<std::uint8_t>(base.r - 110 * t), static_cast<std::uint8_t>(base.g - 60 * t), base.b};
+}
+
+}  // namespace
+
+void write_plan_picture(const std::string& path, const map::StateGrid& states, const plan::Costmap& costmap,
+                        const FixedVector<plan::Point2>& vertices, plan::Point2 start, plan::Point2 goal,
+                        const plan::PlanResult& result, int scale) {
+  const map::GridGeometry& g = states.geometry();
+  if (scale <= 0) {
+    const int side = g.width > g.height ? g.width : g.height;
+    scale = side >= 800 ? 1 : (800 + side - 1) / side;
+    scale = scale > 8 ? 8 : scale;
+  }
+  const int w = g.width * scale, h = g.height * scale;
+  Canvas c(w, h);
+  const bool have_costs = costmap.geometry().width == g.width && costmap.geometry().height == g.height;
+  for (int j = 0; j < g.height; ++j) {
+    for (int i = 0; i < g.width; ++i) {
+      const Rgb col = cell_colour(states.at(i, j), have_costs ? costmap.costs().at(i, j) : plan::cost::kFree);
+      for (int y = 0; y < scale; ++y) {
+        for (int x = 0; x < scale; ++x) c.set(i * scale + x, (g.height - 1 - j) * scale + y, col);
+      }
+    }
+  }
+  // Map frame -> pixel: through grid coordinates, flipping rows.
+  auto px = [&](plan::Point2 p, double* x, double* y) {
+    float gx, gy;
+    g.world_to_grid(p.x_m, p.y_m, &gx, &gy);
+    *x = gx * scale;
+    *y = (g.height - gy) * scale;
+  };
+  const int thick = scale >= 3 ? 2 : 1;
+  for (std::size_t k = 1; k < vertices.size(); ++k) {
+    double x0, y0, x1, y1;
+    px(vertices[k - 1], &x0, &y0);
+    px(vertices[k], &x1, &y1);
+    c.line(x0, y0, x1, y1, {220, 0, 0}, thick);
+  }
+  for (const plan::Point2& v : vertices) {
+    double x, y;
+    px(v, &x, &y);
+    c.disk(x, y, 1.0 + scale * 0.5, {0, 60, 220});
+  }
+  double sx, sy, gx, gy;
+  px(start, &sx, &sy);
+  px(goal, &gx, &gy);
+  c.disk(sx, sy, 2.0 + scale, {0, 170, 0});
+  const double arm = 2.0 + 1.5 * scale;
+  c.line(gx - arm, gy - arm, gx + arm, gy + arm, {200, 0, 200}, thick);
+  c.line(gx - arm, gy + arm, gx + arm, gy - arm, {200, 0, 200}, thick);
+  if (result.has_path && !result.reachable) {
+    double ex, ey;
+    px(result.end, &ex, &ey);
+    c.disk(ex, ey, 1.5 + scale * 0.75, {255, 140, 0});
+    c.circle(ex, ey, costmap.lethal_radius_m() / g.resolution_m * scale, {255, 140, 0});
+  }
+  io::write_png(path, w, h, 3, c.data());
+}
+
+}  // namespace stereonav::app
