@@ -3,6 +3,9 @@
 // 384 x 384) across its pillars. Run: make bench (or build bench_plan).
 #include <benchmark/benchmark.h>
 
+#include <exception>
+#include <string>
+
 #include "stereonav/algo/plan/costmap.h"
 #include "stereonav/algo/plan/global_planner.h"
 #include "stereonav/io/ros_map.h"
@@ -32,10 +35,16 @@ struct Scene {
 // The recorded nav2 map: from the sandbox's west side to its east side between the pillars.
 struct Nav2Scene : Scene {
   Nav2Scene() : Scene(384, 384) {
-    stereonav::io::load_ros_map(std::string(STEREONAV_SHARED_DATA) + "/maps/tb3_sandbox.yaml", &grid);
-    start = {-2.0f, -0.5f};
-    goal = {1.9f, 0.5f};
+    const std::string yaml = std::string(STEREONAV_SHARED_DATA) + "/maps/tb3_sandbox.yaml";
+    try {
+      stereonav::io::load_ros_map(yaml, &grid);
+      start = {-2.0f, -0.5f};
+      goal = {1.9f, 0.5f};
+    } catch (const std::exception&) {
+      missing = true;  // ../shared absent: the 384 x 384 benchmarks are skipped
+    }
   }
+  bool missing = false;
 };
 
 Scene& scene(int w, int /*h*/) {
@@ -44,7 +53,17 @@ Scene& scene(int w, int /*h*/) {
   return w == 400 ? small : (w == 384 ? static_cast<Scene&>(nav2) : large);
 }
 
+bool skip_missing(benchmark::State& st) {
+  static Nav2Scene& nav2 = static_cast<Nav2Scene&>(scene(384, 384));
+  if (st.range(0) == 384 && nav2.missing) {
+    st.SkipWithError("shared nav2 map not found");
+    return true;
+  }
+  return false;
+}
+
 void BM_Inflate(benchmark::State& st) {
+  if (skip_missing(st)) return;
   Scene& s = scene(static_cast<int>(st.range(0)), static_cast<int>(st.range(1)));
   for (auto _ : st) {
     benchmark::DoNotOptimize(s.costmap.build(s.grid, plan::InflationConfig{}));
@@ -52,6 +71,7 @@ void BM_Inflate(benchmark::State& st) {
 }
 
 void BM_GlobalPlan(benchmark::State& st) {
+  if (skip_missing(st)) return;
   Scene& s = scene(static_cast<int>(st.range(0)), static_cast<int>(st.range(1)));
   s.costmap.build(s.grid, plan::InflationConfig{});
   plan::PlanResult r;
@@ -64,6 +84,7 @@ void BM_GlobalPlan(benchmark::State& st) {
 }
 
 void BM_InflateAndPlan(benchmark::State& st) {
+  if (skip_missing(st)) return;
   Scene& s = scene(static_cast<int>(st.range(0)), static_cast<int>(st.range(1)));
   plan::PlanResult r;
   for (auto _ : st) {

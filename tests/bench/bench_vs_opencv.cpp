@@ -7,6 +7,8 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <exception>
 #include <string>
 #include <vector>
 
@@ -71,9 +73,13 @@ void compare(const char* name, const map::StateGrid& g, int repeat) {
 int main(int argc, char** argv) {
   const int repeat = argc > 1 ? std::max(1, std::atoi(argv[1])) : 21;
   cv::setNumThreads(1);  // one core, like ours
-  map::StateGrid nav2;
-  io::load_ros_map(std::string(STEREONAV_SHARED_DATA) + "/maps/tb3_sandbox.yaml", &nav2);
-  compare("nav2 tb3_sandbox", nav2, repeat);
+  try {
+    map::StateGrid nav2;
+    io::load_ros_map(std::string(STEREONAV_SHARED_DATA) + "/maps/tb3_sandbox.yaml", &nav2);
+    compare("nav2 tb3_sandbox", nav2, repeat);
+  } catch (const std::exception& e) {
+    std::printf("nav2 map skipped: %s\n", e.what());
+  }
   for (const auto& [w, h] : {std::pair{400, 400}, std::pair{1000, 1700}, std::pair{2000, 2000}}) {
     sim::FloorplanConfig c;
     c.width = w;

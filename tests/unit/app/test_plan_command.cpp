@@ -44,16 +44,21 @@ double brute_min_clearance(const map::StateGrid& g, const std::vector<plan::Poin
   return best;
 }
 
-class PlanCommand : public StereonavRun {
+// Small made-up maps, written by the tests themselves.
+class PlanCommand : public StereonavRun {};
+
+// The recorded nav2 map beside the project (skipped where ../shared is absent).
+class PlanCommandNav2 : public StereonavRun {
  protected:
   void SetUp() override {
+    if (!fs::exists(kNav2Map)) GTEST_SKIP() << "shared map not found: " << kNav2Map;
     StereonavRun::SetUp();
     io::load_ros_map(kNav2Map, &nav2_);
   }
   map::StateGrid nav2_;
 };
 
-TEST_F(PlanCommand, JsonHasTheContractFieldsAndWaypointsRunFromStartToGoal) {
+TEST_F(PlanCommandNav2, JsonHasTheContractFieldsAndWaypointsRunFromStartToGoal) {
   const Json j = stereonav_json({"plan", "--map", kNav2Map, "--start", "-2,-0.5", "--goal", "1.5,0.5", "--json"});
   EXPECT_TRUE(boolean(j, "reachable"));
   const auto& end = at(j, "goal_reached_point").items;
@@ -73,7 +78,7 @@ TEST_F(PlanCommand, JsonHasTheContractFieldsAndWaypointsRunFromStartToGoal) {
   EXPECT_EQ(at(j, "outcome").text, "reached_goal");
 }
 
-TEST_F(PlanCommand, PathsOnTheNav2MapAreCollisionFreeAndWithinFivePercentOfTheOptimum) {
+TEST_F(PlanCommandNav2, PathsOnTheNav2MapAreCollisionFreeAndWithinFivePercentOfTheOptimum) {
   // Random reachable queries on the real map; the optimum is an independent 8-connected Dijkstra on
   // the same inflated map (pure length).
   plan::Costmap cm(nav2_.width(), nav2_.height());
@@ -100,7 +105,7 @@ TEST_F(PlanCommand, PathsOnTheNav2MapAreCollisionFreeAndWithinFivePercentOfTheOp
   EXPECT_EQ(checked, 6);
 }
 
-TEST_F(PlanCommand, GoalOutsideTheWallsGivesTheClosestReachablePoint) {
+TEST_F(PlanCommandNav2, GoalOutsideTheWallsGivesTheClosestReachablePoint) {
   // (6, 0) is unknown space beyond the sandbox's outer wall.
   const RunResult r = stereonav({"plan", "--map", kNav2Map, "--start", "-2,-0.5", "--goal", "6,0", "--json"});
   ASSERT_EQ(r.exit_code, 0) << r;
@@ -113,6 +118,35 @@ TEST_F(PlanCommand, GoalOutsideTheWallsGivesTheClosestReachablePoint) {
   EXPECT_LT(end[0].number, 6.0);
   EXPECT_GT(end[0].number, 1.0);  // it went as far towards +x as the walls allow
   EXPECT_GE(brute_min_clearance(nav2_, w), 0.30);
+}
+
+TEST_F(PlanCommand, PathsOnAFloorPlanAreCollisionFreeAndWithinFivePercentOfTheOptimum) {
+  // A synthetic building written by `stereonav synth-map`: rooms, doors, shelves, boxes.
+  const std::string yaml = path("floor.yaml");
+  const RunResult w = stereonav({"synth-map", "--out", yaml, "--width", "240", "--height", "200", "--room", "5"});
+  ASSERT_EQ(w.exit_code, 0) << w;
+  map::StateGrid g;
+  io::load_ros_map(yaml, &g);
+  plan::Costmap cm(g.width(), g.height());
+  ASSERT_EQ(cm.build(g, plan::InflationConfig{}), Status::kOk);
+  std::mt19937 rng(5);
+  std::uniform_int_distribution<int> ci(0, g.width() - 1), cj(0, g.height() - 1);
+  int checked = 0;
+  for (int t = 0; t < 100000 && checked < 5; ++t) {
+    const int si = ci(rng), sj = cj(rng), gi = ci(rng), gj = cj(rng);
+    if (!cm.traversable(si, sj) || !cm.traversable(gi, gj)) continue;
+    const double opt = reference_dijkstra(cm, si, sj).dist_m[g.geometry().index(gi, gj)];
+    if (!std::isfinite(opt) || opt < 3.0) continue;
+    float sx, sy, gx, gy;
+    g.geometry().cell_center(si, sj, &sx, &sy);
+    g.geometry().cell_center(gi, gj, &gx, &gy);
+    const Json j = stereonav_json({"plan", "--map", yaml, "--start", xy(sx, sy), "--goal", xy(gx, gy), "--json"});
+    ASSERT_TRUE(boolean(j, "reachable"));
+    EXPECT_LE(num(j, "path_length_m"), 1.05 * opt) << xy(sx, sy) << " -> " << xy(gx, gy);
+    EXPECT_GE(brute_min_clearance(g, waypoints_of(j)), 0.30) << "a 0.30 m robot collides";
+    ++checked;
+  }
+  EXPECT_EQ(checked, 5);
 }
 
 TEST_F(PlanCommand, GapNarrowerThanMinWidthIsNotTaken) {
@@ -175,13 +209,16 @@ TEST_F(PlanCommand, StartInAnObstacleIsRefusedWithTheReason) {
 }
 
 TEST_F(PlanCommand, RepeatedPlanningAllocatesNothing) {
+  const std::string yaml = path("floor.yaml");
+  ASSERT_EQ(stereonav({"synth-map", "--out", yaml, "--width", "300", "--height", "300"}).exit_code, 0);
   const Json j = stereonav_json(
-      {"plan", "--map", kNav2Map, "--start", "-2,-0.5", "--goal", "1.5,0.5", "--repeat", "4", "--json"});
+      {"plan", "--map", yaml, "--start", "1.5,1.5", "--goal", "13.5,13.5", "--repeat", "4", "--json"});
+  EXPECT_TRUE(boolean(j, "reachable"));
   EXPECT_EQ(u64(j, "heap_allocations"), 0u);
   EXPECT_EQ(u64(j, "repeat"), 4u);
 }
 
-TEST_F(PlanCommand, PngShowsTheMapAtTheChosenScale) {
+TEST_F(PlanCommandNav2, PngShowsTheMapAtTheChosenScale) {
   const std::string png = path("plan.png");
   stereonav_json({"plan", "--map", kNav2Map, "--start", "-2,-0.5", "--goal", "1.5,0.5", "--json", "--png", png,
                   "--png-scale", "2"});
@@ -199,6 +236,7 @@ TEST_F(PlanCommand, PngShowsTheMapAtTheChosenScale) {
 }
 
 TEST_F(PlanCommand, UsageAndFileErrorsAreClear) {
+  // Usage errors are found before the map is read: the map need not exist.
   RunResult r = stereonav({"plan", "--start", "0,0", "--goal", "1,1"});
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("--map"), std::string::npos) << r;
