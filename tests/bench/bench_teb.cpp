@@ -1,7 +1,8 @@
 // One TEB local-planner cycle on a realistic scene: a 10 m x 10 m map at 5 cm, a curved 7 m path
-// with posts on it and boxes beside it, a 4 m horizon (a band of 40-55 poses), closed loop
-// (the robot follows the commands, so each cycle is a warm start like on the robot), with the
-// p99 and slowest cycle in thread CPU time; and the cold cycle (band rebuilt every time).
+// with posts on it and boxes beside it, a 4 m horizon (a band of up to ~50 poses, 35 on average
+// over a run), closed loop (the robot follows the commands, so each cycle is a warm start as on
+// the robot), with the p99 and slowest cycle in thread CPU time; and the cold cycle (the band
+// rebuilt from the path every time).
 #include <benchmark/benchmark.h>
 
 #include <Eigen/Core>

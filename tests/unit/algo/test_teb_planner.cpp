@@ -1,12 +1,12 @@
-// TEB local planner: closed-loop runs against a unicycle simulator on small synthetic maps (free
-// path, obstacle appearing, blocked passage, off-path start, goal behind), limits, stop reasons,
-// warm start, config and input checks, zero allocations; and the banded Cholesky it solves with.
+// TEB local planner: closed-loop runs against a unicycle simulator on small synthetic maps with a
+// brute-force distance field (free path, obstacle appearing, wall and narrow passage, off-path
+// start, goal behind, goal yaw, limits, stop reasons, warm start and rebuilds, cluttered scenes
+// generated and fixed), config and input checks, zero allocations; the optimizer and the banded
+// Cholesky it solves with.
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
 #include <cmath>
-#include <cstdio>  // TEMP-TRACE
-#include <cstdlib>  // TEMP-TRACE
 #include <vector>
 
 #include "grid_builders.h"
@@ -93,19 +93,6 @@ class Loop {
     in.has_goal_yaw = has_goal_yaw;
     in.goal_yaw_rad = goal_yaw;
     const TebOutput out = planner.step(in, field);
-    if (std::getenv("TEB_TRACE")) {  // TEMP-TRACE
-      std::printf("%3zu pose %.3f %.3f %.3f | v %.3f w %.3f stop %d n %u it %u cost %.4g->%.4g det %u mc %.3f re %d fc %d\n",
-                  commands.size(), pose.x_m, pose.y_m, pose.yaw_rad, out.command.v_mps, out.command.omega_radps,
-                  static_cast<int>(out.stop), out.diagnostics.band_size, out.diagnostics.iterations,
-                  out.diagnostics.initial_cost, out.diagnostics.final_cost, out.diagnostics.detour_poses,
-                  out.diagnostics.min_clearance_m, out.diagnostics.reinitialised, out.diagnostics.first_collision_pose);
-      if (std::getenv("TEB_BAND")) {
-        for (std::size_t i = 0; i < planner.band_size(); ++i) {
-          const map::Pose2 b = planner.band_pose(i);
-          std::printf("   [%zu] %.3f %.3f %.3f\n", i, b.x_m, b.y_m, b.yaw_rad);
-        }
-      }
-    }
     check_limits(out.command);
     if (moves) integrate(out.command);
     velocity = moves ? out.command : map::Twist2{};
@@ -233,6 +220,17 @@ TEST(TebPlanner, StraightFreePathReachesGoalWithoutReversingOrOscillating) {
   EXPECT_EQ(loop.pose.x_m, parked.x_m);
   EXPECT_EQ(loop.pose.y_m, parked.y_m);
   EXPECT_LE(dist(loop.pose, 4, 0), loop.config.goal_tolerance_m);
+}
+
+TEST(TebPlanner, ANewGoalAfterArrivalIsDrivenTo) {
+  const FreeScene s;
+  const auto first = line_path(0, 0, 2, 0);
+  Loop loop(TebConfig{}, pose_at(0, 0, 0));
+  ASSERT_TRUE(loop.run_until(TebStop::kGoalReached, 300, first, s.field));
+  for (int k = 0; k < 10; ++k) EXPECT_EQ(loop.cycle(first, s.field).stop, TebStop::kGoalReached);
+  const auto second = line_path(loop.pose.x_m, loop.pose.y_m, 3.5f, 0.5f);
+  ASSERT_TRUE(loop.run_until(TebStop::kGoalReached, 300, second, s.field));
+  EXPECT_LE(dist(loop.pose, 3.5f, 0.5f), loop.config.goal_tolerance_m);
 }
 
 TEST(TebPlanner, ObstacleAppearingOnThePathIsDrivenAround) {
@@ -437,6 +435,21 @@ TEST(TebPlanner, HorizonEndIsNotAGoal) {
   EXPECT_LT(dist(loop.pose, 1.0f, 0), 0.2f);  // it drove there, and was not told to stop
 }
 
+TEST(TebPlanner, PathLongerThanItsCapacityIsCutAndCounted) {
+  const FreeScene s;
+  TebConfig c;
+  c.path_capacity = 20;  // 19 segments of 5 cm: less than the 3 m horizon
+  const auto path = line_path(0, 0, 4, 0);
+  Loop loop(c, pose_at(0, 0, 0));
+  const TebOutput o = loop.cycle(path, s.field);
+  EXPECT_EQ(o.stop, TebStop::kNone);
+  EXPECT_GT(o.diagnostics.path_points_dropped, 0u);
+  // The band ends where the kept points end, short of the goal.
+  const map::Pose2 end = loop.planner.band_pose(loop.planner.band_size() - 1);
+  EXPECT_NEAR(end.x_m, 0.05f * 19.0f, 0.06f);
+  EXPECT_TRUE(loop.run_until(TebStop::kGoalReached, 400, path, s.field));  // still gets there
+}
+
 TEST(TebPlanner, BandIsKeptBetweenCyclesAndRebuiltWhenThePathChanges) {
   const FreeScene s;
   const auto path = line_path(0, 0, 4, 0);
@@ -450,6 +463,11 @@ TEST(TebPlanner, BandIsKeptBetweenCyclesAndRebuiltWhenThePathChanges) {
     EXPECT_NEAR(loop.planner.band_pose(0).x_m, robot.x_m, 1e-4f);
     EXPECT_NEAR(loop.planner.band_pose(0).y_m, robot.y_m, 1e-4f);
   }
+  // The robot far from its band (carried away, odometry jump): rebuilt from where it is.
+  loop.pose.y_m += 1.0f;
+  EXPECT_TRUE(loop.cycle(path, s.field).diagnostics.reinitialised);
+  EXPECT_GT(loop.planner.band_pose(0).y_m, 0.9f);
+  EXPECT_FALSE(loop.cycle(path, s.field).diagnostics.reinitialised);
   const auto other = line_path(loop.pose.x_m, loop.pose.y_m, 1.0f, 1.5f);
   EXPECT_TRUE(loop.cycle(other, s.field).diagnostics.reinitialised);
   EXPECT_FALSE(loop.cycle(other, s.field).diagnostics.reinitialised);
@@ -645,6 +663,89 @@ TEST(TebPlanner, BandsThatFoldOrRunBackwardsAreRebuiltSoTheRobotNeverLoops) {
   }
 }
 
+TEST(TebPlanner, DitheringAgainstPostsIsReportedStuck) {
+  // The band keeps finding and losing a way past posts: the robot alternated between creeping
+  // and stopping on one spot and never said it was stuck.
+  struct Case {
+    PostScene scene;
+    int euler_steps;
+  };
+  const Case cases[] = {
+      {{-0.00843703747f, 0.398285121f,
+        {{2.32240868f, 0.568322003f, 0.333571374f}, {1.0419054f, -0.030408483f, 0.287995428f},
+         {2.30802464f, 0.687152445f, 0.117806986f}},
+        pose_at(0.0f, 0.0787236616f, -0.744815767f)},
+       0},
+      {{-0.124990761f, 0.720443726f,
+        {{4.48453856f, -0.687950194f, 0.287697226f}, {2.90287709f, -0.591658652f, 0.257214576f},
+         {1.88598824f, -0.503976583f, 0.269812435f}, {1.37595081f, -0.354915857f, 0.302252412f},
+         {5.104074f, -0.411702216f, 0.264983594f}, {1.59577966f, 0.377846956f, 0.169543922f}},
+        pose_at(0.0f, -0.112934969f, 0.867666662f)},
+       0},
+      {{-0.95965153f, 0.433624893f,
+        {{4.13836956f, -0.973421872f, 0.160809651f}, {3.95579529f, -1.09417045f, 0.234299153f},
+         {1.39797199f, -0.554209948f, 0.29683879f}, {4.113873f, -0.892907798f, 0.165519595f},
+         {4.26312256f, -1.36188102f, 0.170550093f}},
+        pose_at(0.0f, -0.194450468f, 0.356516451f)},
+       10},
+      {{-0.630948842f, 0.339196324f,
+        {{2.90720034f, -1.01838231f, 0.223405078f}, {3.05601859f, -1.03801429f, 0.142001182f},
+         {1.40463197f, -0.449188828f, 0.120435432f}, {2.49313092f, -0.322265804f, 0.130345285f},
+         {4.08902264f, -0.488664627f, 0.158307031f}, {3.83900762f, -1.15319657f, 0.293309748f}},
+        pose_at(0.0f, -0.0126241753f, 1.28654897f)},
+       10},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(testing::Message() << "scene with path amplitude " << c.scene.amp);
+    const SceneRun r = run_scene(c.scene, c.euler_steps);
+    expect_safe_and_ended(r);
+    EXPECT_EQ(r.last, TebStop::kStuck) << to_string(r.last);
+  }
+}
+
+// Passable clutter that each part of the planner is needed for: without the forward-drive term,
+// the segment-midpoint clearance samples, the path term's ramp from the robot, the horizon
+// end's heading (reset each cycle and held softly) or the rebuild of a band driven backwards,
+// one or more of these ends stopped short (kNoFeasibleBand) instead of at the goal.
+TEST(TebPlanner, PassableClutterIsDrivenToTheGoal) {
+  const PostScene scenes[] = {
+      // seed 61
+      {0.648938894f, 0.731215715f,
+       {{1.48111689f, 1.13179886f, 0.235583305f}, {3.19591784f, 0.452682316f, 0.341231614f}, {3.21170187f, -0.417852938f, 0.159329936f}},
+       pose_at(0.0f, 0.25418663f, 0.350315869f)},
+      // seed 83
+      {-0.485915124f, 0.58282876f,
+       {{4.82854795f, 0.0846835226f, 0.326713383f}, {4.34139204f, -0.615181565f, 0.306841671f}, {1.2812084f, -0.573387027f, 0.196429104f}, {2.56299615f, -0.94259274f, 0.285852283f}, {3.59561944f, -0.752868593f, 0.101026289f}, {2.06975031f, -1.2405858f, 0.243497729f}},
+       pose_at(0.0f, -0.0161096882f, -0.853649676f)},
+      // seed 86
+      {-0.594786108f, 0.796535492f,
+       {{4.93326616f, -0.0823010206f, 0.128201559f}, {4.45948219f, 0.553923249f, 0.156856686f}, {4.57875919f, 0.517388999f, 0.204619676f}},
+       pose_at(0.0f, 0.053530708f, 0.455806434f)},
+      // seed 123
+      {0.392938375f, 0.65647769f,
+       {{2.76888871f, -0.0656835735f, 0.272721201f}, {3.55519223f, 0.652676821f, 0.279867232f}, {3.16309118f, 0.216013774f, 0.295006931f}},
+       pose_at(0.0f, 0.288458526f, -0.167903468f)},
+      // seed 157
+      {0.594804168f, 0.512202859f,
+       {{3.5348146f, 0.184506536f, 0.118361481f}, {2.33515167f, 1.14759922f, 0.279132962f}, {1.66742039f, 0.659430027f, 0.101462856f}, {2.1425426f, 0.665169001f, 0.21343556f}, {3.17248082f, 0.501688361f, 0.195137113f}},
+       pose_at(0.0f, -0.198360667f, 0.440629244f)},
+      // seed 198
+      {0.219603181f, 0.62691015f,
+       {{1.80768871f, -0.103739202f, 0.148847237f}, {1.38692868f, 0.611438215f, 0.208511278f}, {2.94851017f, 0.206169859f, 0.220205069f}, {5.15834856f, -0.685125947f, 0.285928011f}, {1.15342736f, -0.00518448651f, 0.251277328f}, {3.63997316f, -0.0392246544f, 0.302088797f}, {1.32363737f, -0.247963533f, 0.17188853f}},
+       pose_at(0.0f, 0.017846955f, 2.88027358f)},
+      // seed 211
+      {0.562736154f, 0.365551233f,
+       {{3.72543621f, 1.29047227f, 0.330515712f}, {1.30070841f, 0.889258862f, 0.345015556f}, {3.40333676f, 0.216806859f, 0.338638902f}, {5.40351439f, 0.870385885f, 0.295611292f}, {1.85563922f, 0.68806529f, 0.104826137f}, {3.0550735f, 0.197564125f, 0.308306307f}},
+       pose_at(0.0f, 0.281895638f, -0.33593446f)},
+  };
+  for (const PostScene& sc : scenes) {
+    SCOPED_TRACE(testing::Message() << "scene with path amplitude " << sc.amp);
+    const SceneRun r = run_scene(sc);
+    expect_safe_and_ended(r);
+    EXPECT_EQ(r.last, TebStop::kGoalReached) << to_string(r.last);
+  }
+}
+
 // Random posts round a random curved path, random starts (some facing away). Whatever happens,
 // the robot never comes closer than its radius, never reverses, never breaks a limit, never
 // spins on the spot, and every run ends: at the goal, or stopped with a reason it keeps giving.
@@ -800,6 +901,35 @@ TEST(TebPlanner, HundredCyclesAllocateNothing) {
   }
   EXPECT_EQ(scope.allocations(), 0u);
   EXPECT_GT(detours, 0);  // the detour path ran inside the guarded cycles
+}
+
+TEST(TebOptimizer, IterationsLowerTheCostOfADisturbedBandAndTermsAddUp) {
+  const FreeScene s;
+  TebConfig c;
+  c.iterations = 40;  // a band far from its optimum: the damping starts small and grows
+  TebOptimizer opt;
+  opt.reserve_at_init(c);
+  std::vector<TebPathPoint> path;
+  for (int k = 0; k <= 40; ++k) path.push_back({0.05 * k, 0.0, 0.05 * k});
+  TebProblem p;
+  p.clearance = &s.field;
+  p.path = path.data();
+  p.path_size = path.size();
+  p.end_x_m = 2.0;
+  FixedVector<TebPose> band(c.capacity);
+  for (int k = 0; k <= 20; ++k) band.push_back({0.1 * k, k == 0 || k == 20 ? 0.0 : 0.15 * std::sin(0.9 * k), 0.0});
+  TebCostTerms before;
+  const double f0 = opt.cost(p, band, &before);
+  EXPECT_NEAR(before.total(), f0, 1e-12);
+  EXPECT_GT(before.path, 0.0);
+  EXPECT_GT(before.kinematics, 0.0);  // headings along x, chords zig-zagging
+  const TebSolveResult r = opt.optimize(p, band);
+  EXPECT_LE(r.iterations, c.iterations);
+  EXPECT_NEAR(r.initial_cost, f0, 1e-9);
+  EXPECT_LT(r.final_cost, 0.01 * f0);
+  EXPECT_NEAR(opt.cost(p, band), r.final_cost, 1e-9);
+  EXPECT_EQ(band[0].y_m, 0.0);  // pose 0 (the robot) is not a variable
+  for (const TebPose& q : band) EXPECT_LT(std::fabs(q.y_m), 0.05);  // pulled onto the path
 }
 
 TEST(TebBandedCholesky, SolvesABandedSystemLikeADenseSolver) {

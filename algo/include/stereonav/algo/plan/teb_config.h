@@ -39,9 +39,10 @@ struct TebConfig {
   std::uint32_t feasibility_poses = 6;   // first poses (and the segments to them) checked per cycle
   std::uint32_t resume_cycles = 5;       // after kNoFeasibleBand: feasible cycles in a row to drive on
   float control_period_s = 0.1f;         // one step() call per period
-  float reinit_distance_m = 0.5f;        // the band end target moved this far (a new path): rebuild
+  float reinit_distance_m = 0.5f;        // band end target or robot this far from the band: rebuild
   float detour_max_m = 1.0f;             // lateral search for a way around a new obstacle
-  float stuck_time_s = 10.0f;            // this long without moving stuck_distance_m: kStuck
+  float stuck_time_s = 10.0f;            // this long without moving stuck_distance_m, while
+                                         // trying to drive: kStuck
   float stuck_distance_m = 0.1f;
 };
 

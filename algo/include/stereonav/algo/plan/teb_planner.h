@@ -33,7 +33,9 @@ struct TebInput {
 enum class TebStop : std::uint8_t {
   kNone = 0,         // driving: the command follows the band
   kGoalReached,      // within tolerance of the final goal; latched until the goal changes or reset()
-  kNoFeasibleBand,   // the first poses (or segments to them) come closer than the robot radius
+  kNoFeasibleBand,   // the first poses (or segments to them) come closer than the robot radius,
+                     // or the commanded motion could not stop clear; held until the band has
+                     // been feasible over twice the span for resume_cycles cycles
   kInvalidInput,     // NaN/Inf pose, velocity or path point, empty path, invalid clearance grid
   kInvalidConfig,    // the planner was built from a config that does not validate
   kStuck,            // moved less than stuck_distance_m for stuck_time_s while trying to drive

@@ -1,5 +1,6 @@
-// Plain data shared by the TEB planner's parts: band poses, local path points, angle wrapping and
-// clearance-field sampling (bilinear value, central-difference gradient, in map-frame metres).
+// Plain data shared by the TEB planner's parts: band poses, local path points, angle wrapping,
+// interpolation and clearance-field sampling (bilinear value, central-difference gradient, in
+// map-frame metres).
 #pragma once
 
 #include <cmath>
@@ -24,10 +25,22 @@ struct TebPathPoint {
   double s_m = 0.0;
 };
 
+constexpr double kPi = 3.14159265358979323846;
+
 inline double wrap_angle(double a) {
-  constexpr double kPi = 3.14159265358979323846;
   if (a > kPi || a <= -kPi) a = std::remainder(a, 2.0 * kPi);
   return a;
+}
+
+inline double clampd(double v, double lo, double hi) { return v < lo ? lo : (v > hi ? hi : v); }
+
+// The pose a fraction f of the way from a to b (heading the short way round).
+inline TebPose lerp(const TebPose& a, const TebPose& b, double f) {
+  TebPose p;
+  p.x_m = a.x_m + f * (b.x_m - a.x_m);
+  p.y_m = a.y_m + f * (b.y_m - a.y_m);
+  p.yaw_rad = a.yaw_rad + f * wrap_angle(b.yaw_rad - a.yaw_rad);
+  return p;
 }
 
 // Clearance (metres) from a distance field, sampled in the map frame.
