@@ -1,17 +1,15 @@
 // Waypoint resampling, advancing and stray / blockage checks.
 #include "stereonav/algo/plan/waypoints.h"
 
+#include "stereonav/algo/plan/geometry2d.h"
+
 #include <cmath>
 
 namespace stereonav::plan {
 namespace {
 
 float point_segment_m(float px, float py, Point2 a, Point2 b) {
-  const float vx = b.x_m - a.x_m, vy = b.y_m - a.y_m;
-  const float l2 = vx * vx + vy * vy;
-  float t = l2 > 0.0f ? ((px - a.x_m) * vx + (py - a.y_m) * vy) / l2 : 0.0f;
-  t = t < 0.0f ? 0.0f : (t > 1.0f ? 1.0f : t);
-  return std::hypot(px - (a.x_m + t * vx), py - (a.y_m + t * vy));
+  return geometry2d::point_segment_distance(px, py, a.x_m, a.y_m, b.x_m, b.y_m);
 }
 
 bool positive(float v) { return std::isfinite(v) && v > 0.0f; }
