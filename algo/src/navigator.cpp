@@ -115,10 +115,9 @@ NavigatorStatus Navigator::step(const map::StateGrid& states, bool map_changed, 
   s.local_stop = out.stop;
   s.command = out.command;
   if (out.stop == TebStop::kGoalReached && tracker_.done()) arrived_ = true;
-  // The closest reachable point lies on the inflation's edge, where the band's clearance cost holds
-  // the robot off it: within the waypoint tolerance of it counts as arrived, and the robot stops.
-  if (tracker_.done() && !reachable_) arrived_ = true;
-  if (arrived_ && out.stop != TebStop::kGoalReached) s.command = map::Twist2{};
+  // The band holds the robot off a closest-reachable point inside its clearance margin only if the
+  // TEB cannot settle there; standing within the waypoint tolerance of it and stuck is arrival.
+  if (out.stop == TebStop::kStuck && tracker_.done() && !reachable_) arrived_ = true;
   s.goal_reached = arrived_;
   if (out.stop == TebStop::kNoFeasibleBand || (out.stop == TebStop::kStuck && !arrived_)) {
     // The band cannot pass (or made no progress): the map may have closed the path without the
