@@ -120,7 +120,7 @@ int cmd_plan(int argc, char** argv) {
   if (teb.config_error() != nullptr) {
     throw UsageError(std::string("the local planner refuses --robot-radius (") + teb.config_error() + ")");
   }
-  std::vector<Eigen::Vector2f> local_path(geo.cell_count() + 16);
+  std::vector<Eigen::Vector2f> local_path(teb_config.path_capacity);  // the TEB keeps no more than this
 
   hal::SteadyClock clock;
   std::vector<double> inflate_ms, global_ms, local_ms;
@@ -144,7 +144,9 @@ int cmd_plan(int argc, char** argv) {
       (void)tracker.set_path(planner.path(), result.reachable);
       // The local planner follows the resampled path from the start.
       std::size_t n = 0;
-      for (std::size_t k = 0; k < tracker.size(); ++k) local_path[n++] = {tracker[k].x_m, tracker[k].y_m};
+      for (std::size_t k = 0; k < tracker.size() && n < local_path.size(); ++k) {
+        local_path[n++] = {tracker[k].x_m, tracker[k].y_m};
+      }
       plan::TebInput in;
       const float yaw = start.size() == 3 ? static_cast<float>(start[2])
                                           : std::atan2(local_path[0].y() - start_p.y_m, local_path[0].x() - start_p.x_m);

@@ -25,14 +25,22 @@ const char* NavigatorConfig::invalid_field() const {
   return nullptr;
 }
 
+namespace {
+// The TEB keeps at most path_capacity points of its input: copying more each cycle would be waste.
+std::size_t local_path_capacity(const NavigatorConfig& c) {
+  const std::size_t a = c.teb.path_capacity, b = std::size_t{c.max_path_points} + 1;
+  return a < b ? a : b;
+}
+}  // namespace
+
 Navigator::Navigator(int max_width, int max_height, const NavigatorConfig& c)
     : config_(c),
       costmap_(max_width, max_height),
       planner_(max_width, max_height, c.global),
       tracker_(c.waypoints, c.max_path_points),
       teb_(c.teb),
-      local_path_(new Eigen::Vector2f[c.max_path_points + 1]),
-      local_capacity_(c.max_path_points + 1) {}
+      local_path_(new Eigen::Vector2f[local_path_capacity(c)]),
+      local_capacity_(local_path_capacity(c)) {}
 
 void Navigator::set_goal(Point2 goal) {
   goal_ = goal;
