@@ -153,7 +153,7 @@ int cmd_plan(int argc, char** argv) {
       in.pose = {start_p.x_m, start_p.y_m, yaw};
       in.path = local_path.data();
       in.path_size = n;
-      in.path_ends_at_goal = result.reachable;
+      in.path_ends_at_goal = n == tracker.size();  // the goal, or the closest point: a stop either way
       const std::int64_t t_local = clock.now_ns();
       teb.reset();
       local = teb.step(in, costmap.clearance_m());

@@ -118,7 +118,7 @@ NavigatorStatus Navigator::step(const map::StateGrid& states, bool map_changed, 
   in.velocity = velocity;
   in.path = local_path_.get();
   in.path_size = n;
-  in.path_ends_at_goal = true;
+  in.path_ends_at_goal = first + n == tracker_.size();  // false when the copy stopped short
   const TebOutput out = teb_.step(in, costmap_.clearance_m());
   s.local_stop = out.stop;
   s.command = out.command;
