@@ -8,16 +8,24 @@ target_link_libraries(stereonav_io PUBLIC stereonav_algo PRIVATE stereonav_warni
 find_package(ZLIB REQUIRED)
 target_link_libraries(stereonav_io PRIVATE ZLIB::ZLIB)
 
-add_executable(stereonav
-  main.cpp
-  cli_args.cpp
-  json_writer.cpp
-  cmd_process.cpp
-  cmd_synth.cpp
-  cmd_plan.cpp
-  cmd_synth_map.cpp
-  plan_picture.cpp
-)
-target_link_libraries(stereonav PRIVATE stereonav_io stereonav_sim stereonav_algo stereonav_hal
-                      stereonav_alloc_guard stereonav_warnings)
+# The stereo front end (OpenCV): calibration files, rectification, disparity, and the hand-off to
+# algo's reprojection. app/stereo/*.cpp, public headers in app/stereo/include/stereonav/stereo/.
+find_package(OpenCV REQUIRED COMPONENTS core imgproc calib3d imgcodecs)
+file(GLOB _stereo_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/stereo/*.cpp)
+add_library(stereonav_stereo STATIC ${_stereo_sources})
+add_library(stereonav::stereo ALIAS stereonav_stereo)
+target_include_directories(stereonav_stereo PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/stereo/include)
+target_include_directories(stereonav_stereo SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
+target_link_libraries(stereonav_stereo PUBLIC stereonav_algo stereonav_hal ${OpenCV_LIBS} PRIVATE stereonav_warnings)
+
+# The binary: every app/*.cpp; each cmd_*.cpp registers its subcommand (command_registry.h).
+file(GLOB _app_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+add_executable(stereonav ${_app_sources})
+target_link_libraries(stereonav PRIVATE stereonav_io stereonav_stereo stereonav_sim stereonav_algo
+                      $<TARGET_NAME_IF_EXISTS:stereonav_camera>
+                      $<TARGET_NAME_IF_EXISTS:stereonav_hal_motor>
+                      $<TARGET_NAME_IF_EXISTS:stereonav_hal_socketcan>
+                      $<TARGET_NAME_IF_EXISTS:stereonav_hal_gpiod>
+                      $<TARGET_NAME_IF_EXISTS:stereonav_hal_fake>
+                      stereonav_hal stereonav_alloc_guard stereonav_warnings)
 install(TARGETS stereonav RUNTIME DESTINATION bin)

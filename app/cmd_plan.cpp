@@ -10,7 +10,7 @@
 #include <Eigen/Core>
 
 #include "cli_args.h"
-#include "commands.h"
+#include "command_registry.h"
 #include "json_writer.h"
 #include "plan_picture.h"
 #include "stereonav/algo/plan/costmap.h"
@@ -240,3 +240,5 @@ int cmd_plan(int argc, char** argv) {
 }
 
 }  // namespace stereonav::app
+
+STEREONAV_COMMAND("plan", "plan a path on a recorded ROS map (costmap, global path, waypoints, local planner)", stereonav::app::cmd_plan)

@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "cli_args.h"
-#include "commands.h"
+#include "command_registry.h"
 #include "json_writer.h"
 #include "stereonav/algo/pipeline/core_pipeline.h"
 #include "stereonav/hal/alloc_guard.h"
@@ -246,3 +246,5 @@ int cmd_process(int argc, char** argv) {
 }
 
 }  // namespace stereonav::app
+
+STEREONAV_COMMAND("process", "run the point-cloud core (filter, voxel grid, RANSAC floor, obstacles) on a PCD file", stereonav::app::cmd_process)

@@ -5,7 +5,7 @@
 #include <vector>
 
 #include "cli_args.h"
-#include "commands.h"
+#include "command_registry.h"
 #include "json_writer.h"
 #include "stereonav/io/pcd.h"
 #include "stereonav/sim/synthetic_room.h"
@@ -95,3 +95,5 @@ int cmd_synth(int argc, char** argv) {
 }
 
 }  // namespace stereonav::app
+
+STEREONAV_COMMAND("synth", "write a synthetic stereo-camera room cloud as a PCD file", stereonav::app::cmd_synth)

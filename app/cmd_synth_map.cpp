@@ -4,7 +4,7 @@
 #include <string>
 
 #include "cli_args.h"
-#include "commands.h"
+#include "command_registry.h"
 #include "stereonav/io/ros_map.h"
 #include "stereonav/sim/synthetic_floorplan.h"
 
@@ -45,3 +45,5 @@ int cmd_synth_map(int argc, char** argv) {
 }
 
 }  // namespace stereonav::app
+
+STEREONAV_COMMAND("synth-map", "write a synthetic building floor plan as a ROS map (YAML + PGM)", stereonav::app::cmd_synth_map)

@@ -1,34 +1,37 @@
-// stereonav: the onboard obstacle-avoidance and navigation module. Subcommand dispatch.
+// stereonav: the onboard obstacle-avoidance and navigation module. Subcommand dispatch over the
+// registered commands (see command_registry.h).
 #include <cstdio>
 #include <cstring>
 #include <exception>
 
 #include "cli_args.h"
-#include "commands.h"
+#include "command_registry.h"
 
 namespace {
 
-constexpr const char* kUsage =
-    "usage: stereonav <command> [options]\n"
-    "commands:\n"
-    "  process  run the point-cloud core (filter, voxel grid, RANSAC floor, obstacles) on a PCD file\n"
-    "  synth    write a synthetic stereo-camera room cloud as a PCD file\n"
-    "  synth-map write a synthetic building floor plan as a ROS map (YAML + PGM)\n"
-    "  plan     plan a path on a recorded ROS map (costmap, global path, waypoints, local planner)\n"
-    "Run 'stereonav <command> --help' for a command's options.\n";
+void print_usage(FILE* out) {
+  std::fputs("usage: stereonav <command> [options]\ncommands:\n", out);
+  int count = 0;
+  const stereonav::app::Command* const* commands = stereonav::app::all_commands(&count);
+  for (int i = 0; i < count; ++i) std::fprintf(out, "  %-10s %s\n", commands[i]->name, commands[i]->summary);
+  std::fputs("Run 'stereonav <command> --help' for a command's options.\n", out);
+}
 
 }  // namespace
 
 int main(int argc, char** argv) {
   if (argc < 2 || std::strcmp(argv[1], "--help") == 0 || std::strcmp(argv[1], "-h") == 0) {
-    std::fputs(kUsage, argc < 2 ? stderr : stdout);
+    print_usage(argc < 2 ? stderr : stdout);
     return argc < 2 ? 2 : 0;
   }
+  const stereonav::app::Command* command = stereonav::app::find_command(argv[1]);
+  if (command == nullptr) {
+    std::fprintf(stderr, "stereonav: unknown command '%s'\n", argv[1]);
+    print_usage(stderr);
+    return 2;
+  }
   try {
-    if (std::strcmp(argv[1], "process") == 0) return stereonav::app::cmd_process(argc, argv);
-    if (std::strcmp(argv[1], "synth") == 0) return stereonav::app::cmd_synth(argc, argv);
-    if (std::strcmp(argv[1], "synth-map") == 0) return stereonav::app::cmd_synth_map(argc, argv);
-    if (std::strcmp(argv[1], "plan") == 0) return stereonav::app::cmd_plan(argc, argv);
+    return command->run(argc, argv);
   } catch (const stereonav::app::UsageError& e) {
     std::fprintf(stderr, "stereonav %s: %s\nRun 'stereonav %s --help' for its options.\n", argv[1], e.what(),
                  argv[1]);
@@ -37,6 +40,4 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "stereonav %s: %s\n", argv[1], e.what());
     return 1;
   }
-  std::fprintf(stderr, "stereonav: unknown command '%s'\n%s", argv[1], kUsage);
-  return 2;
 }

@@ -1,7 +1,8 @@
-# hal/: interfaces to the platform (clock, allocation guard; camera, CAN, GPIO in later issues) and
-# their backends. hal/ never includes algo/.
+# hal/: interfaces to the platform (include/stereonav/hal/: clock, camera, can_bus, gpio, the
+# allocation guard) and their backends, one folder and one library each. hal/ never includes algo/.
 add_library(stereonav_hal STATIC
   clock/steady_clock.cpp
+  image/image_buffer.cpp
 )
 add_library(stereonav::hal ALIAS stereonav_hal)
 target_include_directories(stereonav_hal PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
@@ -12,3 +13,13 @@ target_link_libraries(stereonav_hal PRIVATE stereonav_warnings)
 add_library(stereonav_alloc_guard OBJECT alloc_guard/alloc_guard.cpp)
 target_include_directories(stereonav_alloc_guard PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(stereonav_alloc_guard PRIVATE stereonav_warnings)
+
+# Backends, each in its own folder with its own CMakeLists.txt and library:
+#   fake/ (CAN bus, GPIO for tests and the simulator), socketcan/, gpiod/, motor/ (ODrive, CANopen
+#   drivers on a CanBus), replay/, aravis/, uvc/, camera/ (make_camera: the URI -> backend factory).
+find_package(PkgConfig REQUIRED)
+foreach(_backend fake socketcan gpiod motor replay aravis uvc camera)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${_backend}/CMakeLists.txt)
+    add_subdirectory(${_backend})
+  endif()
+endforeach()

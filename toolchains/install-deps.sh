@@ -2,12 +2,21 @@
 # Installs the Debian 12 packages a fresh machine lacks for building and testing stereonav.
 # Idempotent: installs only what is missing, and runs `apt-get update` only when it must.
 #   toolchains/install-deps.sh          build + test packages
-#   toolchains/install-deps.sh --bench  also the benchmark peers (PCL, OpenCV)
+#   toolchains/install-deps.sh --bench  also the benchmark peer PCL
 set -euo pipefail
 
-packages=(cmake ninja-build g++ make pkg-config libeigen3-dev libgtest-dev libgmock-dev libbenchmark-dev zlib1g-dev)
+packages=(
+  # build + unit tests
+  cmake ninja-build g++ make pkg-config libeigen3-dev libgtest-dev libgmock-dev libbenchmark-dev zlib1g-dev
+  # stereo front end and camera backends
+  libopencv-dev libaravis-dev aravis-tools libuvc-dev libusb-1.0-0-dev
+  # GPIO backend
+  libgpiod-dev
+  # hardware-in-the-loop: a qemu VM with Debian's kernel (CAN modules), busybox, can-utils
+  qemu-system-x86 linux-image-amd64 busybox-static can-utils iproute2 cpio
+)
 if [[ "${1:-}" == "--bench" ]]; then
-  packages+=(libpcl-dev libopencv-dev)
+  packages+=(libpcl-dev)
 fi
 
 missing=()

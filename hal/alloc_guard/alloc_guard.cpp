@@ -6,6 +6,7 @@
 
 #include <unistd.h>
 
+#include <atomic>
 #include <cstddef>
 #include <cstdlib>
 
@@ -23,8 +24,12 @@ namespace {
 __attribute__((tls_model("initial-exec"))) thread_local std::uint64_t t_allocations = 0;
 __attribute__((tls_model("initial-exec"))) thread_local bool t_abort_on_allocation = false;
 
+// Every thread's allocations together: library worker threads (OpenCV's, Aravis's) count too.
+std::atomic<std::uint64_t> g_allocations{0};
+
 inline void on_allocation() {
   ++t_allocations;
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
   if (t_abort_on_allocation) {
     t_abort_on_allocation = false;  // let abort() and the message itself proceed
     static const char kMsg[] = "stereonav: heap allocation in a no-allocation section; aborting\n";
@@ -40,6 +45,7 @@ namespace stereonav::hal::alloc_guard {
 
 bool active() { return true; }
 std::uint64_t thread_allocations() { return t_allocations; }
+std::uint64_t process_allocations() { return g_allocations.load(std::memory_order_relaxed); }
 void set_abort_on_allocation(bool enabled) { t_abort_on_allocation = enabled; }
 
 }  // namespace stereonav::hal::alloc_guard

@@ -5,11 +5,11 @@ target_include_directories(test_json_writer PRIVATE ${PROJECT_SOURCE_DIR}/app)
 stereonav_unit_test(test_cli_args SOURCES test_cli_args.cpp ${PROJECT_SOURCE_DIR}/app/cli_args.cpp)
 target_include_directories(test_cli_args PRIVATE ${PROJECT_SOURCE_DIR}/app)
 
-# Runs the real executable as a child process: it must be built first.
-stereonav_unit_test(test_process_command SOURCES test_process_command.cpp LIBS stereonav_io)
-target_compile_definitions(test_process_command PRIVATE STEREONAV_BIN="$<TARGET_FILE:stereonav>")
-add_dependencies(test_process_command stereonav)
-
-stereonav_unit_test(test_plan_command SOURCES test_plan_command.cpp LIBS stereonav_io stereonav_algo)
-target_compile_definitions(test_plan_command PRIVATE STEREONAV_BIN="$<TARGET_FILE:stereonav>")
-add_dependencies(test_plan_command stereonav)
+# test_<command>_command.cpp run the real executable as a child process: it must be built first.
+file(GLOB _command_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*_command.cpp)
+foreach(_src IN LISTS _command_tests)
+  get_filename_component(_name ${_src} NAME_WE)
+  stereonav_unit_test(${_name} SOURCES ${_src} LIBS stereonav_io stereonav_algo stereonav_sim)
+  target_compile_definitions(${_name} PRIVATE STEREONAV_BIN="$<TARGET_FILE:stereonav>")
+  add_dependencies(${_name} stereonav)
+endforeach()

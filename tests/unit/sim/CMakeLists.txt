@@ -1,2 +1,6 @@
-# tests for board/sim
-stereonav_unit_test(test_synthetic_room SOURCES test_synthetic_room.cpp LIBS stereonav_sim)
+# Tests for board/sim: one binary per test_<unit>.cpp.
+file(GLOB _sim_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
+foreach(_src IN LISTS _sim_tests)
+  get_filename_component(_name ${_src} NAME_WE)
+  stereonav_unit_test(${_name} SOURCES ${_src} LIBS stereonav_sim)
+endforeach()

@@ -14,6 +14,10 @@ bool active();
 // Allocations made by the calling thread since it started (never decreases).
 std::uint64_t thread_allocations();
 
+// Allocations made by every thread of the process since it started (never decreases). For code
+// that hands work to library threads (OpenCV's parallel_for, Aravis's stream thread).
+std::uint64_t process_allocations();
+
 // When enabled, the calling thread's next allocation prints a message and aborts the process:
 // the firmware policy for "no heap in the loop". Per thread; off by default.
 void set_abort_on_allocation(bool enabled);
@@ -23,6 +27,17 @@ class Scope {
  public:
   Scope() : start_(thread_allocations()) {}
   std::uint64_t allocations() const { return thread_allocations() - start_; }
+
+ private:
+  std::uint64_t start_;
+};
+
+// Counts every thread's allocations from construction on (other threads' unrelated work counts too:
+// use it where the process is otherwise quiet, as in a test).
+class ProcessScope {
+ public:
+  ProcessScope() : start_(process_allocations()) {}
+  std::uint64_t allocations() const { return process_allocations() - start_; }
 
  private:
   std::uint64_t start_;
