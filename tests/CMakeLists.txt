@@ -18,6 +18,13 @@ endfunction()
 
 add_subdirectory(unit)
 add_subdirectory(fuzz)
+# Hardware-in-the-loop (a qemu VM with a real vcan bus: label `hil`) and the closed-loop scenario
+# suite (label `scenario`): both part of `make test`.
+foreach(_suite hil scenario)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${_suite}/CMakeLists.txt)
+    add_subdirectory(${_suite})
+  endif()
+endforeach()
 if(STEREONAV_BUILD_BENCH)
   add_subdirectory(bench)
 endif()

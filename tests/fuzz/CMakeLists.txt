@@ -1,4 +1,4 @@
-# libFuzzer targets for the file readers: PCD + LZF, and the map formats (YAML, PGM, PNG). Built only with clang and
+# libFuzzer targets for the file readers (PCD + LZF, the map formats YAML, PGM, PNG) and the CAN decoders. Built only with clang and
 # -DSTEREONAV_FUZZ=ON; otherwise this directory adds nothing.
 option(STEREONAV_FUZZ "Build the libFuzzer targets (clang only)" OFF)
 if(NOT STEREONAV_FUZZ)
@@ -26,3 +26,15 @@ foreach(_fuzz pcd_fuzz map_formats_fuzz)
   target_compile_options(${_fuzz} PRIVATE -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined)
   target_link_options(${_fuzz} PRIVATE -fsanitize=fuzzer,address,undefined)
 endforeach()
+
+# The CAN frame decoders and both motor drivers, instrumented like the io code above.
+file(GLOB _fuzz_motor_sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/hal/motor/*.cpp)
+add_library(stereonav_hal_motor_fuzz STATIC ${_fuzz_motor_sources})
+target_include_directories(stereonav_hal_motor_fuzz PUBLIC ${PROJECT_SOURCE_DIR}/hal/motor/include)
+target_link_libraries(stereonav_hal_motor_fuzz PUBLIC stereonav_hal PRIVATE stereonav_warnings)
+target_compile_options(stereonav_hal_motor_fuzz PRIVATE -fsanitize=fuzzer-no-link,address,undefined
+                       -fno-sanitize-recover=undefined)
+add_executable(can_decoders_fuzz can_decoders_fuzz.cpp)
+target_link_libraries(can_decoders_fuzz PRIVATE stereonav_hal_motor_fuzz stereonav_warnings)
+target_compile_options(can_decoders_fuzz PRIVATE -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined)
+target_link_options(can_decoders_fuzz PRIVATE -fsanitize=fuzzer,address,undefined)

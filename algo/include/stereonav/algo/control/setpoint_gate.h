@@ -1,0 +1,111 @@
+// The safety gate between the planner's twist and the motor drive. Pure logic on injected time
+// (nanoseconds passed in), called once per control cycle. When in doubt, zero.
+//
+// Rules (each has its own test in tests/unit/algo/test_setpoint_gate.cpp):
+// 1. Start stopped: zero until camera (N fresh frames), map and drive are all confirmed.
+// 2. Frame age: the newest camera frame's CAPTURE stamp older than max_frame_age_ms -> zero in this
+//    cycle (so within one control period); motion resumes only after N fresh frames (distinct
+//    sequence numbers, each fresh when seen). A frame that arrives late (old stamp) is not fresh.
+// 3. Drive not ready / lost / fault -> zero; after it is ready again, the first output is zero and
+//    the speed ramps up from zero.
+// 4. Bus-off / bus down -> zero; the first setpoint after recovery is zero and the ramp restarts
+//    from zero (no earlier setpoint is resumed).
+// 5. E-stop asserted (or unreadable) -> zero in the same cycle; latched until the e-stop is
+//    released AND rearm() is called after the release.
+// 6. Limits: |v| <= v_max, |w| <= omega_max, |dv| <= a_max * dt, |dw| <= alpha_max * dt, finite.
+//    A stop (output exactly zero with a stop reason) is exempt from the rate limit: the stop rules
+//    above require zero at once; the controller's own ramp (ODrive vel_ramp_rate / the drive's
+//    profile deceleration) brakes the wheels. check_setpoint_invariant() checks exactly this.
+#pragma once
+
+#include <cstdint>
+
+#include "stereonav/algo/control/diff_drive_kinematics.h"
+#include "stereonav/algo/fixed/status.h"
+
+namespace stereonav::control {
+
+struct GateConfig {
+  double max_frame_age_ms = 200.0;
+  int fresh_frames_to_resume = 3;
+  double v_max_mps = 0.5;
+  double omega_max_radps = 1.0;
+  double a_max_mps2 = 0.5;
+  double alpha_max_radps2 = 1.0;
+  double max_dt_ms = 100.0;  // a longer gap between cycles rate-limits as if it were this long
+};
+Status validate(const GateConfig& c);
+
+// The drive as the gate sees it (the app maps hal::DriveState onto this; algo never includes hal).
+enum class DriveStatus : std::uint8_t { kNotReady, kReady, kLost, kFault };
+
+struct GateInputs {
+  std::int64_t now_ns = 0;
+  bool have_frame = false;            // a camera frame has ever been processed
+  std::int64_t frame_stamp_ns = 0;    // capture time of the newest processed frame
+  std::uint64_t frame_seq = 0;        // its sequence number (changes with every new frame)
+  bool map_ok = false;                // the map / localisation is usable
+  DriveStatus drive = DriveStatus::kNotReady;
+  bool bus_ok = false;                // CAN bus active (not bus-off / down)
+  bool estop_asserted = true;         // e-stop pressed, or its line unreadable
+  BodyTwist request{};                // the planner's wish for this cycle
+};
+
+enum class StopReason : std::uint8_t {
+  kNone,              // moving (or asked for zero): the output is the limited request
+  kStarting,          // not yet confirmed: camera, map and drive
+  kNoFrame,
+  kFrameStale,
+  kCollectingFrames,  // fresh frames seen, fewer than fresh_frames_to_resume
+  kMapNotReady,
+  kDriveNotReady,
+  kDriveLost,
+  kDriveFault,
+  kBusOff,
+  kRecovering,        // first cycle after the drive or the bus came back: zero
+  kEstop,             // asserted now
+  kEstopLatched,      // released, waiting for rearm()
+  kInvalidRequest,    // non-finite planner output
+};
+const char* to_string(StopReason r);
+
+struct GateOutput {
+  BodyTwist cmd{};                       // what to send (zero when stopped)
+  StopReason reason = StopReason::kStarting;
+  bool limited = false;                  // v/w clipped or rate-limited this cycle
+};
+
+class SetpointGate {
+ public:
+  explicit SetpointGate(const GateConfig& c) : c_(c) {}
+  GateOutput update(const GateInputs& in);
+  // Explicit re-arm after an e-stop: accepted only when the last update saw the e-stop released.
+  // Returns true when the latch was cleared.
+  bool rearm();
+  bool estop_latched() const { return estop_latched_; }
+  // True once every input was confirmed and a (limited) request passed.
+  bool started() const { return started_; }
+  const BodyTwist& last_output() const { return last_; }
+  const GateConfig& config() const { return c_; }
+
+ private:
+  GateConfig c_;
+  BodyTwist last_{};
+  std::int64_t last_ns_ = 0;
+  bool have_last_ns_ = false;
+  bool started_ = false;          // all inputs confirmed once
+  bool estop_latched_ = false;
+  bool estop_seen_released_ = false;
+  bool was_blocked_ = true;       // drive/bus was not OK in the previous cycle
+  int fresh_count_ = 0;
+  bool have_seq_ = false;
+  std::uint64_t last_seq_ = 0;
+};
+
+// The invariant every test checks on every output: finite, within v_max / omega_max, and either a
+// stop (exactly zero with a stop reason) or within a_max*dt / alpha_max*dt of `prev`.
+// dt_s is the time since the previous output. Returns nullptr when it holds, else what broke.
+const char* check_setpoint_invariant(const GateConfig& c, const BodyTwist& prev, const GateOutput& out,
+                                     double dt_s);
+
+}  // namespace stereonav::control

@@ -1,0 +1,2 @@
+stereonav_unit_test(test_fake_can_bus SOURCES test_fake_can_bus.cpp LIBS stereonav_hal_fake)
+stereonav_unit_test(test_fake_gpio SOURCES test_fake_gpio.cpp LIBS stereonav_hal_fake)
