@@ -1,0 +1,130 @@
+// `stereonav grab` run as a child process: on a replay directory (written with app/io's PNG
+// writer, so the replay decoder is checked against the project's encoder too) and on Aravis's
+// fake GigE camera process when it is installed.
+#include <gtest/gtest.h>
+
+#include <signal.h>
+#include <spawn.h>
+#include <sys/file.h>
+#include <sys/wait.h>
+
+#include <vector>
+
+#include "cli_harness.h"
+#include "stereonav/io/png.h"
+
+extern char** environ;
+
+namespace {
+
+using namespace stereonav::test;
+
+constexpr int kW = 40, kH = 24;
+
+std::vector<std::uint8_t> picture(int shift) {
+  std::vector<std::uint8_t> px(static_cast<std::size_t>(kW * kH));
+  for (int y = 0; y < kH; ++y)
+    for (int x = 0; x < kW; ++x) px[static_cast<std::size_t>(y * kW + x)] = static_cast<std::uint8_t>(x * 5 + y + shift);
+  return px;
+}
+
+class GrabCommand : public StereonavRun {
+ protected:
+  // Three left/right pairs and a calibration file.
+  std::string recording() {
+    const std::string dir = path("rec");
+    fs::create_directory(dir);
+    for (int i = 0; i < 3; ++i) {
+      char name[32];
+      std::snprintf(name, sizeof name, "%06d.png", i);
+      stereonav::io::write_png(dir + "/left_" + name, kW, kH, 1, picture(i).data());
+      stereonav::io::write_png(dir + "/right_" + name, kW, kH, 1, picture(i + 50).data());
+    }
+    write_file(dir + "/calibration.yaml", "%YAML:1.0\nimage_width: 40\n");
+    return dir;
+  }
+};
+
+TEST_F(GrabCommand, ReplayDirectoryCountsEveryGrab) {
+  const std::string dir = recording();
+  const Json j = stereonav_json({"grab", "--camera", "replay:" + dir, "--frames", "5", "--timeout-ms", "1", "--json"});
+  EXPECT_EQ(u64(j, "frames_ok"), 3u);
+  EXPECT_EQ(u64(j, "frames_timeout"), 2u);  // the recording ends after three
+  EXPECT_EQ(u64(j, "frames_incomplete"), 0u);
+  EXPECT_EQ(u64(j, "frames_disconnected"), 0u);
+  EXPECT_EQ(u64(j, "packets_lost"), 0u);
+  EXPECT_EQ(u64(j, "sequence_gaps"), 0u);
+  EXPECT_EQ(u64(j, "width"), static_cast<std::uint64_t>(kW));
+  EXPECT_EQ(u64(j, "height"), static_cast<std::uint64_t>(kH));
+  EXPECT_EQ(at(j, "kind").text, "stereo_pair");
+  EXPECT_EQ(at(j, "format").text, "mono8");
+  EXPECT_EQ(at(j, "calibration_file").text, dir + "/calibration.yaml");
+  EXPECT_EQ(u64(j, "heap_allocations"), 0u);
+  EXPECT_GT(num(j, "fps"), 0.0);
+}
+
+TEST_F(GrabCommand, LoopAtAFixedRateAndSaveFrames) {
+  const std::string dir = recording();
+  const std::string out = path("saved");
+  fs::create_directory(out);
+  const Json j = stereonav_json(
+      {"grab", "--camera", "replay:" + dir, "--frames", "4", "--fps", "200", "--loop", "--save", out, "--json"});
+  EXPECT_EQ(u64(j, "frames_ok"), 4u);
+  // Frames are due 5 ms apart: never faster (slower is possible on a loaded machine, saving PNGs).
+  EXPECT_GT(num(j, "fps"), 0.0);
+  EXPECT_LE(num(j, "fps"), 200.0 * 1.02);
+  const stereonav::io::PngImage l3 = stereonav::io::read_png(out + "/left_000003.png");  // the 4th grab: file 0 again
+  const stereonav::io::PngImage r1 = stereonav::io::read_png(out + "/right_000001.png");
+  ASSERT_EQ(l3.width, kW);
+  ASSERT_EQ(l3.channels, 1);
+  EXPECT_EQ(l3.pixels, picture(0));
+  EXPECT_EQ(r1.pixels, picture(51));
+}
+
+TEST_F(GrabCommand, CameraThatCannotBeOpenedIsAnError) {
+  RunResult r = stereonav({"grab", "--camera", "replay:" + path("missing"), "--json"});
+  EXPECT_EQ(r.exit_code, 1) << r;
+  EXPECT_CONTAINS(r.err, "cannot open camera replay:");
+  EXPECT_CONTAINS(r.err, "is not a directory");
+  expect_no_json(r);
+  r = stereonav({"grab", "--camera", "webcam0", "--json"});
+  EXPECT_EQ(r.exit_code, 1) << r;
+  EXPECT_CONTAINS(r.err, "has no scheme");
+  r = stereonav({"grab", "--camera", "sim:room"});
+  EXPECT_EQ(r.exit_code, 1) << r;
+  EXPECT_CONTAINS(r.err, "board/sim");
+  r = stereonav({"grab", "--frames", "3"});
+  EXPECT_EQ(r.exit_code, 2) << r;
+  EXPECT_CONTAINS(r.err, "--camera URI is required");
+}
+
+// Aravis's fake GigE camera as a separate process on loopback (one at a time: see the lock in
+// tests/unit/hal/aravis).
+TEST_F(GrabCommand, FakeGigeCameraProcessAsAMonoSource) {
+  const int lock = open((fs::temp_directory_path() / "stereonav_gige_loopback.lock").c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0666);
+  if (lock >= 0) flock(lock, LOCK_EX);
+  const char* argv[] = {"arv-fake-gv-camera-0.8", "-i", "127.0.0.1", "-s", "SNGRAB01", nullptr};
+  pid_t pid = 0;
+  if (posix_spawnp(&pid, argv[0], nullptr, nullptr, const_cast<char**>(argv), environ) != 0) {
+    if (lock >= 0) close(lock);
+    GTEST_SKIP() << "arv-fake-gv-camera-0.8 not installed (Debian: aravis-tools)";
+  }
+  RunResult r;
+  for (int attempt = 0; attempt < 5; ++attempt) {  // until the process answers GVCP
+    r = stereonav({"grab", "--camera", "gige:127.0.0.1?width=64&height=16&fps=100", "--frames", "10", "--json"});
+    if (r.exit_code == 0 || r.err.find("no GigE support") != std::string::npos) break;
+  }
+  kill(pid, SIGTERM);
+  waitpid(pid, nullptr, 0);
+  if (lock >= 0) close(lock);
+  if (r.err.find("no GigE support") != std::string::npos) GTEST_SKIP() << "built without Aravis";
+  ASSERT_EQ(r.exit_code, 0) << r;
+  const Json j = parse_json(r.out);
+  EXPECT_EQ(at(j, "kind").text, "mono");
+  EXPECT_EQ(u64(j, "width"), 64u);
+  EXPECT_EQ(u64(j, "frames_ok") + u64(j, "frames_incomplete") + u64(j, "frames_timeout"), 10u);
+  EXPECT_GE(u64(j, "frames_ok"), 9u);  // loopback without packet loss
+  EXPECT_EQ(u64(j, "heap_allocations"), 0u);
+}
+
+}  // namespace
