@@ -13,6 +13,8 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 option(STEREONAV_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
 option(STEREONAV_BUILD_TESTS "Build the unit tests" ON)
 option(STEREONAV_BUILD_BENCH "Build the benchmarks (Google Benchmark; PCL side-by-side when found)" ON)
+# STEREONAV_CUDA=AUTO|ON|OFF: the CUDA kernels for Jetson (cuda/, docs/cuda.md); enables the CUDA language here.
+include(cuda/cmake/stereonav_cuda_option.cmake)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 
@@ -36,3 +38,5 @@ if(STEREONAV_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
 endif()
+# After tests/: cuda/ adds its unit and gpu tests with stereonav_unit_test (a stub library without CUDA).
+add_subdirectory(cuda)

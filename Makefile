@@ -7,7 +7,7 @@ RELEASE := build/host-release
 DEBUG := build/host-debug
 DEMO_DIR := $(RELEASE)/demo
 
-.PHONY: all deps deps-bench build build-debug demo test test-release test-debug bench clean
+.PHONY: all deps deps-bench build build-debug demo test test-release test-debug bench gpu-test clean
 
 all: build
 
@@ -57,3 +57,17 @@ bench: deps-bench build
 
 clean:
 	rm -rf build
+
+# The CUDA path (docs/cuda.md): builds the kernels (nvcc, sm_87 + sm_110), runs the gpu-labelled tests
+# (skipped, not failed, without a GPU) and the benchmark with --compute cuda, then the CPU for comparison.
+CUDA_BUILD := build/cuda
+CUDA_JOBS ?= 1
+gpu-test: deps
+	cmake --preset host-cuda
+	cmake --build $(CUDA_BUILD) --target stereonav_cuda -j $(CUDA_JOBS)
+	cmake --build $(CUDA_BUILD) -j $(JOBS)
+	ctest --test-dir $(CUDA_BUILD) -L gpu --output-on-failure
+	ctest --test-dir $(CUDA_BUILD) -R cuda_library --output-on-failure
+	$(CUDA_BUILD)/cuda/stereonav_gpu_bench --compute cuda --repeat 50
+	$(CUDA_BUILD)/cuda/stereonav_gpu_bench --compute cuda --repeat 50 --pinned
+	$(CUDA_BUILD)/cuda/stereonav_gpu_bench --compute cpu --repeat 20

@@ -11,37 +11,23 @@ struct BlockCounts {
   std::uint32_t valid = 0, kept = 0, out_of_range = 0;
 };
 
-// Transform, test and index one block. Bitwise & (not &&) keeps the loop free of branches, so it
-// vectorises. kCheckKeyRange: whether a valid point can fall outside the 21-bit voxel key (only
-// with extreme translations or tiny leaves); when it cannot, the six range tests are skipped.
+// Transform, test and index one block (the per-point math is prepare_point, shared with cuda/).
 template <bool kCheckKeyRange>
 void prepare_block(const PointFilterKernel& k, float inv_leaf, const float* px, const float* py, const float* pz,
                    std::size_t n, VoxelGrid::Block& blk, BlockCounts& counts) {
-  constexpr float kLim = static_cast<float>(VoxelGrid::kKeyBias);
   std::uint32_t valid = 0, kept = 0, oor = 0;
   for (std::size_t i = 0; i < n; ++i) {
-    const float x = px[i], y = py[i], z = pz[i];
-    const float r2 = x * x + y * y + z * z;
-    const bool ok = (r2 >= k.min_r2) & (r2 <= k.max_r2);
-    const float rx = k.r[0] * x + k.r[1] * y + k.r[2] * z + k.t[0];
-    const float ry = k.r[3] * x + k.r[4] * y + k.r[5] * z + k.t[1];
-    const float rz = k.r[6] * x + k.r[7] * y + k.r[8] * z + k.t[2];
-    const bool keep = ok & (rz >= k.z_min) & (rz <= k.z_max);
-    const float fx = rx * inv_leaf, fy = ry * inv_leaf, fz = rz * inv_leaf;
-    const bool in_key =
-        !kCheckKeyRange || ((fx > -kLim) & (fx < kLim) & (fy > -kLim) & (fy < kLim) & (fz > -kLim) & (fz < kLim));
-    // Zero the lanes that cannot be converted (NaN, huge) so no float→int conversion overflows.
-    const bool convertible = kCheckKeyRange ? in_key : ok;
-    blk.ix[i] = VoxelGrid::floor_to_int(convertible ? fx : 0.0f);
-    blk.iy[i] = VoxelGrid::floor_to_int(convertible ? fy : 0.0f);
-    blk.iz[i] = VoxelGrid::floor_to_int(convertible ? fz : 0.0f);
-    blk.x[i] = rx;
-    blk.y[i] = ry;
-    blk.z[i] = rz;
-    blk.use[i] = static_cast<std::int32_t>(keep & in_key);
-    valid += static_cast<std::uint32_t>(ok);
-    kept += static_cast<std::uint32_t>(keep);
-    oor += static_cast<std::uint32_t>(keep & !in_key);
+    const PreparedPoint p = prepare_point<kCheckKeyRange>(k, inv_leaf, px[i], py[i], pz[i]);
+    blk.ix[i] = p.ix;
+    blk.iy[i] = p.iy;
+    blk.iz[i] = p.iz;
+    blk.x[i] = p.x;
+    blk.y[i] = p.y;
+    blk.z[i] = p.z;
+    blk.use[i] = static_cast<std::int32_t>(p.kept & p.in_key);
+    valid += static_cast<std::uint32_t>(p.valid);
+    kept += static_cast<std::uint32_t>(p.kept);
+    oor += static_cast<std::uint32_t>(p.kept & !p.in_key);
   }
   counts = BlockCounts{valid, kept, oor};
 }

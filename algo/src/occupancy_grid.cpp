@@ -1,6 +1,8 @@
 // The occupancy grid: per-frame hits and ray misses with frame stamps, decay, rolling window, prior.
 #include "stereonav/algo/map/occupancy_grid.h"
 
+#include "stereonav/algo/map/grid_cell.h"
+
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
@@ -21,11 +23,7 @@ int cells_along(float extent_m, float resolution_m) {
 
 bool finite(float v) { return std::isfinite(v); }
 
-// floor() for |v| < 2^31, without a library call in the per-point loop.
-int floor_int(float v) {
-  const int i = static_cast<int>(v);
-  return i - (v < static_cast<float>(i) ? 1 : 0);
-}
+using grid_cell::floor_int;  // shared with cuda/
 
 std::int8_t clamp8(int v, int lo, int hi) { return static_cast<std::int8_t>(v < lo ? lo : (v > hi ? hi : v)); }
 
@@ -85,8 +83,7 @@ const char* validate(const OccupancyConfig& c) {
 }
 
 // Per-frame constants: robot frame -> continuous grid coordinates, the sensor cell, the ray limit.
-struct OccupancyGrid::RayFrame {
-  float a, b, c, d, e, f;  // gx = a x + b y + c, gy = d x + e y + f
+struct OccupancyGrid::RayFrame : grid_cell::GridAffine {  // robot frame -> grid: to_grid()
   int i0 = 0, j0 = 0;      // sensor cell (may lie outside the grid)
   float cx = 0, cy = 0;    // its centre, grid coordinates
   bool start_inside = false;
@@ -197,8 +194,8 @@ Status OccupancyGrid::integrate(CloudView obstacles_robot, CloudView floor_robot
     rf.f = (robot_in_map.y_m - g.origin_y_m) * inv;
     rf.r_cells = config_.max_ray_m * inv;
     rf.r2 = rf.r_cells * rf.r_cells;
-    const float sgx = rf.a * sensor_x_m + rf.b * sensor_y_m + rf.c;
-    const float sgy = rf.d * sensor_x_m + rf.e * sensor_y_m + rf.f;
+    float sgx, sgy;
+    rf.to_grid(sensor_x_m, sensor_y_m, sgx, sgy);
     // Rays reach at most r_cells from the sensor cell: skip them all when the grid is farther.
     const float margin = rf.r_cells + 2.0f;
     rf.rays = finite(sgx) && finite(sgy) && sgx > -margin && sgy > -margin && sgx < fw + margin && sgy < fh + margin;
@@ -216,8 +213,9 @@ Status OccupancyGrid::integrate(CloudView obstacles_robot, CloudView floor_robot
   // Hits first, so that no ray of this frame can clear a cell an obstacle point lies in.
   for (std::size_t n = 0; n < obstacles_robot.size; ++n) {
     const float x = obstacles_robot.x[n], y = obstacles_robot.y[n];
-    const float gx = rf.a * x + rf.b * y + rf.c, gy = rf.d * x + rf.e * y + rf.f;
-    if (!(gx >= 0.0f && gy >= 0.0f && gx < fw && gy < fh)) {
+    float gx, gy;
+    rf.to_grid(x, y, gx, gy);
+    if (!grid_cell::inside(gx, gy, fw, fh)) {
       if (finite(gx) && finite(gy)) {
         ++st.points_outside;
       } else {
@@ -235,18 +233,20 @@ Status OccupancyGrid::integrate(CloudView obstacles_robot, CloudView floor_robot
   if (rf.rays) {
     for (std::size_t n = 0; n < obstacles_robot.size; ++n) {
       const float x = obstacles_robot.x[n], y = obstacles_robot.y[n];
-      const float gx = rf.a * x + rf.b * y + rf.c, gy = rf.d * x + rf.e * y + rf.f;
+      float gx, gy;
+      rf.to_grid(x, y, gx, gy);
       if (finite(gx) && finite(gy)) cast_ray(gx, gy, rf, st);
     }
   }
   for (std::size_t n = 0; n < floor_robot.size; ++n) {
     const float x = floor_robot.x[n], y = floor_robot.y[n];
-    const float gx = rf.a * x + rf.b * y + rf.c, gy = rf.d * x + rf.e * y + rf.f;
+    float gx, gy;
+    rf.to_grid(x, y, gx, gy);
     if (!(finite(gx) && finite(gy))) {
       ++st.points_invalid;
       continue;
     }
-    if (!(gx >= 0.0f && gy >= 0.0f && gx < fw && gy < fh)) ++st.points_outside;
+    if (!grid_cell::inside(gx, gy, fw, fh)) ++st.points_outside;
     if (rf.rays) cast_ray(gx, gy, rf, st);
   }
 
@@ -269,18 +269,8 @@ Status OccupancyGrid::integrate(CloudView obstacles_robot, CloudView floor_robot
 // nx, ny the boundaries crossed so far. The end cell takes a miss unless it is a hit cell.
 void OccupancyGrid::cast_ray(float gx, float gy, const RayFrame& f, UpdateStats& st) {
   const GridGeometry& g = geometry();
-  const float vx = gx - f.cx, vy = gy - f.cy;
   int ei, ej;
-  if (vx * vx + vy * vy <= f.r2) {
-    ei = floor_int(gx);
-    ej = floor_int(gy);
-  } else {
-    const double dvx = vx, dvy = vy;  // double: a huge coordinate's square overflows float
-    const double s = static_cast<double>(f.r_cells) / std::sqrt(dvx * dvx + dvy * dvy);
-    ei = floor_int(static_cast<float>(static_cast<double>(f.cx) + dvx * s));
-    ej = floor_int(static_cast<float>(static_cast<double>(f.cy) + dvy * s));
-    ++st.rays_clipped;
-  }
+  if (grid_cell::ray_end(gx, gy, f.cx, f.cy, f.r2, f.r_cells, ei, ej)) ++st.rays_clipped;
   const bool end_inside = g.contains(ei, ej);
   std::uint16_t* stamp = stamp_.data();
   if (end_inside) {
@@ -329,31 +319,15 @@ void OccupancyGrid::cast_ray(float gx, float gy, const RayFrame& f, UpdateStats&
       if (rem <= 0) break;
     }
   } else {
-    // One end outside: visit the stretch inside the grid (a convex set: once left, never re-entered).
-    int i = f.i0, j = f.j0;
-    bool entered = false;
-    for (;;) {
-      if (g.contains(i, j)) {
-        entered = true;
-        const std::size_t k = g.index(i, j);
-        if (stamp[k] < base) {
-          stamp[k] = base;
-          apply(k, miss_lut_);
-          ++missed;
-        }
-        ++visited;
-      } else if (entered) {
-        break;
+    // One end outside: visit the stretch inside the grid (the walk shared with cuda/).
+    visited = grid_cell::walk_ray_clipped(f.i0, f.j0, ei, ej, g.width, g.height, [&](int i, int j) {
+      const std::size_t k = g.index(i, j);
+      if (stamp[k] < base) {
+        stamp[k] = base;
+        apply(k, miss_lut_);
+        ++missed;
       }
-      const int diff = bx - by;
-      const int mx = diff <= 0 ? 1 : 0, my = diff >= 0 ? 1 : 0;
-      i += mx * si;
-      j += my * sj;
-      bx += mx * tx;
-      by += my * ty;
-      rem -= mx + my;
-      if (rem <= 0) break;
-    }
+    });
   }
   st.ray_cells += visited;
   st.miss_cells += missed;

@@ -1,5 +1,7 @@
 #include "stereonav/algo/segment/ransac_plane.h"
 
+#include "stereonav/algo/segment/plane_math.h"
+
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
@@ -29,7 +31,7 @@ std::uint32_t count_within(const float* x, const float* y, const float* z, std::
   const float a = p.n.x(), b = p.n.y(), c = p.n.z(), d = p.d;
   std::uint32_t count = 0;
   for (std::size_t i = 0; i < n; ++i) {
-    count += std::fabs(a * x[i] + b * y[i] + c * z[i] + d) <= threshold ? 1u : 0u;
+    count += plane_math::inlier(a, b, c, d, threshold, x[i], y[i], z[i]) ? 1u : 0u;
   }
   return count;
 }
@@ -65,7 +67,7 @@ void RansacPlane::select_inliers(CloudView pts, const Plane& p) {
   const float a = p.n.x(), b = p.n.y(), c = p.n.z(), d = p.d, t = config_.distance_threshold_m;
   std::uint8_t* m = mask_.data();
   for (std::size_t i = 0; i < pts.size; ++i) {
-    m[i] = std::fabs(a * pts.x[i] + b * pts.y[i] + c * pts.z[i] + d) <= t ? 1 : 0;
+    m[i] = plane_math::inlier(a, b, c, d, t, pts.x[i], pts.y[i], pts.z[i]) ? 1 : 0;
   }
 }
 
@@ -82,7 +84,7 @@ bool RansacPlane::refine(CloudView pts, Plane& plane) const {
     float bn = 0, bx = 0, by = 0, bz = 0;
     for (std::size_t i = base; i < end; ++i) {
       const float x = pts.x[i], y = pts.y[i], z = pts.z[i];
-      const float w = std::fabs(a * x + b * y + c * z + d) <= t ? 1.0f : 0.0f;
+      const float w = plane_math::inlier(a, b, c, d, t, x, y, z) ? 1.0f : 0.0f;
       bn += w;
       bx += w * x;
       by += w * y;
@@ -101,7 +103,7 @@ bool RansacPlane::refine(CloudView pts, Plane& plane) const {
     float bxx = 0, bxy = 0, bxz = 0, byy = 0, byz = 0, bzz = 0;
     for (std::size_t i = base; i < end; ++i) {
       const float x = pts.x[i], y = pts.y[i], z = pts.z[i];
-      const float w = std::fabs(a * x + b * y + c * z + d) <= t ? 1.0f : 0.0f;
+      const float w = plane_math::inlier(a, b, c, d, t, x, y, z) ? 1.0f : 0.0f;
       const float qx = w * (x - mx), qy = w * (y - my), qz = w * (z - mz);  // w² = w
       bxx += qx * qx;
       bxy += qx * qy;
@@ -173,16 +175,12 @@ Status RansacPlane::fit(CloudView pts, FloorFit& out) {
       i1 = rng_.below(n);
       i2 = rng_.below(n);
     }
-    const Eigen::Vector3f p0(pts.x[i0], pts.y[i0], pts.z[i0]);
-    const Eigen::Vector3f p1(pts.x[i1], pts.y[i1], pts.z[i1]);
-    const Eigen::Vector3f p2(pts.x[i2], pts.y[i2], pts.z[i2]);
-    Eigen::Vector3f nrm = (p1 - p0).cross(p2 - p0);
-    const float len = nrm.norm();
-    // Degenerate (repeated or collinear points): |cross| (twice the triangle's area) below 1 mm².
-    if (!(len > 1e-6f)) continue;
+    const float p0[3] = {pts.x[i0], pts.y[i0], pts.z[i0]};
+    const float p1[3] = {pts.x[i1], pts.y[i1], pts.z[i1]};
+    const float p2[3] = {pts.x[i2], pts.y[i2], pts.z[i2]};
     Plane h;
-    h.n = nrm / len;
-    h.d = -h.n.dot(p0);
+    // Degenerate samples (repeated or collinear points) give no plane.
+    if (!plane_math::from_points(p0, p1, p2, h.n.data(), h.d)) continue;
     if (!orient_and_check(h, config_.up, cos_max_tilt_)) continue;
     ++out.hypotheses;
     const std::uint32_t score =

@@ -1,12 +1,12 @@
 // Per-point filtering: sensor → robot frame, NaN/Inf and range limits, passthrough (eq. 6).
-// The per-element math is inline and free of library calls so the fused voxel pass and a GPU
-// kernel can share it.
+// The per-element math (point_filter_kernel.h) is shared with the fused voxel pass and cuda/.
 #pragma once
 
 #include <cstdint>
 
 #include "stereonav/algo/cloud/extrinsics.h"
 #include "stereonav/algo/cloud/point_cloud.h"
+#include "stereonav/algo/filter/point_filter_kernel.h"
 #include "stereonav/algo/fixed/status.h"
 
 namespace stereonav {
@@ -28,28 +28,7 @@ struct FilterStats {
   std::uint64_t points_kept = 0;   // valid and inside the passthrough band
 };
 
-// Precomputed constants for the per-point test; build once per frame (cheap).
-struct PointFilterKernel {
-  float r[9];  // row-major rotation sensor → robot
-  float t[3];  // metres
-  float min_r2, max_r2;
-  float z_min, z_max;  // passthrough band in robot z; ±inf when passthrough is off
-
-  static PointFilterKernel make(const RigidTransform& T, const FilterConfig& c);
-
-  // Valid: finite and within range. NaN and Inf fail the comparisons, and so do
-  // coordinates whose square overflows (e.g. 1e30), so one test covers them all.
-  bool valid(float x, float y, float z) const {
-    const float r2 = x * x + y * y + z * z;
-    return r2 >= min_r2 && r2 <= max_r2;
-  }
-  void to_robot(float x, float y, float z, float& ox, float& oy, float& oz) const {
-    ox = r[0] * x + r[1] * y + r[2] * z + t[0];
-    oy = r[3] * x + r[4] * y + r[5] * z + t[1];
-    oz = r[6] * x + r[7] * y + r[8] * z + t[2];
-  }
-  bool in_band(float robot_z) const { return robot_z >= z_min && robot_z <= z_max; }
-};
+// PointFilterKernel (the per-point math, shared with cuda/) is in point_filter_kernel.h.
 
 // Unfused filter: writes the kept points, in the robot frame, to `out`. Points beyond out's
 // capacity are refused and counted (kCapacityExceeded), never silently dropped.

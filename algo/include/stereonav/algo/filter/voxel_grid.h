@@ -9,6 +9,7 @@
 #include <cstdint>
 
 #include "stereonav/algo/cloud/point_cloud.h"
+#include "stereonav/algo/filter/voxel_key.h"
 #include "stereonav/algo/fixed/fixed_vector.h"
 #include "stereonav/algo/fixed/status.h"
 
@@ -30,9 +31,10 @@ struct VoxelStats {
 
 class VoxelGrid {
  public:
-  static constexpr std::int32_t kKeyBits = 21;  // per axis: ±2^20 voxels (±52 km at 5 cm)
-  static constexpr std::int32_t kKeyBias = 1 << (kKeyBits - 1);
-  static constexpr std::uint64_t kEmpty = ~std::uint64_t{0};  // never a packed key (63 bits max)
+  // The key math lives in voxel_key.h, shared with the GPU voxel hash (cuda/).
+  static constexpr std::int32_t kKeyBits = voxel_key::kKeyBits;
+  static constexpr std::int32_t kKeyBias = voxel_key::kKeyBias;
+  static constexpr std::uint64_t kEmpty = voxel_key::kEmpty;
   // Counts are summed in float beside the coordinates (one vector add); they are exact below
   // 2^24, so a frame may hold at most that many points (larger frames are refused).
   static constexpr std::size_t kMaxFramePoints = std::size_t{1} << 24;
@@ -100,22 +102,11 @@ class VoxelGrid {
 
   // floor(p * inv_leaf) per axis, exactly as std::floor for |v| < 2^31; false when out of key range.
   bool index_of(float x, float y, float z, std::int32_t& ix, std::int32_t& iy, std::int32_t& iz) const {
-    const float fx = x * inv_leaf_, fy = y * inv_leaf_, fz = z * inv_leaf_;
-    constexpr float kLim = static_cast<float>(kKeyBias);
-    if (!(fx > -kLim && fx < kLim && fy > -kLim && fy < kLim && fz > -kLim && fz < kLim)) return false;
-    ix = floor_to_int(fx);
-    iy = floor_to_int(fy);
-    iz = floor_to_int(fz);
-    return true;
+    return voxel_key::index_of(inv_leaf_, x, y, z, ix, iy, iz);
   }
-  static std::int32_t floor_to_int(float v) {
-    const std::int32_t i = static_cast<std::int32_t>(v);  // truncates toward zero
-    return i - (v < static_cast<float>(i) ? 1 : 0);
-  }
+  static std::int32_t floor_to_int(float v) { return voxel_key::floor_to_int(v); }
   static std::uint64_t pack(std::int32_t ix, std::int32_t iy, std::int32_t iz) {
-    return (static_cast<std::uint64_t>(ix + kKeyBias) << (2 * kKeyBits)) |
-           (static_cast<std::uint64_t>(iy + kKeyBias) << kKeyBits) |
-           static_cast<std::uint64_t>(iz + kKeyBias);
+    return voxel_key::pack(ix, iy, iz);
   }
 
   // Writes the centroids (out's capacity must be >= max_voxels) and the frame's stats.
@@ -141,7 +132,7 @@ class VoxelGrid {
   Slot* find_or_insert(std::uint64_t key);
   // Fibonacci hashing: the top bits of key × 2^64/φ.
   std::size_t home_slot(std::uint64_t key) const {
-    return static_cast<std::size_t>((key * 0x9E3779B97F4A7C15ull) >> shift_);
+    return static_cast<std::size_t>(voxel_key::home_slot(key, shift_));
   }
 
   VoxelGridConfig config_;

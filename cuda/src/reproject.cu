@@ -1,0 +1,72 @@
+// Stage: disparity → points (eq. 1–2) fused with the frame transform, NaN/range, passthrough and
+// the voxel insert. One thread per pixel runs reproject_pixel (algo/cloud/reproject.h, shared with
+// the CPU) and then the same per-point code as filter_voxel.cu. Built only when reproject.h marks
+// its per-pixel function STEREONAV_HD (CMake checks: STEREONAV_REPROJECT_ON_GPU).
+#include "check.h"
+#include "launch.h"
+#include "voxel_hash.cuh"
+
+namespace stereonav::cuda::detail {
+
+#if STEREONAV_REPROJECT_ON_GPU
+namespace {
+
+constexpr unsigned kThreads = 256;
+
+__global__ void disparity_voxel_kernel(const float* __restrict__ disparity, std::uint32_t width, std::uint32_t n,
+                                       ReprojectConstants rk, PointFilterKernel k, float inv_leaf, VoxelTable t,
+                                       FrameCounters* counters) {
+  const std::uint32_t i = blockIdx.x * blockDim.x + threadIdx.x;
+  bool valid = false, kept = false, oor = false, refused = false;
+  if (i < n) {
+    float x, y, z;
+    const float u = static_cast<float>(i % width), v = static_cast<float>(i / width);
+    reproject_pixel(rk, u, v, disparity[i], &x, &y, &z);  // invalid pixels: NaN, refused below
+    const PreparedPoint p = prepare_point<true>(k, inv_leaf, x, y, z);
+    valid = p.valid;
+    kept = p.kept;
+    oor = p.kept && !p.in_key;
+    if (p.kept && p.in_key) {
+      refused = !voxel_insert(t, p.ix, p.iy, p.iz, p.x * inv_leaf, p.y * inv_leaf, p.z * inv_leaf, i,
+                              &counters->occupied);
+    }
+  }
+  const int n_valid = __syncthreads_count(valid);
+  const int n_kept = __syncthreads_count(kept);
+  const int n_oor = __syncthreads_count(oor);
+  const int n_refused = __syncthreads_count(refused);
+  if (threadIdx.x == 0) {
+    if (n_valid != 0) atomicAdd(&counters->points_valid, static_cast<unsigned long long>(n_valid));
+    if (n_kept != 0) atomicAdd(&counters->points_kept, static_cast<unsigned long long>(n_kept));
+    if (n_oor != 0) atomicAdd(&counters->out_of_range, static_cast<unsigned long long>(n_oor));
+    if (n_refused != 0) atomicAdd(&counters->probe_overflow, static_cast<unsigned long long>(n_refused));
+  }
+}
+
+}  // namespace
+
+bool reprojection_on_gpu() { return true; }
+
+cudaError_t launch_disparity_voxel(const float* disparity, std::uint32_t width, std::uint32_t height,
+                                   const ReprojectConstants& rk, const PointFilterKernel& k, float inv_leaf,
+                                   const VoxelTable& t, FrameCounters* counters, cudaStream_t s) {
+  const std::uint32_t n = width * height;
+  if (n == 0) return cudaSuccess;
+  disparity_voxel_kernel<<<(n + kThreads - 1) / kThreads, kThreads, 0, s>>>(disparity, width, n, rk, k, inv_leaf, t,
+                                                                           counters);
+  STEREONAV_CUDA_LAUNCHED();
+  return cudaSuccess;
+}
+
+#else
+
+bool reprojection_on_gpu() { return false; }
+
+cudaError_t launch_disparity_voxel(const float*, std::uint32_t, std::uint32_t, const ReprojectConstants&,
+                                   const PointFilterKernel&, float, const VoxelTable&, FrameCounters*, cudaStream_t) {
+  return cudaErrorNotSupported;
+}
+
+#endif
+
+}  // namespace stereonav::cuda::detail

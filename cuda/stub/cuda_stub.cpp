@@ -1,0 +1,61 @@
+// The no-CUDA build of stereonav_cuda: the same API, nothing runs. available() is false with
+// "built without CUDA", so the app falls back to the CPU pipeline with that message.
+#include "stereonav/cuda/cuda.h"
+#include "stereonav/cuda/gpu_occupancy.h"
+#include "stereonav/cuda/gpu_pipeline.h"
+
+namespace stereonav::cuda {
+namespace {
+constexpr const char* kWhy = "built without CUDA (configure with -DSTEREONAV_CUDA=ON and nvcc installed)";
+}  // namespace
+
+bool built_with_cuda() { return false; }
+
+bool available(std::string* why) {
+  if (why != nullptr) *why = kWhy;
+  return false;
+}
+
+std::string device_summary() { return kWhy; }
+
+struct GpuPipeline::Impl {
+  CoreConfig cfg;
+  std::string error = kWhy;
+  CoreFrame frame;
+  GpuFrameStats gstats;
+};
+
+GpuPipeline::GpuPipeline(const CoreConfig& c, std::size_t) : impl_(new Impl) { impl_->cfg = c; }
+GpuPipeline::~GpuPipeline() = default;
+bool GpuPipeline::ready() const { return false; }
+const std::string& GpuPipeline::error() const { return impl_->error; }
+const CoreConfig& GpuPipeline::config() const { return impl_->cfg; }
+const CoreFrame& GpuPipeline::frame() const { return impl_->frame; }
+const GpuFrameStats& GpuPipeline::gpu_stats() const { return impl_->gstats; }
+GpuPipeline::PinnedInput GpuPipeline::pinned_input() { return PinnedInput{}; }
+Status GpuPipeline::process(CloudView, const RigidTransform&, StageTimer*) { return Status::kInvalidArgument; }
+Status GpuPipeline::process_disparity(const float*, std::size_t, std::uint32_t, std::uint32_t, const ReprojectParams&,
+                                      const RigidTransform&, StageTimer*) {
+  return Status::kInvalidArgument;
+}
+bool GpuPipeline::reprojection_on_gpu() { return false; }
+
+struct GpuOccupancy::Impl {
+  map::OccupancyConfig cfg;
+  std::string error = kWhy;
+  map::ChangeSummary change;
+  map::GridGeometry geometry;
+};
+
+GpuOccupancy::GpuOccupancy(const map::OccupancyConfig& c, std::size_t) : impl_(new Impl) { impl_->cfg = c; }
+GpuOccupancy::~GpuOccupancy() = default;
+bool GpuOccupancy::ready() const { return false; }
+const std::string& GpuOccupancy::error() const { return impl_->error; }
+const map::GridGeometry& GpuOccupancy::geometry() const { return impl_->geometry; }
+const map::ChangeSummary& GpuOccupancy::last_change() const { return impl_->change; }
+Status GpuOccupancy::integrate(CloudView, CloudView, const map::Pose2&, float, float, float, map::UpdateStats*) {
+  return Status::kInvalidArgument;
+}
+Status GpuOccupancy::download(map::Grid<std::int8_t>*) const { return Status::kInvalidArgument; }
+
+}  // namespace stereonav::cuda

@@ -1,0 +1,15 @@
+# Host tests of cuda/ (label unit, run everywhere): the per-element code shared by the CPU stages and
+# the kernels, and the host API's no-device behaviour.
+stereonav_unit_test(test_shared_kernels SOURCES test_shared_kernels.cpp LIBS stereonav_algo)
+stereonav_unit_test(test_cuda_api SOURCES test_cuda_api.cpp LIBS stereonav_cuda stereonav_algo)
+
+if(STEREONAV_CUDA_ENABLED)
+  # The library holds device code for Jetson Orin (sm_87): `cuobjdump --list-elf` on the archive, or
+  # a reader of the fat binary container where the toolkit has no cuobjdump (as on the dev machines).
+  find_program(STEREONAV_CUOBJDUMP cuobjdump HINTS ${CUDAToolkit_BIN_DIR})
+  find_program(STEREONAV_PYTHON3 python3)
+  add_test(NAME cuda_library_has_sm_87
+           COMMAND ${CMAKE_COMMAND} -DCUOBJDUMP=${STEREONAV_CUOBJDUMP} -DPYTHON=${STEREONAV_PYTHON3}
+                   -DLIB=$<TARGET_FILE:stereonav_cuda> -DARCH=sm_87 -P ${CMAKE_CURRENT_SOURCE_DIR}/check_cuda_arch.cmake)
+  set_tests_properties(cuda_library_has_sm_87 PROPERTIES LABELS unit)
+endif()

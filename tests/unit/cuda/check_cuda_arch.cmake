@@ -1,0 +1,21 @@
+# Fails unless LIB holds device code (an ELF image) for ARCH (e.g. sm_87). Uses
+# `cuobjdump --list-elf` when the toolkit has it, else fatbin_archs.py (this folder) with Python 3.
+if(CUOBJDUMP)
+  execute_process(COMMAND ${CUOBJDUMP} --list-elf ${LIB} OUTPUT_VARIABLE out ERROR_VARIABLE err RESULT_VARIABLE rc)
+  set(tool cuobjdump)
+elseif(PYTHON)
+  execute_process(COMMAND ${PYTHON} ${CMAKE_CURRENT_LIST_DIR}/fatbin_archs.py ${LIB}
+                  OUTPUT_VARIABLE out ERROR_VARIABLE err RESULT_VARIABLE rc)
+  set(tool fatbin_archs.py)
+else()
+  message(FATAL_ERROR "neither cuobjdump nor python3 found to list the device code")
+endif()
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "${tool} failed (${rc}): ${out}${err}")
+endif()
+if(NOT out MATCHES "${ARCH}[^0-9]" AND NOT out MATCHES "${ARCH}$")
+  message(FATAL_ERROR "no ${ARCH} device code in ${LIB} (${tool}):\n${out}")
+endif()
+string(REGEX MATCHALL "sm_[0-9]+" archs "${out}")
+list(REMOVE_DUPLICATES archs)
+message(STATUS "${LIB}: device code for ${archs} (${tool})")
