@@ -1,0 +1,268 @@
+// Calibration files in OpenCV FileStorage YAML (the single-file form `stereonav calibrate` writes,
+// and the intrinsics.yml + extrinsics.yml pair of OpenCV's stereo_calib sample). Every refusal
+// names the file and the key, so a user can fix the file without reading this code.
+#include <opencv2/calib3d.hpp>
+#include <opencv2/core.hpp>
+
+#include <cerrno>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "stereonav/stereo/calibration.h"
+
+namespace stereonav::stereo {
+namespace {
+
+// Baselines above this are almost surely millimetres written where metres were expected (a 60 mm
+// rig saved in mm reads as 60 m). Real stereo rigs on a robot are centimetres to a metre or two.
+constexpr double kMaxPlausibleBaselineM = 5.0;
+
+[[noreturn]] void fail(const std::string& source, const std::string& key, const std::string& why) {
+  throw CalibrationError(source + ": " + key + ": " + why);
+}
+
+std::string shape(const cv::Mat& m) { return std::to_string(m.rows) + "x" + std::to_string(m.cols); }
+
+class CalibFile {
+ public:
+  explicit CalibFile(const std::string& path) : path_(path) {
+    std::error_code ec;
+    if (!std::filesystem::is_regular_file(path, ec)) {
+      throw CalibrationError(path + ": cannot open calibration file (no such file)");
+    }
+    try {
+      if (!fs_.open(path, cv::FileStorage::READ | cv::FileStorage::FORMAT_AUTO)) {
+        throw CalibrationError(path + ": cannot open calibration file");
+      }
+    } catch (const cv::Exception& e) {
+      throw CalibrationError(path + ": not an OpenCV FileStorage YAML/XML file (" + e.msg + ")");
+    }
+    if (!fs_.root().isMap()) throw CalibrationError(path + ": expected a map of keys at the top level");
+  }
+
+  const std::string& path() const { return path_; }
+  bool has(const char* key) const { return !fs_[key].empty() && !fs_[key].isNone(); }
+
+  // A whole number (image sizes). `required` false returns `fallback` when the key is absent.
+  int integer(const char* key, bool required = true, int fallback = 0) const {
+    const cv::FileNode n = fs_[key];
+    if (n.empty() || n.isNone()) {
+      if (!required) return fallback;
+      fail(path_, key, "missing key");
+    }
+    if (!n.isInt() && !n.isReal()) fail(path_, key, "must be a number");
+    const double v = n.real();
+    if (!std::isfinite(v) || v != std::floor(v) || std::fabs(v) > 1e9) fail(path_, key, "must be a whole number");
+    return static_cast<int>(v);
+  }
+
+  double real(const char* key, double fallback) const {
+    const cv::FileNode n = fs_[key];
+    if (n.empty() || n.isNone()) return fallback;
+    if (!n.isInt() && !n.isReal()) fail(path_, key, "must be a number");
+    const double v = n.real();
+    if (!std::isfinite(v)) fail(path_, key, "must be finite");
+    return v;
+  }
+
+  // A matrix as cv::FileStorage writes it (`!!opencv-matrix` with rows, cols, dt, data) or a plain
+  // sequence of numbers (returned as one row). Always CV_64F, every element finite.
+  cv::Mat matrix(const char* key) const {
+    const cv::FileNode n = fs_[key];
+    if (n.empty() || n.isNone()) fail(path_, key, "missing key");
+    cv::Mat m;
+    if (n.isSeq()) {
+      std::vector<double> values;
+      for (const cv::FileNode& item : n) {
+        if (!item.isInt() && !item.isReal()) fail(path_, key, "sequence holds a non-number");
+        values.push_back(item.real());
+      }
+      if (values.empty()) fail(path_, key, "is an empty sequence");
+      m = cv::Mat(values, true).reshape(1, 1);
+    } else if (n.isMap()) {
+      if (n["rows"].empty() || n["cols"].empty() || n["data"].empty()) {
+        fail(path_, key, "is not an opencv-matrix (needs rows, cols, dt, data)");
+      }
+      try {
+        n >> m;
+      } catch (const cv::Exception& e) {
+        fail(path_, key, "malformed opencv-matrix (" + e.msg + ")");
+      }
+      if (m.empty()) fail(path_, key, "malformed opencv-matrix (empty)");
+      if (m.channels() != 1) fail(path_, key, "must have one channel");
+    } else {
+      fail(path_, key, "must be a matrix, not a single value");
+    }
+    m.convertTo(m, CV_64F);
+    for (int r = 0; r < m.rows; ++r) {
+      for (int c = 0; c < m.cols; ++c) {
+        if (!std::isfinite(m.at<double>(r, c))) fail(path_, key, "has a non-finite element");
+      }
+    }
+    return m;
+  }
+
+  std::array<double, 9> mat3x3(const char* key) const {
+    const cv::Mat m = matrix(key);
+    if (m.rows != 3 || m.cols != 3) fail(path_, key, "must be 3x3, is " + shape(m));
+    std::array<double, 9> out{};
+    for (int i = 0; i < 9; ++i) out[static_cast<std::size_t>(i)] = m.at<double>(i / 3, i % 3);
+    return out;
+  }
+
+  std::vector<double> vector_of(const char* key) const {
+    const cv::Mat m = matrix(key);
+    if (m.rows != 1 && m.cols != 1) fail(path_, key, "must be a row or column vector, is " + shape(m));
+    std::vector<double> out(m.begin<double>(), m.end<double>());
+    return out;
+  }
+
+  // R as a 3x3 matrix, or as a 3-element Rodrigues vector (what cv::stereoRectify also accepts).
+  std::array<double, 9> rotation(const char* key) const {
+    const cv::Mat m = matrix(key);
+    if (m.total() == 3 && (m.rows == 1 || m.cols == 1)) {
+      cv::Mat r;
+      cv::Rodrigues(m.reshape(1, 3), r);
+      std::array<double, 9> out{};
+      for (int i = 0; i < 9; ++i) out[static_cast<std::size_t>(i)] = r.at<double>(i / 3, i % 3);
+      return out;
+    }
+    if (m.rows != 3 || m.cols != 3) fail(path_, key, "must be 3x3 (or a 3-element rotation vector), is " + shape(m));
+    return mat3x3(key);
+  }
+
+  std::array<double, 3> vec3(const char* key) const {
+    const std::vector<double> v = vector_of(key);
+    if (v.size() != 3) fail(path_, key, "must have 3 elements, has " + std::to_string(v.size()));
+    return {v[0], v[1], v[2]};
+  }
+
+  // An optional matrix that we do not use (stereo_calib's R1 R2 P1 P2 Q) but refuse when malformed,
+  // since a file with a broken one was not written by the tool it claims to come from.
+  void optional_shape(const char* key, int rows, int cols) const {
+    if (!has(key)) return;
+    const cv::Mat m = matrix(key);
+    if (m.rows != rows || m.cols != cols) {
+      fail(path_, key, "must be " + std::to_string(rows) + "x" + std::to_string(cols) + ", is " + shape(m));
+    }
+  }
+
+ private:
+  std::string path_;
+  cv::FileStorage fs_;
+};
+
+void check_distortion_length(const CalibFile& f, const char* key, const std::vector<double>& d) {
+  const std::size_t n = d.size();
+  if (n != 4 && n != 5 && n != 8 && n != 12 && n != 14) {
+    fail(f.path(), key, "must have 4, 5, 8, 12 or 14 coefficients, has " + std::to_string(n));
+  }
+}
+
+void read_extrinsics(const CalibFile& f, StereoCalibration& c) {
+  c.R = f.rotation("R");
+  c.T = f.vec3("T");
+  if (c.baseline_m() > kMaxPlausibleBaselineM) {
+    fail(f.path(), "T", "baseline " + std::to_string(c.baseline_m()) +
+                            " m looks like millimetres or board squares; T must be in metres "
+                            "(calibrate with the square size in metres)");
+  }
+}
+
+}  // namespace
+
+StereoCalibration load_calibration(const std::string& path) {
+  const CalibFile f(path);
+  StereoCalibration c;
+  c.image_width = f.integer("image_width");
+  c.image_height = f.integer("image_height");
+  c.K1 = f.mat3x3("K1");
+  c.D1 = f.vector_of("D1");
+  check_distortion_length(f, "D1", c.D1);
+  c.K2 = f.mat3x3("K2");
+  c.D2 = f.vector_of("D2");
+  check_distortion_length(f, "D2", c.D2);
+  read_extrinsics(f, c);
+  c.rms_reprojection_px = f.real("rms_reprojection_px", -1.0);
+  c.epipolar_error_px = f.real("epipolar_error_px", -1.0);
+  validate(c, path);
+  return c;
+}
+
+StereoCalibration load_calibration_pair(const std::string& intrinsics_path, const std::string& extrinsics_path,
+                                        int fallback_width, int fallback_height) {
+  const CalibFile in(intrinsics_path);
+  StereoCalibration c;
+  c.image_width = in.integer("image_width", false, fallback_width);
+  c.image_height = in.integer("image_height", false, fallback_height);
+  if (c.image_width <= 0 || c.image_height <= 0) {
+    fail(intrinsics_path, c.image_width <= 0 ? "image_width" : "image_height",
+         "missing key and no image size given (stereo_calib does not write one: pass the camera's size)");
+  }
+  c.K1 = in.mat3x3("M1");
+  c.D1 = in.vector_of("D1");
+  check_distortion_length(in, "D1", c.D1);
+  c.K2 = in.mat3x3("M2");
+  c.D2 = in.vector_of("D2");
+  check_distortion_length(in, "D2", c.D2);
+  // validate() names K1/K2; in this form the keys are M1/M2, so check them under their own names.
+  StereoCalibration only_intrinsics = c;
+  only_intrinsics.R = {1, 0, 0, 0, 1, 0, 0, 0, 1};
+  only_intrinsics.T = {1, 0, 0};
+  try {
+    validate(only_intrinsics, intrinsics_path);
+  } catch (const CalibrationError& e) {
+    std::string msg = e.what();
+    const std::string k1 = intrinsics_path + ": K1:";
+    const std::string k2 = intrinsics_path + ": K2:";
+    if (msg.rfind(k1, 0) == 0) msg = intrinsics_path + ": M1:" + msg.substr(k1.size());
+    if (msg.rfind(k2, 0) == 0) msg = intrinsics_path + ": M2:" + msg.substr(k2.size());
+    throw CalibrationError(msg);
+  }
+
+  const CalibFile ex(extrinsics_path);
+  read_extrinsics(ex, c);
+  ex.optional_shape("R1", 3, 3);
+  ex.optional_shape("R2", 3, 3);
+  ex.optional_shape("P1", 3, 4);
+  ex.optional_shape("P2", 3, 4);
+  ex.optional_shape("Q", 4, 4);
+  validate(c, extrinsics_path);
+  return c;
+}
+
+void save_calibration(const StereoCalibration& calib, const std::string& path) {
+  validate(calib, path);
+  auto mat = [](const double* v, int rows, int cols) {
+    return cv::Mat(rows, cols, CV_64F, const_cast<double*>(v)).clone();
+  };
+  {
+    // Probe first: OpenCV logs its own complaint to stderr when it cannot open a file for writing.
+    std::ofstream probe(path, std::ios::trunc);
+    if (!probe) throw CalibrationError(path + ": cannot write calibration file (" + std::strerror(errno) + ")");
+  }
+  try {
+    cv::FileStorage fs(path, cv::FileStorage::WRITE | cv::FileStorage::FORMAT_YAML);
+    if (!fs.isOpened()) throw CalibrationError(path + ": cannot write calibration file");
+    fs.writeComment("stereonav stereo calibration: OpenCV stereoCalibrate convention, x_right = R * x_left + T, T in metres");
+    fs << "image_width" << calib.image_width;
+    fs << "image_height" << calib.image_height;
+    fs << "K1" << mat(calib.K1.data(), 3, 3);
+    fs << "D1" << mat(calib.D1.data(), 1, static_cast<int>(calib.D1.size()));
+    fs << "K2" << mat(calib.K2.data(), 3, 3);
+    fs << "D2" << mat(calib.D2.data(), 1, static_cast<int>(calib.D2.size()));
+    fs << "R" << mat(calib.R.data(), 3, 3);
+    fs << "T" << mat(calib.T.data(), 3, 1);
+    if (calib.rms_reprojection_px >= 0.0) fs << "rms_reprojection_px" << calib.rms_reprojection_px;
+    if (calib.epipolar_error_px >= 0.0) fs << "epipolar_error_px" << calib.epipolar_error_px;
+    fs.release();
+  } catch (const cv::Exception& e) {
+    throw CalibrationError(path + ": cannot write calibration file (" + e.msg + ")");
+  }
+}
+
+}  // namespace stereonav::stereo
