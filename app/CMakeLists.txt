@@ -11,12 +11,14 @@ target_link_libraries(stereonav_io PRIVATE ZLIB::ZLIB)
 # The stereo front end (OpenCV): calibration files, rectification, disparity, and the hand-off to
 # algo's reprojection. app/stereo/*.cpp, public headers in app/stereo/include/stereonav/stereo/.
 find_package(OpenCV REQUIRED COMPONENTS core imgproc calib3d imgcodecs)
+# The fixed-buffer block matcher runs a second worker thread (older glibc needs -pthread for it).
+find_package(Threads REQUIRED)
 file(GLOB _stereo_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/stereo/*.cpp)
 add_library(stereonav_stereo STATIC ${_stereo_sources})
 add_library(stereonav::stereo ALIAS stereonav_stereo)
 target_include_directories(stereonav_stereo PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/stereo/include)
 target_include_directories(stereonav_stereo SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
-target_link_libraries(stereonav_stereo PUBLIC stereonav_algo stereonav_hal ${OpenCV_LIBS} PRIVATE stereonav_warnings)
+target_link_libraries(stereonav_stereo PUBLIC stereonav_algo stereonav_hal ${OpenCV_LIBS} Threads::Threads PRIVATE stereonav_warnings)
 
 # The binary: every app/*.cpp; each cmd_*.cpp registers its subcommand (command_registry.h).
 file(GLOB _app_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)

@@ -25,15 +25,8 @@ if(STEREONAV_CUDA_ENABLED)
     # --expt-relaxed-constexpr: std::numeric_limits<float>::quiet_NaN() in shared per-pixel code.
     $<$<COMPILE_LANGUAGE:CUDA>:--fmad=false --expt-relaxed-constexpr --extended-lambda -Xcompiler=-Wall,-Wextra
                                -Werror=all-warnings>)
-  # The disparity kernel calls algo's reproject_pixel: possible once reproject.h marks it STEREONAV_HD.
-  file(READ ${PROJECT_SOURCE_DIR}/algo/include/stereonav/algo/cloud/reproject.h _reproject_h)
-  if(_reproject_h MATCHES "STEREONAV_HD")
-    target_compile_definitions(stereonav_cuda PRIVATE STEREONAV_REPROJECT_ON_GPU=1)
-  else()
-    target_compile_definitions(stereonav_cuda PRIVATE STEREONAV_REPROJECT_ON_GPU=0)
-    message(STATUS "stereonav: reproject.h's reproject_pixel is not STEREONAV_HD: no disparity kernel")
-  endif()
-  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/algo/include/stereonav/algo/cloud/reproject.h)
+  # The disparity kernel calls algo's reproject_pixel (STEREONAV_HD in algo/cloud/reproject.h).
+  target_compile_definitions(stereonav_cuda PRIVATE STEREONAV_REPROJECT_ON_GPU=1)
   target_link_libraries(stereonav_cuda PUBLIC stereonav_algo PRIVATE CUDA::cudart_static)
   # The C++ side (orchestration) gets the project's warnings; nvcc's host pass gets them above.
   set_source_files_properties(src/gpu_pipeline.cpp src/gpu_occupancy.cpp src/device_info.cpp PROPERTIES

@@ -1,0 +1,63 @@
+// Disparity of a rectified Mono8 pair, selectable: OpenCV StereoBM, OpenCV StereoSGBM (3-way), or
+// stereonav's allocation-free block matcher (block_matcher.h, the StereoBM algorithm). The matcher
+// object and its CV_16S output are created at init and reused for every frame. OpenCV's matchers
+// allocate inside compute() on every call (counts in docs/stereo.md), which this wrapper cannot
+// prevent; kFixedBm never allocates (its speckle filter uses a buffer sized at init).
+#pragma once
+
+#include <string>
+
+#include <opencv2/calib3d.hpp>
+#include <opencv2/core.hpp>
+
+#include "stereonav/stereo/block_matcher.h"
+
+namespace stereonav::stereo {
+
+enum class MatcherKind { kBm, kSgbm3Way, kFixedBm };
+
+const char* to_string(MatcherKind kind);
+// "bm", "sgbm" or "fixed-bm"; false for anything else.
+bool parse_matcher(const std::string& text, MatcherKind* kind);
+
+struct MatcherConfig {
+  MatcherKind kind = MatcherKind::kBm;
+  int min_disparity = 0;       // pixels
+  int num_disparities = 64;    // pixels searched from min_disparity; a positive multiple of 16
+  int block_size = 0;          // odd window side, pixels; 0 = the matcher's default (BM 15, SGBM 5)
+  int uniqueness_ratio = 15;   // percent by which the best cost must beat the second best
+  int texture_threshold = 10;  // BM: minimum prefiltered texture in the window (0 = off)
+  int prefilter_cap = 31;      // clip of the prefiltered image (BM: 1..63; SGBM: derivative clip)
+  int speckle_window = 100;    // largest blob (pixels) treated as a speckle; 0 = no speckle filter
+  float speckle_range_px = 2.f;  // disparity step that splits blobs, pixels
+  int p1 = 0, p2 = 0;          // SGBM smoothness penalties; 0 = 8 * 1 * block^2 and 32 * 1 * block^2
+  int fixed_bm_threads = 2;    // kFixedBm: 1 or 2 threads (the second started at init)
+  int disp12_max_diff = 1;     // left-right consistency check, pixels; < 0 = off (not in kFixedBm)
+
+  int effective_block_size() const { return block_size > 0 ? block_size : (kind == MatcherKind::kSgbm3Way ? 5 : 15); }
+};
+
+// Empty string when valid; otherwise which field and which rule, for error messages.
+std::string validate(const MatcherConfig& config);
+
+class DisparityMatcher {
+ public:
+  static constexpr float kScale = 16.f;  // OpenCV's fixed-point disparity: value / 16 pixels
+  // Init-time: creates the OpenCV matcher and the width x height CV_16S output. Throws
+  // std::invalid_argument for an invalid config.
+  void init(const MatcherConfig& config, int width, int height);
+  // left, right: rectified Mono8 of the init size. Result in disparity() (CV_16S, 1/16 pixel,
+  // values below min_disparity * 16 = no match).
+  void compute(const cv::Mat& left, const cv::Mat& right);
+  const cv::Mat& disparity() const { return disparity_; }
+  const MatcherConfig& config() const { return config_; }
+
+ private:
+  MatcherConfig config_;
+  cv::Ptr<cv::StereoMatcher> matcher_;  // kBm, kSgbm3Way
+  BlockMatcher fixed_;                  // kFixedBm
+  cv::Mat speckle_buffer_;              // kFixedBm: cv::filterSpeckles' scratch, sized at init
+  cv::Mat disparity_;
+};
+
+}  // namespace stereonav::stereo

@@ -1,0 +1,233 @@
+// Ray casting of a box world into a rectified stereo pair: depth, disparity and textured images.
+#include "stereonav/sim/stereo_renderer.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace stereonav::sim {
+namespace {
+
+constexpr std::uint32_t kNoSurface = 0xFFFFFFFFu;
+constexpr std::uint32_t kFloorSurface = 1;
+constexpr std::uint32_t kCeilingSurface = 2;
+constexpr std::uint32_t kBoxSurfaceBase = 16;  // box i, face f (axis * 2 + max side): 16 + 8 i + f
+constexpr float kInf = std::numeric_limits<float>::infinity();
+constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
+
+// Texture octaves: lattice cells from kCoarsestCell_m down, halving each octave. 10 octaves reach
+// 0.6 mm cells, finer than a pixel of a 700 px camera at 0.4 m.
+constexpr int kOctaves = 10;
+constexpr float kCoarsestCell_m = 0.32f;
+// An octave has full weight when its cell spans >= kFullCells_px pixels and none below
+// kFadeStart_px: finer detail would alias differently in the two views.
+constexpr float kFadeStart_px = 1.5f;
+constexpr float kFullCells_px = 3.0f;
+constexpr float kContrast = 2.2f;  // gain on the octave sum around mid-grey: BM wants strong texture
+
+std::uint32_t hash3(std::uint32_t a, std::uint32_t b, std::uint32_t c) {
+  std::uint32_t h = a * 0x8DA6B343u ^ b * 0xD8163841u ^ c * 0xCB1AB31Fu;
+  h ^= h >> 16;
+  h *= 0x7FEB352Du;
+  h ^= h >> 15;
+  h *= 0x846CA68Bu;
+  h ^= h >> 16;
+  return h;
+}
+
+float lattice(std::int32_t ix, std::int32_t iy, std::uint32_t seed) {
+  return static_cast<float>(hash3(static_cast<std::uint32_t>(ix), static_cast<std::uint32_t>(iy), seed) >> 8) *
+         (1.f / 16777216.f);
+}
+
+// Value noise in [0, 1): smoothstep-interpolated lattice values, continuous across cells.
+float value_noise(float s, float t, std::uint32_t seed) {
+  const float fs = std::floor(s), ft = std::floor(t);
+  const auto is = static_cast<std::int32_t>(fs), it = static_cast<std::int32_t>(ft);
+  float a = s - fs, b = t - ft;
+  a = a * a * (3.f - 2.f * a);
+  b = b * b * (3.f - 2.f * b);
+  const float v00 = lattice(is, it, seed), v10 = lattice(is + 1, it, seed);
+  const float v01 = lattice(is, it + 1, seed), v11 = lattice(is + 1, it + 1, seed);
+  const float top = v00 + (v10 - v00) * a, bottom = v01 + (v11 - v01) * a;
+  return top + (bottom - top) * b;
+}
+
+std::uint32_t surface_seed(const Scene& scene, std::uint32_t surface) {
+  if (surface == kFloorSurface) return 0x0F100Fu;
+  if (surface == kCeilingSurface) return 0xCE111Bu;
+  const std::uint32_t box = (surface - kBoxSurfaceBase) / 8, face = (surface - kBoxSurfaceBase) % 8;
+  return hash3(scene.boxes[box].texture_seed, box, face);
+}
+
+}  // namespace
+
+Scene stereo_demo_room() {
+  Scene s;
+  s.floor_z_m = 0.f;
+  s.has_ceiling = true;
+  s.ceiling_z_m = 2.6f;
+  auto add = [&s](float x0, float y0, float z0, float x1, float y1, float z1) {
+    s.boxes[s.box_count].box.min_m = Eigen::Vector3f(x0, y0, z0);
+    s.boxes[s.box_count].box.max_m = Eigen::Vector3f(x1, y1, z1);
+    s.boxes[s.box_count].texture_seed = static_cast<std::uint32_t>(s.box_count + 1);
+    ++s.box_count;
+  };
+  add(6.0f, -3.5f, 0.f, 6.1f, 3.5f, 2.6f);   // front wall
+  add(-1.f, 3.0f, 0.f, 6.1f, 3.1f, 2.6f);    // left wall
+  add(-1.f, -3.1f, 0.f, 6.1f, -3.0f, 2.6f);  // right wall
+  add(2.5f, 0.3f, 0.f, 3.0f, 0.8f, 0.5f);    // 0.5 m cube, left of centre
+  add(3.5f, -1.0f, 0.f, 4.0f, -0.5f, 0.5f);  // 0.5 m cube, right of centre
+  add(4.5f, 1.2f, 0.f, 4.8f, 1.5f, 2.6f);    // pillar
+  add(4.0f, -2.9f, 0.f, 4.7f, -2.3f, 0.9f);  // cabinet at the right wall
+  return s;
+}
+
+Eigen::Isometry3f stereo_demo_pose() {
+  const RigidTransform t = optical_to_robot(Extrinsics{0.8f, deg_to_rad(2.f)});
+  Eigen::Isometry3f iso = Eigen::Isometry3f::Identity();
+  iso.linear() = t.R;
+  iso.translation() = t.t;
+  return iso;
+}
+
+void StereoRenderer::init(const PinholeCamera& camera) {
+  camera_ = camera;
+  ray_x_.resize(camera.width);
+  ray_y_.resize(camera.height);
+  for (std::uint32_t u = 0; u < camera.width; ++u) ray_x_[u] = (static_cast<float>(u) - camera.cx) / camera.fx;
+  for (std::uint32_t v = 0; v < camera.height; ++v) ray_y_[v] = (static_cast<float>(v) - camera.cy) / camera.fy;
+}
+
+const PinholeCamera& StereoRenderer::camera() const { return camera_; }
+
+StereoRenderer::Hit StereoRenderer::cast(const Scene& scene, const Eigen::Vector3f& o, const Eigen::Vector3f& d) const {
+  Hit h{kInf, kNoSurface};
+  if (d.z() < 0.f) {
+    const float t = (scene.floor_z_m - o.z()) / d.z();
+    if (t > 0.f) h = Hit{t, kFloorSurface};
+  } else if (scene.has_ceiling && d.z() > 0.f) {
+    const float t = (scene.ceiling_z_m - o.z()) / d.z();
+    if (t > 0.f) h = Hit{t, kCeilingSurface};
+  }
+  const std::size_t n = std::min(scene.box_count, Scene::kMaxBoxes);
+  for (std::size_t i = 0; i < n; ++i) {
+    const Box& b = scene.boxes[i].box;
+    float t_near = -kInf, t_far = h.t;
+    int face = 0;
+    bool miss = false;
+    for (int k = 0; k < 3; ++k) {
+      if (d[k] == 0.f) {
+        if (o[k] < b.min_m[k] || o[k] > b.max_m[k]) miss = true;
+        continue;
+      }
+      const float inv = 1.f / d[k];
+      float t1 = (b.min_m[k] - o[k]) * inv, t2 = (b.max_m[k] - o[k]) * inv;
+      int f = 2 * k;  // entering through the min face
+      if (t1 > t2) {
+        std::swap(t1, t2);
+        f = 2 * k + 1;
+      }
+      if (t1 > t_near) {
+        t_near = t1;
+        face = f;
+      }
+      t_far = std::min(t_far, t2);
+    }
+    // A box around the camera (t_near <= 0) is ignored, as the synthetic room does.
+    if (!miss && t_near > 0.f && t_near <= t_far && t_near < h.t) {
+      h = Hit{t_near, kBoxSurfaceBase + static_cast<std::uint32_t>(8 * i + face)};
+    }
+  }
+  if (h.surface != kNoSurface && h.t * d.norm() > scene.max_range_m) h = Hit{kInf, kNoSurface};
+  return h;
+}
+
+float StereoRenderer::texture(const Scene& scene, std::uint32_t surface, const Eigen::Vector3f& p,
+                              float depth_m) const {
+  if (surface == kNoSurface) return 0.f;
+  float s = p.x(), t = p.y();  // floor and ceiling: world x, y
+  if (surface >= kBoxSurfaceBase) {
+    const int axis = static_cast<int>((surface - kBoxSurfaceBase) % 8) / 2;
+    s = p[(axis + 1) % 3];
+    t = p[(axis + 2) % 3];
+  }
+  const std::uint32_t seed = surface_seed(scene, surface);
+  const float pixel_m = depth_m / camera_.fx;  // footprint of one pixel across the ray
+  float cell = kCoarsestCell_m, sum = 0.f, weight2 = 0.f;
+  for (int o = 0; o < kOctaves; ++o, cell *= 0.5f) {
+    const float px = cell / pixel_m;
+    // The coarsest octave always counts, so far surfaces keep some texture.
+    const float w = o == 0 ? 1.f : std::clamp((px - kFadeStart_px) / (kFullCells_px - kFadeStart_px), 0.f, 1.f);
+    if (w <= 0.f) break;  // finer octaves are smaller still
+    const float inv = 1.f / cell;
+    sum += w * (value_noise(s * inv, t * inv, seed + static_cast<std::uint32_t>(o) * 0x9E3779B9u) - 0.5f);
+    weight2 += w * w;
+  }
+  // Normalised by the octaves' combined amplitude so contrast does not drop with more octaves.
+  const float g = 127.5f + 255.f * kContrast * sum / std::sqrt(weight2);
+  return std::clamp(g, 1.f, 255.f);
+}
+
+void StereoRenderer::render_view(const Scene& scene, const Eigen::Isometry3f& world_from_optical,
+                                 hal::ImageView view) const {
+  const Eigen::Matrix3f R = world_from_optical.linear();
+  const Eigen::Vector3f o = world_from_optical.translation();
+  for (std::uint32_t v = 0; v < camera_.height; ++v) {
+    std::uint8_t* row = view.data + v * view.stride;
+    for (std::uint32_t u = 0; u < camera_.width; ++u) {
+      const Eigen::Vector3f d = R * Eigen::Vector3f(ray_x_[u], ray_y_[v], 1.f);
+      const Hit h = cast(scene, o, d);
+      const float g = h.surface == kNoSurface ? 0.f : texture(scene, h.surface, o + h.t * d, h.t);
+      row[u] = static_cast<std::uint8_t>(g + 0.5f);
+    }
+  }
+}
+
+void StereoRenderer::render_depth(const Scene& scene, const Eigen::Isometry3f& world_from_left_optical,
+                                  float* depth_m) const {
+  const Eigen::Matrix3f R = world_from_left_optical.linear();
+  const Eigen::Vector3f o = world_from_left_optical.translation();
+  for (std::uint32_t v = 0; v < camera_.height; ++v) {
+    for (std::uint32_t u = 0; u < camera_.width; ++u) {
+      const Hit h = cast(scene, o, R * Eigen::Vector3f(ray_x_[u], ray_y_[v], 1.f));
+      depth_m[static_cast<std::size_t>(v) * camera_.width + u] = h.surface == kNoSurface ? kNaN : h.t;
+    }
+  }
+}
+
+void StereoRenderer::render_pair(const Scene& scene, const Eigen::Isometry3f& world_from_left_optical,
+                                 hal::ImageView left, hal::ImageView right) const {
+  auto fits = [this](const hal::ImageView& im) {
+    return im.data != nullptr && im.format == hal::PixelFormat::kMono8 &&
+           im.width == static_cast<int>(camera_.width) && im.height == static_cast<int>(camera_.height) &&
+           im.stride >= camera_.width;
+  };
+  if (!fits(left) || !fits(right)) return;
+  render_view(scene, world_from_left_optical, left);
+  Eigen::Isometry3f world_from_right = world_from_left_optical;
+  world_from_right.translation() += world_from_left_optical.linear() * Eigen::Vector3f(camera_.baseline_m, 0.f, 0.f);
+  render_view(scene, world_from_right, right);
+}
+
+void StereoRenderer::render_disparity(const Scene& scene, const Eigen::Isometry3f& world_from_left_optical,
+                                      hal::ImageView disparity, float scale) const {
+  if (disparity.data == nullptr || disparity.format != hal::PixelFormat::kDisparity16 ||
+      disparity.width != static_cast<int>(camera_.width) || disparity.height != static_cast<int>(camera_.height) ||
+      disparity.stride < 2u * camera_.width || !(scale > 0.f)) {
+    return;
+  }
+  const Eigen::Matrix3f R = world_from_left_optical.linear();
+  const Eigen::Vector3f o = world_from_left_optical.translation();
+  const float fbs = camera_.fx * camera_.baseline_m * scale;
+  for (std::uint32_t v = 0; v < camera_.height; ++v) {
+    auto* row = reinterpret_cast<std::uint16_t*>(disparity.data + v * disparity.stride);
+    for (std::uint32_t u = 0; u < camera_.width; ++u) {
+      const Hit h = cast(scene, o, R * Eigen::Vector3f(ray_x_[u], ray_y_[v], 1.f));
+      const float d = h.surface == kNoSurface ? 0.f : std::min(fbs / h.t + 0.5f, 65535.f);
+      row[u] = static_cast<std::uint16_t>(d);
+    }
+  }
+}
+
+}  // namespace stereonav::sim

@@ -1,0 +1,38 @@
+// A synthetic stereo scene of known geometry for the stereo front-end tests: a closed room with
+// boxes, rendered by sim::StereoRenderer as an exactly rectified 1280x720 pair, plus the matching
+// camera's depth truth. The matching calibration is in stereo_test_calibration.h.
+#pragma once
+
+#include <Eigen/Geometry>
+#include <cstddef>
+#include <vector>
+
+#include "stereonav/hal/camera.h"
+#include "stereonav/sim/stereo_renderer.h"
+
+namespace stereonav::test {
+
+inline sim::Scene stereo_test_room() { return sim::stereo_demo_room(); }
+inline Eigen::Isometry3f stereo_test_pose() { return sim::stereo_demo_pose(); }
+
+// A rendered pair with its truth (depth per left pixel, NaN = nothing hit).
+struct RenderedPair {
+  hal::ImageBuffer left, right;
+  std::vector<float> depth;
+};
+
+inline RenderedPair render_test_pair(const sim::PinholeCamera& cam, const sim::Scene& scene = stereo_test_room(),
+                                     const Eigen::Isometry3f& pose = stereo_test_pose()) {
+  sim::StereoRenderer r;
+  r.init(cam);
+  RenderedPair p;
+  const int w = static_cast<int>(cam.width), h = static_cast<int>(cam.height);
+  p.left.allocate(w, h, hal::PixelFormat::kMono8);
+  p.right.allocate(w, h, hal::PixelFormat::kMono8);
+  p.depth.assign(static_cast<std::size_t>(w) * h, 0.f);
+  r.render_pair(scene, pose, p.left.view(), p.right.view());
+  r.render_depth(scene, pose, p.depth.data());
+  return p;
+}
+
+}  // namespace stereonav::test
