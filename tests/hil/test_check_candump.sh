@@ -1,0 +1,71 @@
+#!/usr/bin/env bash
+# The candump checker must reject what it is there to catch: hand-written logs, one fault each.
+#   test_check_candump.sh PATH/TO/hil-check-candump WORKDIR
+set -uo pipefail
+checker="$1"; dir="$2"; mkdir -p "$dir"; failures=0
+# float32 little-endian payloads of the velocities used below
+ramp=(00000000 0AD7A33C 0AD7233D 8FC2753D 0AD7A33D CDCCCC3D 8FC2F53D 295C0F3E 0AD7233E EC51383E CDCC4C3E AE47613E 8FC2753E B81E853E 295C8F3E 9A99993E)
+steep=(00000000 AF25643D AF25E43D 431C2B3E AF25643E 8D978E3E 431CAB3E F9A0C73E AF25E43E 3255003F 8D970E3F E8D91C3F 431C2B3F 9E5E393F F9A0473F 54E3553F)  # 0.0557 per step: 2x accel
+half=0000003F two=00000040 nan=0000C07F
+
+# A good log: both nodes put in velocity control and closed loop, heartbeats in state 8, then a
+# ramp of Set_Input_Vel at 50 Hz (0.02 turns/s per 20 ms). $1: heartbeats until (ms after 10 s);
+# $2: the name of the ramp array (default ramp).
+good_log() {
+  local hb_until="$1" t
+  local -n r="${2:-ramp}"
+  echo "(10.000000) vcan0 00B#0200000002000000"; echo "(10.000100) vcan0 02B#0200000002000000"
+  echo "(10.000200) vcan0 007#08000000";         echo "(10.000300) vcan0 027#08000000"
+  for i in $(seq 0 20); do
+    t=$(printf '%d.%06d' $((10 + (i * 100000) / 1000000)) $(((i * 100000) % 1000000)))
+    if (( i * 100 <= hb_until )); then
+      echo "($t) vcan0 001#0000000008000000"; echo "($t) vcan0 021#0000000008000000"
+    fi
+  done
+  for i in $(seq 0 15); do
+    t=$(printf '10.%06d' $((50000 + i * 20000)))
+    echo "($t) vcan0 00D#${r[$i]}00000000"; echo "($t) vcan0 02D#${r[$i]}00000000"
+  done
+}
+expect() {  # expect NAME pass|FAIL-LINE LOG-FILE ARGS...
+  local name="$1" want="$2" log="$3"; shift 3
+  out="$("$checker" "$log" --nodes 0,1 "$@")"; rc=$?
+  if [[ "$want" == pass ]]; then
+    [[ $rc -eq 0 ]] && echo "PASS $name" || { echo "FAIL $name: checker rejected a good log"; echo "$out"; failures=$((failures+1)); }
+  else
+    if [[ $rc -ne 0 ]] && grep -q "^FAIL $want" <<<"$out"; then echo "PASS $name"
+    else echo "FAIL $name: expected 'FAIL $want'"; echo "$out"; failures=$((failures+1)); fi
+  fi
+}
+limits=(--vmax 1.39 --accel 1.39 --rate-hz 50)
+good_log 2000 | sort -s -k1,1 >"$dir/good.candump"
+expect good_log_passes pass "$dir/good.candump" "${limits[@]}"
+sed 's/^\(.10\.150000. vcan0 00D#\)[0-9A-F]\{8\}/\1'"$nan"'/' "$dir/good.candump" >"$dir/nan.candump"
+expect nan_setpoint node0_setpoints_finite "$dir/nan.candump" "${limits[@]}"
+sed 's/^\(.10\.150000. vcan0 02D#\)[0-9A-F]\{8\}/\1'"$half"'/' "$dir/good.candump" >"$dir/jump.candump"
+expect setpoint_jump node1_setpoints_within_accel "$dir/jump.candump" "${limits[@]}"
+sed 's/^\(.10\.250000. vcan0 00D#\)[0-9A-F]\{8\}/\1'"$two"'/' "$dir/good.candump" >"$dir/fast.candump"
+expect over_vmax node0_setpoints_within_vmax "$dir/fast.candump" "${limits[@]}"
+good_log 2000 steep | sort -s -k1,1 >"$dir/steep.candump"   # each step within the step slack
+expect ramp_twice_accel node0_ramp_within_accel "$dir/steep.candump" "${limits[@]}"
+grep -v ' 007#' "$dir/good.candump" >"$dir/no_closed_loop.candump"
+expect no_closed_loop_request node0_closed_loop_requested "$dir/no_closed_loop.candump" "${limits[@]}"
+sed 's/^\((10\.0[0-9]*) vcan0 021#\)00000000080/\100000000010/' "$dir/good.candump" >"$dir/early.candump"
+expect motion_before_closed_loop node1_moves_only_after_closed_loop "$dir/early.candump" "${limits[@]}"
+awk '/ 00D#/ { if (c++ % 2) next } { print }' "$dir/good.candump" >"$dir/slow.candump"
+expect setpoints_below_rate node0_setpoints_at_control_rate "$dir/slow.candump" "${limits[@]}"
+good_log 0 | sort -s -k1,1 >"$dir/lost.candump"   # heartbeats stop at 10.0 s; ramp goes on to 10.35 s
+echo "(11.000000) vcan0 00D#0000000000000000" >>"$dir/lost.candump"
+expect motion_after_heartbeat_loss no_motion_after_heartbeat_loss "$dir/lost.candump" "${limits[@]}" --silence-ms 100
+expect motion_within_timeout_is_fine pass "$dir/lost.candump" "${limits[@]}" --silence-ms 350
+# A garbage window: nonsense inside it (a NaN setpoint, a random frame on the markers' id) is left
+# out; the same NaN after the end marker is not.
+window() {
+  { cat "$dir/good.candump"; echo "(10.095000) vcan0 7FF#48494C4742454731"; echo "(10.096000) vcan0 7FF#B982B353F1"
+    echo "(10.097000) vcan0 00D#${nan}00000000"; echo "(10.098000) vcan0 7FF#48494C47454E4431"; echo "$1"; } | sort -s -k1,1
+}
+window "" >"$dir/window.candump"
+expect garbage_inside_window_ignored pass "$dir/window.candump" "${limits[@]}" --window-id 7FF
+window "(10.099000) vcan0 00D#${nan}00000000" >"$dir/after_window.candump"
+expect nan_after_window node0_setpoints_finite "$dir/after_window.candump" "${limits[@]}" --window-id 7FF
+exit $((failures > 0))

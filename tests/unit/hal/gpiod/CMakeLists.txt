@@ -1,0 +1,1 @@
+stereonav_unit_test(test_gpiod_lines SOURCES test_gpiod_lines.cpp LIBS stereonav_hal_gpiod)

@@ -1,0 +1,2 @@
+stereonav_unit_test(test_socketcan_frames SOURCES test_socketcan_frames.cpp LIBS stereonav_hal_socketcan)
+stereonav_unit_test(test_socketcan_bus SOURCES test_socketcan_bus.cpp LIBS stereonav_hal_socketcan)
