@@ -25,16 +25,11 @@ build-debug: deps
 	cmake --preset host-debug
 	cmake --build --preset host-debug -j $(JOBS)
 
-# Until the simulator lands, the embedded default is the core pipeline on a synthetic stereo room,
-# then planning on a synthetic building floor plan (picture in $(DEMO_DIR)/plan.png).
+# The embedded default: the simulator board, closed loop, on the default scenario (docs/simulator.md):
+# start to goal around obstacles, an obstacle appears mid-run, the robot is pushed off its path once.
 demo: build
 	@mkdir -p $(DEMO_DIR)
-	$(RELEASE)/app/stereonav synth --out $(DEMO_DIR)/room.pcd
-	$(RELEASE)/app/stereonav process --pcd $(DEMO_DIR)/room.pcd --camera-height 0.8 --camera-pitch 12 --repeat 20
-	$(RELEASE)/app/stereonav process --pcd $(DEMO_DIR)/room.pcd --camera-height 0.8 --camera-pitch 12 --repeat 20 --json
-	$(RELEASE)/app/stereonav synth-map --out $(DEMO_DIR)/floor.yaml
-	$(RELEASE)/app/stereonav plan --map $(DEMO_DIR)/floor.yaml --start 1.5,1.5 --goal 48.5,83.5 --repeat 5 \
-	  --png $(DEMO_DIR)/plan.png
+	$(RELEASE)/app/stereonav run --board sim --scenario default --out $(DEMO_DIR)
 
 test-release: build
 	ctest --preset host-release -j $(JOBS)

@@ -1,0 +1,104 @@
+// `stereonav run`: the main job on a board — camera in, velocity setpoints out — with the simulator
+// as the embedded default board. Validates the board file, the config and the scenario before
+// anything is driven; docs/app.md and docs/config.md describe it.
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "cli_args.h"
+#include "command_registry.h"
+#include "run_compose_hw.h"
+#include "run_compose_sim.h"
+#include "run_config.h"
+#include "run_loop.h"
+#include "run_scenario_file.h"
+
+namespace stereonav::app {
+namespace {
+
+constexpr const char* kHelp =
+    "usage: stereonav run --board NAME [--config FILE] [--scenario NAME|FILE] [--goal X,Y] [--out DIR]\n"
+    "  --board NAME       a board (board/<name>/board.yaml, compiled in) or a board file; `sim` is the simulator\n"
+    "  --config FILE      run config (docs/config.md); validated before anything moves\n"
+    "  --scenario S       sim board: a bundled scenario (default, corridor, ...) or a scenario file\n"
+    "  --goal X,Y         goal in map coordinates (metres), overrides the config's and the scenario's\n"
+    "  --out DIR          where summary.json, map.yaml/.pgm and run.png go (default: no files)\n"
+    "  --list-scenarios   print the bundled scenarios and exit\n"
+    "Exit status: 0 the run ended normally (goal reached, closest reachable point reached, or SIGINT/SIGTERM);\n"
+    "1 bad config / board / scenario or a start failure (nothing driven); 2 usage error; 3 the run ended\n"
+    "without reaching (time limit, FAULT).\n";
+
+}  // namespace
+
+int cmd_run(int argc, char** argv) {
+  const std::vector<OptionSpec> specs = {{"help", false},     {"board", true}, {"config", true},
+                                         {"scenario", true},  {"goal", true},  {"out", true},
+                                         {"list-scenarios", false}};
+  CliArgs args(argc, argv, 2, specs);
+  if (args.has("help")) {
+    std::fputs(kHelp, stdout);
+    return 0;
+  }
+  if (args.has("list-scenarios")) {
+    for (const std::string& n : embedded_scenarios()) std::printf("%s\n", n.c_str());
+    return 0;
+  }
+  const auto board_name = args.str("board");
+  if (!board_name) throw UsageError("--board NAME is required (e.g. --board sim)");
+  try {
+    const BoardConfig board = load_board(*board_name);
+    RunConfig config = args.has("config") ? load_run_config(*args.str("config")) : RunConfig{};
+    if (const auto goal = args.str("goal")) {
+      const std::size_t comma = goal->find(',');
+      char* end1 = nullptr;
+      char* end2 = nullptr;
+      const std::string a = goal->substr(0, comma), b = comma == std::string::npos ? "" : goal->substr(comma + 1);
+      const double x = std::strtod(a.c_str(), &end1), y = std::strtod(b.c_str(), &end2);
+      if (comma == std::string::npos || a.empty() || b.empty() || *end1 != '\0' || *end2 != '\0' || !std::isfinite(x) ||
+          !std::isfinite(y)) {
+        throw UsageError("--goal wants X,Y in metres, got '" + *goal + "'");
+      }
+      config.has_goal = true;
+      config.goal_x_m = x;
+      config.goal_y_m = y;
+    }
+    const std::string out_dir = args.str_or("out", "");
+    const bool is_sim = board.camera_uri == "sim:";
+    if (!is_sim && args.has("scenario")) throw UsageError("--scenario is for the simulator board only");
+
+    RunPorts ports;
+    std::shared_ptr<SimBoard> sim_board;
+    std::shared_ptr<HardwareBoard> hw_board;
+    if (is_sim) {
+      const sim::Scenario scenario = load_scenario(args.str_or("scenario", "default"));
+      sim_board = compose_sim_board(board, config, scenario, &ports);
+    } else {
+      hw_board = compose_hardware_board(board, config, &ports);
+    }
+    RunLoop loop(board, config, ports, out_dir);
+    const RunResult r = loop.run();
+    std::printf("\nstereonav run: %s on board %s%s%s: %s\n", r.reached ? "goal reached" : "goal not reached",
+                board.name.c_str(), ports.scenario_name.empty() ? "" : ", scenario ", ports.scenario_name.c_str(),
+                r.reason.c_str());
+    if (!out_dir.empty()) {
+      const std::filesystem::path d(out_dir);
+      std::printf("  summary: %s\n", (d / "summary.json").string().c_str());
+      std::printf("  picture: %s\n", (d / "run.png").string().c_str());
+      if (config.map_save) std::printf("  map:     %s (+ map.pgm)\n", (d / "map.yaml").string().c_str());
+    }
+    return r.exit_code;
+  } catch (const ConfigError& e) {
+    std::fprintf(stderr, "stereonav run: %s\nnothing was driven.\n", e.what());
+    return 1;
+  } catch (const io::yaml::YamlError& e) {
+    std::fprintf(stderr, "stereonav run: %s\nnothing was driven.\n", e.what());
+    return 1;
+  }
+}
+
+}  // namespace stereonav::app
+
+STEREONAV_COMMAND("run", "run the robot on a board (camera in, setpoints out); the simulator is --board sim",
+                  stereonav::app::cmd_run)

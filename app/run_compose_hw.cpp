@@ -1,0 +1,109 @@
+// Real-hardware composition root. The CAN and GPIO backends are separate libraries that a build
+// may lack (no libgpiod on a host): their headers are on the include path exactly when their
+// library is linked into the binary, so __has_include tells which ones this build has.
+#include "run_compose_hw.h"
+
+#include <cmath>
+#include <string>
+
+#include "stereonav/hal/motor/canopen_drive.h"
+#include "stereonav/hal/motor/odrive_drive.h"
+#if __has_include("stereonav/hal/socketcan/socketcan_bus.h")
+#include "stereonav/hal/socketcan/socketcan_bus.h"
+#define STEREONAV_RUN_HAVE_SOCKETCAN 1
+#endif
+#if __has_include("stereonav/hal/gpiod/gpiod_lines.h")
+#include "stereonav/hal/gpiod/gpiod_lines.h"
+#define STEREONAV_RUN_HAVE_GPIOD 1
+#endif
+
+namespace stereonav::app {
+
+class HardwareBoard {
+ public:
+  hal::SteadyClock clock;
+  std::unique_ptr<hal::StereoCamera> camera;
+#ifdef STEREONAV_RUN_HAVE_SOCKETCAN
+  std::unique_ptr<hal::SocketCanBus> bus;
+#endif
+  std::unique_ptr<hal::WheelDrive> drive;
+#ifdef STEREONAV_RUN_HAVE_GPIOD
+  hal::GpiodDigitalInput estop;
+#endif
+};
+
+std::shared_ptr<HardwareBoard> compose_hardware_board(const BoardConfig& board, const RunConfig& config,
+                                                      RunPorts* ports) {
+  const std::string who = "board " + board.name + ": ";
+  auto hw = std::make_shared<HardwareBoard>();
+  // Order: everything that can be refused is checked before the controllers are touched.
+  if (board.camera_calibration.empty()) throw ConfigError(who + "'camera.calibration' is required for a real camera");
+  try {
+    ports->calibration = stereo::load_calibration(board.camera_calibration);
+  } catch (const stereo::CalibrationError& e) {
+    throw ConfigError(who + e.what());
+  }
+  ports->has_calibration = true;
+  const stereo::StereoCalibration& cal = ports->calibration;
+  ports->reproject.f_px = static_cast<float>(cal.K1[0]);
+  ports->reproject.cx_px = static_cast<float>(cal.K1[2]);
+  ports->reproject.cy_px = static_cast<float>(cal.K1[5]);
+  ports->reproject.baseline_m = static_cast<float>(cal.baseline_m());
+  ports->reproject.min_depth_m = 0.1f;
+  ports->reproject.max_depth_m = 20.f;
+
+  std::string error;
+  hw->camera = hal::make_camera(board.camera_uri, hal::CameraOptions{}, &error);
+  if (!hw->camera) throw ConfigError(who + "camera: " + error);
+
+  hal::CanBus* bus_ptr = nullptr;
+#ifdef STEREONAV_RUN_HAVE_SOCKETCAN
+  hw->bus = std::make_unique<hal::SocketCanBus>(hw->clock);
+  if (!hw->bus->open(board.can_interface.c_str())) throw ConfigError(who + "CAN: " + hw->bus->error());
+  bus_ptr = hw->bus.get();
+#endif
+  if (bus_ptr == nullptr) throw ConfigError(who + "CAN: this build has no SocketCAN backend (hal/socketcan)");
+  hal::CanBus& bus = *bus_ptr;
+  if (board.can_protocol == "odrive") {
+    hal::OdriveConfig oc;
+    oc.node_id[0] = static_cast<std::uint8_t>(board.node_id_left);
+    oc.node_id[1] = static_cast<std::uint8_t>(board.node_id_right);
+    if (const char* bad = hal::validate(oc)) throw ConfigError(who + "ODrive: " + bad);
+    hw->drive = std::make_unique<hal::OdriveDrive>(bus, oc);
+  } else {
+    hal::CanopenConfig cc;
+    cc.node_id[0] = static_cast<std::uint8_t>(board.node_id_left);
+    cc.node_id[1] = static_cast<std::uint8_t>(board.node_id_right);
+    if (const char* bad = hal::validate(cc)) throw ConfigError(who + "CANopen: " + bad);
+    hw->drive = std::make_unique<hal::CanopenDrive>(bus, cc);
+  }
+
+  if (!board.estop_chip.empty() && board.estop_line >= 0) {
+#ifdef STEREONAV_RUN_HAVE_GPIOD
+    hal::GpioLineConfig gc;
+    gc.chip = board.estop_chip.c_str();
+    gc.offset = static_cast<unsigned>(board.estop_line);
+    gc.active_low = board.estop_active_low;
+    if (!hw->estop.open(gc)) throw ConfigError(who + "e-stop: " + hw->estop.error());
+    ports->estop = &hw->estop;
+#else
+    throw ConfigError(who + "e-stop line configured but this build has no libgpiod backend (hal/gpiod)");
+#endif
+  }
+
+  ports->clock = &hw->clock;
+  ports->simulated_time = false;
+  ports->camera = hw->camera.get();
+  ports->drive = hw->drive.get();
+  ports->bus = &bus;
+  ports->pose = nullptr;  // wheel odometry
+  ports->sim = nullptr;
+  ports->board_name = board.name;
+  if (config.map_width_m <= 0.0 && config.map_load.empty()) {
+    ports->map_min_x_m = ports->map_min_y_m = -20.f;
+    ports->map_max_x_m = ports->map_max_y_m = 20.f;
+  }
+  return hw;
+}
+
+}  // namespace stereonav::app

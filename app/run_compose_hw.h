@@ -1,0 +1,19 @@
+// The composition root of the real-hardware boards (board/jetson-*/board.yaml): camera by URI
+// (hal::make_camera), the CAN bus (SocketCAN), the motor driver the board names (ODrive / CANopen),
+// the e-stop line (libgpiod), wheel odometry as the pose source, SteadyClock. Whatever is missing
+// from this build, or fails to open, is refused at start with a message: nothing is driven.
+#pragma once
+
+#include <memory>
+
+#include "run_config.h"
+#include "run_loop.h"
+
+namespace stereonav::app {
+
+class HardwareBoard;
+
+// Throws ConfigError naming what is missing or failed.
+std::shared_ptr<HardwareBoard> compose_hardware_board(const BoardConfig& board, const RunConfig& config, RunPorts* ports);
+
+}  // namespace stereonav::app

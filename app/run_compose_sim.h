@@ -1,0 +1,22 @@
+// The composition root of the simulator board (board/sim): the scenario's world, the simulated
+// body, a SimCamera on simulated time, and the drive side exactly as on a robot — the real
+// OdriveDrive driver on a CAN bus (the in-process FakeCanNetwork) talking to a SimOdrive, the
+// simulated controller, whose axis speeds turn the simulated wheels. The e-stop is a fake GPIO line
+// that the scenario's events assert. Init time: allocates.
+#pragma once
+
+#include <memory>
+
+#include "run_config.h"
+#include "run_loop.h"
+#include "stereonav/sim/scenario.h"
+
+namespace stereonav::app {
+
+class SimBoard;
+
+// Builds the board and fills `ports`; the returned object owns everything the ports point at.
+std::shared_ptr<SimBoard> compose_sim_board(const BoardConfig& board, const RunConfig& config,
+                                            const sim::Scenario& scenario, RunPorts* ports);
+
+}  // namespace stereonav::app

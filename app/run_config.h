@@ -1,0 +1,89 @@
+// `stereonav run`: the board description (board/<name>/board.yaml: the wiring as data) and the
+// run config (--config FILE), both validated at start; docs/config.md is the schema.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "run_schema.h"
+
+namespace stereonav::app {
+
+// One board's wiring and geometry.
+struct BoardConfig {
+  std::string name;
+  std::string description;
+  std::string camera_uri = "sim:";  // sim: | replay:DIR | gige:NAME | uvc:VID:PID
+  std::string camera_calibration;   // stereo calibration file (real cameras), resolved against the board file
+  // Camera on the robot (robot frame: x forward, y left, z up; origin on the floor).
+  float camera_height_m = 0.5f, camera_pitch_deg = 15.f, camera_roll_deg = 0.f, camera_yaw_deg = 0.f;
+  float camera_x_m = 0.f, camera_y_m = 0.f;
+  std::string can_interface = "sim";  // sim: the in-process bus; else a SocketCAN interface (can0, vcan0)
+  std::string can_protocol = "odrive";  // odrive | canopen
+  int node_id_left = 0, node_id_right = 1;
+  std::string estop_chip;  // "" = no e-stop line (sim: the scripted e-stop)
+  int estop_line = -1;
+  bool estop_active_low = true;
+  std::string led_chip;
+  int led_line = -1;
+  float robot_radius_m = 0.25f, robot_height_m = 0.6f, track_m = 0.40f, wheel_radius_m = 0.08f;
+  float gear_ratio = 1.f;        // motor turns per wheel turn
+  int direction_left = 1, direction_right = 1;  // +1 / -1: axis sign for forward motion
+  float v_max_mps = 0.5f, omega_max_radps = 1.0f, acc_lin_mps2 = 0.5f, acc_ang_radps2 = 1.5f;
+};
+
+// The run config: everything a deployment may tune. Defaults are the board's where it has one.
+struct RunConfig {
+  // camera
+  std::string camera_mode = "disparity";  // sim only: disparity | pair
+  int camera_width = 320, camera_height = 240;
+  double camera_fps = 10.0;
+  double camera_hfov_deg = 90.0;
+  int max_frame_age_ms = 200;
+  int resume_frames = 3;
+  // control
+  double rate_hz = 10.0;
+  double v_max_mps = 0.0, omega_max_radps = 0.0, acc_lin_mps2 = 0.0, acc_ang_radps2 = 0.0;  // 0: board's
+  double wait_camera_s = 5.0, wait_controllers_s = 5.0;
+  // map
+  double resolution_m = 0.1;
+  double map_width_m = 0.0, map_height_m = 0.0, map_origin_x_m = 0.0, map_origin_y_m = 0.0;  // 0 size: scenario's
+  std::string map_load;   // a recorded map (ROS YAML) to start from
+  bool map_save = true;   // save the recorded map at exit (into --out)
+  // planner
+  double min_passage_width_m = 0.7, drift_margin_m = 0.05, inflation_m = 0.5;
+  bool allow_unknown = true;
+  // goal
+  bool has_goal = false;
+  double goal_x_m = 0.0, goal_y_m = 0.0;
+  std::string goal_file;    // watched: "X Y" on its last line; re-read when it changes
+  std::string goal_socket;  // Unix datagram socket: each datagram "X Y"
+  // run
+  double time_limit_s = 0.0;  // sim: 0 = the scenario's; real boards: 0 = until a signal
+  bool abort_on_allocation = false;
+  double progress_period_s = 1.0;
+  double counters_period_s = 10.0;
+  bool progress = true;
+  std::string source = "(defaults)";
+};
+
+// Reads and validates; throws ConfigError naming the key. Relative file names (map.load,
+// goal.file) are resolved against the config file's directory; a missing map file is an error.
+RunConfig load_run_config(const std::string& path);
+RunConfig parse_run_config(const io::yaml::Node& root, const std::string& base_dir);
+
+// Board files: board/<name>/board.yaml. Looked up by name among the boards compiled into the
+// binary, then <exe dir>/../share/stereonav/board/<name>/board.yaml, then as a path.
+BoardConfig load_board(const std::string& name_or_path);
+BoardConfig parse_board(const io::yaml::Node& root, const std::string& base_dir);
+
+// Text of a file compiled into the binary ("board/sim/board.yaml", "board/sim/scenarios/x.yaml");
+// nullptr when there is none by that name.
+const char* embedded_file(const std::string& repo_path);
+// The bundled scenario names, sorted.
+std::vector<std::string> embedded_scenarios();
+// The executable's directory ("" when unknown).
+std::string exe_dir();
+
+}  // namespace stereonav::app

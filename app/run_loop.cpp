@@ -1,0 +1,869 @@
+// The `stereonav run` main loop: init (every buffer sized), then one fixed-rate cycle after the
+// other: controllers polled, camera grabbed, frame -> cloud -> core pipeline -> occupancy grid,
+// goals taken, navigator stepped, the safety gate applied, setpoints sent; the state machine and
+// its log; progress and counters; outputs at the end. docs/app.md describes it for users.
+#include "run_loop.h"
+
+#include <fcntl.h>
+#include <sys/socket.h>
+#include <sys/stat.h>
+#include <sys/un.h>
+#include <time.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cmath>
+#include <csignal>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+
+#include "run_outputs.h"
+#include "stereonav/hal/alloc_guard.h"
+#include "stereonav/io/ros_map.h"
+#include "stereonav/stereo/stereo_pipeline.h"
+
+namespace stereonav::app {
+
+namespace fs = std::filesystem;
+
+const char* to_string(RunState s) {
+  switch (s) {
+    case RunState::kInit: return "INIT";
+    case RunState::kWaitCamera: return "WAIT_CAMERA";
+    case RunState::kWaitControllers: return "WAIT_CONTROLLERS";
+    case RunState::kRunning: return "RUNNING";
+    case RunState::kHold: return "HOLD";
+    case RunState::kFault: return "FAULT";
+  }
+  return "UNKNOWN";
+}
+
+namespace {
+
+volatile std::sig_atomic_t g_stop_signal = 0;
+
+extern "C" void on_stop_signal(int sig) { g_stop_signal = sig; }
+
+constexpr std::size_t kMaxStateChanges = 1024;
+constexpr double kPi = 3.14159265358979323846;
+
+// Why the robot is held, coarse enough that a change is an event worth a log line.
+enum class HoldCause : std::uint8_t {
+  kNone, kStarting, kStale, kCollecting, kEstop, kEstopLatched, kDriveNotReady, kDriveLost, kBusOff,
+  kRecovering, kInvalid, kMap, kNoGoal, kGoalReached, kClosestReachable, kNoPath, kDriveFault,
+};
+
+// Goal text: "X Y" or "X,Y" (metres, map frame), "rearm", "cancel". Returns 1 for a goal, 2 rearm,
+// 3 cancel, 0 for anything else. No allocation (strtod on a stack buffer).
+int parse_goal_text(const char* text, float* x, float* y) {
+  while (*text == ' ' || *text == '\t' || *text == '\n' || *text == '\r') ++text;
+  if (std::strncmp(text, "rearm", 5) == 0) return 2;
+  if (std::strncmp(text, "cancel", 6) == 0) return 3;
+  char* end = nullptr;
+  const double a = std::strtod(text, &end);
+  if (end == text) return 0;
+  while (*end == ' ' || *end == ',' || *end == '\t') ++end;
+  char* end2 = nullptr;
+  const double b = std::strtod(end, &end2);
+  if (end2 == end || !std::isfinite(a) || !std::isfinite(b)) return 0;
+  *x = static_cast<float>(a);
+  *y = static_cast<float>(b);
+  return 1;
+}
+
+control::DriveStatus drive_status(hal::DriveState s) {
+  switch (s) {
+    case hal::DriveState::kReady: return control::DriveStatus::kReady;
+    case hal::DriveState::kLost: return control::DriveStatus::kLost;
+    case hal::DriveState::kFault: return control::DriveStatus::kFault;
+    default: return control::DriveStatus::kNotReady;
+  }
+}
+
+}  // namespace
+
+struct RunLoop::Impl {
+  BoardConfig board;
+  RunConfig cfg;
+  RunPorts ports;
+  std::string out_dir;
+
+  std::int64_t period_ns = 100000000;
+  double period_s = 0.1;
+  hal::SteadyClock wall;
+
+  // Camera and perception buffers.
+  hal::ImageBuffer left, right, disparity;
+  hal::StereoFrame frame;
+  PointCloud cloud;
+  std::unique_ptr<stereo::StereoPipeline> stereo_front;  // stereo-pair cameras only
+  RigidTransform sensor_to_robot;
+  std::unique_ptr<CorePipeline> pipeline;
+  std::unique_ptr<map::OccupancyGrid> grid;
+  map::StateGrid states;
+  bool map_dirty = true;
+  std::unique_ptr<plan::Navigator> nav;
+  plan::NavigatorStatus nav_status;
+
+  // Control.
+  control::DiffDriveConfig kin_cfg;
+  std::unique_ptr<control::DiffDriveKinematics> kin;
+  std::unique_ptr<control::SetpointGate> gate;
+  control::GateConfig gate_cfg;
+  std::unique_ptr<control::WheelOdometry> odom;
+  std::int64_t odom_stamp_ns = -1;
+  map::Twist2 last_cmd;
+
+  // Goal.
+  bool has_goal = false;
+  float goal_x = 0.f, goal_y = 0.f;
+  int goal_socket_fd = -1;
+  struct timespec goal_file_mtime = {0, 0};
+  std::int64_t next_goal_check_ns = 0;
+
+  // State machine and log.
+  RunState state = RunState::kInit;
+  HoldCause cause = HoldCause::kStarting;
+  std::vector<StateChange> changes;
+  std::uint64_t changes_dropped = 0;
+  std::int64_t state_since_ns = 0;
+  std::int64_t t0_ns = 0;
+  std::int64_t t0_wall_ns = 0;
+
+  // Frame bookkeeping.
+  bool have_frame = false;
+  std::int64_t frame_stamp_ns = 0;
+  std::uint64_t frame_seq = 0;
+  std::int64_t last_integrate_ns = 0;
+
+  // Counters.
+  std::uint64_t cycles = 0, frames = 0, frame_timeouts = 0, frames_incomplete = 0, frames_degraded = 0;
+  std::uint64_t overruns = 0, trajectory_dropped = 0, setpoints = 0;
+  std::uint32_t prior_cells = 0;
+  double driven_m = 0.0;
+  map::Pose2 prev_pose;
+  bool have_prev_pose = false;
+  std::vector<map::Pose2> trajectory;
+  std::int64_t next_progress_ns = 0, next_counters_ns = 0;
+  std::uint64_t alloc_at_loop_start = 0;
+  std::uint64_t heap_after_init = 0;
+  std::int64_t no_path_since_ns = -1, next_goal_retry_ns = 0;
+
+  // End.
+  bool finished = false;
+  bool reached = false;
+  char end_reason[256] = {};  // no std::string: it is set inside the allocation-free loop
+  int exit_code = 0;
+  char text[256] = {};
+
+  double seconds(std::int64_t now_ns) const { return static_cast<double>(now_ns - t0_ns) * 1e-9; }
+
+  void log_line(const char* line) {
+    std::fputs(line, stdout);
+    std::fputc('\n', stdout);
+  }
+
+  void enter(RunState to, std::int64_t now_ns, const char* reason) {
+    StateChange c;
+    c.t_s = seconds(now_ns);
+    c.from = state;
+    c.to = to;
+    std::size_t n = 0;  // `reason` may be `text`: copy by hand, no overlapping snprintf
+    while (reason[n] != '\0' && n + 1 < sizeof c.reason) {
+      c.reason[n] = reason[n];
+      ++n;
+    }
+    c.reason[n] = '\0';
+    if (changes.size() < changes.capacity()) {
+      changes.push_back(c);
+    } else {
+      ++changes_dropped;
+    }
+    char line[384];
+    std::snprintf(line, sizeof line, "state %s -> %s at t=%.2fs: %s", to_string(state), to_string(to), c.t_s, c.reason);
+    log_line(line);
+    state = to;
+    state_since_ns = now_ns;
+  }
+
+  map::Pose2 pose() const {
+    if (ports.pose != nullptr) return ports.pose->pose();
+    const map::Pose2 o = odom->pose().as_pose2();
+    // Odometry starts at the configured start pose in the map frame.
+    const float c = std::cos(ports.start_yaw_rad), s = std::sin(ports.start_yaw_rad);
+    return {ports.start_x_m + c * o.x_m - s * o.y_m, ports.start_y_m + s * o.x_m + c * o.y_m,
+            static_cast<float>(std::remainder(static_cast<double>(o.yaw_rad + ports.start_yaw_rad), 2.0 * kPi))};
+  }
+  map::Twist2 twist() const {
+    if (ports.pose != nullptr) return ports.pose->twist();
+    return {static_cast<float>(odom->pose().v_mps), static_cast<float>(odom->pose().omega_radps)};
+  }
+
+  void set_goal(float x, float y, std::int64_t now_ns, const char* source) {
+    has_goal = true;
+    goal_x = x;
+    goal_y = y;
+    nav->set_goal({x, y});
+    std::snprintf(text, sizeof text, "goal (%.2f, %.2f) from %s at t=%.2fs", static_cast<double>(x),
+                  static_cast<double>(y), source, seconds(now_ns));
+    log_line(text);
+  }
+
+  void init();
+  void init_goal_inputs();
+  void poll_goal_inputs(std::int64_t now_ns);
+  void process_frame(std::int64_t now_ns);
+  void cycle(std::int64_t now_ns);
+  void update_state(std::int64_t now_ns, const control::GateOutput& g);
+  void print_progress(std::int64_t now_ns);
+  void print_counters(std::int64_t now_ns, const char* when);
+  void finish(std::int64_t now_ns);
+  void write_outputs(std::int64_t now_ns);
+};
+
+void RunLoop::Impl::init() {
+  period_s = 1.0 / cfg.rate_hz;
+  period_ns = static_cast<std::int64_t>(std::llround(1e9 / cfg.rate_hz));
+  changes.reserve(kMaxStateChanges);
+
+  // Camera: open and size the frame buffers from what it will deliver.
+  std::string error;
+  if (!ports.camera->open(&error)) throw ConfigError("camera: " + error);
+  const hal::CameraInfo& info = ports.camera->info();
+  if (info.kind == hal::FrameKind::kStereoPair) {
+    if (!ports.has_calibration) throw ConfigError("camera: " + info.description + " sends stereo pairs but the board has no calibration");
+    if (info.format != hal::PixelFormat::kMono8) throw ConfigError("camera: stereo pairs must be Mono8");
+    left.allocate(info.width, info.height, hal::PixelFormat::kMono8);
+    right.allocate(info.width, info.height, hal::PixelFormat::kMono8);
+    frame.left = left.view();
+    frame.right = right.view();
+    stereo::StereoPipelineConfig sc;
+    sc.min_depth_m = 0.1f;
+    sc.max_depth_m = 20.f;
+    stereo_front = std::make_unique<stereo::StereoPipeline>();
+    stereo_front->init(ports.calibration, sc, nullptr);
+    cloud.reserve_at_init(stereo_front->points_capacity());
+  } else if (info.kind == hal::FrameKind::kDisparity) {
+    disparity.allocate(info.width, info.height, hal::PixelFormat::kDisparity16);
+    frame.disparity = disparity.view();
+    cloud.reserve_at_init(static_cast<std::size_t>(info.width) * static_cast<std::size_t>(info.height));
+    if (validate(ports.reproject) != Status::kOk) throw ConfigError("camera: invalid rectified camera model");
+  } else {
+    throw ConfigError("camera: " + info.description + " is a mono camera: the run needs stereo pairs or disparity");
+  }
+
+  // Perception.
+  Extrinsics ext;
+  ext.height_m = board.camera_height_m;
+  ext.pitch_rad = deg_to_rad(board.camera_pitch_deg);
+  ext.roll_rad = deg_to_rad(board.camera_roll_deg);
+  ext.yaw_rad = deg_to_rad(board.camera_yaw_deg);
+  ext.x_m = board.camera_x_m;
+  ext.y_m = board.camera_y_m;
+  sensor_to_robot = optical_to_robot(ext);
+  CoreConfig core;
+  core.filter.max_range_m = 12.f;
+  core.obstacle.ceiling_m = board.robot_height_m + 0.2f;
+  core.filter.ceiling_m = core.obstacle.ceiling_m;
+  core.max_input_points = cloud.capacity();
+  if (const ::stereonav::ConfigError e = validate(core)) {
+    throw ConfigError(std::string("core pipeline settings: ") + e.section + "." + e.field);
+  }
+  pipeline = std::make_unique<CorePipeline>(core);
+
+  // The map: a recorded one (its geometry), the config's extent, or the board's / scenario's.
+  map::OccupancyConfig occ;
+  map::StateGrid prior;
+  if (!cfg.map_load.empty()) {
+    io::load_ros_map(cfg.map_load, &prior);
+    const map::GridGeometry& g = prior.geometry();
+    occ.resolution_m = g.resolution_m;
+    occ.width_m = static_cast<float>(g.width) * g.resolution_m;
+    occ.height_m = static_cast<float>(g.height) * g.resolution_m;
+    occ.origin_x_m = g.origin_x_m;
+    occ.origin_y_m = g.origin_y_m;
+  } else if (cfg.map_width_m > 0.0) {
+    occ.resolution_m = static_cast<float>(cfg.resolution_m);
+    occ.width_m = static_cast<float>(cfg.map_width_m);
+    occ.height_m = static_cast<float>(cfg.map_height_m);
+    occ.origin_x_m = static_cast<float>(cfg.map_origin_x_m);
+    occ.origin_y_m = static_cast<float>(cfg.map_origin_y_m);
+  } else {
+    const float r = static_cast<float>(cfg.resolution_m);
+    // Cell edges on multiples of the resolution, so a recorded map of this run lines up next time.
+    occ.resolution_m = r;
+    occ.origin_x_m = std::floor(ports.map_min_x_m / r) * r;
+    occ.origin_y_m = std::floor(ports.map_min_y_m / r) * r;
+    occ.width_m = std::ceil((ports.map_max_x_m - occ.origin_x_m) / r) * r;
+    occ.height_m = std::ceil((ports.map_max_y_m - occ.origin_y_m) / r) * r;
+  }
+  occ.max_ray_m = 8.f;
+  if (const char* f = map::validate(occ)) throw ConfigError(std::string("map: invalid occupancy setting ") + f);
+  grid = std::make_unique<map::OccupancyGrid>(occ);
+  states.reserve_at_init(grid->geometry());
+  if (!cfg.map_load.empty()) {
+    map::PriorStats ps;
+    if (grid->load_prior(prior, &ps) != Status::kOk) throw ConfigError("map.load: the recorded map does not fit the grid");
+    prior_cells = ps.cells_loaded;
+  }
+  (void)grid->to_states(&states);
+
+  // Navigation.
+  plan::NavigatorConfig nc;
+  nc.inflation.robot_radius_m = board.robot_radius_m;
+  nc.inflation.drift_margin_m = static_cast<float>(cfg.drift_margin_m);
+  nc.inflation.min_passage_width_m = static_cast<float>(cfg.min_passage_width_m);
+  nc.inflation.inflation_m = static_cast<float>(cfg.inflation_m);
+  nc.inflation.allow_unknown = cfg.allow_unknown;
+  const double v_max = cfg.v_max_mps > 0.0 ? cfg.v_max_mps : board.v_max_mps;
+  const double w_max = cfg.omega_max_radps > 0.0 ? cfg.omega_max_radps : board.omega_max_radps;
+  const double a_lin = cfg.acc_lin_mps2 > 0.0 ? cfg.acc_lin_mps2 : board.acc_lin_mps2;
+  const double a_ang = cfg.acc_ang_radps2 > 0.0 ? cfg.acc_ang_radps2 : board.acc_ang_radps2;
+  nc.teb.robot_radius_m = board.robot_radius_m;
+  nc.teb.v_max_mps = static_cast<float>(v_max);
+  nc.teb.omega_max_radps = static_cast<float>(w_max);
+  nc.teb.acc_lin_mps2 = static_cast<float>(a_lin);
+  nc.teb.acc_ang_radps2 = static_cast<float>(a_ang);
+  nc.teb.control_period_s = static_cast<float>(period_s);
+  const int cells = static_cast<int>(grid->geometry().cell_count());
+  nc.max_path_points = static_cast<std::uint32_t>(cells < 16384 ? 16384 : cells);
+  if (const char* f = nc.invalid_field()) throw ConfigError(std::string("planner: invalid setting ") + f);
+  nav = std::make_unique<plan::Navigator>(grid->geometry().width, grid->geometry().height, nc);
+
+  // Control: kinematics, the safety gate, odometry.
+  kin_cfg.wheel_radius_m = board.wheel_radius_m;
+  kin_cfg.track_width_m = board.track_m;
+  kin_cfg.gear_ratio = board.gear_ratio;
+  kin_cfg.direction[0] = board.direction_left;
+  kin_cfg.direction[1] = board.direction_right;
+  if (control::validate(kin_cfg) != Status::kOk) throw ConfigError("board robot geometry: invalid for the kinematics");
+  kin = std::make_unique<control::DiffDriveKinematics>(kin_cfg);
+  gate_cfg.max_frame_age_ms = cfg.max_frame_age_ms;
+  gate_cfg.fresh_frames_to_resume = cfg.resume_frames;
+  gate_cfg.v_max_mps = v_max;
+  gate_cfg.omega_max_radps = w_max;
+  gate_cfg.a_max_mps2 = a_lin;
+  gate_cfg.alpha_max_radps2 = a_ang;
+  gate_cfg.max_dt_ms = 2000.0 * period_s;
+  if (control::validate(gate_cfg) != Status::kOk) throw ConfigError("control: invalid limits for the safety gate");
+  gate = std::make_unique<control::SetpointGate>(gate_cfg);
+  odom = std::make_unique<control::WheelOdometry>(kin_cfg);
+
+  // Trajectory: one pose per cycle for the run's length (real boards: an hour at most, then counted).
+  const double limit = cfg.time_limit_s > 0.0 ? cfg.time_limit_s : (ports.sim ? ports.sim->time_limit_s() : 3600.0);
+  trajectory.reserve(static_cast<std::size_t>(limit * cfg.rate_hz) + 16);
+
+  // Goals: --goal / config first, else the scenario's.
+  init_goal_inputs();
+  if (!out_dir.empty()) fs::create_directories(out_dir);
+}
+
+void RunLoop::Impl::init_goal_inputs() {
+  if (!cfg.goal_socket.empty()) {
+    goal_socket_fd = ::socket(AF_UNIX, SOCK_DGRAM | SOCK_NONBLOCK | SOCK_CLOEXEC, 0);
+    if (goal_socket_fd < 0) throw ConfigError("goal.socket: cannot create a Unix socket: " + std::string(std::strerror(errno)));
+    sockaddr_un addr{};
+    addr.sun_family = AF_UNIX;
+    std::snprintf(addr.sun_path, sizeof addr.sun_path, "%s", cfg.goal_socket.c_str());
+    ::unlink(cfg.goal_socket.c_str());
+    if (::bind(goal_socket_fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) != 0) {
+      throw ConfigError("goal.socket: cannot bind " + cfg.goal_socket + ": " + std::strerror(errno));
+    }
+  }
+}
+
+void RunLoop::Impl::poll_goal_inputs(std::int64_t now_ns) {
+  float x = 0.f, y = 0.f;
+  if (ports.sim != nullptr) {
+    if (ports.sim->take_goal(&x, &y)) set_goal(x, y, now_ns, "scenario event");
+    if (ports.sim->take_rearm() && gate->rearm()) log_line("e-stop re-armed (scenario)");
+  }
+  char buf[256];
+  if (goal_socket_fd >= 0) {
+    for (;;) {
+      const ssize_t n = ::recv(goal_socket_fd, buf, sizeof buf - 1, 0);
+      if (n <= 0) break;
+      buf[n] = '\0';
+      const int what = parse_goal_text(buf, &x, &y);
+      if (what == 1) set_goal(x, y, now_ns, "socket");
+      if (what == 2 && gate->rearm()) log_line("e-stop re-armed (socket)");
+      if (what == 3) {
+        has_goal = false;
+        nav->clear_goal();
+        log_line("goal cancelled (socket)");
+      }
+    }
+  }
+  if (!cfg.goal_file.empty() && now_ns >= next_goal_check_ns) {
+    next_goal_check_ns = now_ns + 200000000;  // 5 checks per second of loop time
+    struct stat st;
+    if (::stat(cfg.goal_file.c_str(), &st) == 0 &&
+        (st.st_mtim.tv_sec != goal_file_mtime.tv_sec || st.st_mtim.tv_nsec != goal_file_mtime.tv_nsec)) {
+      goal_file_mtime = st.st_mtim;
+      const int fd = ::open(cfg.goal_file.c_str(), O_RDONLY | O_CLOEXEC);
+      if (fd >= 0) {
+        const ssize_t n = ::read(fd, buf, sizeof buf - 1);
+        ::close(fd);
+        if (n > 0) {
+          buf[n] = '\0';
+          // The last non-empty line counts.
+          char* line = buf;
+          for (char* p = buf; *p != '\0'; ++p) {
+            if (*p == '\n' && p[1] != '\0' && p[1] != '\n') line = p + 1;
+          }
+          const int what = parse_goal_text(line, &x, &y);
+          if (what == 1) set_goal(x, y, now_ns, "goal file");
+          if (what == 2 && gate->rearm()) log_line("e-stop re-armed (goal file)");
+          if (what == 3) {
+            has_goal = false;
+            nav->clear_goal();
+            log_line("goal cancelled (goal file)");
+          }
+        }
+      }
+    }
+  }
+}
+
+void RunLoop::Impl::process_frame(std::int64_t now_ns) {
+  ++frames;
+  have_frame = true;
+  frame_stamp_ns = frame.timestamp_ns;
+  frame_seq = frame.sequence;
+  if (stereo_front) {
+    if (stereo_front->process(frame, cloud) != Status::kOk) {
+      ++frames_degraded;
+      return;
+    }
+  } else {
+    const hal::ImageView& d = frame.disparity;
+    (void)reproject_disparity(reinterpret_cast<const std::uint16_t*>(d.data), d.stride / 2,
+                              static_cast<std::uint32_t>(d.width), static_cast<std::uint32_t>(d.height),
+                              static_cast<float>(ports.camera->info().disparity_scale), ports.reproject, cloud);
+  }
+  const Status s = pipeline->process(cloud.view(), sensor_to_robot);
+  const CoreFrame& f = pipeline->frame();
+  if (f.degraded || s == Status::kCapacityExceeded) ++frames_degraded;
+  if (s == Status::kInvalidArgument) return;
+  const float dt = last_integrate_ns > 0 ? static_cast<float>(now_ns - last_integrate_ns) * 1e-9f : 0.f;
+  last_integrate_ns = now_ns;
+  (void)grid->integrate(f.obstacle_points.view(), f.floor_points.view(), pose(), sensor_to_robot.t.x(),
+                        sensor_to_robot.t.y(), dt);
+  if (!grid->last_change().empty()) {
+    map_dirty = true;
+    (void)grid->to_states(&states);
+  }
+}
+
+void RunLoop::Impl::update_state(std::int64_t now_ns, const control::GateOutput& g) {
+  using R = control::StopReason;
+  HoldCause c = HoldCause::kNone;
+  switch (g.reason) {
+    case R::kNone: break;
+    case R::kStarting: c = HoldCause::kStarting; break;
+    case R::kNoFrame:
+    case R::kFrameStale: c = HoldCause::kStale; break;
+    case R::kCollectingFrames: c = HoldCause::kCollecting; break;
+    case R::kMapNotReady: c = HoldCause::kMap; break;
+    case R::kDriveNotReady: c = HoldCause::kDriveNotReady; break;
+    case R::kDriveLost: c = HoldCause::kDriveLost; break;
+    case R::kDriveFault: c = HoldCause::kDriveFault; break;
+    case R::kBusOff: c = HoldCause::kBusOff; break;
+    case R::kRecovering: c = HoldCause::kRecovering; break;
+    case R::kEstop: c = HoldCause::kEstop; break;
+    case R::kEstopLatched: c = HoldCause::kEstopLatched; break;
+    case R::kInvalidRequest: c = HoldCause::kInvalid; break;
+  }
+  if (c == HoldCause::kNone) {
+    if (!has_goal) {
+      c = HoldCause::kNoGoal;
+    } else if (nav_status.goal_reached) {
+      c = nav_status.reachable ? HoldCause::kGoalReached : HoldCause::kClosestReachable;
+    } else if (!nav_status.has_path) {
+      c = HoldCause::kNoPath;
+    }
+  }
+  if (c == HoldCause::kDriveFault) {
+    std::snprintf(text, sizeof text, "controllers fault: %s", ports.drive->fault_reason());
+    enter(RunState::kFault, now_ns, text);
+    cause = c;
+    return;
+  }
+  const RunState want = c == HoldCause::kNone ? RunState::kRunning : RunState::kHold;
+  if (want == state && c == cause) return;
+  cause = c;
+  const double age_ms = have_frame ? static_cast<double>(now_ns - frame_stamp_ns) * 1e-6 : -1.0;
+  switch (c) {
+    case HoldCause::kNone: std::snprintf(text, sizeof text, "driving to the goal (%.2f, %.2f)", static_cast<double>(goal_x), static_cast<double>(goal_y)); break;
+    case HoldCause::kStarting: std::snprintf(text, sizeof text, "starting: camera, map and controllers not yet all confirmed"); break;
+    case HoldCause::kStale: std::snprintf(text, sizeof text, "stale input: newest camera frame %.0f ms old (limit %d ms)", age_ms, cfg.max_frame_age_ms); break;
+    case HoldCause::kCollecting: std::snprintf(text, sizeof text, "waiting for %d fresh camera frames in a row", cfg.resume_frames); break;
+    case HoldCause::kMap: std::snprintf(text, sizeof text, "map not ready"); break;
+    case HoldCause::kDriveNotReady: std::snprintf(text, sizeof text, "controllers not ready (%s)", hal::to_string(ports.drive->state())); break;
+    case HoldCause::kDriveLost: std::snprintf(text, sizeof text, "controllers lost: %s", ports.drive->fault_reason()); break;
+    case HoldCause::kBusOff: std::snprintf(text, sizeof text, "CAN bus off or down"); break;
+    case HoldCause::kRecovering: std::snprintf(text, sizeof text, "recovering: first setpoint after recovery is zero"); break;
+    case HoldCause::kEstop: std::snprintf(text, sizeof text, "e-stop asserted"); break;
+    case HoldCause::kEstopLatched: std::snprintf(text, sizeof text, "e-stop released, latched until re-armed"); break;
+    case HoldCause::kInvalid: std::snprintf(text, sizeof text, "planner output not finite"); break;
+    case HoldCause::kNoGoal: std::snprintf(text, sizeof text, "no goal"); break;
+    case HoldCause::kGoalReached: std::snprintf(text, sizeof text, "goal reached"); break;
+    case HoldCause::kClosestReachable: {
+      const plan::Point2 e = nav->waypoints().size() > 0 ? nav->waypoints()[nav->waypoints().size() - 1] : plan::Point2{};
+      std::snprintf(text, sizeof text, "goal unreachable: stopped at the closest reachable point (%.2f, %.2f), %.2f m from the goal",
+                    static_cast<double>(e.x_m), static_cast<double>(e.y_m),
+                    std::hypot(static_cast<double>(e.x_m - goal_x), static_cast<double>(e.y_m - goal_y)));
+      break;
+    }
+    case HoldCause::kNoPath: std::snprintf(text, sizeof text, "no path: %s", plan::to_string(nav_status.plan_outcome)); break;
+    case HoldCause::kDriveFault: break;
+  }
+  enter(want, now_ns, text);
+}
+
+void RunLoop::Impl::cycle(std::int64_t now_ns) {
+  ++cycles;
+  if (ports.sim != nullptr) ports.sim->advance_to(now_ns);
+  hal::WheelDrive& drive = *ports.drive;
+  drive.poll(now_ns);
+  const hal::WheelFeedback fb = drive.feedback();
+  if (fb.valid && fb.stamp_ns != odom_stamp_ns) {
+    odom_stamp_ns = fb.stamp_ns;
+    (void)odom->update(fb.pos_turns, fb.stamp_ns);
+  }
+
+  // Camera: whatever arrived since the last cycle (never waits).
+  const hal::FrameStatus fs = ports.camera->grab(frame, 0);
+  if (fs == hal::FrameStatus::kOk) {
+    process_frame(now_ns);
+  } else if (fs == hal::FrameStatus::kTimeout) {
+    ++frame_timeouts;
+  } else {
+    ++frames_incomplete;
+  }
+
+  poll_goal_inputs(now_ns);
+
+  bool estop = false;
+  if (ports.estop != nullptr) {
+    bool asserted = true;
+    if (!ports.estop->read(&asserted)) asserted = true;  // unreadable: stop
+    estop = asserted;
+  }
+
+  const map::Pose2 p = pose();
+  if (have_prev_pose) driven_m += std::hypot(static_cast<double>(p.x_m - prev_pose.x_m), static_cast<double>(p.y_m - prev_pose.y_m));
+  prev_pose = p;
+  have_prev_pose = true;
+  const map::Pose2 truth = ports.sim != nullptr ? ports.sim->true_pose() : p;
+  if (trajectory.size() < trajectory.capacity()) {
+    trajectory.push_back(truth);
+  } else {
+    ++trajectory_dropped;
+  }
+
+  // The state machine's start sequence.
+  if (state == RunState::kInit) {
+    std::string error;
+    if (!ports.camera->start(&error)) {
+      enter(RunState::kFault, now_ns, "camera did not start");
+      return;
+    }
+    std::snprintf(text, sizeof text, "camera started (%s)", ports.camera->info().description.c_str());
+    enter(RunState::kWaitCamera, now_ns, text);
+  }
+  if (state == RunState::kWaitCamera) {
+    if (have_frame) {
+      drive.start(now_ns);
+      enter(RunState::kWaitControllers, now_ns, "first camera frame processed; starting the controllers");
+    } else if (static_cast<double>(now_ns - state_since_ns) * 1e-9 > cfg.wait_camera_s) {
+      std::snprintf(text, sizeof text, "no camera frame within %.1f s", cfg.wait_camera_s);
+      enter(RunState::kFault, now_ns, text);
+    }
+  }
+  if (state == RunState::kWaitControllers) {
+    if (drive.state() == hal::DriveState::kReady) {
+      enter(RunState::kHold, now_ns, "controllers in closed-loop velocity control");
+      cause = HoldCause::kStarting;
+    } else if (drive.state() == hal::DriveState::kFault ||
+               static_cast<double>(now_ns - state_since_ns) * 1e-9 > cfg.wait_controllers_s) {
+      std::snprintf(text, sizeof text, "controllers not ready within %.1f s (%s%s%s)", cfg.wait_controllers_s,
+                    hal::to_string(drive.state()), drive.fault_reason()[0] ? ": " : "", drive.fault_reason());
+      enter(RunState::kFault, now_ns, text);
+    }
+  }
+
+  control::GateInputs gi;
+  gi.now_ns = now_ns;
+  gi.have_frame = have_frame;
+  gi.frame_stamp_ns = frame_stamp_ns;
+  gi.frame_seq = frame_seq;
+  gi.map_ok = grid->ready();
+  gi.drive = drive_status(drive.state());
+  const hal::CanBusState bs = ports.bus != nullptr ? ports.bus->state() : hal::CanBusState::kActive;
+  gi.bus_ok = bs != hal::CanBusState::kBusOff && bs != hal::CanBusState::kDown;
+  gi.estop_asserted = estop;
+
+  if (state == RunState::kRunning || state == RunState::kHold) {
+    if (has_goal) {
+      nav_status = nav->step(states, map_dirty, p, twist());
+      map_dirty = false;
+      // No path (start refused): ask again every second; the map may have changed.
+      if (!nav_status.has_path && now_ns >= next_goal_retry_ns) {
+        next_goal_retry_ns = now_ns + 1000000000;
+        nav->set_goal({goal_x, goal_y});
+      }
+    } else {
+      nav_status = plan::NavigatorStatus{};
+    }
+    gi.request.v_mps = nav_status.command.v_mps;
+    gi.request.omega_radps = nav_status.command.omega_radps;
+    if (nav_status.goal_reached) gi.request = {};
+    const control::GateOutput g = gate->update(gi);
+    update_state(now_ns, g);
+    if (state == RunState::kFault) {
+      drive.stop(now_ns);
+      return;
+    }
+    double axis[2] = {0.0, 0.0};
+    (void)kin->to_axis(g.cmd, axis);
+    drive.command(axis, now_ns);
+    ++setpoints;
+    last_cmd = {static_cast<float>(g.cmd.v_mps), static_cast<float>(g.cmd.omega_radps)};
+  } else if (state == RunState::kFault) {
+    drive.stop(now_ns);
+  }
+}
+
+void RunLoop::Impl::print_progress(std::int64_t now_ns) {
+  const map::Pose2 p = pose();
+  const double dist = has_goal ? std::hypot(static_cast<double>(goal_x - p.x_m), static_cast<double>(goal_y - p.y_m)) : -1.0;
+  const double wall_s = static_cast<double>(wall.now_ns() - t0_wall_ns) * 1e-9;
+  std::snprintf(text, sizeof text, "progress t=%.1fs state=%s dist_to_goal=%.2fm pose=(%.2f, %.2f) v=%.2fm/s fps=%.1f",
+                seconds(now_ns), to_string(state), dist, static_cast<double>(p.x_m), static_cast<double>(p.y_m),
+                static_cast<double>(last_cmd.v_mps), wall_s > 0.0 ? static_cast<double>(frames) / wall_s : 0.0);
+  log_line(text);
+}
+
+void RunLoop::Impl::print_counters(std::int64_t now_ns, const char* when) {
+  const hal::CanCounters cc = ports.bus != nullptr ? ports.bus->counters() : hal::CanCounters{};
+  const std::uint64_t allocs = hal::alloc_guard::process_allocations() - alloc_at_loop_start;
+  std::snprintf(text, sizeof text,
+                "counters (%s) t=%.1fs state=%s cycles=%llu frames=%llu timeouts=%llu incomplete=%llu degraded=%llu "
+                "allocations=%llu can_sent=%llu can_received=%llu can_errors=%llu overruns=%llu replans=%u",
+                when, seconds(now_ns), to_string(state), static_cast<unsigned long long>(cycles),
+                static_cast<unsigned long long>(frames), static_cast<unsigned long long>(frame_timeouts),
+                static_cast<unsigned long long>(frames_incomplete), static_cast<unsigned long long>(frames_degraded),
+                static_cast<unsigned long long>(allocs), static_cast<unsigned long long>(cc.sent),
+                static_cast<unsigned long long>(cc.received),
+                static_cast<unsigned long long>(cc.tx_errors + cc.rx_errors + cc.dropped + cc.error_frames),
+                static_cast<unsigned long long>(overruns), nav_status.replans);
+  log_line(text);
+}
+
+void RunLoop::Impl::write_outputs(std::int64_t now_ns) {
+  RunReport r;
+  r.board = ports.board_name;
+  r.scenario = ports.scenario_name;
+  r.reached = reached;
+  r.reason = reached ? "" : std::string(end_reason);
+  r.time_s = seconds(now_ns);
+  r.wall_s = static_cast<double>(wall.now_ns() - t0_wall_ns) * 1e-9;
+  r.path_length_m = driven_m;
+  r.min_clearance_m = ports.sim != nullptr ? static_cast<double>(ports.sim->min_clearance_m()) : std::nan("");
+  r.collisions = ports.sim != nullptr ? ports.sim->collisions() : 0;
+  r.frames = frames;
+  r.fps = r.wall_s > 0.0 ? static_cast<double>(frames) / r.wall_s : 0.0;
+  r.heap_allocations_after_init = heap_after_init;
+  r.changes = changes.data();
+  r.change_count = changes.size();
+  r.changes_dropped = changes_dropped;
+  r.has_goal = has_goal;
+  r.goal_x_m = goal_x;
+  r.goal_y_m = goal_y;
+  r.final_pose = ports.sim != nullptr ? ports.sim->true_pose() : pose();
+  r.distance_to_goal_m = std::hypot(static_cast<double>(goal_x - r.final_pose.x_m), static_cast<double>(goal_y - r.final_pose.y_m));
+  r.goal_reachable = nav_status.reachable;
+  if (nav->waypoints().size() > 0) {
+    const plan::Point2 e = nav->waypoints()[nav->waypoints().size() - 1];
+    r.closest_x_m = e.x_m;
+    r.closest_y_m = e.y_m;
+  }
+  r.replans = nav_status.replans;
+  r.cycles = cycles;
+  r.overruns = overruns;
+  r.frame_timeouts = frame_timeouts;
+  r.frames_degraded = frames_degraded;
+  if (ports.bus != nullptr) {
+    const hal::CanCounters cc = ports.bus->counters();
+    r.can_sent = cc.sent;
+    r.can_received = cc.received;
+    r.can_errors = cc.tx_errors + cc.rx_errors + cc.dropped + cc.error_frames;
+  }
+  r.setpoints = setpoints;
+  r.prior_cells_loaded = prior_cells;
+  r.map_loaded = cfg.map_load;
+  if (out_dir.empty()) return;
+  const fs::path dir(out_dir);
+  if (cfg.map_save) {
+    io::save_ros_map((dir / "map.yaml").string(), states);
+    r.files.push_back("map.yaml");
+    r.files.push_back("map.pgm");
+  }
+  PictureInput pic;
+  pic.states = &states;
+  pic.nav = nav.get();
+  pic.trajectory = trajectory.data();
+  pic.trajectory_size = trajectory.size();
+  if (ports.sim != nullptr) {
+    pic.truth_boxes_xyxy = ports.sim->truth_boxes_xyxy();
+    pic.push_points_xy = ports.sim->push_points_xy();
+  }
+  pic.start = {ports.start_x_m, ports.start_y_m, ports.start_yaw_rad};
+  pic.has_goal = has_goal;
+  pic.goal_x_m = goal_x;
+  pic.goal_y_m = goal_y;
+  pic.robot_radius_m = board.robot_radius_m;
+  write_run_picture((dir / "run.png").string(), pic);
+  r.files.push_back("run.png");
+  r.files.push_back("summary.json");
+  write_summary_json((dir / "summary.json").string(), r);
+}
+
+void RunLoop::Impl::finish(std::int64_t now_ns) {
+  // Zero velocity, then the controllers idle.
+  const double zero[2] = {0.0, 0.0};
+  if (ports.drive->state() == hal::DriveState::kReady) ports.drive->command(zero, now_ns);
+  ports.drive->stop(now_ns);
+  if (ports.sim != nullptr) ports.sim->advance_to(now_ns + period_ns);
+  ports.drive->poll(now_ns + period_ns);
+}
+
+RunLoop::RunLoop(const BoardConfig& board, const RunConfig& config, const RunPorts& ports, const std::string& out_dir)
+    : impl_(std::make_unique<Impl>()) {
+  impl_->board = board;
+  impl_->cfg = config;
+  impl_->ports = ports;
+  impl_->out_dir = out_dir;
+  // journald reads whole lines: line-buffered even into a pipe; the buffer is allocated here.
+  std::setvbuf(stdout, nullptr, _IOLBF, 0);
+  impl_->init();
+}
+
+RunLoop::~RunLoop() {
+  if (impl_ && impl_->goal_socket_fd >= 0) {
+    ::close(impl_->goal_socket_fd);
+    ::unlink(impl_->cfg.goal_socket.c_str());
+  }
+}
+
+void RunLoop::request_stop(int signal_number) { g_stop_signal = signal_number; }
+
+RunResult RunLoop::run() {
+  Impl& m = *impl_;
+  struct sigaction sa {};
+  sa.sa_handler = on_stop_signal;
+  sigemptyset(&sa.sa_mask);
+  ::sigaction(SIGINT, &sa, nullptr);
+  ::sigaction(SIGTERM, &sa, nullptr);
+
+  hal::Clock& clock = *m.ports.clock;
+  m.t0_ns = clock.now_ns();
+  m.t0_wall_ns = m.wall.now_ns();
+  m.state_since_ns = m.t0_ns;
+  m.next_progress_ns = m.t0_ns;
+  m.next_counters_ns = m.t0_ns + static_cast<std::int64_t>(m.cfg.counters_period_s * 1e9);
+  float gx = 0.f, gy = 0.f;
+  const char* goal_source = nullptr;
+  if (m.cfg.has_goal) {
+    gx = static_cast<float>(m.cfg.goal_x_m);
+    gy = static_cast<float>(m.cfg.goal_y_m);
+    goal_source = "the command line / config";
+  } else if (m.ports.has_goal) {
+    gx = m.ports.goal_x_m;
+    gy = m.ports.goal_y_m;
+    goal_source = "the scenario";
+  }
+  if (goal_source != nullptr) m.set_goal(gx, gy, m.t0_ns, goal_source);
+  const double limit_s = m.cfg.time_limit_s > 0.0 ? m.cfg.time_limit_s : (m.ports.sim ? m.ports.sim->time_limit_s() : 0.0);
+  std::snprintf(m.text, sizeof m.text, "init done: board %s, %s, map %dx%d cells of %.2f m, control %.1f Hz%s",
+                m.board.name.c_str(), m.ports.camera->info().description.c_str(), m.grid->geometry().width,
+                m.grid->geometry().height, static_cast<double>(m.grid->geometry().resolution_m), m.cfg.rate_hz,
+                m.ports.simulated_time ? ", simulated time" : "");
+  m.log_line(m.text);
+  std::fflush(stdout);
+
+  // From here on nothing may allocate: count (and abort, when configured).
+  m.alloc_at_loop_start = hal::alloc_guard::process_allocations();
+  if (m.cfg.abort_on_allocation) hal::alloc_guard::set_abort_on_allocation(true);
+  std::int64_t now = m.t0_ns;
+  std::int64_t k = 0;
+  for (;;) {
+    if (g_stop_signal != 0) {
+      std::snprintf(m.end_reason, sizeof m.end_reason, "stopped by signal %d", static_cast<int>(g_stop_signal));
+      m.log_line(m.end_reason);
+      break;
+    }
+    m.cycle(now);
+    if (m.state == RunState::kFault && (m.ports.sim != nullptr || !m.changes.empty())) {
+      std::snprintf(m.end_reason, sizeof m.end_reason, "%s", m.changes.empty() ? "fault" : m.changes.back().reason);
+      m.exit_code = 3;
+      break;
+    }
+    if (m.ports.sim != nullptr && m.state == RunState::kHold &&
+        (m.cause == HoldCause::kGoalReached || m.cause == HoldCause::kClosestReachable)) {
+      m.reached = m.cause == HoldCause::kGoalReached;
+      std::snprintf(m.end_reason, sizeof m.end_reason, "%s", m.changes.back().reason);
+      break;
+    }
+    if (limit_s > 0.0 && m.seconds(now) >= limit_s) {
+      std::snprintf(m.end_reason, sizeof m.end_reason, "time limit %.0f s reached in state %s (%s)", limit_s,
+                    to_string(m.state), m.changes.empty() ? "" : m.changes.back().reason);
+      m.log_line(m.end_reason);
+      m.exit_code = 3;
+      break;
+    }
+    if (m.cfg.progress && now >= m.next_progress_ns) {
+      m.next_progress_ns += static_cast<std::int64_t>(m.cfg.progress_period_s * 1e9);
+      m.print_progress(now);
+    }
+    if (now >= m.next_counters_ns) {
+      m.next_counters_ns += static_cast<std::int64_t>(m.cfg.counters_period_s * 1e9);
+      m.print_counters(now, "periodic");
+    }
+    ++k;
+    const std::int64_t next = m.t0_ns + k * m.period_ns;
+    if (m.ports.simulated_time) {
+      m.ports.sim_clock->set_ns(next);
+    } else {
+      const std::int64_t late = clock.now_ns() - next;
+      if (late > 0) {
+        ++m.overruns;
+      } else {
+        struct timespec ts;
+        ts.tv_sec = static_cast<time_t>(next / 1000000000);
+        ts.tv_nsec = static_cast<long>(next % 1000000000);
+        while (::clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR && g_stop_signal == 0) {
+        }
+      }
+    }
+    now = clock.now_ns();
+  }
+  m.heap_after_init = hal::alloc_guard::process_allocations() - m.alloc_at_loop_start;
+  hal::alloc_guard::set_abort_on_allocation(false);
+  m.finish(now);
+  m.print_counters(now, "exit");
+  if (m.heap_after_init > 0) {
+    std::printf("warning: %llu heap allocations after init\n", static_cast<unsigned long long>(m.heap_after_init));
+  }
+  m.write_outputs(now);
+  RunResult res;
+  res.exit_code = m.exit_code;
+  res.reached = m.reached;
+  res.reason = m.reached ? std::string("goal reached") : std::string(m.end_reason);
+  return res;
+}
+
+}  // namespace stereonav::app

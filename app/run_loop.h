@@ -1,0 +1,115 @@
+// `stereonav run`: the firmware's main loop, board-agnostic. A composition root (run_compose_*.cpp)
+// builds the ports from the board data; RunLoop sizes every buffer in its constructor, then runs
+// the fixed-rate control loop on the injected clock through the explicit state machine
+//   INIT -> WAIT_CAMERA -> WAIT_CONTROLLERS -> RUNNING <-> HOLD -> FAULT
+// (docs/app.md). Nothing in cycle() allocates; the allocation guard counts what does.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "run_config.h"
+#include "stereonav/algo/cloud/extrinsics.h"
+#include "stereonav/algo/cloud/point_cloud.h"
+#include "stereonav/algo/cloud/reproject.h"
+#include "stereonav/algo/control/diff_drive_kinematics.h"
+#include "stereonav/algo/control/setpoint_gate.h"
+#include "stereonav/algo/control/wheel_odometry.h"
+#include "stereonav/algo/map/occupancy_grid.h"
+#include "stereonav/algo/pipeline/core_pipeline.h"
+#include "stereonav/algo/plan/navigator.h"
+#include "stereonav/hal/camera.h"
+#include "stereonav/hal/can_bus.h"
+#include "stereonav/hal/clock.h"
+#include "stereonav/hal/gpio.h"
+#include "stereonav/hal/motor/wheel_drive.h"
+#include "stereonav/stereo/calibration.h"
+
+namespace stereonav::app {
+
+enum class RunState : std::uint8_t { kInit, kWaitCamera, kWaitControllers, kRunning, kHold, kFault };
+const char* to_string(RunState s);
+
+struct StateChange {
+  double t_s = 0.0;
+  RunState from = RunState::kInit, to = RunState::kInit;
+  char reason[120] = {};
+};
+
+// Where the robot is (map frame) and how fast it goes. Real boards: wheel odometry; the sim board:
+// the simulator's localisation (its true pose), see docs/simulator.md.
+class PoseSource {
+ public:
+  virtual ~PoseSource() = default;
+  virtual map::Pose2 pose() const = 0;
+  virtual map::Twist2 twist() const = 0;
+};
+
+// What only the simulator board has: moving the world to the loop's time, scripted goals and
+// re-arms, truth for the summary. Real boards pass none.
+class SimHooks {
+ public:
+  virtual ~SimHooks() = default;
+  virtual void advance_to(std::int64_t now_ns) = 0;  // world, events, controllers, body
+  virtual bool take_goal(float* x_m, float* y_m) = 0;  // a scripted new goal since the last call
+  virtual bool take_rearm() = 0;                        // a scripted e-stop re-arm
+  virtual std::uint32_t collisions() const = 0;
+  virtual float min_clearance_m() const = 0;
+  virtual map::Pose2 true_pose() const = 0;
+  virtual double time_limit_s() const = 0;
+  // Truth for the picture: the boxes now, as x_min, y_min, x_max, y_max (output time: allocates).
+  virtual std::vector<float> truth_boxes_xyxy() const = 0;
+  // Pushes so far, for the picture: x, y where each happened.
+  virtual std::vector<float> push_points_xy() const = 0;
+};
+
+struct RunPorts {
+  hal::Clock* clock = nullptr;
+  bool simulated_time = false;        // true: the loop advances `sim_clock` itself, no sleeping
+  hal::FakeClock* sim_clock = nullptr;
+  hal::StereoCamera* camera = nullptr;
+  hal::WheelDrive* drive = nullptr;
+  hal::CanBus* bus = nullptr;         // for its state and counters; may be null
+  hal::DigitalInput* estop = nullptr;  // null: no e-stop line
+  PoseSource* pose = nullptr;          // null: wheel odometry from the drive's feedback
+  SimHooks* sim = nullptr;
+  // The map's extent when the config gives none (the scenario's; real boards: 40 m square at 0).
+  float map_min_x_m = -20.f, map_min_y_m = -20.f, map_max_x_m = 20.f, map_max_y_m = 20.f;
+  float start_x_m = 0.f, start_y_m = 0.f, start_yaw_rad = 0.f;  // odometry origin in the map frame
+  bool has_goal = false;  // the scenario's goal (the config's and --goal's take precedence)
+  float goal_x_m = 0.f, goal_y_m = 0.f;
+  ReprojectParams reproject;  // the rectified camera model (disparity cameras: disparity -> cloud)
+  // Stereo-pair cameras: their calibration; the stereo front end (rectify, match, reproject) runs.
+  bool has_calibration = false;
+  stereo::StereoCalibration calibration;
+  std::string board_name, scenario_name;
+};
+
+struct RunResult {
+  int exit_code = 0;
+  bool reached = false;
+  std::string reason;  // why the run ended (or why the goal was not reached)
+};
+
+class RunLoop {
+ public:
+  // Init: validates the combined settings (ConfigError), sizes every buffer, loads a recorded map.
+  RunLoop(const BoardConfig& board, const RunConfig& config, const RunPorts& ports, const std::string& out_dir);
+  ~RunLoop();
+
+  // Runs until the goal is reached (sim), the time limit, FAULT (sim), or SIGINT/SIGTERM. Then
+  // stops the robot and writes the outputs (summary.json, map, pictures).
+  RunResult run();
+
+  // Request a stop from a signal handler (async-signal-safe).
+  static void request_stop(int signal_number);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace stereonav::app

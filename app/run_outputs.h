@@ -1,0 +1,64 @@
+// What `stereonav run` leaves in --out DIR: summary.json, the recorded map (ROS PGM + YAML) and a
+// picture of the run (occupancy, inflation, global path, TEB band, driven trajectory, obstacles).
+// Output time only: allocates, throws.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "stereonav/algo/map/grid.h"
+#include "stereonav/algo/map/pose2.h"
+#include "stereonav/algo/plan/navigator.h"
+
+namespace stereonav::app {
+
+struct StateChange;
+
+struct RunReport {
+  std::string board, scenario;
+  bool reached = false;
+  std::string reason;            // why not reached (empty when reached)
+  double time_s = 0.0;           // loop time (simulated on the sim board)
+  double wall_s = 0.0;
+  double path_length_m = 0.0;    // driven
+  double min_clearance_m = 0.0;  // true geometry (sim); NaN when unknown
+  std::uint32_t collisions = 0;
+  std::uint64_t frames = 0;
+  double fps = 0.0;              // frames per wall-clock second
+  std::uint64_t heap_allocations_after_init = 0;
+  const StateChange* changes = nullptr;
+  std::size_t change_count = 0;
+  std::uint64_t changes_dropped = 0;
+  // Extras.
+  bool has_goal = false;
+  float goal_x_m = 0.f, goal_y_m = 0.f;
+  map::Pose2 final_pose;
+  double distance_to_goal_m = 0.0;
+  bool goal_reachable = false;
+  float closest_x_m = 0.f, closest_y_m = 0.f;
+  std::uint32_t replans = 0;
+  std::uint64_t cycles = 0, overruns = 0, frame_timeouts = 0, frames_degraded = 0;
+  std::uint64_t can_sent = 0, can_received = 0, can_errors = 0, setpoints = 0;
+  std::uint32_t prior_cells_loaded = 0;
+  std::string map_loaded;
+  std::vector<std::string> files;  // written, relative to the out dir
+};
+
+void write_summary_json(const std::string& path, const RunReport& r);
+
+struct PictureInput {
+  const map::StateGrid* states = nullptr;
+  const plan::Navigator* nav = nullptr;
+  const map::Pose2* trajectory = nullptr;
+  std::size_t trajectory_size = 0;
+  std::vector<float> truth_boxes_xyxy;
+  std::vector<float> push_points_xy;
+  map::Pose2 start;
+  bool has_goal = false;
+  float goal_x_m = 0.f, goal_y_m = 0.f;
+  float robot_radius_m = 0.25f;
+};
+void write_run_picture(const std::string& path, const PictureInput& in);
+
+}  // namespace stereonav::app

@@ -1,0 +1,67 @@
+// A simulator scenario: the world (floor, ceiling, walls and boxes, moving obstacles), the robot's
+// start and goal, and the scripted events (obstacles appearing, pushes, camera dropouts, e-stops,
+// new goals). Plain data filled at init (by app/run_scenario_file.cpp from YAML); the simulator only
+// reads it. World frame: x, y on the floor, z up, metres; yaw counter-clockwise from +x, radians.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "stereonav/sim/synthetic_room.h"  // sim::Box
+
+namespace stereonav::sim {
+
+// A static box; it exists from appear_s on (0: from the start). Walls are thin boxes.
+struct WorldBox {
+  Box box;
+  double appear_s = 0.0;
+  std::uint32_t texture_seed = 0;
+};
+
+// A box moving along a polyline of its centre at a constant speed, from start_s on; back and forth
+// when bounce is set, else it stops at the last point.
+struct MovingBox {
+  float size_x_m = 0.4f, size_y_m = 0.4f, height_m = 1.0f;
+  std::vector<float> path_x_m, path_y_m;  // >= 1 point (1 point: it stands still)
+  float speed_mps = 0.5f;
+  double start_s = 0.0;
+  bool bounce = true;
+  std::uint32_t texture_seed = 0;
+};
+
+enum class EventKind : std::uint8_t {
+  kPush,           // the body is moved by (dx, dy) in the world frame and turned by dyaw
+  kCameraDropout,  // the camera delivers nothing from at_s to until_s
+  kEstop,          // the e-stop input is asserted from at_s to until_s (then released)
+  kGoal,           // a new goal (x, y) at at_s
+};
+const char* to_string(EventKind k);
+
+struct ScenarioEvent {
+  EventKind kind = EventKind::kPush;
+  double at_s = 0.0;
+  double until_s = 0.0;                 // dropout / e-stop end
+  float dx_m = 0.f, dy_m = 0.f, dyaw_rad = 0.f;  // push
+  float x_m = 0.f, y_m = 0.f;           // goal
+};
+
+struct Scenario {
+  std::string name;
+  std::string description;
+  float floor_z_m = 0.f;
+  bool has_ceiling = false;
+  float ceiling_z_m = 2.6f;
+  // The map's extent (world frame). Unset (min > max): the bounding box of the walls and boxes.
+  float map_min_x_m = 1.f, map_min_y_m = 1.f, map_max_x_m = 0.f, map_max_y_m = 0.f;
+  std::vector<WorldBox> boxes;
+  std::vector<MovingBox> movers;
+  std::vector<ScenarioEvent> events;
+  float start_x_m = 0.f, start_y_m = 0.f, start_yaw_rad = 0.f;
+  bool has_goal = false;
+  float goal_x_m = 0.f, goal_y_m = 0.f;
+  double time_limit_s = 120.0;  // simulated seconds; the run ends there (reason "time limit")
+  bool map_set() const { return map_min_x_m <= map_max_x_m && map_min_y_m <= map_max_y_m; }
+};
+
+}  // namespace stereonav::sim

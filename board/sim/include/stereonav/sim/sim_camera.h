@@ -1,0 +1,67 @@
+// The simulated stereo camera: a hal::StereoCamera that renders the simulated world from the
+// simulated robot's pose with StereoRenderer, on SIMULATED time (the injected clock). Pair mode
+// delivers textured rectified Mono8 left/right images (the real stereo matching runs on them);
+// disparity mode delivers the exact kDisparity16 image (fast). Frames come at `fps` of clock time;
+// grab() between frames, or inside a scripted dropout window, answers kTimeout at once (the
+// simulated clock only moves between control cycles, so waiting would not help).
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "stereonav/algo/cloud/extrinsics.h"
+#include "stereonav/hal/camera.h"
+#include "stereonav/hal/clock.h"
+#include "stereonav/sim/sim_robot.h"
+#include "stereonav/sim/sim_world.h"
+#include "stereonav/sim/stereo_renderer.h"
+
+namespace stereonav::sim {
+
+struct SimCameraConfig {
+  PinholeCamera camera{320, 240, 160.f, 160.f, 159.5f, 119.5f, 0.12f};
+  Extrinsics extrinsics{0.5f, deg_to_rad(15.f)};  // camera on the robot
+  bool pair_mode = false;   // false: disparity mode
+  double fps = 10.0;        // of the injected clock's time
+  float disparity_scale = 16.f;
+  // Windows [from, to) in clock seconds in which nothing is delivered (scripted dropouts).
+  std::vector<std::pair<double, double>> dropouts_s;
+};
+
+class SimCamera final : public hal::StereoCamera {
+ public:
+  SimCamera(const SimCameraConfig& c, const World& world, const SimRobot& robot, const hal::Clock& clock);
+
+  bool open(std::string* error) override;
+  const hal::CameraInfo& info() const override { return info_; }
+  bool start(std::string* error) override;
+  void stop() override { streaming_ = false; }
+  hal::FrameStatus grab(hal::StereoFrame& frame, std::int64_t timeout_ns) override;
+  hal::CameraCounters counters() const override { return counters_; }
+
+  // The pose the last frame was rendered from (robot, world frame), for tests.
+  const map::Pose2& last_pose() const { return last_pose_; }
+
+ private:
+  void fill_scene();
+  bool in_dropout(double t_s) const;
+
+  SimCameraConfig config_;
+  const World& world_;
+  const SimRobot& robot_;
+  const hal::Clock& clock_;
+  hal::CameraInfo info_;
+  StereoRenderer renderer_;
+  std::unique_ptr<Scene> scene_;  // large (kMaxBoxes): on the heap, once
+  RigidTransform robot_from_optical_;
+  bool opened_ = false, streaming_ = false;
+  std::int64_t next_frame_ns_ = 0;
+  std::uint64_t sequence_ = 0;
+  hal::CameraCounters counters_;
+  map::Pose2 last_pose_;
+};
+
+}  // namespace stereonav::sim

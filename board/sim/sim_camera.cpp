@@ -1,0 +1,101 @@
+// Simulated stereo camera on simulated time.
+#include "stereonav/sim/sim_camera.h"
+
+#include <cmath>
+
+#include <Eigen/Geometry>
+
+namespace stereonav::sim {
+
+SimCamera::SimCamera(const SimCameraConfig& c, const World& world, const SimRobot& robot, const hal::Clock& clock)
+    : config_(c), world_(world), robot_(robot), clock_(clock), scene_(new Scene) {
+  robot_from_optical_ = optical_to_robot(c.extrinsics);
+}
+
+bool SimCamera::open(std::string* error) {
+  const PinholeCamera& cam = config_.camera;
+  if (cam.width < 16 || cam.height < 16 || !(cam.fx > 0.f) || !(cam.fy > 0.f) || !(cam.baseline_m > 0.f)) {
+    if (error) *error = "sim camera: size below 16x16 or fx, fy, baseline not positive";
+    return false;
+  }
+  if (!(config_.fps > 0.0) || !(config_.fps <= 1000.0)) {
+    if (error) *error = "sim camera: fps must be in (0, 1000]";
+    return false;
+  }
+  renderer_.init(cam);
+  info_.kind = config_.pair_mode ? hal::FrameKind::kStereoPair : hal::FrameKind::kDisparity;
+  info_.width = static_cast<int>(cam.width);
+  info_.height = static_cast<int>(cam.height);
+  info_.format = config_.pair_mode ? hal::PixelFormat::kMono8 : hal::PixelFormat::kDisparity16;
+  info_.rectified = true;
+  info_.disparity_scale = config_.disparity_scale;
+  info_.nominal_fps = config_.fps;
+  info_.description = std::string("sim camera ") + (config_.pair_mode ? "pair" : "disparity") + " " +
+                      std::to_string(cam.width) + "x" + std::to_string(cam.height);
+  opened_ = true;
+  return true;
+}
+
+bool SimCamera::start(std::string* error) {
+  if (!opened_) {
+    if (error) *error = "sim camera: start() before open()";
+    return false;
+  }
+  streaming_ = true;
+  next_frame_ns_ = clock_.now_ns();
+  return true;
+}
+
+bool SimCamera::in_dropout(double t_s) const {
+  for (const auto& w : config_.dropouts_s) {
+    if (t_s >= w.first && t_s < w.second) return true;
+  }
+  return false;
+}
+
+void SimCamera::fill_scene() {
+  Scene& s = *scene_;
+  const Scenario& sc = world_.scenario();
+  s.floor_z_m = sc.floor_z_m;
+  s.has_ceiling = sc.has_ceiling;
+  s.ceiling_z_m = sc.ceiling_z_m;
+  std::size_t n = 0;
+  for (std::size_t k = 0; k < world_.box_count() && n < Scene::kMaxBoxes; ++k) {
+    s.boxes[n].box = world_.boxes()[k].box;
+    s.boxes[n].texture_seed = world_.boxes()[k].texture_seed;
+    ++n;
+  }
+  s.box_count = n;
+}
+
+hal::FrameStatus SimCamera::grab(hal::StereoFrame& frame, std::int64_t /*timeout_ns*/) {
+  const std::int64_t now = clock_.now_ns();
+  if (!streaming_ || now < next_frame_ns_) return hal::FrameStatus::kTimeout;  // no frame due yet
+  const std::int64_t period_ns = static_cast<std::int64_t>(std::llround(1e9 / config_.fps));
+  while (next_frame_ns_ <= now) next_frame_ns_ += period_ns;
+  if (in_dropout(static_cast<double>(now) * 1e-9)) {
+    ++counters_.frames_timeout;
+    return hal::FrameStatus::kTimeout;
+  }
+  fill_scene();
+  last_pose_ = robot_.pose();
+  // world <- robot (planar pose) <- left optical (extrinsics).
+  Eigen::Isometry3f world_from_robot = Eigen::Isometry3f::Identity();
+  world_from_robot.linear() = Eigen::AngleAxisf(last_pose_.yaw_rad, Eigen::Vector3f::UnitZ()).toRotationMatrix();
+  world_from_robot.translation() = Eigen::Vector3f(last_pose_.x_m, last_pose_.y_m, world_.scenario().floor_z_m);
+  Eigen::Isometry3f robot_from_optical = Eigen::Isometry3f::Identity();
+  robot_from_optical.linear() = robot_from_optical_.R;
+  robot_from_optical.translation() = robot_from_optical_.t;
+  const Eigen::Isometry3f world_from_optical = world_from_robot * robot_from_optical;
+  if (config_.pair_mode) {
+    renderer_.render_pair(*scene_, world_from_optical, frame.left, frame.right);
+  } else {
+    renderer_.render_disparity(*scene_, world_from_optical, frame.disparity, config_.disparity_scale);
+  }
+  frame.timestamp_ns = now;
+  frame.sequence = sequence_++;
+  ++counters_.frames_ok;
+  return hal::FrameStatus::kOk;
+}
+
+}  // namespace stereonav::sim

@@ -1,0 +1,10 @@
+# The scenario suite (ctest label `scenario`): each case runs the real `stereonav run --board sim`
+# on a bundled scenario as a child process and checks summary.json and the state log. Release
+# builds only in `make test` (the host-debug preset runs label `unit`).
+add_executable(test_scenarios test_scenarios.cpp)
+target_link_libraries(test_scenarios PRIVATE stereonav_io stereonav_algo stereonav_alloc_guard stereonav_hal
+                      GTest::gtest GTest::gtest_main stereonav_warnings)
+target_include_directories(test_scenarios PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
+target_compile_definitions(test_scenarios PRIVATE STEREONAV_BIN="$<TARGET_FILE:stereonav>")
+add_dependencies(test_scenarios stereonav)
+gtest_discover_tests(test_scenarios PROPERTIES LABELS scenario TIMEOUT 180 DISCOVERY_TIMEOUT 120)

@@ -1,0 +1,271 @@
+// The closed-loop scenario suite: `stereonav run --board sim --scenario NAME --out DIR` as a child
+// process, then summary.json and its state log. Every scenario: exit 0, no collision, no heap
+// allocation after init, and either the goal reached or the documented reason.
+#include <signal.h>
+
+#include "cli_harness.h"
+
+namespace stereonav::test {
+namespace {
+
+struct Change {
+  std::string from, to, reason;
+  double t_s;
+};
+
+class Scenario : public StereonavRun {
+ protected:
+  // Runs one scenario; returns summary.json parsed. `extra`: more options (--config ...).
+  Json run_scenario(const std::string& name, const std::string& out, const std::vector<std::string>& extra = {}) {
+    std::vector<std::string> args = {"run", "--board", "sim", "--scenario", name, "--out", path(out)};
+    args.insert(args.end(), extra.begin(), extra.end());
+    last_ = stereonav(args);
+    EXPECT_EQ(last_.exit_code, 0) << last_;
+    const std::string text = read_file(path(out + "/summary.json"));
+    if (text.empty()) throw std::runtime_error("no summary.json: " + last_.out + last_.err);
+    Json j = parse_json(text);
+    changes_.clear();
+    for (const Json& c : at(j, "state_changes").items) {
+      changes_.push_back({at(c, "from").text, at(c, "to").text, at(c, "reason").text, num(c, "t_s")});
+    }
+    return j;
+  }
+
+  // What every scenario must satisfy.
+  void expect_safe(const Json& s) {
+    EXPECT_EQ(u64(s, "collisions"), 0u) << last_.out;
+    EXPECT_GE(num(s, "min_clearance_m"), 0.0);
+    EXPECT_EQ(u64(s, "heap_allocations_after_init"), 0u);
+    EXPECT_GT(u64(s, "frames"), 10u);
+    // The start sequence, in order, before anything drives.
+    ASSERT_GE(changes_.size(), 3u);
+    EXPECT_EQ(changes_[0].from, "INIT");
+    EXPECT_EQ(changes_[0].to, "WAIT_CAMERA");
+    EXPECT_EQ(changes_[1].to, "WAIT_CONTROLLERS");
+    EXPECT_TRUE(changes_[2].to == "HOLD" || changes_[2].to == "RUNNING") << changes_[2].to;
+    for (const Change& c : changes_) EXPECT_FALSE(c.reason.empty()) << c.from << " -> " << c.to;
+    for (const Change& c : changes_) EXPECT_NE(c.to, "FAULT") << c.reason;
+  }
+
+  // Index of the first change into `to` whose reason contains `fragment` at or after `from`; -1.
+  int find_change(const std::string& to, const std::string& fragment, std::size_t from = 0) const {
+    for (std::size_t k = from; k < changes_.size(); ++k) {
+      if (changes_[k].to == to && changes_[k].reason.find(fragment) != std::string::npos) return static_cast<int>(k);
+    }
+    return -1;
+  }
+
+  void expect_reached(const Json& s) {
+    EXPECT_TRUE(boolean(s, "reached")) << last_.out;
+    EXPECT_LT(num(s, "distance_to_goal_m"), 0.35);
+    EXPECT_GE(find_change("HOLD", "goal reached"), 0);
+  }
+
+  void expect_closest_reachable(const Json& s) {
+    EXPECT_FALSE(boolean(s, "reached"));
+    EXPECT_CONTAINS(at(s, "reason").text, "closest reachable point");
+    EXPECT_FALSE(boolean(s, "goal_reachable"));
+    EXPECT_CONTAINS(last_.out, "goal unreachable: stopped at the closest reachable point");
+  }
+
+  RunResult last_;
+  std::vector<Change> changes_;
+};
+
+TEST_F(Scenario, DefaultReachesTheGoalAroundANewObstacleAndAPush) {
+  const Json s = run_scenario("default", "out");
+  expect_safe(s);
+  expect_reached(s);
+  EXPECT_GT(num(s, "path_length_m"), 8.0);  // at least the straight line
+  for (const char* f : {"summary.json", "run.png", "map.yaml", "map.pgm"}) EXPECT_TRUE(fs::exists(path(std::string("out/") + f))) << f;
+  // A human summary naming the files.
+  EXPECT_CONTAINS(last_.out, "summary: ");
+  EXPECT_CONTAINS(last_.out, "run.png");
+  EXPECT_CONTAINS(last_.out, "progress t=");
+}
+
+TEST_F(Scenario, Corridor) {
+  const Json s = run_scenario("corridor", "out");
+  expect_safe(s);
+  expect_reached(s);
+}
+
+TEST_F(Scenario, ClutteredRoom) {
+  const Json s = run_scenario("cluttered", "out");
+  expect_safe(s);
+  expect_reached(s);
+}
+
+TEST_F(Scenario, NarrowGapStopsAtTheClosestReachablePointAndSaysSo) {
+  const Json s = run_scenario("narrow_gap", "out");
+  expect_safe(s);
+  expect_closest_reachable(s);
+  // Stopped on the start side of the dividing wall (x = 4), near the gap.
+  const Json& pose = at(s, "final_pose");
+  EXPECT_LT(pose.items[0].number, 4.0);
+  EXPECT_GT(pose.items[0].number, 3.0);
+  EXPECT_LT(std::fabs(pose.items[1].number), 0.5);
+}
+
+TEST_F(Scenario, MovingObstacleCrossing) {
+  const Json s = run_scenario("moving_obstacle", "out");
+  expect_safe(s);
+  expect_reached(s);
+}
+
+TEST_F(Scenario, CameraDropoutHoldsThenResumes) {
+  const Json s = run_scenario("camera_dropout", "out");
+  expect_safe(s);
+  expect_reached(s);
+  const int hold = find_change("HOLD", "stale input: newest camera frame");
+  ASSERT_GE(hold, 0) << last_.out;
+  // The dropout starts at 6 s: held within one control period after the 200 ms limit.
+  EXPECT_GE(changes_[hold].t_s, 6.0);
+  EXPECT_LE(changes_[hold].t_s, 6.0 + 0.2 + 0.1 + 1e-6);
+  EXPECT_EQ(changes_[hold].from, "RUNNING");
+  const int resume = find_change("RUNNING", "driving", static_cast<std::size_t>(hold));
+  ASSERT_GT(resume, hold);
+  EXPECT_GE(changes_[resume].t_s, 8.0);  // not before the camera is back (at 8 s)
+}
+
+TEST_F(Scenario, EstopHoldsLatchesAndResumesAfterRearm) {
+  const Json s = run_scenario("estop", "out");
+  expect_safe(s);
+  expect_reached(s);
+  const int pressed = find_change("HOLD", "e-stop asserted");
+  ASSERT_GE(pressed, 0) << last_.out;
+  EXPECT_NEAR(changes_[pressed].t_s, 5.0, 0.1 + 1e-6);  // the same cycle
+  const int latched = find_change("HOLD", "latched until re-armed", static_cast<std::size_t>(pressed));
+  ASSERT_GT(latched, pressed);
+  const int resume = find_change("RUNNING", "driving", static_cast<std::size_t>(latched));
+  ASSERT_GT(resume, latched);
+  EXPECT_GE(changes_[resume].t_s, 7.5);  // released at 7 s, re-armed 0.5 s later
+}
+
+TEST_F(Scenario, StartInsideTheInflationEscapesAndReaches) {
+  const Json s = run_scenario("start_in_inflation", "out");
+  expect_safe(s);
+  expect_reached(s);
+}
+
+TEST_F(Scenario, GoalInsideAnObstacleStopsAtTheClosestReachablePoint) {
+  const Json s = run_scenario("goal_in_obstacle", "out");
+  expect_safe(s);
+  expect_closest_reachable(s);
+  EXPECT_LT(num(s, "distance_to_goal_m"), 1.0);
+}
+
+TEST_F(Scenario, SecondRunUsesTheRecordedMapOfTheFirst) {
+  const Json first = run_scenario("cluttered", "first");
+  expect_reached(first);
+  ASSERT_TRUE(fs::exists(path("first/map.yaml")));
+  write_file(path("second.yaml"), "map:\n  load: first/map.yaml\n");
+  const Json second = run_scenario("cluttered", "second", {"--config", path("second.yaml")});
+  expect_safe(second);
+  expect_reached(second);
+  EXPECT_GT(u64(second, "prior_cells_loaded"), 1000u);
+  EXPECT_CONTAINS(at(second, "map_loaded").text, "first/map.yaml");
+  // Knowing the room, the first plan already goes around every box: fewer replans than the first
+  // run, which discovered them one by one.
+  EXPECT_LT(u64(second, "replans"), u64(first, "replans"));
+}
+
+TEST_F(Scenario, SigtermStopsTheRobotSavesTheMapAndExitsZero) {
+  // A run that would not end by itself (no goal, time limit far away) stopped by SIGTERM.
+  write_file(path("long.yaml"), "run:\n  time_limit_s: 100000\n");
+  write_file(path("idle.yaml"), "name: idle\nworld:\n  room: [0, -2, 6, 2]\nrobot:\n  start: [1, 0, 0]\n");
+  const std::string out_path = path("sig.out");
+  const pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    const int out = open(out_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0600);
+    if (out < 0 || dup2(out, 1) < 0) _exit(126);
+    const std::string dir = path("sig");
+    const std::string cfg = path("long.yaml"), scenario = path("idle.yaml");
+    execl(STEREONAV_BIN, STEREONAV_BIN, "run", "--board", "sim", "--scenario", scenario.c_str(), "--config",
+          cfg.c_str(), "--out", dir.c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  // Wait (synchronisation, not timing) until the loop runs, then signal it.
+  for (int k = 0; k < 6000 && read_file(out_path).find("no goal") == std::string::npos; ++k) usleep(10000);
+  ASSERT_EQ(kill(pid, SIGTERM), 0);
+  int status = 0;
+  ASSERT_EQ(waitpid(pid, &status, 0), pid);
+  ASSERT_TRUE(WIFEXITED(status)) << read_file(out_path);
+  EXPECT_EQ(WEXITSTATUS(status), 0) << read_file(out_path);
+  EXPECT_CONTAINS(read_file(out_path), "stopped by signal 15");
+  EXPECT_TRUE(fs::exists(path("sig/map.yaml")));
+  const Json s = parse_json(read_file(path("sig/summary.json")));
+  EXPECT_CONTAINS(at(s, "reason").text, "signal 15");
+  EXPECT_EQ(u64(s, "heap_allocations_after_init"), 0u);
+}
+
+// --- Bad configs: a message naming the key, exit 1, nothing driven (no summary written). ---
+
+class BadConfig : public StereonavRun {
+ protected:
+  void expect_refused(const std::string& yaml, const std::string& fragment) {
+    write_file(path("bad.yaml"), yaml);
+    const RunResult r = stereonav({"run", "--board", "sim", "--config", path("bad.yaml"), "--out", path("out")});
+    EXPECT_EQ(r.exit_code, 1) << r;
+    EXPECT_CONTAINS(r.err, fragment);
+    EXPECT_CONTAINS(r.err, "nothing was driven");
+    EXPECT_FALSE(fs::exists(path("out/summary.json")));
+    EXPECT_EQ(r.out.find("state "), std::string::npos) << r;  // the state machine never started
+  }
+};
+
+TEST_F(BadConfig, UnknownKeyIsNamed) { expect_refused("control:\n  rate_hzz: 10\n", "'control.rate_hzz': unknown key"); }
+TEST_F(BadConfig, UnknownSectionIsNamed) { expect_refused("motors:\n  x: 1\n", "'motors': unknown key"); }
+TEST_F(BadConfig, WrongTypeIsNamed) { expect_refused("control:\n  rate_hz: fast\n", "'control.rate_hz': must be a number"); }
+TEST_F(BadConfig, OutOfRangeIsNamed) { expect_refused("control:\n  rate_hz: 5000\n", "'control.rate_hz': must be in [1, 200]"); }
+TEST_F(BadConfig, BadChoiceIsNamed) { expect_refused("camera:\n  mode: mono\n", "'camera.mode': must be one of"); }
+TEST_F(BadConfig, MissingMapFileIsNamed) { expect_refused("map:\n  load: nowhere.yaml\n", "'map.load': file not found"); }
+TEST_F(BadConfig, BooleanTypeIsNamed) { expect_refused("map:\n  save: maybe\n", "'map.save': must be true or false"); }
+TEST_F(BadConfig, YamlSyntaxErrorHasTheLine) { expect_refused("control:\n\trate_hz: 10\n", "bad.yaml:2"); }
+
+TEST_F(BadConfig, MissingConfigFileIsRefused) {
+  const RunResult r = stereonav({"run", "--board", "sim", "--config", path("absent.yaml")});
+  EXPECT_EQ(r.exit_code, 1) << r;
+  EXPECT_CONTAINS(r.err, "--config: file not found");
+}
+
+TEST_F(BadConfig, UnknownBoardAndScenarioAreRefused) {
+  RunResult r = stereonav({"run", "--board", "nosuch"});
+  EXPECT_EQ(r.exit_code, 1) << r;
+  EXPECT_CONTAINS(r.err, "no board named 'nosuch'");
+  r = stereonav({"run", "--board", "sim", "--scenario", "nosuch"});
+  EXPECT_EQ(r.exit_code, 1) << r;
+  EXPECT_CONTAINS(r.err, "no bundled scenario named 'nosuch'");
+  EXPECT_CONTAINS(r.err, "default");
+}
+
+TEST_F(BadConfig, BadScenarioFileNamesTheKey) {
+  write_file(path("s.yaml"), "name: x\nrobot:\n  start: [0, 0, 0]\nworld:\n  walls:\n    - [0, 0, 1, 1]\n");
+  const RunResult r = stereonav({"run", "--board", "sim", "--scenario", path("s.yaml")});
+  EXPECT_EQ(r.exit_code, 1) << r;
+  EXPECT_CONTAINS(r.err, "world.walls");
+  EXPECT_CONTAINS(r.err, "axis-aligned");
+}
+
+}  // namespace
+}  // namespace stereonav::test
+
+namespace stereonav::test {
+namespace {
+
+// Every real board file compiled in parses (a schema error would name a key), and on this host
+// its composition root refuses with a message instead of driving: no calibration / camera / CAN.
+TEST_F(BadConfig, RealBoardsParseAndRefuseToStartWithoutTheirHardware) {
+  for (const char* b : {"jetson-orin-nano", "jetson-agx-orin", "jetson-xavier-nx"}) {
+    const RunResult r = stereonav({"run", "--board", b, "--out", path(b)});
+    EXPECT_EQ(r.exit_code, 1) << r;
+    EXPECT_CONTAINS(r.err, std::string("board ") + b + ": ");
+    EXPECT_CONTAINS(r.err, "nothing was driven");
+    EXPECT_EQ(r.out.find("state "), std::string::npos) << r;
+    EXPECT_FALSE(fs::exists(path(std::string(b) + "/summary.json")));
+  }
+}
+
+}  // namespace
+}  // namespace stereonav::test
