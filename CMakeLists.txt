@@ -29,6 +29,12 @@ if(STEREONAV_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
+# No FMA contraction: the same arithmetic written twice (fused and unfused passes, CPU and GPU) must
+# round the same on every target; aarch64 GCC contracts by default and the paths then differ.
+add_compile_options($<$<COMPILE_LANGUAGE:CXX>:-ffp-contract=off>)
+# Cross builds (toolchains/aarch64-jetson.cmake): how tests run target binaries under qemu.
+include(cmake/stereonav_cross.cmake)
+
 add_subdirectory(hal)
 add_subdirectory(algo)
 add_subdirectory(board)
@@ -40,3 +46,5 @@ if(STEREONAV_BUILD_TESTS)
 endif()
 # After tests/: cuda/ adds its unit and gpu tests with stereonav_unit_test (a stub library without CUDA).
 add_subdirectory(cuda)
+# Packaging (CPack .deb with the systemd unit, udev rules, CAN bring-up) and deployment: flash/.
+add_subdirectory(flash)

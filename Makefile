@@ -7,7 +7,7 @@ RELEASE := build/host-release
 DEBUG := build/host-debug
 DEMO_DIR := $(RELEASE)/demo
 
-.PHONY: all deps deps-bench build build-debug demo test test-release test-debug bench gpu-test clean
+.PHONY: all deps deps-bench build build-debug demo test test-release test-debug bench gpu-test cross-deps cross-sysroot cross-build cross-test clean
 
 all: build
 
@@ -66,3 +66,24 @@ gpu-test: deps
 	$(CUDA_BUILD)/cuda/stereonav_gpu_bench --compute cuda --repeat 50
 	$(CUDA_BUILD)/cuda/stereonav_gpu_bench --compute cuda --repeat 50 --pinned
 	$(CUDA_BUILD)/cuda/stereonav_gpu_bench --compute cpu --repeat 20
+
+# Cross-compiled deployment to Jetson (docs/deploy.md): arm64 sysroot from Debian's packages (cached),
+# cross build, the unit tests under qemu-aarch64 (label cross), the .deb, and a deploy dry run.
+CROSS := build/cross-aarch64
+SYSROOT := build/sysroot-aarch64
+VERSION := $(shell sed -n 's/^project.stereonav VERSION \([0-9.]*\).*/\1/p' CMakeLists.txt)
+DEB := $(CROSS)/package/stereonav_$(VERSION)_arm64.deb
+cross-deps:
+	@toolchains/install-cross-deps.sh
+cross-sysroot: cross-deps
+	@toolchains/make-sysroot.sh $(SYSROOT)
+cross-build: cross-sysroot
+	cmake -S . -B $(CROSS) -G Ninja -DCMAKE_BUILD_TYPE=Release -DSTEREONAV_BUILD_BENCH=OFF \
+	  -DCMAKE_TOOLCHAIN_FILE=toolchains/aarch64-jetson.cmake -DSTEREONAV_SYSROOT=$(SYSROOT)
+	cmake --build $(CROSS) -j $(JOBS)
+	file $(CROSS)/app/stereonav | grep -q 'ARM aarch64'
+cross-test: cross-build
+	ctest --test-dir $(CROSS) -L cross -j $(JOBS) --output-on-failure
+	cd $(CROSS) && cpack -G DEB
+	dpkg-deb --field $(DEB) Architecture | grep -qx arm64
+	flash/deploy.sh jetson.local --dry-run --deb $(DEB)

@@ -16,9 +16,9 @@ target_link_libraries(stereonav_alloc_guard PRIVATE stereonav_warnings)
 
 # Backends, each in its own folder with its own CMakeLists.txt and library:
 #   fake/ (CAN bus, GPIO for tests and the simulator), socketcan/, gpiod/, motor/ (ODrive, CANopen
-#   drivers on a CanBus), replay/, aravis/, uvc/, camera/ (make_camera: the URI -> backend factory).
+#   drivers on a CanBus), replay/, aravis/, uvc/, camera/ (make_camera: the URI -> backend factory), systemd/ (sd_notify).
 find_package(PkgConfig REQUIRED)
-foreach(_backend fake socketcan gpiod motor replay aravis uvc camera)
+foreach(_backend fake socketcan gpiod motor replay aravis uvc camera systemd)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${_backend}/CMakeLists.txt)
     add_subdirectory(${_backend})
   endif()

@@ -13,7 +13,13 @@ function(stereonav_unit_test name)
                         GTest::gtest GTest::gtest_main stereonav_warnings)
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
   target_compile_definitions(${name} PRIVATE STEREONAV_SHARED_DATA="${STEREONAV_SHARED_DATA}")
-  gtest_discover_tests(${name} PROPERTIES LABELS unit DISCOVERY_TIMEOUT 120)
+  if(CMAKE_CROSSCOMPILING)
+    # Under qemu each start costs ~0.5 s: one ctest entry per binary, no discovery at build time.
+    add_test(NAME ${name} COMMAND ${name} --gtest_brief=1)
+    set_tests_properties(${name} PROPERTIES LABELS "unit;cross" TIMEOUT 900)
+  else()
+    gtest_discover_tests(${name} PROPERTIES LABELS unit DISCOVERY_TIMEOUT 120)
+  endif()
 endfunction()
 
 add_subdirectory(unit)
@@ -21,6 +27,9 @@ add_subdirectory(fuzz)
 # Hardware-in-the-loop (a qemu VM with a real vcan bus: label `hil`) and the closed-loop scenario
 # suite (label `scenario`): both part of `make test`.
 foreach(_suite hil scenario)
+  if(CMAKE_CROSSCOMPILING)
+    break()  # the HIL VM runs an x86 kernel, the scenarios a host binary
+  endif()
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${_suite}/CMakeLists.txt)
     add_subdirectory(${_suite})
   endif()

@@ -6,10 +6,11 @@ stereonav_unit_test(test_cli_args SOURCES test_cli_args.cpp ${PROJECT_SOURCE_DIR
 target_include_directories(test_cli_args PRIVATE ${PROJECT_SOURCE_DIR}/app)
 
 # test_<command>_command.cpp run the real executable as a child process: it must be built first.
+stereonav_runnable_path(_stereonav_bin stereonav)  # under qemu when cross-compiled
 file(GLOB _command_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*_command.cpp)
 foreach(_src IN LISTS _command_tests)
   get_filename_component(_name ${_src} NAME_WE)
   stereonav_unit_test(${_name} SOURCES ${_src} LIBS stereonav_io stereonav_algo stereonav_sim)
-  target_compile_definitions(${_name} PRIVATE STEREONAV_BIN="$<TARGET_FILE:stereonav>")
+  target_compile_definitions(${_name} PRIVATE STEREONAV_BIN="${_stereonav_bin}")
   add_dependencies(${_name} stereonav)
 endforeach()

@@ -66,7 +66,7 @@ bool same_bits(const PointCloud& a, const PointCloud& b) {
 Eigen::Vector3f point(const PointCloud& c, std::size_t i) { return {c.x()[i], c.y()[i], c.z()[i]}; }
 
 // FNV-1a over the raw bytes of the three coordinate arrays.
-std::uint64_t cloud_hash(const PointCloud& c) {
+[[maybe_unused]] std::uint64_t cloud_hash(const PointCloud& c) {
   std::uint64_t h = 1469598103934665603ull;
   for (const float* arr : {c.x(), c.y(), c.z()}) {
     const auto* bytes = reinterpret_cast<const unsigned char*>(arr);

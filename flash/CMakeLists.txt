@@ -1,0 +1,61 @@
+# Installation layout and the Debian package (CPack): `cpack -G DEB` in a build dir makes
+# stereonav_<version>_<arch>.deb. Cross builds (toolchains/aarch64-jetson.cmake) give arm64.
+#   /usr/bin/stereonav                               (app/CMakeLists.txt installs it)
+#   /etc/stereonav/stereonav.yaml, board.yaml        run config and wiring (conffiles: kept on upgrade)
+#   /usr/share/stereonav/board/<name>/board.yaml     every board file (stereonav run --board NAME)
+#   /usr/lib/systemd/system/stereonav.service, stereonav-can@.service
+#   /usr/lib/udev/rules.d/70-stereonav.rules, /usr/lib/sysctl.d/60-stereonav-gige.conf
+set(STEREONAV_DEB_BOARD "jetson-orin-nano" CACHE STRING "board/<name>/board.yaml copied to /etc/stereonav/board.yaml")
+if(NOT EXISTS "${PROJECT_SOURCE_DIR}/board/${STEREONAV_DEB_BOARD}/board.yaml")
+  message(FATAL_ERROR "STEREONAV_DEB_BOARD=${STEREONAV_DEB_BOARD}: no board/${STEREONAV_DEB_BOARD}/board.yaml")
+endif()
+
+install(FILES stereonav.yaml DESTINATION /etc/stereonav)
+install(FILES "${PROJECT_SOURCE_DIR}/board/${STEREONAV_DEB_BOARD}/board.yaml" DESTINATION /etc/stereonav)
+file(GLOB _boards LIST_DIRECTORIES true "${PROJECT_SOURCE_DIR}/board/*")
+foreach(_dir IN LISTS _boards)
+  if(EXISTS "${_dir}/board.yaml")
+    get_filename_component(_name "${_dir}" NAME)
+    install(FILES "${_dir}/board.yaml" DESTINATION share/stereonav/board/${_name})
+  endif()
+endforeach()
+install(FILES systemd/stereonav.service systemd/stereonav-can@.service DESTINATION lib/systemd/system)
+install(FILES udev/70-stereonav.rules DESTINATION lib/udev/rules.d)
+install(FILES sysctl/60-stereonav-gige.conf DESTINATION lib/sysctl.d)
+install(FILES ${PROJECT_SOURCE_DIR}/docs/deploy.md DESTINATION share/doc/stereonav)
+
+# The package's runtime dependencies, by Debian 12 name (the sysroot's). dpkg-shlibdeps cannot work
+# from a bare sysroot (no dpkg database there), so they are listed; a JetPack (Ubuntu) target names
+# its OpenCV differently: override, e.g. -DSTEREONAV_DEB_DEPENDS="libopencv, libaravis-0.8-0, ...".
+set(STEREONAV_DEB_DEPENDS
+    "libc6, libstdc++6, zlib1g, libopencv-core406, libopencv-imgproc406, libopencv-calib3d406, libopencv-imgcodecs406, libaravis-0.8-0, libuvc0, libusb-1.0-0, libgpiod2, adduser, iproute2"
+    CACHE STRING "Depends: of the stereonav .deb")
+
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(aarch64|arm64)$")
+  set(CPACK_DEBIAN_PACKAGE_ARCHITECTURE arm64)
+elseif(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64)$")
+  set(CPACK_DEBIAN_PACKAGE_ARCHITECTURE amd64)
+endif()
+set(CPACK_GENERATOR DEB)
+set(CPACK_PACKAGE_NAME stereonav)
+set(CPACK_PACKAGE_VENDOR stereonav)
+set(CPACK_PACKAGE_CONTACT "stereonav maintainers <stereonav@localhost>")
+set(CPACK_PACKAGE_DESCRIPTION_SUMMARY "${PROJECT_DESCRIPTION}")
+set(CPACK_PACKAGING_INSTALL_PREFIX /usr)
+set(CPACK_STRIP_FILES ON)
+set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
+set(CPACK_DEBIAN_PACKAGE_SECTION misc)
+set(CPACK_DEBIAN_PACKAGE_DEPENDS "${STEREONAV_DEB_DEPENDS}")
+set(CPACK_DEBIAN_PACKAGE_CONTROL_EXTRA
+    ${CMAKE_CURRENT_SOURCE_DIR}/debian/conffiles ${CMAKE_CURRENT_SOURCE_DIR}/debian/postinst
+    ${CMAKE_CURRENT_SOURCE_DIR}/debian/prerm ${CMAKE_CURRENT_SOURCE_DIR}/debian/postrm)
+set(CPACK_DEBIAN_PACKAGE_CONTROL_STRICT_PERMISSION ON)
+set(CPACK_OUTPUT_FILE_PREFIX "${CMAKE_BINARY_DIR}/package")
+include(CPack)
+
+# flash/deploy.sh --dry-run prints each step for a given host and package, and changes nothing.
+if(STEREONAV_BUILD_TESTS)
+  add_test(NAME deploy_dry_run COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test-deploy-dry-run.sh
+                                        ${CMAKE_CURRENT_SOURCE_DIR}/deploy.sh)
+  set_tests_properties(deploy_dry_run PROPERTIES LABELS unit)
+endif()

@@ -1,0 +1,8 @@
+# /etc/stereonav/stereonav.yaml: the run config the service starts with (schema: docs/config.md).
+# A placeholder from flash/stereonav.yaml: every key left out keeps its default (the board's limits,
+# the default map and planner settings). Edit on the robot; the package keeps your changes on upgrade.
+# The wiring (camera URI, CAN interface, e-stop and LED lines) is in /etc/stereonav/board.yaml.
+control:
+  rate_hz: 10
+run:
+  progress: false
