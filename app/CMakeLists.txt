@@ -30,5 +30,6 @@ target_link_libraries(stereonav PRIVATE stereonav_io stereonav_stereo stereonav_
                       $<TARGET_NAME_IF_EXISTS:stereonav_hal_gpiod>
                       $<TARGET_NAME_IF_EXISTS:stereonav_hal_fake>
                       $<TARGET_NAME_IF_EXISTS:stereonav_cuda>
+                      $<TARGET_NAME_IF_EXISTS:stereonav_hal_systemd>
                       stereonav_hal stereonav_alloc_guard stereonav_warnings)
 install(TARGETS stereonav RUNTIME DESTINATION bin)

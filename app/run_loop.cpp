@@ -13,6 +13,7 @@
 
 #include <cerrno>
 #include <cmath>
+#include <chrono>
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
@@ -21,6 +22,7 @@
 
 #include "run_outputs.h"
 #include "stereonav/hal/alloc_guard.h"
+#include "stereonav/hal/sd_notify.h"
 #include "stereonav/io/ros_map.h"
 #include "stereonav/stereo/stereo_pipeline.h"
 
@@ -795,6 +797,14 @@ RunResult RunLoop::run() {
   m.log_line(m.text);
   std::fflush(stdout);
 
+  // Under systemd (Type=notify, WatchdogSec): READY once the loop runs, WATCHDOG=1 from the loop
+  // itself, so a hung loop gets the service restarted. Disabled when $NOTIFY_SOCKET is not set.
+  const hal::SystemdNotifier notifier = hal::SystemdNotifier::from_environment();
+  const std::int64_t watchdog_ns =
+      std::chrono::duration_cast<std::chrono::nanoseconds>(notifier.watchdog_interval()).count();
+  std::int64_t next_watchdog_ns = m.wall.now_ns();
+  notifier.ready();
+
   // From here on nothing may allocate: count (and abort, when configured).
   m.alloc_at_loop_start = hal::alloc_guard::process_allocations();
   if (m.cfg.abort_on_allocation) hal::alloc_guard::set_abort_on_allocation(true);
@@ -807,6 +817,10 @@ RunResult RunLoop::run() {
       break;
     }
     m.cycle(now);
+    if (watchdog_ns > 0 && m.wall.now_ns() >= next_watchdog_ns) {
+      notifier.watchdog();
+      next_watchdog_ns = m.wall.now_ns() + watchdog_ns;
+    }
     if (m.state == RunState::kFault && (m.ports.sim != nullptr || !m.changes.empty())) {
       std::snprintf(m.end_reason, sizeof m.end_reason, "%s", m.changes.empty() ? "fault" : m.changes.back().reason);
       m.exit_code = 3;
@@ -853,6 +867,7 @@ RunResult RunLoop::run() {
   }
   m.heap_after_init = hal::alloc_guard::process_allocations() - m.alloc_at_loop_start;
   hal::alloc_guard::set_abort_on_allocation(false);
+  notifier.stopping();
   m.finish(now);
   m.print_counters(now, "exit");
   if (m.heap_after_init > 0) {

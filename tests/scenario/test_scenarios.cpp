@@ -2,6 +2,12 @@
 // process, then summary.json and its state log. Every scenario: exit 0, no collision, no heap
 // allocation after init, and either the goal reached or the documented reason.
 #include <signal.h>
+#include <sys/socket.h>
+#include <sys/un.h>
+
+#include <atomic>
+#include <cstring>
+#include <thread>
 
 #include "cli_harness.h"
 
@@ -198,6 +204,50 @@ TEST_F(Scenario, SigtermStopsTheRobotSavesTheMapAndExitsZero) {
   const Json s = parse_json(read_file(path("sig/summary.json")));
   EXPECT_CONTAINS(at(s, "reason").text, "signal 15");
   EXPECT_EQ(u64(s, "heap_allocations_after_init"), 0u);
+}
+
+TEST_F(Scenario, UnderSystemdTheLoopSignalsReadyFeedsTheWatchdogAndSaysStopping) {
+  // systemd's side of Type=notify + WatchdogSec: a datagram socket named by $NOTIFY_SOCKET.
+  const std::string sock_path = path("notify.sock");
+  const int fd = socket(AF_UNIX, SOCK_DGRAM | SOCK_NONBLOCK, 0);
+  ASSERT_GE(fd, 0);
+  sockaddr_un addr{};
+  addr.sun_family = AF_UNIX;
+  ASSERT_LT(sock_path.size(), sizeof addr.sun_path);
+  std::memcpy(addr.sun_path, sock_path.c_str(), sock_path.size() + 1);
+  ASSERT_EQ(bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr), 0);
+  setenv("NOTIFY_SOCKET", sock_path.c_str(), 1);
+  setenv("WATCHDOG_USEC", "100000", 1);  // WatchdogSec=0.1 s: fed every 50 ms of wall time
+  // Read while it runs: a datagram socket queues only net.unix.max_dgram_qlen (10) messages.
+  std::vector<std::string> messages;
+  std::atomic<bool> done{false};
+  std::thread reader([&] {
+    char buf[256];
+    for (;;) {
+      const ssize_t n = recv(fd, buf, sizeof buf, 0);
+      if (n >= 0) {
+        messages.emplace_back(buf, static_cast<std::size_t>(n));
+      } else if (done.load()) {
+        break;
+      } else {
+        usleep(1000);  // polling a non-blocking socket, not timing anything
+      }
+    }
+  });
+  const Json s = run_scenario("corridor", "out");
+  done.store(true);
+  reader.join();
+  unsetenv("NOTIFY_SOCKET");
+  unsetenv("WATCHDOG_USEC");
+  close(fd);
+  ASSERT_FALSE(messages.empty());
+  EXPECT_EQ(messages.front(), "READY=1");
+  EXPECT_EQ(messages.back(), "STOPPING=1");
+  std::size_t watchdogs = 0;
+  for (const std::string& m : messages) watchdogs += m == "WATCHDOG=1";
+  EXPECT_GE(watchdogs, 1u);
+  EXPECT_EQ(watchdogs + 2, messages.size());
+  EXPECT_EQ(u64(s, "heap_allocations_after_init"), 0u);  // feeding the watchdog allocates nothing
 }
 
 // --- Bad configs: a message naming the key, exit 1, nothing driven (no summary written). ---
