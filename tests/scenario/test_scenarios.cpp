@@ -206,6 +206,43 @@ TEST_F(Scenario, SigtermStopsTheRobotSavesTheMapAndExitsZero) {
   EXPECT_EQ(u64(s, "heap_allocations_after_init"), 0u);
 }
 
+TEST_F(Scenario, AGoalWrittenToTheGoalFileAtRunTimeIsDrivenTo) {
+  // No goal at start: the robot holds ("no goal") until the watched file names one.
+  const std::string goal_file = path("goal");
+  write_file(path("goal.yaml"), "run:\n  time_limit_s: 600\ngoal:\n  file: " + goal_file + "\n");
+  write_file(path("idle.yaml"), "name: idle\nworld:\n  room: [0, -2, 6, 2]\nrobot:\n  start: [1, 0, 0]\n");
+  const std::string out_path = path("goal.out");
+  const pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    const int out = open(out_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0600);
+    if (out < 0 || dup2(out, 1) < 0) _exit(126);
+    const std::string dir = path("g"), cfg = path("goal.yaml"), scenario = path("idle.yaml");
+    execl(STEREONAV_BIN, STEREONAV_BIN, "run", "--board", "sim", "--scenario", scenario.c_str(), "--config",
+          cfg.c_str(), "--out", dir.c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  // Wait (synchronisation, not timing) until the loop holds for want of a goal, then write one.
+  for (int k = 0; k < 6000 && read_file(out_path).find("no goal") == std::string::npos; ++k) usleep(10000);
+  write_file(path("goal.tmp"), "4.5 0.5\n");
+  ASSERT_EQ(rename(path("goal.tmp").c_str(), goal_file.c_str()), 0);
+  int status = 0;
+  ASSERT_EQ(waitpid(pid, &status, 0), pid);
+  ASSERT_TRUE(WIFEXITED(status)) << read_file(out_path);
+  EXPECT_EQ(WEXITSTATUS(status), 0) << read_file(out_path);
+  const std::string log = read_file(out_path);
+  EXPECT_CONTAINS(log, "no goal");
+  EXPECT_CONTAINS(log, "goal reached");
+  const Json s = parse_json(read_file(path("g/summary.json")));
+  EXPECT_TRUE(boolean(s, "reached")) << log;
+  EXPECT_EQ(u64(s, "collisions"), 0u);
+  EXPECT_EQ(u64(s, "heap_allocations_after_init"), 0u);  // reading the goal file allocates nothing
+  const Json& g = at(s, "goal");
+  ASSERT_EQ(g.items.size(), 2u);
+  EXPECT_NEAR(g.items[0].number, 4.5, 1e-6);
+  EXPECT_NEAR(g.items[1].number, 0.5, 1e-6);
+}
+
 TEST_F(Scenario, UnderSystemdTheLoopSignalsReadyFeedsTheWatchdogAndSaysStopping) {
   // systemd's side of Type=notify + WatchdogSec: a datagram socket named by $NOTIFY_SOCKET.
   const std::string sock_path = path("notify.sock");
