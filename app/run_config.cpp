@@ -218,6 +218,7 @@ RunConfig parse_run_config(const io::yaml::Node& root, const std::string& base_d
     r.progress = c.flag("progress", r.progress);
     c.finish();
   }
+  r.compute = top.choice("compute", r.compute, {"cpu", "cuda"});
   top.finish();
   return r;
 }

@@ -35,6 +35,7 @@ struct BoardConfig {
 
 // The run config: everything a deployment may tune. Defaults are the board's where it has one.
 struct RunConfig {
+  std::string compute = "cpu";  // cpu | cuda (the core pipeline on the GPU; CPU fallback with a message)
   // camera
   std::string camera_mode = "disparity";  // sim only: disparity | pair
   int camera_width = 320, camera_height = 240;

@@ -21,6 +21,8 @@
 #include <filesystem>
 
 #include "run_outputs.h"
+#include "stereonav/cuda/cuda.h"
+#include "stereonav/cuda/gpu_pipeline.h"
 #include "stereonav/hal/alloc_guard.h"
 #include "stereonav/hal/sd_notify.h"
 #include "stereonav/io/ros_map.h"
@@ -102,7 +104,8 @@ struct RunLoop::Impl {
   PointCloud cloud;
   std::unique_ptr<stereo::StereoPipeline> stereo_front;  // stereo-pair cameras only
   RigidTransform sensor_to_robot;
-  std::unique_ptr<CorePipeline> pipeline;
+  std::unique_ptr<CorePipeline> pipeline;       // compute: cpu (or the fallback)
+  std::unique_ptr<cuda::GpuPipeline> gpu;        // compute: cuda, when a device is usable
   std::unique_ptr<map::OccupancyGrid> grid;
   map::StateGrid states;
   bool map_dirty = true;
@@ -273,7 +276,23 @@ void RunLoop::Impl::init() {
   if (const ::stereonav::ConfigError e = validate(core)) {
     throw ConfigError(std::string("core pipeline settings: ") + e.section + "." + e.field);
   }
-  pipeline = std::make_unique<CorePipeline>(core);
+  if (cfg.compute == "cuda") {
+    std::string why;
+    if (cuda::available(&why)) {
+      gpu = std::make_unique<cuda::GpuPipeline>(core, cloud.capacity());
+      if (!gpu->ready()) {
+        why = gpu->error();
+        gpu.reset();
+      }
+    }
+    if (gpu) {
+      log_line("compute: cuda (the core pipeline on the GPU)");
+    } else {
+      std::snprintf(text, sizeof text, "compute: cuda requested but not usable (%s): using the CPU", why.c_str());
+      log_line(text);
+    }
+  }
+  if (!gpu) pipeline = std::make_unique<CorePipeline>(core);
 
   // The map: a recorded one (its geometry), the config's extent, or the board's / scenario's.
   map::OccupancyConfig occ;
@@ -445,8 +464,8 @@ void RunLoop::Impl::process_frame(std::int64_t now_ns) {
                               static_cast<std::uint32_t>(d.width), static_cast<std::uint32_t>(d.height),
                               static_cast<float>(ports.camera->info().disparity_scale), ports.reproject, cloud);
   }
-  const Status s = pipeline->process(cloud.view(), sensor_to_robot);
-  const CoreFrame& f = pipeline->frame();
+  const Status s = gpu ? gpu->process(cloud.view(), sensor_to_robot) : pipeline->process(cloud.view(), sensor_to_robot);
+  const CoreFrame& f = gpu ? gpu->frame() : pipeline->frame();
   if (f.degraded || s == Status::kCapacityExceeded) ++frames_degraded;
   if (s == Status::kInvalidArgument) return;
   const float dt = last_integrate_ns > 0 ? static_cast<float>(now_ns - last_integrate_ns) * 1e-9f : 0.f;

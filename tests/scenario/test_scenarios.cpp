@@ -243,6 +243,17 @@ TEST_F(Scenario, AGoalWrittenToTheGoalFileAtRunTimeIsDrivenTo) {
   EXPECT_NEAR(g.items[1].number, 0.5, 1e-6);
 }
 
+TEST_F(Scenario, ComputeCudaWithoutAUsableDeviceFallsBackToTheCpuAndSaysWhy) {
+  write_file(path("cuda.yaml"), "compute: cuda\n");
+  const Json s = run_scenario("corridor", "out", {"--config", path("cuda.yaml")});
+  expect_safe(s);
+  expect_reached(s);
+  if (last_.out.find("compute: cuda (the core pipeline on the GPU)") == std::string::npos) {
+    EXPECT_CONTAINS(last_.out, "compute: cuda requested but not usable (");
+    EXPECT_CONTAINS(last_.out, "): using the CPU");
+  }
+}
+
 TEST_F(Scenario, UnderSystemdTheLoopSignalsReadyFeedsTheWatchdogAndSaysStopping) {
   // systemd's side of Type=notify + WatchdogSec: a datagram socket named by $NOTIFY_SOCKET.
   const std::string sock_path = path("notify.sock");
