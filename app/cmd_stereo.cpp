@@ -33,7 +33,7 @@ constexpr const char* kHelp =
     "      calibration's image size. FILE: OpenCV FileStorage YAML (image_width, image_height,\n"
     "      K1, D1, K2, D2, R, T; T in metres).\n"
     "  --matcher: OpenCV StereoBM (bm, default), OpenCV StereoSGBM 3-way (sgbm), or stereonav's\n"
-    "      allocation-free block matcher (fixed-bm: the StereoBM algorithm, no left-right check).\n"
+    "      allocation-free block matcher (fixed-bm: the StereoBM algorithm, left-right check as bm).\n"
     "  --synthetic: instead of files, the 1280x720 demo room rendered by sim::StereoRenderer (an\n"
     "      exactly rectified pair, ideal calibration); adds within_3pct, the share of points\n"
     "      within 3 % of the rendered depth.\n"

@@ -244,9 +244,7 @@ void RunLoop::Impl::init() {
     right.allocate(info.width, info.height, hal::PixelFormat::kMono8);
     frame.left = left.view();
     frame.right = right.view();
-    stereo::StereoPipelineConfig sc;
-    sc.min_depth_m = 0.1f;
-    sc.max_depth_m = 20.f;
+    const stereo::StereoPipelineConfig& sc = ports.stereo;
     stereo_front = std::make_unique<stereo::StereoPipeline>();
     stereo_front->init(ports.calibration, sc, nullptr);
     cloud.reserve_at_init(stereo_front->points_capacity());

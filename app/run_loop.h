@@ -27,6 +27,7 @@
 #include "stereonav/hal/gpio.h"
 #include "stereonav/hal/motor/wheel_drive.h"
 #include "stereonav/stereo/calibration.h"
+#include "stereonav/stereo/stereo_pipeline.h"
 
 namespace stereonav::app {
 
@@ -66,6 +67,14 @@ class SimHooks {
   virtual std::vector<float> push_points_xy() const = 0;
 };
 
+inline stereo::StereoPipelineConfig default_stereo_config() {
+  stereo::StereoPipelineConfig c;
+  c.matcher.kind = stereo::MatcherKind::kFixedBm;
+  c.min_depth_m = 0.1f;
+  c.max_depth_m = 20.f;
+  return c;
+}
+
 struct RunPorts {
   hal::Clock* clock = nullptr;
   bool simulated_time = false;        // true: the loop advances `sim_clock` itself, no sleeping
@@ -85,6 +94,9 @@ struct RunPorts {
   // Stereo-pair cameras: their calibration; the stereo front end (rectify, match, reproject) runs.
   bool has_calibration = false;
   stereo::StereoCalibration calibration;
+  // Its settings (matcher, depth limits); the composition root may change them. Default: fixed-bm,
+  // the allocation-free matcher (OpenCV's bm/sgbm allocate in every compute(), docs/stereo.md).
+  stereo::StereoPipelineConfig stereo = default_stereo_config();
   std::string board_name, scenario_name;
 };
 

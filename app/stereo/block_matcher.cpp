@@ -83,6 +83,17 @@ std::int16_t pick(const std::int16_t* __restrict cost, int nd, int uniqueness) {
   return static_cast<std::int16_t>(bd * 16 + sub16);
 }
 
+// Left-right check: the window at left x offers right column x - d the cost cost[d]; rc/rd hold,
+// per right column (reversed, so d runs forward), the lowest cost offered and its disparity.
+STEREONAV_SIMD_CLONES
+void offer_right(std::int16_t* __restrict rc, std::int16_t* __restrict rd, const std::int16_t* __restrict cost, int nd) {
+  for (int d = 0; d < nd; ++d) {
+    const bool better = cost[d] < rc[d];
+    rd[d] = better ? static_cast<std::int16_t>(d) : rd[d];
+    rc[d] = better ? cost[d] : rc[d];
+  }
+}
+
 }  // namespace
 
 BlockMatcher::~BlockMatcher() { stop_worker(); }
@@ -121,6 +132,8 @@ void BlockMatcher::init(const BlockMatcherConfig& c, int width, int height) {
     band.columns.assign(static_cast<std::size_t>(width) * nd, 0);
     band.texture.assign(static_cast<std::size_t>(width), 0);
     band.cost.assign(static_cast<std::size_t>(nd), 0);
+    band.right_cost.assign(static_cast<std::size_t>(width), 0);
+    band.right_disp.assign(static_cast<std::size_t>(width), 0);
   }
   split_row_ = c.threads == 2 ? height / 2 : height;
   if (c.threads == 2) {
@@ -237,12 +250,27 @@ void BlockMatcher::match_rows(Band& band, int y_begin, int y_end, std::int16_t* 
       slide(cost.data(), col(x), zeros_.data(), nd);
       tex += texture[x];
     }
+    const bool lr = config_.disp12_max_diff >= 0;
+    if (lr) {
+      std::fill(band.right_cost.begin(), band.right_cost.end(), std::int16_t{32767});
+      std::fill(band.right_disp.begin(), band.right_disp.end(), std::int16_t{-1});
+    }
     for (int xs = xs_begin; xs < xs_end; ++xs) {
       if (xs > xs_begin) {
         slide(cost.data(), col(xs + h), col(xs - h - 1), nd);
         tex += texture[xs + h] - texture[xs - h - 1];
       }
       o[xs] = tex < config_.texture_threshold ? kNoMatch : pick(cost.data(), nd, config_.uniqueness_ratio);
+      // Right columns xs - d, d = 0 .. nd-1, are reversed indices w-1-xs .. w-1-xs+nd-1 (< w: xs >= nd-1).
+      if (lr) offer_right(band.right_cost.data() + (w - 1 - xs), band.right_disp.data() + (w - 1 - xs), cost.data(), nd);
+    }
+    if (lr) {
+      for (int xs = xs_begin; xs < xs_end; ++xs) {
+        if (o[xs] == kNoMatch) continue;
+        const int d = (o[xs] + 8) >> 4;  // the integer disparity the sub-pixel fit started from
+        const int back = band.right_disp[static_cast<std::size_t>(w - 1 - (xs - d))];
+        if (back < 0 || std::abs(back - d) > config_.disp12_max_diff) o[xs] = kNoMatch;
+      }
     }
   }
 }

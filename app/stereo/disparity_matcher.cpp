@@ -58,7 +58,7 @@ void DisparityMatcher::init(const MatcherConfig& config, int width, int height) 
   const int b = config.effective_block_size();
   if (config.kind == MatcherKind::kFixedBm) {
     fixed_.init(BlockMatcherConfig{config.num_disparities, b, config.prefilter_cap, config.texture_threshold,
-                                   config.uniqueness_ratio, config.fixed_bm_threads},
+                                   config.uniqueness_ratio, config.fixed_bm_threads, config.disp12_max_diff},
                 width, height);
     // cv::filterSpeckles' scratch: per pixel a point of two shorts, an int label and a byte (its own sizing).
     speckle_buffer_.create(1, width * height * static_cast<int>(2 * sizeof(short) + sizeof(int) + 1), CV_8U);

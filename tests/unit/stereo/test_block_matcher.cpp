@@ -75,6 +75,50 @@ TEST(BlockMatcher, TwoThreadsGiveExactlyTheOneThreadResult) {
   EXPECT_EQ(match(one, l, r), match(two, l, r));
 }
 
+// A foreground strip at disparity 20 in front of a background at disparity 4: background pixels
+// just right of the strip's left edge in the left view are hidden behind it in the right view
+// (occluded), so whatever the window picks there is wrong. The left-right check drops those
+// matches and only those: it never changes a match, and leaves the unoccluded ones alone.
+TEST(BlockMatcher, LeftRightCheckDropsMatchesInTheOccludedBand) {
+  constexpr int kFg0 = 140, kFg1 = 230;  // the strip's columns in the right view
+  std::vector<std::uint8_t> l(kW * kH), r(kW * kH);
+  for (int y = 0; y < kH; ++y)
+    for (int x = 0; x < kW; ++x) {
+      const bool fg_r = x >= kFg0 && x < kFg1, fg_l = x - 20 >= kFg0 && x - 20 < kFg1;
+      r[y * kW + x] = fg_r ? noise(x + 1000, y) : noise(x, y);
+      l[y * kW + x] = fg_l ? noise(x - 20 + 1000, y) : noise(x - 4, y);
+    }
+  BlockMatcherConfig plain;
+  plain.num_disparities = 32;
+  plain.block_size = 9;
+  BlockMatcherConfig checked = plain;
+  checked.disp12_max_diff = 1;
+  const std::vector<std::int16_t> a = match(plain, l, r), b = match(checked, l, r);
+  int occluded_plain = 0, occluded_checked = 0, clear_plain = 0, clear_checked = 0;
+  for (int y = 0; y < kH; ++y)
+    for (int x = 0; x < kW; ++x) {
+      const std::int16_t pa = a[y * kW + x], pb = b[y * kW + x];
+      ASSERT_TRUE(pb == BlockMatcher::kNoMatch || pb == pa) << x << "," << y;
+      const bool occluded = x >= kFg0 + 4 && x < kFg0 + 20;  // left background whose x - 4 is hidden
+      const bool clear = x >= kFg0 + 20 + 8 && x < kFg1 + 20 - 8;  // well inside the strip
+      if (occluded) {
+        occluded_plain += pa != BlockMatcher::kNoMatch;
+        occluded_checked += pb != BlockMatcher::kNoMatch;
+      }
+      if (clear) {
+        clear_plain += pa != BlockMatcher::kNoMatch;
+        clear_checked += pb != BlockMatcher::kNoMatch;
+      }
+    }
+  EXPECT_GT(occluded_plain, 0);
+  EXPECT_LT(occluded_checked, occluded_plain / 4);
+  EXPECT_EQ(clear_checked, clear_plain);
+  EXPECT_GT(clear_plain, 0);
+  BlockMatcherConfig two = checked;
+  two.threads = 1;
+  EXPECT_EQ(match(two, l, r), b);  // one thread or two: the same result with the check too
+}
+
 TEST(BlockMatcher, FlatImagesHaveNoTextureAndNoMatch) {
   std::vector<std::uint8_t> flat(kW * kH, 128);
   BlockMatcherConfig c;

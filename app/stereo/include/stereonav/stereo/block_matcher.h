@@ -5,6 +5,7 @@
 //
 // Column sums are updated incrementally row by row (add the new row, drop the old one) and the
 // window is slid along the row, so the cost per pixel is O(disparities), independent of the window.
+// The optional left-right check reuses the same costs (one more O(disparities) pass per pixel).
 // Costs fit int16 (block^2 * 2 * prefilter_cap <= 32767 is checked at init), which lets the
 // compiler use 16-bit SIMD lanes; on x86-64 an AVX2 clone is selected at run time when available.
 #pragma once
@@ -25,6 +26,10 @@ struct BlockMatcherConfig {
   int texture_threshold = 10;  // minimum sum of |prefiltered - cap| in the window; 0 = off
   int uniqueness_ratio = 15;   // percent; 0 = off
   int threads = 2;             // 1 or 2: a second thread, started at init, takes the lower half
+  // Left-right check (StereoBM's disp12MaxDiff): a left pixel matched at d keeps its match only if
+  // the right pixel x - d, matched the other way over the same costs, lands within this many pixels
+  // of d. Removes most matches in occluded bands beside depth edges; < 0 = off.
+  int disp12_max_diff = -1;
 };
 
 class BlockMatcher {
@@ -50,6 +55,9 @@ class BlockMatcher {
     std::vector<std::int16_t> columns;  // per column, per disparity: SAD summed over the window's rows
     std::vector<std::int32_t> texture;  // per column: sum of |prefiltered - cap| over the window's rows
     std::vector<std::int16_t> cost;     // per disparity: the window's SAD
+    // Left-right check, per right column of the current row (reversed: index w - 1 - x_right):
+    // the lowest cost any left window gave it, and at which disparity.
+    std::vector<std::int16_t> right_cost, right_disp;
   };
   void match_rows(Band& band, int y_begin, int y_end, std::int16_t* out, std::size_t out_stride);
   void prefilter_right();

@@ -32,7 +32,7 @@ struct MatcherConfig {
   float speckle_range_px = 2.f;  // disparity step that splits blobs, pixels
   int p1 = 0, p2 = 0;          // SGBM smoothness penalties; 0 = 8 * 1 * block^2 and 32 * 1 * block^2
   int fixed_bm_threads = 2;    // kFixedBm: 1 or 2 threads (the second started at init)
-  int disp12_max_diff = 1;     // left-right consistency check, pixels; < 0 = off (not in kFixedBm)
+  int disp12_max_diff = 1;     // left-right consistency check, pixels; < 0 = off (all three matchers)
 
   int effective_block_size() const { return block_size > 0 ? block_size : (kind == MatcherKind::kSgbm3Way ? 5 : 15); }
 };
