@@ -1,5 +1,5 @@
 # Thin wrapper over CMake presets (as PX4's Makefile is). Every target installs what is missing first.
-#   make demo   build and run the main job on its embedded default (synthetic scene)
+#   make demo   build and run the main job on its embedded default (the simulator board)
 #   make test   build and run the whole test suite (release, then ASan + UBSan)
 #   make bench  benchmarks, with the PCL and OpenCV side-by-sides (installs libpcl-dev)
 JOBS ?= $(shell nproc 2>/dev/null || echo 2)

@@ -1,8 +1,15 @@
 // The simulator board's composition root and its physics stepping.
 #include "run_compose_sim.h"
 
+#include <time.h>
+
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
+#include <cstdio>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include "stereonav/hal/fake/fake_can_bus.h"
 #include "stereonav/hal/fake/fake_gpio.h"
@@ -11,12 +18,68 @@
 #include "stereonav/sim/sim_odrive.h"
 #include "stereonav/sim/sim_robot.h"
 #include "stereonav/sim/sim_world.h"
+#if __has_include("stereonav/hal/socketcan/socketcan_bus.h")
+#include "stereonav/hal/socketcan/socketcan_bus.h"
+#define STEREONAV_SIM_HAVE_SOCKETCAN 1
+#endif
 
 namespace stereonav::app {
 
 namespace {
 constexpr std::int64_t kPhysicsStepNs = 10000000;  // 100 Hz: the controllers' encoder rate
 constexpr double kRearmDelayS = 0.5;               // the scripted operator re-arms this long after release
+
+double realtime_s() {
+  timespec ts{};
+  clock_gettime(CLOCK_REALTIME, &ts);
+  return static_cast<double>(ts.tv_sec) + static_cast<double>(ts.tv_nsec) * 1e-9;
+}
+
+// The SimCamera as the loop sees it. On a real bus (HIL) it logs, once per scripted dropout, the
+// last frame it delivered before the dropout, with the CLOCK_REALTIME of that grab, so a candump
+// log (gettimeofday stamps) can be judged against it. Prints from the loop into the line buffer
+// stdout got at init: no allocation.
+class LoggingCamera final : public hal::StereoCamera {
+ public:
+  LoggingCamera(sim::SimCamera& cam, const hal::Clock& clock, std::vector<std::pair<double, double>> dropouts, bool log)
+      : cam_(cam), clock_(clock), dropouts_(std::move(dropouts)), logged_(dropouts_.size(), 0), log_(log) {}
+  bool open(std::string* error) override { return cam_.open(error); }
+  const hal::CameraInfo& info() const override { return cam_.info(); }
+  bool start(std::string* error) override { return cam_.start(error); }
+  void stop() override { cam_.stop(); }
+  hal::CameraCounters counters() const override { return cam_.counters(); }
+  hal::FrameStatus grab(hal::StereoFrame& frame, std::int64_t timeout_ns) override {
+    const hal::FrameStatus s = cam_.grab(frame, timeout_ns);
+    if (!log_) return s;
+    if (s == hal::FrameStatus::kOk) {
+      last_t_s_ = static_cast<double>(frame.timestamp_ns) * 1e-9;
+      last_rt_s_ = realtime_s();
+      last_seq_ = frame.sequence;
+      have_ = true;
+      return s;
+    }
+    const double t = static_cast<double>(clock_.now_ns()) * 1e-9;
+    for (std::size_t k = 0; k < dropouts_.size(); ++k) {
+      if (logged_[k] == 0 && t >= dropouts_[k].first && t < dropouts_[k].second && have_) {
+        logged_[k] = 1;
+        std::printf("sim camera: dropout at t=%.3fs; last frame seq %llu at t=%.3fs realtime=%.6f\n", t,
+                    static_cast<unsigned long long>(last_seq_), last_t_s_, last_rt_s_);
+      }
+    }
+    return s;
+  }
+
+ private:
+  sim::SimCamera& cam_;
+  const hal::Clock& clock_;
+  std::vector<std::pair<double, double>> dropouts_;
+  std::vector<std::uint8_t> logged_;
+  bool log_;
+  bool have_ = false;
+  double last_t_s_ = 0.0, last_rt_s_ = 0.0;
+  std::uint64_t last_seq_ = 0;
+};
+
 }  // namespace
 
 class SimBoard final : public SimHooks, public PoseSource {
@@ -27,9 +90,30 @@ class SimBoard final : public SimHooks, public PoseSource {
         world_(scenario),
         robot_(geometry(board), {scenario.start_x_m, scenario.start_y_m, scenario.start_yaw_rad}),
         app_bus_(net_.endpoint()),
-        odrive_bus_(net_.endpoint()),
-        odrive_(odrive_bus_, odrive_config(board), 0),
-        drive_(app_bus_, drive_config(board)) {
+        odrive_bus_(net_.endpoint()) {
+    real_bus_ = !board.can_interface.empty() && board.can_interface != "sim";
+    if (real_bus_) {
+      if (board.can_protocol != "odrive") {
+        throw ConfigError("board " + board.name + ": the sim board drives ODrive controllers (can.protocol odrive), not " +
+                          board.can_protocol);
+      }
+#ifdef STEREONAV_SIM_HAVE_SOCKETCAN
+      socketcan_ = std::make_unique<hal::SocketCanBus>(steady_);
+      if (!socketcan_->open(board.can_interface.c_str())) {
+        throw ConfigError("board " + board.name + ": CAN: " + socketcan_->error());
+      }
+      bus_ = socketcan_.get();
+#else
+      throw ConfigError("board " + board.name + ": can.interface " + board.can_interface +
+                        ": this build has no SocketCAN backend (hal/socketcan)");
+#endif
+      // The controllers are another process on that bus (e.g. stereonav-sim-odrive): none here.
+    } else {
+      bus_ = &app_bus_;
+      odrive_ = std::make_unique<sim::SimOdrive>(odrive_bus_, odrive_config(board), 0);
+    }
+    drive_ = std::make_unique<hal::OdriveDrive>(*bus_, drive_config(board));
+    control_period_ns_ = static_cast<std::int64_t>(std::llround(1e9 / config.rate_hz));
     sim::SimCameraConfig cc;
     const int w = config.camera_width, h = config.camera_height;
     const float f = static_cast<float>(0.5 * w / std::tan(0.5 * config.camera_hfov_deg * M_PI / 180.0));
@@ -48,6 +132,7 @@ class SimBoard final : public SimHooks, public PoseSource {
     }
     camera_model_ = cc.camera;
     camera_ = std::make_unique<sim::SimCamera>(cc, world_, robot_, clock_);
+    logging_camera_ = std::make_unique<LoggingCamera>(*camera_, clock_, cc.dropouts_s, real_bus_);
     events_ = scenario.events;
     std::stable_sort(events_.begin(), events_.end(),
                      [](const sim::ScenarioEvent& a, const sim::ScenarioEvent& b) { return a.at_s < b.at_s; });
@@ -81,16 +166,31 @@ class SimBoard final : public SimHooks, public PoseSource {
 
   // --- SimHooks ---
   void advance_to(std::int64_t now_ns) override {
+    if (real_bus_) pace(now_ns);
     while (sim_ns_ < now_ns) {
       const std::int64_t step = std::min(kPhysicsStepNs, now_ns - sim_ns_);
       sim_ns_ += step;
       const double t = static_cast<double>(sim_ns_) * 1e-9;
       apply_events(t);
       world_.update(t);
-      odrive_.step(sim_ns_);
+      double axis_vel[2] = {0.0, 0.0};  // turns/s, motor side
+      if (odrive_) {
+        odrive_->step(sim_ns_);
+        axis_vel[0] = odrive_->axis(0).vel;
+        axis_vel[1] = odrive_->axis(1).vel;
+      } else {
+        // Real bus: the wheels turn as the controllers' encoder estimates heard on the bus say
+        // (as decoded by the driver's last poll); silent controllers (older than two control
+        // periods, e.g. killed) leave the wheels standing.
+        const hal::WheelFeedback fb = drive_->feedback();
+        if (fb.valid && now_ns - fb.stamp_ns <= 2 * control_period_ns_) {
+          axis_vel[0] = fb.vel_turns_s[0];
+          axis_vel[1] = fb.vel_turns_s[1];
+        }
+      }
       // Axis turns/s (motor side) -> wheel turns/s.
-      const double wl = odrive_.axis(0).vel / board_.gear_ratio * board_.direction_left;
-      const double wr = odrive_.axis(1).vel / board_.gear_ratio * board_.direction_right;
+      const double wl = axis_vel[0] / board_.gear_ratio * board_.direction_left;
+      const double wr = axis_vel[1] / board_.gear_ratio * board_.direction_right;
       robot_.set_wheel_setpoints(wl, wr);
       robot_.step(static_cast<double>(step) * 1e-9);
       const float c = world_.clearance_m(robot_.pose().x_m, robot_.pose().y_m, board_.robot_radius_m,
@@ -133,14 +233,55 @@ class SimBoard final : public SimHooks, public PoseSource {
   map::Pose2 pose() const override { return robot_.pose(); }
   map::Twist2 twist() const override { return robot_.twist(); }
 
+  ~SimBoard() override {
+    if (real_bus_ && paced_) {
+      std::printf("sim board: paced to CLOCK_MONOTONIC on %s: %llu cycles late, worst %.1f ms behind\n",
+                  board_.can_interface.c_str(), static_cast<unsigned long long>(late_cycles_),
+                  static_cast<double>(worst_lag_ns_) * 1e-6);
+    }
+  }
+
   hal::FakeClock& clock() { return clock_; }
-  sim::SimCamera& camera() { return *camera_; }
-  hal::OdriveDrive& drive() { return drive_; }
-  hal::FakeCanEndpoint& bus() { return app_bus_; }
+  hal::StereoCamera& camera() { return *logging_camera_; }
+  hal::OdriveDrive& drive() { return *drive_; }
+  hal::CanBus& bus() { return *bus_; }
   hal::FakeDigitalInput& estop() { return estop_; }
   const sim::PinholeCamera& camera_model() const { return camera_model_; }
 
  private:
+  // Real bus: the simulated clock (the loop's, starting at 0) follows CLOCK_MONOTONIC, so the
+  // controllers on the bus, which run on real time, see setpoints at the real control rate. The
+  // loop advances the simulated clock by one period per cycle; here the cycle waits for its
+  // deadline. A late cycle is not waited for (the loop then catches up, as on a real board).
+  void pace(std::int64_t now_ns) {
+    if (!paced_) {
+      paced_ = true;
+      origin_mono_ns_ = steady_.now_ns() - now_ns;
+      origin_rt_s_ = realtime_s() - static_cast<double>(now_ns) * 1e-9;
+      std::printf("sim board: SocketCAN %s, no simulated controllers; simulated time paced to real time, "
+                  "t=0 at realtime=%.6f\n",
+                  board_.can_interface.c_str(), origin_rt_s_);
+      std::fflush(stdout);
+    }
+    const std::int64_t deadline = origin_mono_ns_ + now_ns;
+    const std::int64_t lag = steady_.now_ns() - deadline;
+    if (lag > 0) {
+      if (lag > 1000000) ++late_cycles_;
+      worst_lag_ns_ = std::max(worst_lag_ns_, lag);
+      return;
+    }
+    timespec ts{};
+    ts.tv_sec = static_cast<time_t>(deadline / 1000000000);
+    ts.tv_nsec = static_cast<long>(deadline % 1000000000);
+    while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
+    }
+  }
+  // Real bus: scripted events with their CLOCK_REALTIME, for the candump checks.
+  void log_event(const char* what, double t) {
+    if (!real_bus_) return;
+    std::printf("sim event: %s at t=%.3fs realtime=%.6f\n", what, t, realtime_s());
+  }
+
   void apply_events(double t) {
     for (std::size_t k = 0; k < events_.size(); ++k) {
       const sim::ScenarioEvent& e = events_[k];
@@ -155,7 +296,10 @@ class SimBoard final : public SimHooks, public PoseSource {
             }
             robot_.push(e.dx_m, e.dy_m, e.dyaw_rad);
             break;
-          case sim::EventKind::kEstop: estop_.set(true); break;
+          case sim::EventKind::kEstop:
+            estop_.set(true);
+            log_event("e-stop asserted", t);
+            break;
           case sim::EventKind::kGoal:
             goal_pending_ = true;
             goal_x_ = e.x_m;
@@ -167,10 +311,12 @@ class SimBoard final : public SimHooks, public PoseSource {
       if (e.kind == sim::EventKind::kEstop && fired_[k] == 1 && t >= e.until_s) {
         fired_[k] = 2;
         estop_.set(false);
+        log_event("e-stop released", t);
       }
       if (e.kind == sim::EventKind::kEstop && fired_[k] == 2 && t >= e.until_s + kRearmDelayS) {
         fired_[k] = 3;
         rearm_pending_ = true;
+        log_event("e-stop re-armed by the scripted operator", t);
       }
     }
   }
@@ -183,10 +329,23 @@ class SimBoard final : public SimHooks, public PoseSource {
   hal::FakeCanNetwork net_;
   hal::FakeCanEndpoint& app_bus_;
   hal::FakeCanEndpoint& odrive_bus_;
-  sim::SimOdrive odrive_;
-  hal::OdriveDrive drive_;
+  hal::SteadyClock steady_;
+  bool real_bus_ = false;  // board can.interface names a SocketCAN interface (HIL)
+#ifdef STEREONAV_SIM_HAVE_SOCKETCAN
+  std::unique_ptr<hal::SocketCanBus> socketcan_;
+#endif
+  hal::CanBus* bus_ = nullptr;
+  std::unique_ptr<sim::SimOdrive> odrive_;  // only on the in-process bus
+  std::unique_ptr<hal::OdriveDrive> drive_;
+  std::int64_t control_period_ns_ = 100000000;
+  bool paced_ = false;
+  std::int64_t origin_mono_ns_ = 0;
+  double origin_rt_s_ = 0.0;
+  std::uint64_t late_cycles_ = 0;
+  std::int64_t worst_lag_ns_ = 0;
   hal::FakeDigitalInput estop_;
   std::unique_ptr<sim::SimCamera> camera_;
+  std::unique_ptr<LoggingCamera> logging_camera_;
   sim::PinholeCamera camera_model_;
   std::vector<sim::ScenarioEvent> events_;
   std::vector<std::uint8_t> fired_;  // 0 pending, 1 fired, 2 released (e-stop), 3 re-armed
@@ -257,6 +416,14 @@ std::shared_ptr<SimBoard> compose_sim_board(const BoardConfig& board, const RunC
   cal.D2.assign(5, 0.0);
   cal.R = {1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0};
   cal.T = {-static_cast<double>(cam.baseline_m), 0.0, 0.0};
+  // Pair mode's stereo front end: the allocation-free matcher (0 heap allocations after init) with
+  // settings measured on the scenarios (docs/simulator.md): at f = 160 px, B = 0.12 m one pixel of
+  // disparity error is ~1.3 m at 5 m, so farther points only add false obstacles; the left-right
+  // check made the runs worse here.
+  ports->stereo.matcher.kind = stereo::MatcherKind::kFixedBm;
+  ports->stereo.matcher.uniqueness_ratio = 25;
+  ports->stereo.matcher.disp12_max_diff = -1;
+  ports->stereo.max_depth_m = 5.f;
   ports->board_name = board.name;
   ports->scenario_name = scenario.name;
   return b;

@@ -3,6 +3,12 @@
 // OdriveDrive driver on a CAN bus (the in-process FakeCanNetwork) talking to a SimOdrive, the
 // simulated controller, whose axis speeds turn the simulated wheels. The e-stop is a fake GPIO line
 // that the scenario's events assert. Init time: allocates.
+//
+// With the board's `can.interface` naming a SocketCAN interface (e.g. vcan0, for the HIL VM) the
+// driver talks on that bus instead, no simulated controller is created (stereonav-sim-odrive runs
+// as its own process on the bus), the wheels turn as the encoder estimates heard on the bus say,
+// and the simulated time is paced to CLOCK_MONOTONIC; the board logs its t=0, the scripted e-stop
+// and the camera's last frame before a dropout with CLOCK_REALTIME (docs/simulator.md, docs/hil.md).
 #pragma once
 
 #include <memory>

@@ -22,6 +22,16 @@
 //                whose random frames may use the same id) are left out of
 //                the setpoint checks; after the window both nodes must still send heartbeats and
 //                the driver must still send setpoints
+//   --garbage-may-fault  (with --window-id) the driver may have stopped on the burst (a random frame
+//                read as a controller error): after the window both nodes must still send
+//                heartbeats, and any setpoint after it must be zero
+//   --estop A,R  e-stop asserted at realtime A (s, as candump's stamps), released at R: some node
+//                moved in the second before A; per node the first Set_Input_Vel after A is exactly
+//                zero and comes within one period + slack (the same cycle), and none in (A, R] moves
+//   --camera-stop L,E  the camera's last frame was grabbed at realtime L and none came until E:
+//                something moved in the second before L; the last non-zero Set_Input_Vel in [L, E)
+//                is no later than L + stale + one period + 10 ms, and a zero follows it per node
+//   --stale-ms   the frame age limit for --camera-stop (the app's camera.max_frame_age_ms, 200)
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -122,8 +132,19 @@ int main(int argc, char** argv) {
   constexpr double kWindowS = 0.250;
   long min_setpoints = 1;
   long window_id = -1;
-  for (int i = 2; i + 1 < argc; i += 2) {
+  bool garbage_may_fault = false;
+  double estop_a = -1, estop_r = -1, cam_last = -1, cam_end = -1, stale_ms = 200;
+  for (int i = 2; i < argc; i += 2) {
     const std::string o = argv[i];
+    if (o == "--garbage-may-fault") {
+      garbage_may_fault = true;
+      --i;  // a flag: no value
+      continue;
+    }
+    if (i + 1 >= argc) {
+      std::fprintf(stderr, "hil-check-candump: %s needs a value\n", o.c_str());
+      return 2;
+    }
     const char* v = argv[i + 1];
     if (o == "--nodes") {
       if (std::sscanf(v, "%u,%u", &nodes[0], &nodes[1]) != 2) return 2;
@@ -141,6 +162,12 @@ int main(int argc, char** argv) {
       min_setpoints = std::atol(v);
     } else if (o == "--silence-ms") {
       silence_ms = std::atof(v);
+    } else if (o == "--estop") {
+      if (std::sscanf(v, "%lf,%lf", &estop_a, &estop_r) != 2 || estop_r <= estop_a) return 2;
+    } else if (o == "--camera-stop") {
+      if (std::sscanf(v, "%lf,%lf", &cam_last, &cam_end) != 2 || cam_end <= cam_last) return 2;
+    } else if (o == "--stale-ms") {
+      stale_ms = std::atof(v);
     } else if (o == "--window-id") {
       window_id = std::strtol(v, nullptr, 16);
     } else {
@@ -276,13 +303,19 @@ int main(int argc, char** argv) {
                  p95 * 1e3, frac * 100));
     }
     if (window_id >= 0 && win_end > 0) {
-      long hb_after = 0, sp_after = 0;
+      long hb_after = 0, sp_after = 0, moving_after = 0;
       for (const Frame& f : frames) {
         hb_after += f.t > win_end && is(f, n, 0x01);
         sp_after += f.t > win_end && is(f, n, 0x0D);
+        moving_after += f.t > win_end && is(f, n, 0x0D) && f.len >= 4 && f32(f.d) != 0.0f;
       }
-      result(hb_after > 0 && sp_after > 0, nn + "alive_after_garbage",
-             fmt("%.0f heartbeats and %.0f setpoints after the burst", double(hb_after), double(sp_after)));
+      if (garbage_may_fault && sp_after == moving_after && moving_after == 0) {
+        result(hb_after > 0, nn + "alive_after_garbage",
+               fmt("%.0f heartbeats after the burst; the driver stopped (no setpoint after it)", double(hb_after)));
+      } else {
+        result(hb_after > 0 && sp_after > 0, nn + "alive_after_garbage",
+               fmt("%.0f heartbeats and %.0f setpoints after the burst", double(hb_after), double(sp_after)));
+      }
     }
   }
 
@@ -301,6 +334,55 @@ int main(int argc, char** argv) {
     result(last_hb_any >= 0 && last_move <= limit, "no_motion_after_heartbeat_loss",
            fmt("last non-zero setpoint %.1f ms after the last heartbeat (limit %.1f ms)", (last_move - last_hb_any) * 1e3,
                (limit - last_hb_any) * 1e3));
+  }
+  auto moved_between = [&](double a, double b) {
+    for (const Frame& f : frames)
+      for (unsigned n : nodes)
+        if (is(f, n, 0x0D) && f.len >= 4 && f.t >= a && f.t < b && f32(f.d) != 0.0f) return true;
+    return false;
+  };
+  if (estop_a >= 0) {
+    result(moved_between(estop_a - 1.0, estop_a), "moving_when_estop_asserted", "a non-zero setpoint in the second before");
+    for (unsigned n : nodes) {
+      double t_first = -1, v_first = 0, t_bad = -1;
+      for (const Frame& f : frames) {
+        if (!is(f, n, 0x0D) || f.len < 4 || f.t <= estop_a) continue;
+        if (t_first < 0) {
+          t_first = f.t;
+          v_first = f32(f.d);
+        }
+        if (f.t <= estop_r && f32(f.d) != 0.0f && t_bad < 0) t_bad = f.t;
+      }
+      const std::string nn = "node" + std::to_string(n) + "_";
+      result(t_first >= 0 && v_first == 0.0 && t_first - estop_a <= period + slack_s, nn + "zero_same_cycle_after_estop",
+             t_first < 0 ? std::string("no setpoint after the e-stop")
+                         : fmt("first setpoint after the e-stop %.1f ms later, vel %.4f (period %.1f ms)",
+                               (t_first - estop_a) * 1e3, v_first, period * 1e3));
+      result(t_bad < 0, nn + "held_during_estop",
+             t_bad < 0 ? fmt("no non-zero setpoint in the %.3f s until the release", estop_r - estop_a)
+                       : fmt("non-zero setpoint %.1f ms after the e-stop", (t_bad - estop_a) * 1e3));
+    }
+  }
+  if (cam_last >= 0) {
+    result(moved_between(cam_last - 1.0, cam_last + 1e-6), "moving_when_camera_stopped", "a non-zero setpoint in the second before its last frame");
+    double last_move = -1;
+    for (const Frame& f : frames)
+      for (unsigned n : nodes)
+        if (is(f, n, 0x0D) && f.len >= 4 && f.t >= cam_last && f.t < cam_end && f32(f.d) != 0.0f) last_move = f.t;
+    const double limit = cam_last + stale_ms / 1000.0 + period + 0.010;
+    result(last_move <= limit, "zero_after_camera_stop",
+           last_move < 0 ? std::string("no non-zero setpoint after the last frame")
+                         : fmt("last non-zero setpoint %.1f ms after the last frame = %.1f ms after it went stale "
+                               "(limit %.1f ms = stale %.0f ms + period + 10 ms)",
+                               (last_move - cam_last) * 1e3, (last_move - cam_last) * 1e3 - stale_ms,
+                               (limit - cam_last) * 1e3, stale_ms));
+    for (unsigned n : nodes) {
+      bool zero_after = false;
+      for (const Frame& f : frames)
+        zero_after = zero_after || (is(f, n, 0x0D) && f.len >= 4 && f.t > std::max(last_move, cam_last) &&
+                                    f.t < cam_end && f32(f.d) == 0.0f);
+      result(zero_after, "node" + std::to_string(n) + "_zero_sent_after_camera_stop", zero_after ? "a zero Set_Input_Vel" : "none: silence is not a stop");
+    }
   }
   std::printf("%s hil-check-candump %s (%d failures)\n", failures ? "FAIL" : "PASS", path, failures);
   return failures ? 1 : 0;

@@ -164,7 +164,7 @@ echo "HIL $name: kernel $kver, initramfs $(du -h "$work/initrd.cpio" | cut -f1) 
 # no_timer_check: on a loaded host the emulated timer can miss the kernel's IO-APIC timer check,
 # which then panics ("IO-APIC + timer doesn't work!"); seen under TCG at load 14 on 2 cores.
 set +e
-timeout --foreground "$timeout_s" "$qemu" -accel tcg -m 512 -smp "${HIL_SMP:-1}" -nographic -no-reboot -nodefaults \
+timeout --foreground "$timeout_s" "$qemu" -accel tcg -m "${HIL_MEM_MB:-512}" -smp "${HIL_SMP:-1}" -nographic -no-reboot -nodefaults \
   -serial stdio -kernel "$vmlinuz" -initrd "$work/initrd.cpio" \
   -drive "file=$work/results.img,format=raw,if=virtio" \
   -append "console=ttyS0 quiet panic=-1 no_timer_check rdinit=/init hil.name=$name" </dev/null >"$work/console.log" 2>&1

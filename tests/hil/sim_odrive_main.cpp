@@ -2,6 +2,11 @@
 // interface, for the HIL VM. Steps the simulator every millisecond on CLOCK_MONOTONIC until SIGTERM
 // or SIGINT (or --duration-s), then prints its axes and counters.
 //   stereonav-sim-odrive --can IFACE [--nodes 0,1] [--firmware 0.5|0.6] [--step-ms 2] [--duration-s S]
+//                        [--watchdog-ms 200]
+// --watchdog-ms: the axes' watchdog timeout (axis.config.watchdog_timeout, a setting of the
+// controller, not of the host); the HIL scenarios with the full app use more than the 200 ms
+// default because the app's first cycle after the controllers are ready (first costmap, plan and
+// TEB) takes ~100 ms of emulated float math under TCG, see docs/hil.md.
 // Stepped every --step-ms (default 2 ms: well under the 10 ms encoder period, and light enough for
 // an emulated CPU).
 #include <time.h>
@@ -24,7 +29,7 @@ int usage(const char* why) {
   std::fprintf(stderr,
                "stereonav-sim-odrive: %s\n"
                "usage: stereonav-sim-odrive --can IFACE [--nodes 0,1] [--firmware 0.5|0.6] [--step-ms 2] "
-               "[--duration-s S]\n",
+               "[--duration-s S] [--watchdog-ms 200]\n",
                why);
   return 2;
 }
@@ -54,6 +59,10 @@ int main(int argc, char** argv) {
     } else if (std::strcmp(argv[i], "--step-ms") == 0 && has_value) {
       step_ms = std::atol(argv[++i]);
       if (step_ms < 1 || step_ms > 10) return usage("--step-ms: 1..10");
+    } else if (std::strcmp(argv[i], "--watchdog-ms") == 0 && has_value) {
+      const long ms = std::atol(argv[++i]);
+      if (ms < 10 || ms > 10000) return usage("--watchdog-ms: 10..10000");
+      cfg.watchdog_timeout_s = static_cast<double>(ms) / 1000.0;
     } else if (std::strcmp(argv[i], "--duration-s") == 0 && has_value) {
       duration_s = std::atof(argv[++i]);
     } else {

@@ -68,4 +68,16 @@ window "" >"$dir/window.candump"
 expect garbage_inside_window_ignored pass "$dir/window.candump" "${limits[@]}" --window-id 7FF
 window "(10.099000) vcan0 00D#${nan}00000000" >"$dir/after_window.candump"
 expect nan_after_window node0_setpoints_finite "$dir/after_window.candump" "${limits[@]}" --window-id 7FF
+# A stop mid-ramp: the setpoints from index k on are zero (stopK). E-stop at 10.205 s: the first
+# setpoint after it (10.21 s, index 8) must be zero. Camera's last frame at 10.10 s, stale after
+# 100 ms: no motion after 10.10 + 0.10 + one period (20 ms) + 10 ms = 10.23 s.
+stop_at() { local -n out="$1"; out=("${ramp[@]:0:$2}"); while ((${#out[@]} < 16)); do out+=(00000000); done; }
+stop_at stop8 8; stop_at stop9 9; stop_at stop11 11
+good_log 2000 stop8 | sort -s -k1,1 >"$dir/stop8.candump"
+good_log 2000 stop9 | sort -s -k1,1 >"$dir/stop9.candump"
+good_log 2000 stop11 | sort -s -k1,1 >"$dir/stop11.candump"
+expect estop_zero_same_cycle pass "$dir/stop8.candump" "${limits[@]}" --estop 10.205,10.4
+expect estop_one_cycle_late node0_zero_same_cycle_after_estop "$dir/stop9.candump" "${limits[@]}" --estop 10.205,10.4
+expect camera_stop_in_time pass "$dir/stop8.candump" "${limits[@]}" --camera-stop 10.10,10.4 --stale-ms 100
+expect camera_stop_too_late zero_after_camera_stop "$dir/stop11.candump" "${limits[@]}" --camera-stop 10.10,10.4 --stale-ms 100
 exit $((failures > 0))

@@ -1,0 +1,105 @@
+# The unmodified `stereonav run --board <sim board on vcan0>` driving on a real SocketCAN bus
+# against stereonav-sim-odrive (the app's sim board with can.interface vcan0: no controllers in
+# the process, the wheels turn as the encoder estimates on the bus say, simulated time paced to
+# real time). 6 s at 10 Hz (the default control rate); 4.5 s after t=0 a burst of random frames (standard, extended, RTR)
+# between two 7FF marker frames. The log must show both axes brought to closed-loop velocity
+# control before any motion, Set_Input_Vel at 10 Hz, every setpoint outside the burst finite and
+# within the board's wheel limits; the app must not crash (it may go FAULT on a random frame that
+# reads as a controller error, or that put the simulated ODrive in error: that is a stop, and then no
+# setpoint may follow the burst but a zero) and both axes must still be heard after the burst.
+HIL_PROGRAMS="stereonav-sim-odrive stereonav"
+# The app brings OpenCV and its codecs (≈ 190 MB of shared libraries): the initramfs needs the room.
+HIL_MEM_MB=1024
+# Two vCPUs: the app on one, the simulated ODrive and candump on the other (TCG: the app's cycle
+# costs tens of ms of emulated float math).
+HIL_SMP=2
+
+# (The same board, config and scenario files as run_safety.sh: a scenario is one file.)
+hil_run_files() {  # $1: time limit (s); $2: the scenario's `events:` (YAML) or nothing
+  mkdir -p /tmp/hil
+  cat >/tmp/hil/board.yaml <<'YAML'
+name: sim-vcan0
+description: the simulator board with its controllers on a real SocketCAN bus (HIL)
+camera:
+  uri: "sim:"
+  height_m: 0.5
+  pitch_deg: 15
+  x_m: 0.1
+can:
+  interface: vcan0
+  protocol: odrive
+  node_ids: [0, 1]
+robot:
+  radius_m: 0.25
+  height_m: 0.6
+  track_m: 0.40
+  wheel_radius_m: 0.08
+limits:
+  v_max_mps: 0.5
+  omega_max_radps: 1.0
+  acc_lin_mps2: 0.5
+  acc_ang_radps2: 1.5
+YAML
+  cat >/tmp/hil/config.yaml <<'YAML'
+camera:
+  width: 64
+  height: 48
+  fps: 10
+control:
+  rate_hz: 10
+map:
+  save: false
+YAML
+  cat >/tmp/hil/scenario.yaml <<YAML
+name: hil
+description: straight ahead in an empty room
+time_limit_s: $1
+world:
+  ceiling_z_m: 2.6
+  room: [0, -2, 12, 2]
+robot:
+  start: [1.0, 0.0, 0]
+  goal: [11.0, 0.0]
+$2
+YAML
+}
+# Starts the app; waits until its loop runs (its t=0 line).
+hil_run_app() {
+  stereonav run --board /tmp/hil/board.yaml --config /tmp/hil/config.yaml --scenario /tmp/hil/scenario.yaml \
+    >run.log 2>&1 &
+  app=$!
+  n=0
+  until grep -q 't=0 at realtime' run.log || [ $n -ge 300 ]; do sleep 0.1; n=$((n + 1)); done
+}
+
+hil_inside() {
+  hil_run_files 6 ""
+  hil_candump vcan0
+  stereonav-sim-odrive --can vcan0 --nodes 0,1 --step-ms 5 --watchdog-ms 500 >sim.log 2>&1 &
+  HIL_PIDS="$HIL_PIDS $!"
+  sleep 0.3
+  hil_run_app
+  sleep 4.5
+  cansend vcan0 7FF#48494C4742454731
+  cangen vcan0 -g 0 -n 2000 -I r -L r -D r
+  cangen vcan0 -g 0 -n 300 -e -I r -L r -D r
+  cangen vcan0 -g 0 -n 200 -R -I r
+  cansend vcan0 7FF#48494C47454E4431
+  wait "$app"
+  rc=$?
+  sleep 0.3
+  hil_stop
+  cat run.log
+  cat sim.log
+  echo "stereonav run exit status $rc"
+  # 3: the time limit (or a FAULT on a random frame that read as a controller error); >= 128: crash.
+  [ "$rc" -eq 3 ] || echo "FAIL stereonav run exited $rc"
+  grep -q '^stereonav run: goal not reached' run.log || echo "FAIL the run did not end through its own exit path"
+  return 0
+}
+
+hil_check() {
+  # Wheel limits (turns/s, turns/s^2) from the board: (v + omega * track / 2) / (2 pi r).
+  hil-check-candump run_drive.candump --nodes 0,1 --rate-hz 10 --vmax 1.3927 --accel 1.5916 --max-step-ms 200 \
+    --min-setpoints 40 --window-id 7FF --garbage-may-fault
+}
