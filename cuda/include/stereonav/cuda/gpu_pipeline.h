@@ -53,7 +53,7 @@ class GpuPipeline {
   Status process_disparity(const float* disparity, std::size_t stride, std::uint32_t width, std::uint32_t height,
                            const ReprojectParams& params, const RigidTransform& sensor_to_robot,
                            StageTimer* timer = nullptr);
-  // False until reproject.h's per-pixel function is marked STEREONAV_HD (docs/cuda.md).
+  // True in CUDA builds (reproject.h's per-pixel function is STEREONAV_HD); false in the stub.
   static bool reprojection_on_gpu();
 
   const CoreFrame& frame() const;
