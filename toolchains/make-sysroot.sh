@@ -100,6 +100,16 @@ while IFS= read -r -d '' link; do
   fixed=$((fixed + 1))
 done < <(find "$sysroot" -type l -print0)
 
+# update-alternatives runs from postinst scripts, which an unpacked sysroot never runs: on a real
+# system libblas.so.3 / liblapack.so.3 (needed by OpenCV's core) are links via /etc/alternatives.
+for alt in blas lapack; do
+  for lib in "$sysroot"/usr/lib/aarch64-linux-gnu/$alt/lib$alt.so*; do
+    [[ -e $lib ]] || continue
+    link=$sysroot/usr/lib/aarch64-linux-gnu/$(basename "$lib")
+    [[ -e $link ]] || ln -s "$alt/$(basename "$lib")" "$link"
+  done
+done
+
 # Debian's libgtest-dev ships sources only for some architectures; bookworm's arm64 one has static
 # libraries, which is all the tests need. Check rather than assume.
 for lib in libgtest.a libgtest_main.a libgmock.a; do
