@@ -15,6 +15,7 @@ function(stereonav_unit_test name)
   target_compile_definitions(${name} PRIVATE STEREONAV_SHARED_DATA="${STEREONAV_SHARED_DATA}")
   if(CMAKE_CROSSCOMPILING)
     # Under qemu each start costs ~0.5 s: one ctest entry per binary, no discovery at build time.
+    target_compile_definitions(${name} PRIVATE STEREONAV_TEST_UNDER_EMULATION=1)
     add_test(NAME ${name} COMMAND ${name} --gtest_brief=1)
     set_tests_properties(${name} PROPERTIES LABELS "unit;cross" TIMEOUT 900)
   else()

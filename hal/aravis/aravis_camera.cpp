@@ -106,6 +106,13 @@ bool parse_gige_spec(const std::string& spec, GigeSpec* out, std::string* error)
     } else if (k == "resend") {
       if (v != "0" && v != "1") return bad("must be 0 or 1");
       g.resend = v == "1";
+    } else if (k == "socket") {
+      if (v != "auto" && v != "udp") return bad("must be auto or udp");
+      g.udp_socket = v == "udp";
+    } else if (k == "socket_buffer") {
+      if (v == "auto") g.socket_buffer = -1;
+      else if (!parse_int(v, 65536, 1L << 30, &n)) return bad("must be auto or 65536..1073741824 bytes");
+      else g.socket_buffer = n;
     } else if (k == "scale") {
       char* end = nullptr;
       g.disparity_scale = std::strtod(v.c_str(), &end);
@@ -120,7 +127,7 @@ bool parse_gige_spec(const std::string& spec, GigeSpec* out, std::string* error)
     } else {
       *error = "gige: unknown parameter '" + k +
                "' (known: right, layout, pixel, packet_size, timeout_ms, width, height, fps, buffers, resend, "
-               "scale, sync, sync_us)";
+               "socket, socket_buffer, scale, sync, sync_us)";
       return false;
     }
   }
@@ -209,6 +216,8 @@ bool AravisCamera::Impl::connect(const GigeSpec& g, std::string* error) {
       if (err) return fail("cannot set AcquisitionFrameRate");
     }
     if (arv_camera_is_gv_device(s.camera)) {
+      // Before the stream exists: Aravis picks its receive method when it creates it.
+      if (g.udp_socket) arv_camera_gv_set_stream_options(s.camera, ARV_GV_STREAM_OPTION_PACKET_SOCKET_DISABLED);
       if (g.packet_size > 0) {
         arv_camera_gv_set_packet_size(s.camera, g.packet_size, &err);
         if (err) return fail("cannot set GevSCPSPacketSize " + std::to_string(g.packet_size));
@@ -254,6 +263,11 @@ bool AravisCamera::Impl::start_streams(const GigeSpec& g, std::string* error) {
       g_object_set(s.stream, "packet-resend",
                    g.resend ? ARV_GV_STREAM_PACKET_RESEND_ALWAYS : ARV_GV_STREAM_PACKET_RESEND_NEVER, nullptr);
       if (g.frame_retention_ms > 0) g_object_set(s.stream, "frame-retention", static_cast<guint>(g.frame_retention_ms) * 1000u, nullptr);
+      // The kernel caps the size at net.core.rmem_max (docs/cameras.md).
+      if (g.socket_buffer == -1) g_object_set(s.stream, "socket-buffer", ARV_GV_STREAM_SOCKET_BUFFER_AUTO, nullptr);
+      if (g.socket_buffer > 0)
+        g_object_set(s.stream, "socket-buffer", ARV_GV_STREAM_SOCKET_BUFFER_FIXED, "socket-buffer-size",
+                     static_cast<gint>(g.socket_buffer), nullptr);
     }
     s.have_info = false;
     const guint n = arv_stream_get_n_infos(s.stream);

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "cli_harness.h"
+#include "emulation.h"
 #include "stereonav/io/png.h"
 
 extern char** environ;
@@ -68,11 +69,13 @@ TEST_F(GrabCommand, LoopAtAFixedRateAndSaveFrames) {
   const std::string out = path("saved");
   fs::create_directory(out);
   const Json j = stereonav_json(
-      {"grab", "--camera", "replay:" + dir, "--frames", "4", "--fps", "200", "--loop", "--save", out, "--json"});
-  EXPECT_EQ(u64(j, "frames_ok"), 4u);
-  // Frames are due 5 ms apart: never faster (slower is possible on a loaded machine, saving PNGs).
+      {"grab", "--camera", "replay:" + dir, "--frames", "8", "--fps", "200", "--loop", "--save", out, "--json"});
+  EXPECT_EQ(u64(j, "frames_ok"), 8u);
+  // That --fps reaches the camera: frames are due 5 ms apart on the schedule (exact pacing is tested
+  // on a fake clock in hal/replay). The rate is measured on arrival, so a late first frame (cold
+  // decode, emulation) shortens the span by up to a period; unpaced, these tiny frames come at kHz.
   EXPECT_GT(num(j, "fps"), 0.0);
-  EXPECT_LE(num(j, "fps"), 200.0 * 1.02);
+  EXPECT_LE(num(j, "fps"), 200.0 * 1.25);
   const stereonav::io::PngImage l3 = stereonav::io::read_png(out + "/left_000003.png");  // the 4th grab: file 0 again
   const stereonav::io::PngImage r1 = stereonav::io::read_png(out + "/right_000001.png");
   ASSERT_EQ(l3.width, kW);
@@ -111,7 +114,8 @@ TEST_F(GrabCommand, FakeGigeCameraProcessAsAMonoSource) {
   }
   RunResult r;
   for (int attempt = 0; attempt < 5; ++attempt) {  // until the process answers GVCP
-    r = stereonav({"grab", "--camera", "gige:127.0.0.1?width=64&height=16&fps=100", "--frames", "10", "--json"});
+    r = stereonav({"grab", "--camera", stereonav::test::gige_test_uri("gige:127.0.0.1?width=64&height=16&fps=100"),
+                   "--frames", "10", "--json"});
     if (r.exit_code == 0 || r.err.find("no GigE support") != std::string::npos) break;
   }
   kill(pid, SIGTERM);

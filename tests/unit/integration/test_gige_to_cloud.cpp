@@ -26,6 +26,7 @@
 
 #include "../stereo/stereo_test_calibration.h"
 #include "../stereo/stereo_test_scene.h"
+#include "emulation.h"
 #include "stereonav/hal/alloc_guard.h"
 #include "stereonav/hal/camera.h"
 #include "stereonav/stereo/stereo_pipeline.h"
@@ -179,7 +180,7 @@ struct Opened {
 
 void open_sbs(const std::string& uri, int eye_width, int height, Opened* o) {
   std::string err;
-  o->camera = hal::make_camera(uri, hal::CameraOptions{}, &err);
+  o->camera = hal::make_camera(test::gige_test_uri(uri), hal::CameraOptions{}, &err);
   ASSERT_NE(o->camera, nullptr) << err;
   ASSERT_TRUE(o->camera->open(&err)) << err;
   const hal::CameraInfo& info = o->camera->info();

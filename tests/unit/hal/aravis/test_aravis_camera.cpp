@@ -16,6 +16,7 @@
 #include <cstring>
 #include <filesystem>
 
+#include "emulation.h"
 #include "stereonav/hal/alloc_guard.h"
 #include "stereonav/hal/aravis/aravis_camera.h"
 
@@ -86,7 +87,7 @@ class InProcessFake {
 std::unique_ptr<AravisCamera> camera_for(const std::string& spec) {
   GigeSpec g;
   std::string err;
-  EXPECT_TRUE(parse_gige_spec(spec, &g, &err)) << err;
+  EXPECT_TRUE(parse_gige_spec(test::gige_test_uri(spec), &g, &err)) << err;
   return std::make_unique<AravisCamera>(g);
 }
 
@@ -127,6 +128,18 @@ TEST(GigeSpec, ParsesParametersAndRefusesBadOnes) {
   EXPECT_FALSE(parse_gige_spec("a?colour=1", &g, &err));
   EXPECT_NE(err.find("unknown parameter 'colour'"), std::string::npos) << err;
   EXPECT_FALSE(parse_gige_spec("a?right=b&layout=sbs", &g, &err));
+  ASSERT_TRUE(parse_gige_spec("a?socket=udp", &g, &err)) << err;
+  EXPECT_TRUE(g.udp_socket);
+  ASSERT_TRUE(parse_gige_spec("a?socket=auto", &g, &err)) << err;
+  EXPECT_FALSE(g.udp_socket);
+  EXPECT_FALSE(parse_gige_spec("a?socket=raw", &g, &err));
+  EXPECT_NE(err.find("socket must be auto or udp"), std::string::npos) << err;
+  ASSERT_TRUE(parse_gige_spec("a?socket_buffer=auto", &g, &err)) << err;
+  EXPECT_EQ(g.socket_buffer, -1);
+  ASSERT_TRUE(parse_gige_spec("a?socket_buffer=4194304", &g, &err)) << err;
+  EXPECT_EQ(g.socket_buffer, 4194304);
+  EXPECT_FALSE(parse_gige_spec("a?socket_buffer=100", &g, &err));
+  EXPECT_NE(err.find("socket_buffer must be auto or 65536..1073741824 bytes"), std::string::npos) << err;
 }
 
 TEST(AravisCamera, NoCameraIsAClearError) {
@@ -214,6 +227,21 @@ TEST(AravisCamera, InProcessFakeSideBySideAndDisparity) {
     EXPECT_FALSE(cam->open(&err));
     EXPECT_NE(err.find("layout=disparity needs PixelFormat Coord3D_C16 or Mono16"), std::string::npos) << err;
   }
+}
+
+// socket=udp: the plain UDP receive path (as root, Aravis otherwise takes its packet socket).
+TEST(AravisCamera, InProcessFakeOverAPlainUdpSocket) {
+  LoopbackLock lock;
+  InProcessFake fake;
+  ASSERT_TRUE(fake.running());
+  auto cam = camera_for(std::string(kAddress) + "?width=32&height=8&fps=200&socket=udp");
+  std::string err;
+  ASSERT_TRUE(cam->open(&err)) << err;
+  ASSERT_TRUE(cam->start(&err)) << err;
+  Buffers b(cam->info());
+  int ok = 0;
+  for (int i = 0; i < 10; ++i) ok += cam->grab(b.frame, 5 * kSecond) == FrameStatus::kOk ? 1 : 0;
+  EXPECT_EQ(ok, 10) << cam->last_error();
 }
 
 TEST(AravisCamera, ControlLossIsReportedThenReconnected) {

@@ -31,6 +31,8 @@ struct GigeSpec {
   double fps = 0.0;            // AcquisitionFrameRate; 0 = as is
   int buffers = 8;             // stream buffers pushed at start()
   bool resend = true;          // ask the camera to resend lost packets
+  bool udp_socket = false;     // socket=udp: a plain UDP socket, not Aravis's packet socket (see cameras.md)
+  long socket_buffer = 0;      // receive buffer: 0 Aravis's default, -1 the frame's payload size, else bytes
   double disparity_scale = 16.0;
   PairBy pair_by = PairBy::kFrameId;
   int sync_us = 1000;          // kTime: largest host arrival difference of a pair
