@@ -160,7 +160,15 @@ TEST(PreparePoint, NanAndInfAreNeverValid) {
   }
 }
 
-TEST(PlaneMath, FromPointsIsBitIdenticalToEigen) {
+// Eigen's NEON/FMA packets fuse multiply-adds (vfmaq) whatever -ffp-contract says, so off x86-64's
+// plain SSE the reference itself moves by a rounding or two; our scalar code never fuses.
+#if defined(__FMA__) || defined(__ARM_FEATURE_FMA)
+constexpr bool kExactEigen = false;
+#else
+constexpr bool kExactEigen = true;
+#endif
+
+TEST(PlaneMath, FromPointsMatchesEigen) {
   Rng rng{5};
   int planes = 0;
   for (int i = 0; i < 200000; ++i) {
@@ -180,10 +188,26 @@ TEST(PlaneMath, FromPointsIsBitIdenticalToEigen) {
     ++planes;
     const Eigen::Vector3f en = nrm / len;
     const float ed = -en.dot(p0);
-    ASSERT_EQ(bits_of(n[0]), bits_of(en.x()));
-    ASSERT_EQ(bits_of(n[1]), bits_of(en.y()));
-    ASSERT_EQ(bits_of(n[2]), bits_of(en.z()));
-    ASSERT_EQ(bits_of(d), bits_of(ed));
+    if (kExactEigen) {
+      ASSERT_EQ(bits_of(n[0]), bits_of(en.x()));
+      ASSERT_EQ(bits_of(n[1]), bits_of(en.y()));
+      ASSERT_EQ(bits_of(n[2]), bits_of(en.z()));
+      ASSERT_EQ(bits_of(d), bits_of(ed));
+    } else {
+      // Each result is a difference or sum that may cancel, so bound it by its terms' size (a few
+      // roundings of them), not by ulps of a result near 0.
+      const float u[3] = {p[1][0] - p[0][0], p[1][1] - p[0][1], p[1][2] - p[0][2]};
+      const float v[3] = {p[2][0] - p[0][0], p[2][1] - p[0][1], p[2][2] - p[0][2]};
+      const float tol = 8.0f * std::numeric_limits<float>::epsilon();
+      float d_terms = 0.0f;  // d = -n·p0 inherits each component's error, times |p0|
+      for (int c = 0; c < 3; ++c) {
+        const int a = (c + 1) % 3, b = (c + 2) % 3;
+        const float terms = (std::fabs(u[a] * v[b]) + std::fabs(u[b] * v[a])) / len + std::fabs(en[c]);
+        ASSERT_LE(std::fabs(n[c] - en[c]), tol * terms) << "component " << c;
+        d_terms += terms * std::fabs(p[0][c]);
+      }
+      ASSERT_LE(std::fabs(d - ed), tol * d_terms);
+    }
   }
   EXPECT_GT(planes, 100000);
 }
