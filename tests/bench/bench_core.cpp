@@ -61,7 +61,9 @@ void BM_FilterVoxelFused(benchmark::State& state) {
   const Scene& s = scene();
   VoxelGridConfig vc;
   vc.leaf_m = static_cast<float>(state.range(0)) / 1000.0f;
-  vc.max_voxels = 1 << 20;
+  // The product's default capacity (the table's size is part of the cost); at 2 cm the room has
+  // more voxels than that, so that run gets a table that fits.
+  if (state.range(0) < 50) vc.max_voxels = 1 << 20;
   VoxelGrid grid(vc);
   PointCloud out(vc.max_voxels);
   FilterStats fs;

@@ -1,7 +1,7 @@
 // stereonav's core stages side by side with PCL 1.x on the same input, in one process:
 // times (medians), heap allocations per frame, voxel counts and floor planes, with ratios.
 //   bench_vs_pcl [--repeat N] [--pcd FILE [--camera-height M] --camera-pitch DEG] [--max-floor-tilt DEG]
-//                [--voxel M]
+//                [--voxel M] [--max-voxels N]
 // Default input: the 1280×720 synthetic stereo room (board/sim), camera 0.8 m up, 12° down.
 #include <pcl/common/transforms.h>
 #include <pcl/filters/filter.h>
@@ -74,6 +74,7 @@ int main(int argc, char** argv) {
   std::string pcd;
   float pitch_deg = 12.0f, height_m = -1.0f, tilt_deg = 15.0f, leaf = 0.05f;
   bool passthrough = true;
+  std::uint32_t max_voxels = 0;  // 0: VoxelGridConfig's default
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string k = argv[i];
     const char* v = argv[i + 1];
@@ -83,6 +84,7 @@ int main(int argc, char** argv) {
     else if (k == "--camera-height") height_m = static_cast<float>(std::atof(v));
     else if (k == "--max-floor-tilt") tilt_deg = static_cast<float>(std::atof(v));
     else if (k == "--voxel") leaf = static_cast<float>(std::atof(v));
+    else if (k == "--max-voxels") max_voxels = static_cast<std::uint32_t>(std::strtoul(v, nullptr, 10));
     else {
       std::fprintf(stderr, "unknown option %s\n", k.c_str());
       return 2;
@@ -123,13 +125,23 @@ int main(int argc, char** argv) {
   fc.passthrough = passthrough;
   fc.min_range_m = 0.0f;     // PCL's chain has no range limit: keep every finite point
   fc.max_range_m = 1.0e5f;
+  // The product's capacity (VoxelGridConfig's default, as `stereonav process` runs), or --max-voxels;
+  // doubled before timing only if this input does not fit it. The table's size is part of the cost:
+  // a 16x larger one (128 MiB) was 16-70 % slower per frame (docs/performance.md).
   VoxelGridConfig vc;
   vc.leaf_m = leaf;
-  vc.max_voxels = 1u << 21;
-  VoxelGrid grid(vc);
-  PointCloud ours_vox(vc.max_voxels);
+  if (max_voxels != 0) vc.max_voxels = max_voxels;
   FilterStats fs;
   VoxelStats vs;
+  for (;;) {
+    VoxelGrid probe(vc);
+    PointCloud probe_out(vc.max_voxels);
+    filter_and_voxelize(optical.view(), T, fc, probe, probe_out, fs, vs);
+    if (vs.overflow_points == 0) break;
+    vc.max_voxels *= 2;
+  }
+  VoxelGrid grid(vc);
+  PointCloud ours_vox(vc.max_voxels);
 
   // ---- stereonav: filter + voxel, fused, from the optical cloud (transform included) ----
   const Timing ours_opt = time_it(repeat, [&] {
@@ -218,6 +230,8 @@ int main(int argc, char** argv) {
 
   std::printf("input: %s, %zu points, %zu finite, leaf %.3f m, passthrough %s, %d repeats (medians)\n", pcd.c_str(),
               optical.size(), valid, leaf, passthrough ? "on" : "off", repeat);
+  std::printf("voxel table   capacity %u voxels, %zu slots (%.1f MiB)\n", vc.max_voxels, grid.table_slots(),
+              static_cast<double>(grid.table_slots()) * 32.0 / (1 << 20));
   std::printf("filter+voxel  stereonav fused, optical input   %8.3f ms  allocs/frame %llu  voxels %u\n",
               ours_opt.median_ms, static_cast<unsigned long long>(ours_opt.allocations_per_run), ours_voxels_optical);
   std::printf("filter+voxel  stereonav fused, robot input     %8.3f ms  allocs/frame %llu  voxels %u\n",
