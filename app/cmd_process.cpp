@@ -11,6 +11,7 @@
 #include "command_registry.h"
 #include "json_writer.h"
 #include "stereonav/algo/pipeline/core_pipeline.h"
+#include "stereonav/app/stage_timing.h"
 #include "stereonav/hal/alloc_guard.h"
 #include "stereonav/hal/clock.h"
 #include "stereonav/io/pcd.h"
@@ -31,35 +32,6 @@ constexpr const char* kHelp =
     "  The floor is printed as n.p + d = 0 in the input file's own frame, n pointing up.\n"
     "  --abort-on-allocation: abort the process on any heap allocation in frames after the first\n"
     "      (the firmware policy; heap_allocations counts them otherwise).\n";
-
-constexpr std::size_t kStages = static_cast<std::size_t>(Stage::kCount);
-
-// Stage durations of one frame, measured with the injected clock.
-class ClockStageTimer final : public StageTimer {
- public:
-  explicit ClockStageTimer(const hal::Clock& c) : clock_(c) {}
-  void reset() { ns_.fill(0); }
-  void stage_begin(Stage s) override { start_[static_cast<std::size_t>(s)] = clock_.now_ns(); }
-  void stage_end(Stage s) override {
-    const auto i = static_cast<std::size_t>(s);
-    ns_[i] += clock_.now_ns() - start_[i];
-  }
-  std::int64_t ns(Stage s) const { return ns_[static_cast<std::size_t>(s)]; }
-
- private:
-  const hal::Clock& clock_;
-  std::array<std::int64_t, kStages> start_{};
-  std::array<std::int64_t, kStages> ns_{};
-};
-
-double median_ms(std::vector<std::int64_t> v) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  const std::size_t n = v.size();
-  const double mid = (n % 2 == 1) ? static_cast<double>(v[n / 2])
-                                  : 0.5 * (static_cast<double>(v[n / 2 - 1]) + static_cast<double>(v[n / 2]));
-  return mid / 1.0e6;
-}
 
 // The option that sets each validated config field, and the rule it broke, for error messages.
 std::string explain(const ConfigError& e) {
@@ -148,7 +120,7 @@ int cmd_process(int argc, char** argv) {
   CorePipeline pipeline(cfg);
   hal::SteadyClock clock;
   ClockStageTimer timer(clock);
-  std::array<std::vector<std::int64_t>, kStages> stage_ns;
+  std::array<std::vector<std::int64_t>, ClockStageTimer::kStages> stage_ns;
   std::vector<std::int64_t> total_ns;
   for (auto& v : stage_ns) v.reserve(repeat);
   total_ns.reserve(repeat);
@@ -165,7 +137,7 @@ int cmd_process(int argc, char** argv) {
     hal::alloc_guard::set_abort_on_allocation(false);
     if (i > 0) allocations_after_first += guard.allocations();
     std::int64_t total = 0;
-    for (std::size_t s = 0; s < kStages; ++s) {
+    for (std::size_t s = 0; s < ClockStageTimer::kStages; ++s) {
       const std::int64_t ns = timer.ns(static_cast<Stage>(s));
       stage_ns[s].push_back(ns);
       total += ns;

@@ -14,6 +14,7 @@
 #include "cli_args.h"
 #include "command_registry.h"
 #include "json_writer.h"
+#include "stereonav/app/stage_timing.h"
 #include "stereonav/hal/alloc_guard.h"
 #include "stereonav/hal/clock.h"
 #include "stereonav/io/pcd.h"
@@ -41,15 +42,6 @@ constexpr const char* kHelp =
     "  on the same raw pair with the same settings, interleaved with the pipeline's frames.\n"
     "  --pcd: the cloud (organized, left rectified optical frame: x right, y down, z forward,\n"
     "      metres; NaN where there is no depth), binary_compressed.\n";
-
-double median_ms(std::vector<std::int64_t> v) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  const std::size_t n = v.size();
-  const double mid = (n % 2 == 1) ? static_cast<double>(v[n / 2])
-                                  : 0.5 * (static_cast<double>(v[n / 2 - 1]) + static_cast<double>(v[n / 2]));
-  return mid / 1.0e6;
-}
 
 cv::Mat read_grey(const std::string& path, const char* option) {
   cv::Mat m = cv::imread(path, cv::IMREAD_GRAYSCALE);

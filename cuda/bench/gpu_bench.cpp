@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "stereonav/algo/pipeline/core_pipeline.h"
+#include "stereonav/app/stage_timing.h"
 #include "stereonav/cuda/cuda.h"
 #include "stereonav/cuda/gpu_pipeline.h"
 #include "stereonav/hal/alloc_guard.h"
@@ -26,34 +27,6 @@
 namespace {
 
 using namespace stereonav;
-
-constexpr std::size_t kStages = static_cast<std::size_t>(Stage::kCount);
-
-class ClockStageTimer final : public StageTimer {
- public:
-  explicit ClockStageTimer(const hal::Clock& c) : clock_(c) {}
-  void reset() { ns_.fill(0); }
-  void stage_begin(Stage s) override { start_[static_cast<std::size_t>(s)] = clock_.now_ns(); }
-  void stage_end(Stage s) override {
-    const auto i = static_cast<std::size_t>(s);
-    ns_[i] += clock_.now_ns() - start_[i];
-  }
-  std::int64_t ns(Stage s) const { return ns_[static_cast<std::size_t>(s)]; }
-
- private:
-  const hal::Clock& clock_;
-  std::array<std::int64_t, kStages> start_{};
-  std::array<std::int64_t, kStages> ns_{};
-};
-
-double median_ms(std::vector<std::int64_t> v) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  const std::size_t n = v.size();
-  const double mid = (n % 2 == 1) ? static_cast<double>(v[n / 2])
-                                  : 0.5 * (static_cast<double>(v[n / 2 - 1]) + static_cast<double>(v[n / 2]));
-  return mid / 1.0e6;
-}
 
 double median_f(std::vector<float> v) {
   if (v.empty()) return 0.0;
@@ -162,7 +135,7 @@ int run(int argc, char** argv) {
 
   hal::SteadyClock clock;
   ClockStageTimer timer(clock);
-  std::array<std::vector<std::int64_t>, kStages> stage_ns;
+  std::array<std::vector<std::int64_t>, ClockStageTimer::kStages> stage_ns;
   std::vector<std::int64_t> total_ns;
   std::vector<float> dev_voxel, dev_ransac;
   Status status = Status::kOk;
@@ -173,7 +146,7 @@ int run(int argc, char** argv) {
     status = gpu ? gpu->process(view, to_robot, &timer) : cpu.process(view, to_robot, &timer);
     if (i > 0) allocations_after_first += guard.allocations();
     std::int64_t total = 0;
-    for (std::size_t s = 0; s < kStages; ++s) {
+    for (std::size_t s = 0; s < ClockStageTimer::kStages; ++s) {
       stage_ns[s].push_back(timer.ns(static_cast<Stage>(s)));
       total += timer.ns(static_cast<Stage>(s));
     }

@@ -1,0 +1,46 @@
+// Per-stage timings of the core pipeline on the injected clock, and the median the commands
+// report (`stereonav process`, `stereonav stereo`, cuda/bench's stereonav_gpu_bench).
+#pragma once
+
+#include <algorithm>
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include "stereonav/algo/pipeline/core_pipeline.h"
+#include "stereonav/hal/clock.h"
+
+namespace stereonav {
+
+// Stage durations of one frame, measured with the injected clock.
+class ClockStageTimer final : public StageTimer {
+ public:
+  static constexpr std::size_t kStages = static_cast<std::size_t>(Stage::kCount);
+
+  explicit ClockStageTimer(const hal::Clock& c) : clock_(c) {}
+  void reset() { ns_.fill(0); }
+  void stage_begin(Stage s) override { start_[static_cast<std::size_t>(s)] = clock_.now_ns(); }
+  void stage_end(Stage s) override {
+    const auto i = static_cast<std::size_t>(s);
+    ns_[i] += clock_.now_ns() - start_[i];
+  }
+  std::int64_t ns(Stage s) const { return ns_[static_cast<std::size_t>(s)]; }
+
+ private:
+  const hal::Clock& clock_;
+  std::array<std::int64_t, kStages> start_{};
+  std::array<std::int64_t, kStages> ns_{};
+};
+
+// Median of nanosecond durations, in milliseconds (the mean of the middle two for an even count).
+inline double median_ms(std::vector<std::int64_t> v) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  const double mid = (n % 2 == 1) ? static_cast<double>(v[n / 2])
+                                  : 0.5 * (static_cast<double>(v[n / 2 - 1]) + static_cast<double>(v[n / 2]));
+  return mid / 1.0e6;
+}
+
+}  // namespace stereonav
