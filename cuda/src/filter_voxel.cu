@@ -1,7 +1,6 @@
 // Stage: the fused filter + voxel pass on the GPU. One thread per input point runs the CPU's own
 // per-point math (prepare_point, point_filter_kernel.h: transform, range, passthrough, voxel index)
-// and inserts kept points into the voxel hash; counts are summed per block, then once per block
-// into the frame counters.
+// and inserts kept points into the voxel hash (filter_voxel_point, voxel_hash.cuh).
 #include "check.h"
 #include "launch.h"
 #include "voxel_hash.cuh"
@@ -15,28 +14,9 @@ __global__ void filter_voxel_kernel(const float* __restrict__ x, const float* __
                                     const float* __restrict__ z, std::uint32_t n, PointFilterKernel k,
                                     float inv_leaf, VoxelTable t, FrameCounters* counters) {
   const std::uint32_t i = blockIdx.x * blockDim.x + threadIdx.x;
-  bool valid = false, kept = false, oor = false, refused = false;
-  if (i < n) {
-    // Always with the key-range test: the CPU skips it only where it cannot fail.
-    const PreparedPoint p = prepare_point<true>(k, inv_leaf, x[i], y[i], z[i]);
-    valid = p.valid;
-    kept = p.kept;
-    oor = p.kept && !p.in_key;
-    if (p.kept && p.in_key) {
-      refused = !voxel_insert(t, p.ix, p.iy, p.iz, p.x * inv_leaf, p.y * inv_leaf, p.z * inv_leaf, i,
-                              &counters->occupied);
-    }
-  }
-  const int n_valid = __syncthreads_count(valid);
-  const int n_kept = __syncthreads_count(kept);
-  const int n_oor = __syncthreads_count(oor);
-  const int n_refused = __syncthreads_count(refused);
-  if (threadIdx.x == 0) {
-    if (n_valid != 0) atomicAdd(&counters->points_valid, static_cast<unsigned long long>(n_valid));
-    if (n_kept != 0) atomicAdd(&counters->points_kept, static_cast<unsigned long long>(n_kept));
-    if (n_oor != 0) atomicAdd(&counters->out_of_range, static_cast<unsigned long long>(n_oor));
-    if (n_refused != 0) atomicAdd(&counters->probe_overflow, static_cast<unsigned long long>(n_refused));
-  }
+  const bool active = i < n;
+  filter_voxel_point(active, active ? x[i] : 0.0f, active ? y[i] : 0.0f, active ? z[i] : 0.0f, i, k, inv_leaf, t,
+                     counters);
 }
 
 }  // namespace

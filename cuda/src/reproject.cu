@@ -1,6 +1,6 @@
 // Stage: disparity → points (eq. 1–2) fused with the frame transform, NaN/range, passthrough and
 // the voxel insert. One thread per pixel runs reproject_pixel (algo/cloud/reproject.h, shared with
-// the CPU) and then the same per-point code as filter_voxel.cu. Built only when reproject.h marks
+// the CPU) and then the same per-point code as filter_voxel.cu (filter_voxel_point). Built only when reproject.h marks
 // its per-pixel function STEREONAV_HD (CMake checks: STEREONAV_REPROJECT_ON_GPU).
 #include "check.h"
 #include "launch.h"
@@ -17,30 +17,12 @@ __global__ void disparity_voxel_kernel(const float* __restrict__ disparity, std:
                                        ReprojectConstants rk, PointFilterKernel k, float inv_leaf, VoxelTable t,
                                        FrameCounters* counters) {
   const std::uint32_t i = blockIdx.x * blockDim.x + threadIdx.x;
-  bool valid = false, kept = false, oor = false, refused = false;
+  float x = 0.0f, y = 0.0f, z = 0.0f;
   if (i < n) {
-    float x, y, z;
     const float u = static_cast<float>(i % width), v = static_cast<float>(i / width);
-    reproject_pixel(rk, u, v, disparity[i], &x, &y, &z);  // invalid pixels: NaN, refused below
-    const PreparedPoint p = prepare_point<true>(k, inv_leaf, x, y, z);
-    valid = p.valid;
-    kept = p.kept;
-    oor = p.kept && !p.in_key;
-    if (p.kept && p.in_key) {
-      refused = !voxel_insert(t, p.ix, p.iy, p.iz, p.x * inv_leaf, p.y * inv_leaf, p.z * inv_leaf, i,
-                              &counters->occupied);
-    }
+    reproject_pixel(rk, u, v, disparity[i], &x, &y, &z);  // invalid pixels: NaN, refused by the filter
   }
-  const int n_valid = __syncthreads_count(valid);
-  const int n_kept = __syncthreads_count(kept);
-  const int n_oor = __syncthreads_count(oor);
-  const int n_refused = __syncthreads_count(refused);
-  if (threadIdx.x == 0) {
-    if (n_valid != 0) atomicAdd(&counters->points_valid, static_cast<unsigned long long>(n_valid));
-    if (n_kept != 0) atomicAdd(&counters->points_kept, static_cast<unsigned long long>(n_kept));
-    if (n_oor != 0) atomicAdd(&counters->out_of_range, static_cast<unsigned long long>(n_oor));
-    if (n_refused != 0) atomicAdd(&counters->probe_overflow, static_cast<unsigned long long>(n_refused));
-  }
+  filter_voxel_point(i < n, x, y, z, i, k, inv_leaf, t, counters);
 }
 
 }  // namespace

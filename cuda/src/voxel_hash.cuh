@@ -37,4 +37,34 @@ __device__ inline bool voxel_insert(const VoxelTable& t, std::int32_t ix, std::i
   return false;
 }
 
+// One input point of a fused pass (filter_voxel.cu, reproject.cu): the CPU's per-point math
+// (prepare_point, always with the key-range test: the CPU skips it only where it cannot fail), the
+// insert, and the block's counts added once per block to the frame counters. Every thread of the
+// block calls it (the counts synchronise the block); `active` is false past the end of the input.
+__device__ inline void filter_voxel_point(bool active, float x, float y, float z, std::uint32_t index,
+                                          const PointFilterKernel& k, float inv_leaf, const VoxelTable& t,
+                                          FrameCounters* counters) {
+  bool valid = false, kept = false, oor = false, refused = false;
+  if (active) {
+    const PreparedPoint p = prepare_point<true>(k, inv_leaf, x, y, z);
+    valid = p.valid;
+    kept = p.kept;
+    oor = p.kept && !p.in_key;
+    if (p.kept && p.in_key) {
+      refused = !voxel_insert(t, p.ix, p.iy, p.iz, p.x * inv_leaf, p.y * inv_leaf, p.z * inv_leaf, index,
+                              &counters->occupied);
+    }
+  }
+  const int n_valid = __syncthreads_count(valid);
+  const int n_kept = __syncthreads_count(kept);
+  const int n_oor = __syncthreads_count(oor);
+  const int n_refused = __syncthreads_count(refused);
+  if (threadIdx.x == 0) {
+    if (n_valid != 0) atomicAdd(&counters->points_valid, static_cast<unsigned long long>(n_valid));
+    if (n_kept != 0) atomicAdd(&counters->points_kept, static_cast<unsigned long long>(n_kept));
+    if (n_oor != 0) atomicAdd(&counters->out_of_range, static_cast<unsigned long long>(n_oor));
+    if (n_refused != 0) atomicAdd(&counters->probe_overflow, static_cast<unsigned long long>(n_refused));
+  }
+}
+
 }  // namespace stereonav::cuda::detail
