@@ -8,6 +8,7 @@
 #
 # FILE is a shell file defining (see tests/hil/scenarios/ and docs/hil.md):
 #   HIL_PROGRAMS="a b"   our programs it needs inside the VM (NAMEs given with --program)
+#   HIL_INCLUDE="lib/x.sh"  optional: helper files beside it, shared with other scenarios
 #   hil_inside()         run inside the VM by busybox sh, in /results (helpers: hil_candump, hil_stop)
 #   hil_check()          run on the host after the VM, in DIR/results, PATH has every --program's dir
 # The scenario's candump logs (/results/<name>.candump) are copied into --logs (default: DIR/..).
@@ -67,7 +68,7 @@ moddir="/lib/modules/$kver"
 
 # Our scenario's programs.
 # shellcheck source=/dev/null
-HIL_PROGRAMS=""; source "$scenario"
+HIL_PROGRAMS=""; HIL_INCLUDE=""; source "$scenario"
 declare -F hil_inside >/dev/null || fail "$scenario defines no hil_inside()"
 for p in $HIL_PROGRAMS; do
   [[ -n "${programs[$p]:-}" && -x "${programs[$p]}" ]] || fail "program '$p' wanted by $scenario was not given or not built"
@@ -124,7 +125,11 @@ for rel in "${modorder[@]}"; do
   echo "/lib/modules/$(basename "$out")" >>"$root/modules.order"
 done
 
-cp "$scenario" "$root/scenario.sh"
+# HIL_INCLUDE: helper files beside the scenario that it shares with others, put before it.
+for f in $HIL_INCLUDE; do
+  [[ -r "$(dirname "$scenario")/$f" ]] || fail "HIL_INCLUDE file '$f' of $scenario not found"
+done
+{ for f in $HIL_INCLUDE; do cat "$(dirname "$scenario")/$f"; done; cat "$scenario"; } >"$root/scenario.sh"
 cat >"$root/init" <<'INIT'
 #!/bin/busybox sh
 /bin/busybox --install -s /bin
