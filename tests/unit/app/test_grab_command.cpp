@@ -11,7 +11,7 @@
 #include <vector>
 
 #include "cli_harness.h"
-#include "emulation.h"
+#include "gige_loopback.h"
 #include "stereonav/io/png.h"
 
 extern char** environ;
@@ -104,12 +104,10 @@ TEST_F(GrabCommand, CameraThatCannotBeOpenedIsAnError) {
 // Aravis's fake GigE camera as a separate process on loopback (one at a time: see the lock in
 // tests/unit/hal/aravis).
 TEST_F(GrabCommand, FakeGigeCameraProcessAsAMonoSource) {
-  const int lock = open((fs::temp_directory_path() / "stereonav_gige_loopback.lock").c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0666);
-  if (lock >= 0) flock(lock, LOCK_EX);
+  const stereonav::test::LoopbackLock lock;
   const char* argv[] = {"arv-fake-gv-camera-0.8", "-i", "127.0.0.1", "-s", "SNGRAB01", nullptr};
   pid_t pid = 0;
   if (posix_spawnp(&pid, argv[0], nullptr, nullptr, const_cast<char**>(argv), environ) != 0) {
-    if (lock >= 0) close(lock);
     GTEST_SKIP() << "arv-fake-gv-camera-0.8 not installed (Debian: aravis-tools)";
   }
   RunResult r;
@@ -120,7 +118,6 @@ TEST_F(GrabCommand, FakeGigeCameraProcessAsAMonoSource) {
   }
   kill(pid, SIGTERM);
   waitpid(pid, nullptr, 0);
-  if (lock >= 0) close(lock);
   if (r.err.find("no GigE support") != std::string::npos) GTEST_SKIP() << "built without Aravis";
   ASSERT_EQ(r.exit_code, 0) << r;
   const Json j = parse_json(r.out);

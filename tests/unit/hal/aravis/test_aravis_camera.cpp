@@ -16,7 +16,7 @@
 #include <cstring>
 #include <filesystem>
 
-#include "emulation.h"
+#include "gige_loopback.h"
 #include "stereonav/hal/alloc_guard.h"
 #include "stereonav/hal/aravis/aravis_camera.h"
 
@@ -27,20 +27,6 @@ namespace {
 
 constexpr const char* kAddress = "127.0.0.1";
 
-class LoopbackLock {
- public:
-  LoopbackLock() {
-    const std::string path = (std::filesystem::temp_directory_path() / "stereonav_gige_loopback.lock").string();
-    fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0666);
-    if (fd_ >= 0) flock(fd_, LOCK_EX);
-  }
-  ~LoopbackLock() {
-    if (fd_ >= 0) ::close(fd_);
-  }
-
- private:
-  int fd_ = -1;
-};
 
 // Pixel values the in-process camera serves: 8-bit gradient, or 16-bit disparity.
 std::uint8_t pattern8(std::uint32_t x, std::uint32_t y) { return static_cast<std::uint8_t>(x * 3 + y * 7); }
@@ -150,7 +136,7 @@ TEST(AravisCamera, NoCameraIsAClearError) {
 }
 
 TEST(AravisCamera, InProcessFakeMonoPixelsAndNoAllocationInOurThread) {
-  LoopbackLock lock;
+  test::LoopbackLock lock;
   InProcessFake fake;
   ASSERT_TRUE(fake.running());
   auto cam = camera_for(std::string(kAddress) + "?width=96&height=40&fps=200&pixel=Mono8&packet_size=1400");
@@ -186,7 +172,7 @@ TEST(AravisCamera, InProcessFakeMonoPixelsAndNoAllocationInOurThread) {
 }
 
 TEST(AravisCamera, InProcessFakeSideBySideAndDisparity) {
-  LoopbackLock lock;
+  test::LoopbackLock lock;
   InProcessFake fake;
   ASSERT_TRUE(fake.running());
   std::string err;
@@ -231,7 +217,7 @@ TEST(AravisCamera, InProcessFakeSideBySideAndDisparity) {
 
 // socket=udp: the plain UDP receive path (as root, Aravis otherwise takes its packet socket).
 TEST(AravisCamera, InProcessFakeOverAPlainUdpSocket) {
-  LoopbackLock lock;
+  test::LoopbackLock lock;
   InProcessFake fake;
   ASSERT_TRUE(fake.running());
   auto cam = camera_for(std::string(kAddress) + "?width=32&height=8&fps=200&socket=udp");
@@ -245,7 +231,7 @@ TEST(AravisCamera, InProcessFakeOverAPlainUdpSocket) {
 }
 
 TEST(AravisCamera, ControlLossIsReportedThenReconnected) {
-  LoopbackLock lock;
+  test::LoopbackLock lock;
   InProcessFake fake;
   ASSERT_TRUE(fake.running());
   auto cam = camera_for(std::string(kAddress) + "?width=32&height=8&fps=200");
@@ -317,7 +303,7 @@ class FakeProcess {
 };
 
 TEST(AravisCamera, FakeProcessWithFivePercentPacketLoss) {
-  LoopbackLock lock;
+  test::LoopbackLock lock;
   FakeProcess fake("50");
   if (!fake.started()) GTEST_SKIP() << "arv-fake-gv-camera-0.8 not installed (Debian: aravis-tools)";
   // 64x32 Mono8 in 1400-byte packets: leader, 2 data packets, trailer; resend off (the fake
