@@ -26,7 +26,7 @@
 
 #include "../stereo/stereo_test_calibration.h"
 #include "../stereo/stereo_test_scene.h"
-#include "emulation.h"
+#include "gige_loopback.h"
 #include "stereonav/hal/alloc_guard.h"
 #include "stereonav/hal/camera.h"
 #include "stereonav/stereo/stereo_pipeline.h"
@@ -41,21 +41,6 @@ constexpr std::int64_t kSecond = 1'000'000'000;
 // a point there (the leftmost num_disparities columns have no match), so the stamp costs nothing.
 constexpr int kStampColumns = 4;
 
-// The same lock as tests/unit/hal/aravis: only one fake camera can listen on 127.0.0.1.
-class LoopbackLock {
- public:
-  LoopbackLock() {
-    const std::string path = (std::filesystem::temp_directory_path() / "stereonav_gige_loopback.lock").string();
-    fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0666);
-    if (fd_ >= 0) flock(fd_, LOCK_EX);
-  }
-  ~LoopbackLock() {
-    if (fd_ >= 0) ::close(fd_);
-  }
-
- private:
-  int fd_ = -1;
-};
 
 // What the fake camera serves: the rendered pair side by side (left | right), 2W x H Mono8, with
 // the serial stamp. Filled from the fake camera's thread.
@@ -205,7 +190,7 @@ stereo::StereoPipelineConfig fixed_bm() {
 sim::PinholeCamera eye_1024x576() { return sim::PinholeCamera{1024, 576, 560.f, 560.f, 511.5f, 287.5f, 0.12f}; }
 
 TEST(GigeToCloud, SideBySideFramesReachTheCloudWithTheRenderedGeometry) {
-  LoopbackLock lock;
+  test::LoopbackLock lock;
   SideBySideSource source;
   const std::unique_ptr<Truth> truth = render(eye_1024x576(), &source);
   FakeGige fake(&source, 0);
@@ -220,6 +205,13 @@ TEST(GigeToCloud, SideBySideFramesReachTheCloudWithTheRenderedGeometry) {
   pipeline.init(test::calibration_for(truth->cam), fixed_bm());
   PointCloud cloud(pipeline.points_capacity());
 
+  // Under emulation the first frame after start is often lost whole (134 packets): the emulated
+  // stream thread is still setting up while the fake camera sends it. Counted from after it there.
+  hal::CameraCounters warm{};
+  if (test::kUnderEmulation) {
+    ASSERT_NE(cam.camera->grab(cam.frame, 5 * kSecond), hal::FrameStatus::kDisconnected);
+    warm = cam.camera->counters();
+  }
   constexpr int kGrabs = 6;
   int ok = 0;
   std::uint32_t last_serial = 0;
@@ -247,7 +239,11 @@ TEST(GigeToCloud, SideBySideFramesReachTheCloudWithTheRenderedGeometry) {
   cam.camera->stop();
   EXPECT_EQ(frame_allocations, 0u);
   EXPECT_EQ(source.wrong_geometry.load(), 0u);
-  const hal::CameraCounters c = cam.camera->counters();
+  hal::CameraCounters c = cam.camera->counters();
+  c.frames_ok -= warm.frames_ok;
+  c.frames_incomplete -= warm.frames_incomplete;
+  c.frames_timeout -= warm.frames_timeout;
+  c.packets_lost -= warm.packets_lost;
   EXPECT_EQ(static_cast<std::uint64_t>(ok), c.frames_ok);
   EXPECT_EQ(c.frames_ok + c.frames_incomplete + c.frames_timeout, static_cast<std::uint64_t>(kGrabs));
   // Loopback without injected loss: every frame arrives whole.
@@ -260,7 +256,7 @@ TEST(GigeToCloud, SideBySideFramesReachTheCloudWithTheRenderedGeometry) {
 sim::PinholeCamera eye_320x240() { return sim::PinholeCamera{320, 240, 350.f, 350.f, 159.5f, 119.5f, 0.24f}; }
 
 TEST(GigeToCloud, WithFivePercentPacketLossOnlyWholeFramesReachThePipeline) {
-  LoopbackLock lock;
+  test::LoopbackLock lock;
   SideBySideSource source;
   const std::unique_ptr<Truth> truth = render(eye_320x240(), &source);
   FakeGige fake(&source, 50);
