@@ -9,7 +9,8 @@
 # FILE is a shell file defining (see tests/hil/scenarios/ and docs/hil.md):
 #   HIL_PROGRAMS="a b"   our programs it needs inside the VM (NAMEs given with --program)
 #   HIL_INCLUDE="lib/x.sh"  optional: helper files beside it, shared with other scenarios
-#   hil_inside()         run inside the VM by busybox sh, in /results (helpers: hil_candump, hil_stop)
+#   hil_inside()         run inside the VM by busybox sh, in /results (helpers: hil_candump,
+#                        hil_garbage_burst, hil_stop)
 #   hil_check()          run on the host after the VM, in DIR/results, PATH has every --program's dir
 # The scenario's candump logs (/results/<name>.candump) are copied into --logs (default: DIR/..).
 # Exit status 0 only if the VM ran the scenario to its end, hil_inside returned 0, no line of it
@@ -141,6 +142,15 @@ ip link add dev vcan0 type vcan && ip link set up vcan0 || echo "FAIL vcan0 coul
 HIL_PIDS=""
 # Starts `candump -L IFACE` into /results/NAME.candump (NAME defaults to the scenario's name).
 hil_candump() { candump -L "$1" >"/results/${2:-$HIL_NAME}.candump" & HIL_PIDS="$HIL_PIDS $!"; sleep 0.2; }
+# A burst of random frames on IFACE (2000 standard, 300 extended, 200 RTR) between two 7FF marker
+# frames ("HILGBEG1" / "HILGEND1"): hil-check-candump --window-id 7FF excuses what lies between.
+hil_garbage_burst() {
+  cansend "$1" 7FF#48494C4742454731
+  cangen "$1" -g 0 -n 2000 -I r -L r -D r
+  cangen "$1" -g 0 -n 300 -e -I r -L r -D r
+  cangen "$1" -g 0 -n 200 -R -I r
+  cansend "$1" 7FF#48494C47454E4431
+}
 # Stops everything hil_candump started (and anything the scenario added to HIL_PIDS).
 hil_stop() { sleep 0.2; for p in $HIL_PIDS; do kill "$p" 2>/dev/null; done; wait; }
 HIL_NAME="$(sed -n 's/.*hil.name=\([^ ]*\).*/\1/p' /proc/cmdline)"

@@ -13,11 +13,7 @@ hil_inside() {
   hil-odrive-drive --can vcan0 --nodes 0,1 --rate-hz 50 --duration-s 6 &
   drv=$!
   sleep 1.5
-  cansend vcan0 7FF#48494C4742454731
-  cangen vcan0 -g 0 -n 2000 -I r -L r -D r
-  cangen vcan0 -g 0 -n 300 -e -I r -L r -D r
-  cangen vcan0 -g 0 -n 200 -R -I r
-  cansend vcan0 7FF#48494C47454E4431
+  hil_garbage_burst vcan0
   wait "$drv"
   rc=$?
   hil_stop

@@ -25,11 +25,7 @@ hil_inside() {
   sleep 0.3
   hil_run_app
   sleep 4.5
-  cansend vcan0 7FF#48494C4742454731
-  cangen vcan0 -g 0 -n 2000 -I r -L r -D r
-  cangen vcan0 -g 0 -n 300 -e -I r -L r -D r
-  cangen vcan0 -g 0 -n 200 -R -I r
-  cansend vcan0 7FF#48494C47454E4431
+  hil_garbage_burst vcan0
   wait "$app"
   rc=$?
   sleep 0.3
