@@ -77,6 +77,13 @@ std::unique_ptr<AravisCamera> camera_for(const std::string& spec) {
   return std::make_unique<AravisCamera>(g);
 }
 
+// A camera on the in-process fake, opened and started; null (and *err says why) when either fails.
+std::unique_ptr<AravisCamera> started_camera(const std::string& query, std::string* err) {
+  auto cam = camera_for(std::string(kAddress) + query);
+  if (!cam->open(err) || !cam->start(err)) return nullptr;
+  return cam;
+}
+
 struct Buffers {
   ImageBuffer left, right, disparity;
   StereoFrame frame;
@@ -220,10 +227,9 @@ TEST(AravisCamera, InProcessFakeOverAPlainUdpSocket) {
   test::LoopbackLock lock;
   InProcessFake fake;
   ASSERT_TRUE(fake.running());
-  auto cam = camera_for(std::string(kAddress) + "?width=32&height=8&fps=200&socket=udp");
   std::string err;
-  ASSERT_TRUE(cam->open(&err)) << err;
-  ASSERT_TRUE(cam->start(&err)) << err;
+  auto cam = started_camera("?width=32&height=8&fps=200&socket=udp", &err);
+  ASSERT_NE(cam, nullptr) << err;
   Buffers b(cam->info());
   int ok = 0;
   for (int i = 0; i < 10; ++i) ok += cam->grab(b.frame, 5 * kSecond) == FrameStatus::kOk ? 1 : 0;
@@ -234,10 +240,9 @@ TEST(AravisCamera, ControlLossIsReportedThenReconnected) {
   test::LoopbackLock lock;
   InProcessFake fake;
   ASSERT_TRUE(fake.running());
-  auto cam = camera_for(std::string(kAddress) + "?width=32&height=8&fps=200");
   std::string err;
-  ASSERT_TRUE(cam->open(&err)) << err;
-  ASSERT_TRUE(cam->start(&err)) << err;
+  auto cam = started_camera("?width=32&height=8&fps=200", &err);
+  ASSERT_NE(cam, nullptr) << err;
   Buffers b(cam->info());
   ASSERT_EQ(cam->grab(b.frame, 5 * kSecond), FrameStatus::kOk);
   cam->simulate_control_lost();
