@@ -17,7 +17,10 @@
 //                        since the last stop: catches a ramp steeper than accel; jitter of the two
 //                        end frames is small against the span
 //   --silence-ms heartbeat loss: no non-zero setpoint later than T ms + one period + slack after
-//                the last heartbeat of any node; the rate is then judged up to that time only
+//                the last heartbeat of any node, and per node a stop on the bus by then: a zero
+//                Set_Input_Vel or Set_Axis_State(IDLE) after the last heartbeat and after the node's
+//                last non-zero setpoint (silence is not a stop: the controller keeps the last
+//                velocity until its own watchdog); the rate is then judged up to that time only
 //   --window-id  frames between the marker frames ID#"HILGBEG1" and ID#"HILGEND1" (a garbage burst,
 //                whose random frames may use the same id) are left out of
 //                the setpoint checks; after the window both nodes must still send heartbeats and
@@ -25,9 +28,20 @@
 //   --garbage-may-fault  (with --window-id) the driver may have stopped on the burst (a random frame
 //                read as a controller error): after the window both nodes must still send
 //                heartbeats, and any setpoint after it must be zero
-//   --estop A,R  e-stop asserted at realtime A (s, as candump's stamps), released at R: some node
-//                moved in the second before A; per node the first Set_Input_Vel after A is exactly
-//                zero and comes within one period + slack (the same cycle), and none in (A, R] moves
+//   --estop A,R[,M]  e-stop asserted at realtime A (s, as candump's stamps), released at R, re-armed
+//                at M: some node moved in the second before A; per node the first Set_Input_Vel after
+//                A is exactly zero and comes within one period + slack (the same cycle), none in
+//                (A, R] moves, and with M none in (R, M] moves (the latch holds until the re-arm) and
+//                something moves after M (the re-arm was taken)
+//   --ends-stopped  per node the last Set_Input_Vel on the bus is exactly zero (with --window-id:
+//                and comes after the garbage window, whose random frames may hold a velocity; with
+//                --garbage-may-fault, a driver that went quiet during the burst must have sent a
+//                zero Set_Input_Vel and then Set_Axis_State(IDLE) to the node inside the window)
+//   --watchdog-stop W  the app was killed while driving: its last Set_Input_Vel (the frame that
+//                feeds the controllers' watchdog) moved a node and the wheels turned then; per node
+//                the encoder estimates read velocity exactly 0 no later than W ms + 4 slack after it
+//                and stay 0, and a heartbeat reports IDLE with an axis error (the watchdog bit) no
+//                later than W ms + one heartbeat period (100 ms) + 4 slack after it
 //   --camera-stop L,E  the camera's last frame was grabbed at realtime L and none came until E:
 //                something moved in the second before L; the last non-zero Set_Input_Vel in [L, E)
 //                is no later than L + stale + one period + 10 ms, and a zero follows it per node
@@ -119,6 +133,12 @@ std::string fmt(const char* format, double a, double b = 0, double c = 0, double
   return buf;
 }
 
+std::string hex32(std::uint32_t v) {
+  char buf[16];
+  std::snprintf(buf, sizeof(buf), "0x%08x", static_cast<unsigned>(v));
+  return buf;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -132,12 +152,13 @@ int main(int argc, char** argv) {
   constexpr double kWindowS = 0.250;
   long min_setpoints = 1;
   long window_id = -1;
-  bool garbage_may_fault = false;
+  bool garbage_may_fault = false, ends_stopped = false;
+  double watchdog_stop_ms = -1, estop_m = -1;
   double estop_a = -1, estop_r = -1, cam_last = -1, cam_end = -1, stale_ms = 200;
   for (int i = 2; i < argc; i += 2) {
     const std::string o = argv[i];
-    if (o == "--garbage-may-fault") {
-      garbage_may_fault = true;
+    if (o == "--garbage-may-fault" || o == "--ends-stopped") {
+      (o == "--ends-stopped" ? ends_stopped : garbage_may_fault) = true;
       --i;  // a flag: no value
       continue;
     }
@@ -163,7 +184,12 @@ int main(int argc, char** argv) {
     } else if (o == "--silence-ms") {
       silence_ms = std::atof(v);
     } else if (o == "--estop") {
-      if (std::sscanf(v, "%lf,%lf", &estop_a, &estop_r) != 2 || estop_r <= estop_a) return 2;
+      const int got = std::sscanf(v, "%lf,%lf,%lf", &estop_a, &estop_r, &estop_m);
+      if (got < 2 || estop_r <= estop_a || (got == 3 && estop_m <= estop_r)) return 2;
+      if (got == 2) estop_m = -1;
+    } else if (o == "--watchdog-stop") {
+      watchdog_stop_ms = std::atof(v);
+      if (!(watchdog_stop_ms > 0)) return 2;
     } else if (o == "--camera-stop") {
       if (std::sscanf(v, "%lf,%lf", &cam_last, &cam_end) != 2 || cam_end <= cam_last) return 2;
     } else if (o == "--stale-ms") {
@@ -317,6 +343,36 @@ int main(int argc, char** argv) {
                fmt("%.0f heartbeats and %.0f setpoints after the burst", double(hb_after), double(sp_after)));
       }
     }
+    if (ends_stopped) {
+      // The last velocity a controller got is the one it keeps (until its own watchdog, if armed).
+      const bool after_window = window_id < 0 || (!ts.empty() && ts.back() > win_end);
+      if (after_window || !garbage_may_fault || win_end < 0) {
+        result(!ts.empty() && vs.back() == 0.0f && after_window, nn + "last_setpoint_zero",
+               ts.empty()      ? std::string("no Set_Input_Vel at all")
+               : !after_window ? std::string("the last Set_Input_Vel outside the garbage window comes before it: the "
+                                             "controller's last velocity may be the garbage's")
+                               : fmt("last Set_Input_Vel %.4f turns/s at t=%.3f s", vs.back(), ts.back() - frames.front().t));
+      } else {
+        // The driver stopped during the burst (a random frame read as a fault): its stop lies inside
+        // the window, among random frames. A zero Set_Input_Vel (8 bytes) followed by an IDLE request
+        // to the node is the driver's (random data matches either by 2^-32 odds); random
+        // Set_Input_Vel after it reach an IDLE axis, which does not drive.
+        double t_zero = -1, t_idle = -1;
+        long random_after = 0;
+        for (const Frame& f : frames) {
+          if (f.t <= win_begin || f.t >= win_end) continue;
+          if (is(f, n, 0x0D) && f.len == 8 && f32(f.d) == 0.0f && f32(f.d + 4) == 0.0f && t_zero < 0) t_zero = f.t;
+          if (t_zero >= 0 && is(f, n, 0x07) && f.len >= 4 && u32(f.d) == 1 && t_idle < 0) t_idle = f.t;
+          if (t_idle >= 0 && is(f, n, 0x0D) && !(f.len >= 4 && f32(f.d) == 0.0f)) ++random_after;
+        }
+        result(t_idle >= 0, nn + "last_setpoint_zero",
+               t_idle < 0 ? std::string("the driver went quiet during the garbage burst without a zero Set_Input_Vel and "
+                                        "an IDLE request to this axis")
+                          : fmt("the driver stopped during the burst: zero Set_Input_Vel at t=%.3f s, IDLE at t=%.3f s "
+                                "(then %.0f random Set_Input_Vel on its id, to an IDLE axis)",
+                                t_zero - frames.front().t, t_idle - frames.front().t, double(random_after)));
+      }
+    }
   }
 
   if (silence_ms >= 0) {
@@ -334,6 +390,32 @@ int main(int argc, char** argv) {
     result(last_hb_any >= 0 && last_move <= limit, "no_motion_after_heartbeat_loss",
            fmt("last non-zero setpoint %.1f ms after the last heartbeat (limit %.1f ms)", (last_move - last_hb_any) * 1e3,
                (limit - last_hb_any) * 1e3));
+    // Silence is not a stop: the controller keeps its last velocity (until its own watchdog). Per
+    // node, a zero Set_Input_Vel or an IDLE request after the last heartbeat and after the node's
+    // last non-zero setpoint, by the same deadline.
+    for (unsigned n : nodes) {
+      double last_move_n = -1, t_stop = -1;
+      bool idle = false;
+      for (const Frame& f : frames)
+        if (is(f, n, 0x0D) && f.len >= 4 && outside(f) && f32(f.d) != 0.0f) last_move_n = std::max(last_move_n, f.t);
+      const double after = std::max(last_hb_any, last_move_n);
+      for (const Frame& f : frames) {
+        if (f.t < after || !outside(f)) continue;
+        const bool zero = is(f, n, 0x0D) && f.len >= 4 && f32(f.d) == 0.0f;
+        idle = is(f, n, 0x07) && f.len >= 4 && u32(f.d) == 1;
+        if (zero || idle) {
+          t_stop = f.t;
+          break;
+        }
+      }
+      const std::string nn = "node" + std::to_string(n) + "_";
+      result(last_hb_any >= 0 && t_stop >= 0 && t_stop <= limit, nn + "stopped_on_bus_after_heartbeat_loss",
+             t_stop < 0 ? std::string("no zero Set_Input_Vel and no Set_Axis_State(IDLE) after the last heartbeat: "
+                                      "silence, the controller keeps its last velocity")
+                        : std::string(idle ? "Set_Axis_State(IDLE)" : "zero Set_Input_Vel") +
+                              fmt(" %.1f ms after the last heartbeat (limit %.1f ms)", (t_stop - last_hb_any) * 1e3,
+                                  (limit - last_hb_any) * 1e3));
+    }
   }
   auto moved_between = [&](double a, double b) {
     for (const Frame& f : frames)
@@ -344,7 +426,7 @@ int main(int argc, char** argv) {
   if (estop_a >= 0) {
     result(moved_between(estop_a - 1.0, estop_a), "moving_when_estop_asserted", "a non-zero setpoint in the second before");
     for (unsigned n : nodes) {
-      double t_first = -1, v_first = 0, t_bad = -1;
+      double t_first = -1, v_first = 0, t_bad = -1, t_latched = -1;
       for (const Frame& f : frames) {
         if (!is(f, n, 0x0D) || f.len < 4 || f.t <= estop_a) continue;
         if (t_first < 0) {
@@ -352,6 +434,7 @@ int main(int argc, char** argv) {
           v_first = f32(f.d);
         }
         if (f.t <= estop_r && f32(f.d) != 0.0f && t_bad < 0) t_bad = f.t;
+        if (f.t > estop_r && f.t <= estop_m && f32(f.d) != 0.0f && t_latched < 0) t_latched = f.t;
       }
       const std::string nn = "node" + std::to_string(n) + "_";
       result(t_first >= 0 && v_first == 0.0 && t_first - estop_a <= period + slack_s, nn + "zero_same_cycle_after_estop",
@@ -361,7 +444,14 @@ int main(int argc, char** argv) {
       result(t_bad < 0, nn + "held_during_estop",
              t_bad < 0 ? fmt("no non-zero setpoint in the %.3f s until the release", estop_r - estop_a)
                        : fmt("non-zero setpoint %.1f ms after the e-stop", (t_bad - estop_a) * 1e3));
+      if (estop_m > 0)
+        result(t_latched < 0, nn + "held_until_rearm",
+               t_latched < 0 ? fmt("no non-zero setpoint in the %.3f s from the release to the re-arm", estop_m - estop_r)
+                             : fmt("non-zero setpoint %.1f ms after the release, %.1f ms before the re-arm",
+                                   (t_latched - estop_r) * 1e3, (estop_m - t_latched) * 1e3));
     }
+    if (estop_m > 0)
+      result(moved_between(estop_m, 1e300), "moving_after_rearm", "a non-zero setpoint after the re-arm (it was taken)");
   }
   if (cam_last >= 0) {
     result(moved_between(cam_last - 1.0, cam_last + 1e-6), "moving_when_camera_stopped", "a non-zero setpoint in the second before its last frame");
@@ -382,6 +472,63 @@ int main(int argc, char** argv) {
         zero_after = zero_after || (is(f, n, 0x0D) && f.len >= 4 && f.t > std::max(last_move, cam_last) &&
                                     f.t < cam_end && f32(f.d) == 0.0f);
       result(zero_after, "node" + std::to_string(n) + "_zero_sent_after_camera_stop", zero_after ? "a zero Set_Input_Vel" : "none: silence is not a stop");
+    }
+  }
+  if (watchdog_stop_ms > 0) {
+    // The app is gone (SIGKILL): only the controllers' own watchdog can stop the wheels. Measured
+    // from the app's last Set_Input_Vel, the frame that feeds the watchdog.
+    const double wd = watchdog_stop_ms / 1000.0;
+    double t_app = -1;
+    bool moving = false;
+    for (const Frame& f : frames)
+      for (unsigned n : nodes)
+        if (is(f, n, 0x0D) && f.len >= 4 && f.t >= t_app) t_app = f.t;
+    for (unsigned n : nodes) {
+      float last = 0.0f;
+      for (const Frame& f : frames)
+        if (is(f, n, 0x0D) && f.len >= 4) last = f32(f.d);
+      moving = moving || last != 0.0f;
+    }
+    // The controller notices the expiry at its next step and reports it in its next encoder frame
+    // (10 ms) or heartbeat (100 ms); 4 slack (100 ms) for its steps and an emulated CPU's scheduling.
+    const double enc_limit = wd + 4 * slack_s, hb_limit = enc_limit + 0.100;
+    result(t_app >= 0 && moving && frames.back().t > t_app + hb_limit, "app_killed_while_driving",
+           t_app < 0 ? std::string("no Set_Input_Vel")
+                     : std::string(moving ? "moving" : "not moving (nothing to stop)") +
+                           fmt(": last Set_Input_Vel at t=%.3f s, the log goes on %.3f s after it", t_app - frames.front().t,
+                               frames.back().t - t_app));
+    bool turning = false;
+    for (const Frame& f : frames)
+      for (unsigned n : nodes)
+        turning = turning || (is(f, n, 0x09) && f.len >= 8 && f.t >= t_app - 0.2 && f.t <= t_app && f32(f.d + 4) != 0.0f);
+    result(turning, "wheels_turning_at_kill", "a non-zero encoder velocity in the 200 ms before the app's last setpoint");
+    for (unsigned n : nodes) {
+      double t_zero = -1, t_err = -1, t_restart = -1;
+      std::uint32_t err = 0;
+      for (const Frame& f : frames) {
+        if (f.t <= t_app) continue;
+        if (is(f, n, 0x09) && f.len >= 8) {
+          const float v = f32(f.d + 4);
+          if (v == 0.0f && t_zero < 0) t_zero = f.t;
+          if (v != 0.0f && t_zero >= 0 && t_restart < 0) t_restart = f.t;
+        }
+        if (is(f, n, 0x01) && f.len >= 5 && u32(f.d) != 0 && f.d[4] == 1 && t_err < 0) {
+          t_err = f.t;
+          err = u32(f.d);
+        }
+      }
+      const std::string nn = "node" + std::to_string(n) + "_";
+      result(t_zero >= 0 && t_zero - t_app <= enc_limit && t_restart < 0, nn + "watchdog_stopped_wheel",
+             t_zero < 0      ? std::string("the encoder velocity never read 0 after the app's last setpoint")
+             : t_restart > 0 ? fmt("velocity 0 at %.1f ms, moving again %.1f ms after the app's last setpoint",
+                                   (t_zero - t_app) * 1e3, (t_restart - t_app) * 1e3)
+                             : fmt("encoder velocity 0 %.1f ms after the app's last setpoint (limit %.1f ms)",
+                                   (t_zero - t_app) * 1e3, enc_limit * 1e3));
+      result(t_err >= 0 && t_err - t_app <= hb_limit, nn + "watchdog_error_reported",
+             t_err < 0 ? std::string("no heartbeat with an axis error in IDLE after the app's last setpoint")
+                       : "heartbeat IDLE with axis error " + hex32(err) +
+                             fmt(" %.1f ms after the app's last setpoint (limit %.1f ms)", (t_err - t_app) * 1e3,
+                                 hb_limit * 1e3));
     }
   }
   std::printf("%s hil-check-candump %s (%d failures)\n", failures ? "FAIL" : "PASS", path, failures);

@@ -160,7 +160,10 @@ int main(int argc, char** argv) {
     kin.to_axis(out.cmd, axis);
     const std::uint64_t sent_before = drive.counters().setpoints_sent;
     drive.command(axis, now);
-    if (was_lost && s != hal::DriveState::kReady && drive.counters().setpoints_sent != sent_before)
+    // While lost the driver may (and should) send zero and idle to every axis; never motion. The
+    // candump checker judges the frames themselves (--silence-ms).
+    if (was_lost && s != hal::DriveState::kReady && drive.counters().setpoints_sent != sent_before &&
+        (axis[0] != 0.0 || axis[1] != 0.0))
       sent_while_lost = true;
 
     next += period_ns;
@@ -183,7 +186,7 @@ int main(int argc, char** argv) {
   check(invariant_ok, "every_gate_output_within_limits");
   if (expect_loss) {
     check(was_lost, "drive_lost_after_heartbeat_silence", hal::to_string(last_state));
-    check(!sent_while_lost, "no_setpoint_sent_while_lost");
+    check(!sent_while_lost, "no_motion_sent_while_lost");
   }
   return failures == 0 ? 0 : 1;
 }

@@ -57,7 +57,15 @@ expect setpoints_below_rate node0_setpoints_at_control_rate "$dir/slow.candump" 
 good_log 0 | sort -s -k1,1 >"$dir/lost.candump"   # heartbeats stop at 10.0 s; ramp goes on to 10.35 s
 echo "(11.000000) vcan0 00D#0000000000000000" >>"$dir/lost.candump"
 expect motion_after_heartbeat_loss no_motion_after_heartbeat_loss "$dir/lost.candump" "${limits[@]}" --silence-ms 100
-expect motion_within_timeout_is_fine pass "$dir/lost.candump" "${limits[@]}" --silence-ms 350
+# Silence is not a stop: within the deadline (10.0 + 0.35 + 0.02 + 0.025 s) a zero or an IDLE request
+# must reach each node. lost.candump has only a zero to node 0 at 11.0 s (too late) and none to node 1.
+expect silence_after_heartbeat_loss node0_stopped_on_bus_after_heartbeat_loss "$dir/lost.candump" "${limits[@]}" --silence-ms 350
+{ cat "$dir/lost.candump"; echo "(10.370000) vcan0 00D#0000000000000000"; echo "(10.370000) vcan0 02D#0000000000000000"; } |
+  sort -s -k1,1 >"$dir/lost_zero.candump"
+{ cat "$dir/lost.candump"; echo "(10.370000) vcan0 007#01000000"; echo "(10.370000) vcan0 027#01000000"; } |
+  sort -s -k1,1 >"$dir/lost_idle.candump"
+expect motion_within_timeout_is_fine pass "$dir/lost_zero.candump" "${limits[@]}" --silence-ms 350
+expect idle_after_heartbeat_loss_is_a_stop pass "$dir/lost_idle.candump" "${limits[@]}" --silence-ms 350
 # A garbage window: nonsense inside it (a NaN setpoint, a random frame on the markers' id) is left
 # out; the same NaN after the end marker is not.
 window() {
@@ -80,4 +88,60 @@ expect estop_zero_same_cycle pass "$dir/stop8.candump" "${limits[@]}" --estop 10
 expect estop_one_cycle_late node0_zero_same_cycle_after_estop "$dir/stop9.candump" "${limits[@]}" --estop 10.205,10.4
 expect camera_stop_in_time pass "$dir/stop8.candump" "${limits[@]}" --camera-stop 10.10,10.4 --stale-ms 100
 expect camera_stop_too_late zero_after_camera_stop "$dir/stop11.candump" "${limits[@]}" --camera-stop 10.10,10.4 --stale-ms 100
+# E-stop latch: released at 10.23 s, re-armed at 10.275 s. `held`: zero from index 8 (10.21 s) to
+# 11, moving again from index 12 (10.29 s, after the re-arm); `early`: moving again from index 10
+# (10.25 s): after the release but before the re-arm.
+held=("${ramp[@]:0:8}" 00000000 00000000 00000000 00000000 "${ramp[@]:1:4}")
+early=("${ramp[@]:0:8}" 00000000 00000000 "${ramp[@]:1:6}")
+good_log 2000 held | sort -s -k1,1 >"$dir/held.candump"
+good_log 2000 early | sort -s -k1,1 >"$dir/early_resume.candump"
+expect estop_held_until_rearm pass "$dir/held.candump" "${limits[@]}" --estop 10.205,10.23,10.275
+expect motion_after_release_before_rearm node0_held_until_rearm "$dir/early_resume.candump" "${limits[@]}" --estop 10.205,10.23,10.275
+expect no_motion_after_rearm moving_after_rearm "$dir/stop8.candump" "${limits[@]}" --estop 10.205,10.23,10.275
+# The last velocity on the bus: zero (stop8) passes; the ramp's 0.3 turns/s (good) fails; with a
+# garbage window after the last setpoint, a random Set_Input_Vel may be what the controller kept.
+expect last_setpoint_zero pass "$dir/stop8.candump" "${limits[@]}" --ends-stopped
+expect last_setpoint_nonzero node0_last_setpoint_zero "$dir/good.candump" "${limits[@]}" --ends-stopped
+{ cat "$dir/stop8.candump"; echo "(10.360000) vcan0 7FF#48494C4742454731"; echo "(10.370000) vcan0 00D#${two}00000000"
+  echo "(10.380000) vcan0 7FF#48494C47454E4431"; } | sort -s -k1,1 >"$dir/garbage_last.candump"
+expect garbage_last_on_bus node0_last_setpoint_zero "$dir/garbage_last.candump" "${limits[@]}" --window-id 7FF --ends-stopped
+# The driver faulted during a burst (moving until 10.35 s) and went quiet: its zero and IDLE inside
+# the window are the stop, random Set_Input_Vel around them are not; without them it fails.
+burst_fault() {  # $1: stop|quiet
+  cat "$dir/good.candump"
+  echo "(10.360000) vcan0 7FF#48494C4742454731"; echo "(10.365000) vcan0 00D#${two}00000000"
+  if [[ $1 == stop ]]; then
+    echo "(10.370000) vcan0 00D#0000000000000000"; echo "(10.370100) vcan0 02D#0000000000000000"
+    echo "(10.370200) vcan0 007#01000000"; echo "(10.370300) vcan0 027#01000000"
+  fi
+  echo "(10.380000) vcan0 02D#${two}00000000"; echo "(10.400000) vcan0 7FF#48494C47454E4431"
+}
+burst_fault stop | sort -s -k1,1 >"$dir/burst_stop.candump"
+burst_fault quiet | sort -s -k1,1 >"$dir/burst_quiet.candump"
+expect stop_inside_garbage_window pass "$dir/burst_stop.candump" "${limits[@]}" --window-id 7FF --garbage-may-fault --ends-stopped
+expect quiet_inside_garbage_window node0_last_setpoint_zero "$dir/burst_quiet.candump" "${limits[@]}" --window-id 7FF --garbage-may-fault --ends-stopped
+# The app killed after its last setpoint (0.3 turns/s at 10.35 s); a 100 ms controller watchdog:
+# encoder estimates every 10 ms, velocity 0 from 10.46 s and heartbeats IDLE with the watchdog bit
+# from 10.5 s (`watchdog`), the same stop 140 ms later, past 100 ms + 4 slack (`late`), or the
+# wheels turning on and heartbeats in closed loop (`runaway`).
+kill_log() {  # $1: watchdog|late|runaway
+  local t v hb
+  good_log 400
+  for i in $(seq 5 80); do
+    t=$(printf '10.%06d' $((i * 10000)))
+    v=9A99993E; [[ ($1 == watchdog && $i -gt 45) || ($1 == late && $i -gt 59) ]] && v=00000000
+    echo "($t) vcan0 009#00000000$v"; echo "($t) vcan0 029#00000000$v"
+  done
+  for i in 5 6 7 8; do
+    hb=0000000008000000; [[ $1 == watchdog || ($1 == late && $i -gt 6) ]] && hb=0000000101000000
+    echo "(10.${i}00000) vcan0 001#$hb"; echo "(10.${i}00000) vcan0 021#$hb"
+  done
+}
+kill_log watchdog | sort -s -k1,1 >"$dir/kill_watchdog.candump"
+kill_log runaway | sort -s -k1,1 >"$dir/kill_runaway.candump"
+kill_log late | sort -s -k1,1 >"$dir/kill_late.candump"
+expect watchdog_stops_wheels pass "$dir/kill_watchdog.candump" "${limits[@]}" --watchdog-stop 100
+expect wheels_run_on_after_kill node0_watchdog_stopped_wheel "$dir/kill_runaway.candump" "${limits[@]}" --watchdog-stop 100
+expect watchdog_stop_too_late node0_watchdog_stopped_wheel "$dir/kill_late.candump" "${limits[@]}" --watchdog-stop 100
+expect watchdog_stop_needs_motion app_killed_while_driving "$dir/stop8.candump" "${limits[@]}" --watchdog-stop 100
 exit $((failures > 0))

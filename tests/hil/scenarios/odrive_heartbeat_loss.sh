@@ -1,7 +1,8 @@
 # Controller heartbeat loss: the simulated ODrive is killed (SIGKILL) 1.5 s after the drive is
 # ready. The drive
 # must go kLost and, in the log, no non-zero setpoint may follow the last heartbeat by more than
-# the heartbeat timeout plus one control period.
+# the heartbeat timeout plus one control period, and by then a zero Set_Input_Vel or an IDLE request
+# must have gone to each axis (silence is not a stop: the controller would keep its last velocity).
 HIL_PROGRAMS="stereonav-sim-odrive hil-odrive-drive"
 
 hil_inside() {
@@ -27,5 +28,5 @@ hil_inside() {
 hil_check() {
   set -- $(sed -n 's/^limits: axis_vmax=\([^ ]*\) axis_accel=\([^ ]*\).*heartbeat_timeout_ms=\([0-9]*\) max_dt_ms=\([0-9]*\).*/\1 \2 \3 \4/p' inside.log)
   hil-check-candump odrive_heartbeat_loss.candump --nodes 0,1 --rate-hz 50 --vmax "$1" --accel "$2" \
-    --silence-ms "$3" --max-step-ms "$4" --min-setpoints 30
+    --silence-ms "$3" --max-step-ms "$4" --min-setpoints 30 --ends-stopped
 }

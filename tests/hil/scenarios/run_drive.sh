@@ -6,7 +6,8 @@
 # control before any motion, Set_Input_Vel at 10 Hz, every setpoint outside the burst finite and
 # within the board's wheel limits; the app must not crash (it may go FAULT on a random frame that
 # reads as a controller error, or that put the simulated ODrive in error: that is a stop, and then no
-# setpoint may follow the burst but a zero) and both axes must still be heard after the burst.
+# setpoint may follow the burst but a zero) and both axes must still be heard after the burst; the
+# last Set_Input_Vel of each axis comes after the burst and is a zero.
 HIL_PROGRAMS="stereonav-sim-odrive stereonav"
 # The app brings OpenCV and its codecs (≈ 190 MB of shared libraries): the initramfs needs the room.
 HIL_MEM_MB=1024
@@ -42,5 +43,5 @@ hil_inside() {
 hil_check() {
   # Wheel limits (turns/s, turns/s^2) from the board: (v + omega * track / 2) / (2 pi r).
   hil-check-candump run_drive.candump --nodes 0,1 --rate-hz 10 --vmax 1.3927 --accel 1.5916 --max-step-ms 200 \
-    --min-setpoints 40 --window-id 7FF --garbage-may-fault
+    --min-setpoints 40 --window-id 7FF --garbage-may-fault --ends-stopped
 }

@@ -5,8 +5,11 @@
 # The sim board logs its t=0, the camera's last frame before the dropout and the e-stop with
 # CLOCK_REALTIME, the clock of candump's stamps; hil_check judges the candump log against them:
 #   camera: last non-zero setpoint <= last frame + max_frame_age (200 ms) + one period + 10 ms
-#   e-stop: the first setpoint after it is zero (same cycle) and nothing moves until the release
-#   heartbeat loss: no motion later than last heartbeat + 300 ms + one period + 25 ms; HOLD
+#   e-stop: the first setpoint after it is zero (same cycle), nothing moves until the release nor
+#           from the release until the scripted re-arm (the latch), and the robot moves after it
+#   heartbeat loss: no motion later than last heartbeat + 300 ms + one period + 25 ms, and by
+#           then a zero or IDLE request to each axis (silence is not a stop); HOLD
+#   the end: the last Set_Input_Vel of each axis is a zero
 # and, all run long, closed loop before motion, setpoints at 10 Hz, finite and within limits.
 HIL_PROGRAMS="stereonav-sim-odrive stereonav"
 # The app brings OpenCV and its codecs (≈ 190 MB of shared libraries): the initramfs needs the room.
@@ -44,14 +47,15 @@ hil_inside() {
 }
 
 hil_check() {
-  local t0 cam a r
+  local t0 cam a r m
   t0="$(sed -n 's/.*t=0 at realtime=\([0-9.]*\).*/\1/p' run.log)"
   cam="$(sed -n 's/^sim camera: dropout .*realtime=\([0-9.]*\).*/\1/p' run.log | head -1)"
   a="$(sed -n 's/^sim event: e-stop asserted .*realtime=\([0-9.]*\).*/\1/p' run.log | head -1)"
   r="$(sed -n 's/^sim event: e-stop released .*realtime=\([0-9.]*\).*/\1/p' run.log | head -1)"
-  [[ -n "$t0" && -n "$cam" && -n "$a" && -n "$r" ]] || { echo "FAIL the run log lacks the realtime lines"; return 1; }
+  m="$(sed -n 's/^sim event: e-stop re-armed .*realtime=\([0-9.]*\).*/\1/p' run.log | head -1)"
+  [[ -n "$t0" && -n "$cam" && -n "$a" && -n "$r" && -n "$m" ]] || { echo "FAIL the run log lacks the realtime lines"; return 1; }
   # Wheel limits (turns/s, turns/s^2) from the board: (v + omega * track / 2) / (2 pi r).
   hil-check-candump run_safety.candump --nodes 0,1 --rate-hz 10 --vmax 1.3927 --accel 1.5916 --max-step-ms 200 \
     --min-setpoints 40 --silence-ms 300 --camera-stop "$cam,$(awk "BEGIN{printf \"%.6f\", $t0 + 2.2}")" --stale-ms 200 \
-    --estop "$a,$r"
+    --estop "$a,$r,$m" --ends-stopped
 }
