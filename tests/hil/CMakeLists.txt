@@ -15,8 +15,12 @@ target_link_libraries(hil-odrive-drive PRIVATE stereonav_hal_motor stereonav_hal
                       stereonav_warnings)
 add_executable(hil-check-candump check_candump.cpp)
 target_link_libraries(hil-check-candump PRIVATE stereonav_warnings)
+# A `replay:` recording of an empty floor and its calibration, for the hardware-composition scenario.
+find_package(ZLIB REQUIRED)
+add_executable(hil-replay-floor replay_floor_main.cpp)
+target_link_libraries(hil-replay-floor PRIVATE ZLIB::ZLIB stereonav_warnings)
 
-set(_hil_programs socketcan_hil_test stereonav-sim-odrive hil-odrive-drive hil-check-candump)
+set(_hil_programs socketcan_hil_test stereonav-sim-odrive hil-odrive-drive hil-check-candump hil-replay-floor)
 
 # Every program is offered to every scenario; a scenario copies into its VM only the ones it names
 # in HIL_PROGRAMS. Scenarios with the real app can name `stereonav` once it exists.

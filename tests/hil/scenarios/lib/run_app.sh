@@ -1,4 +1,4 @@
-# Shared by the `stereonav run` HIL scenarios (run_drive.sh, run_safety.sh): the board, config and
+# Shared by the `stereonav run` sim-board HIL scenarios (run_drive, run_safety, run_sigkill): the board, config and
 # scenario files of the sim board on vcan0, and starting the app. A scenario names this file in
 # HIL_INCLUDE; run_vm.sh puts it before the scenario in the VM.
 hil_run_files() {  # $1: time limit (s); $2: the scenario's `events:` (YAML) or nothing
