@@ -36,7 +36,46 @@ void put_f32(std::uint8_t* p, float f) {
 
 SimOdrive::SimOdrive(hal::CanBus& bus, const SimOdriveConfig& config, std::int64_t now_ns)
     : bus_(bus), cfg_(config), now_ns_(now_ns), next_hb_ns_(now_ns), next_enc_ns_(now_ns) {
-  for (auto& a : axis_) a.last_feed_ns = now_ns;
+  for (auto& a : axis_) {
+    a.last_feed_ns = now_ns;
+    a.watchdog_enabled = cfg_.watchdog_enabled;
+    a.watchdog_timeout_s = cfg_.watchdog_timeout_s;
+  }
+}
+
+// RxSdo: opcode u8 @0 (0 read, 1 write), endpoint u16 @1, value @4. Only the watchdog endpoints
+// exist here; a read is answered by TxSdo (reserved @0, endpoint @1, reserved @3, value @4).
+void SimOdrive::handle_sdo(int i, const hal::CanFrame& f) {
+  SimAxis& a = axis_[i];
+  const std::uint16_t ep = static_cast<std::uint16_t>(f.data[1] | (f.data[2] << 8));
+  const bool timeout_ep = ep == cfg_.watchdog_timeout_endpoint;
+  if (!timeout_ep && ep != cfg_.enable_watchdog_endpoint) {
+    ++ignored_;
+    return;
+  }
+  if (f.data[0] == 1) {
+    ++a.sdo_writes;
+    if (timeout_ep) {
+      a.watchdog_timeout_s = f32_at(f.data + 4);
+    } else {
+      a.watchdog_enabled = f.data[4] != 0;
+    }
+  } else if (f.data[0] == 0) {
+    ++a.sdo_reads;
+    hal::CanFrame r;
+    r.id = (static_cast<std::uint32_t>(cfg_.node_id[i]) << 5) | 0x05;
+    r.len = 8;
+    r.data[1] = f.data[1];
+    r.data[2] = f.data[2];
+    if (timeout_ep) {
+      put_f32(r.data + 4, static_cast<float>(a.watchdog_timeout_s));
+    } else {
+      r.data[4] = a.watchdog_enabled ? 1 : 0;
+    }
+    bus_.send(r);
+  } else {
+    ++ignored_;
+  }
 }
 
 std::uint32_t SimOdrive::watchdog_error_bit() const { return cfg_.firmware_v05 ? 0x00000800u : 0x01000000u; }
@@ -97,6 +136,10 @@ void SimOdrive::handle(const hal::CanFrame& f, std::int64_t now_ns) {
         ++a.setpoints;
       }
       return;
+    case 0x04:  // RxSdo
+      if (f.rtr || f.len != 8) break;
+      handle_sdo(i, f);
+      return;
     case 0x18:  // Clear_Errors
       a.error = 0;
       return;
@@ -135,9 +178,9 @@ void SimOdrive::step(std::int64_t now_ns) {
 
   const double dt = now_ns > now_ns_ ? static_cast<double>(now_ns - now_ns_) * 1e-9 : 0.0;
   now_ns_ = now_ns > now_ns_ ? now_ns : now_ns_;
-  const std::int64_t wd_ns = static_cast<std::int64_t>(cfg_.watchdog_timeout_s * 1e9);
   for (auto& a : axis_) {
-    if (a.state == kClosedLoop && cfg_.watchdog_enabled && now_ns_ - a.last_feed_ns > wd_ns) {
+    const std::int64_t wd_ns = static_cast<std::int64_t>(a.watchdog_timeout_s * 1e9);
+    if (a.state == kClosedLoop && a.watchdog_enabled && now_ns_ - a.last_feed_ns > wd_ns) {
       a.error |= watchdog_error_bit();
       a.state = kIdle;
     }

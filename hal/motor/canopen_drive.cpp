@@ -97,6 +97,15 @@ void CanopenDrive::send_sdo(int i, std::int64_t now_ns) {
   a.sdo_sent_ns = now_ns;
 }
 
+void CanopenDrive::send_stop() {
+  if (!bus_usable(bus_.state())) {
+    stop_pending_ = true;
+    return;
+  }
+  for (int i = 0; i < 2; ++i) send_rpdo(i, canopen::kCwQuickStop, 0);
+  stop_pending_ = false;
+}
+
 void CanopenDrive::enter(DriveState s, const char* reason) {
   if (s == state_) return;
   if (s == DriveState::kFault) ++counters_.faults;
@@ -108,6 +117,9 @@ void CanopenDrive::enter(DriveState s, const char* reason) {
   }
   state_ = s;
   reason_ = reason;
+  // The stop never depends on the caller: both drives get quick stop with target 0 now (or once
+  // the bus is back).
+  if (s == DriveState::kLost || s == DriveState::kFault) send_stop();
 }
 
 void CanopenDrive::start(std::int64_t now_ns) {
@@ -124,6 +136,7 @@ void CanopenDrive::start(std::int64_t now_ns) {
   feedback_ = WheelFeedback{};
   state_ = DriveState::kStarting;
   reason_ = "";
+  stop_pending_ = false;
   start_ns_ = now_ns;
   next_master_hb_ns_ = now_ns;
   phase_ = Phase::kSdoSetup;
@@ -213,6 +226,7 @@ void CanopenDrive::on_frame(const CanFrame& f, std::int64_t now_ns) {
 void CanopenDrive::poll(std::int64_t now_ns) {
   CanFrame f;
   for (int k = 0; k < kMaxFramesPerPoll && bus_.receive(f) == CanStatus::kOk; ++k) on_frame(f, now_ns);
+  if (stop_pending_) send_stop();
   update_state(now_ns);
 }
 
@@ -260,10 +274,11 @@ void CanopenDrive::update_state(std::int64_t now_ns) {
     return;
   }
 
-  // kReady / kLost.
+  // kReady / kLost. In kLost we quick-stopped the drives ourselves: only a real fault counts.
   for (int i = 0; i < 2; ++i) {
     const Axis& a = axis_[i];
-    if (a.has_status && a.cia402 != canopen::Cia402State::kOperationEnabled) {
+    const bool faulted = a.cia402 == canopen::Cia402State::kFault || a.cia402 == canopen::Cia402State::kFaultReactionActive;
+    if (a.has_status && a.cia402 != canopen::Cia402State::kOperationEnabled && (state_ == DriveState::kReady || faulted)) {
       enter(DriveState::kFault, a.cia402 == canopen::Cia402State::kFault || a.cia402 == canopen::Cia402State::kFaultReactionActive
                                     ? side(i, "left drive: CiA 402 fault", "right drive: CiA 402 fault")
                                     : side(i, "left drive left operation enabled", "right drive left operation enabled"));
@@ -285,11 +300,18 @@ void CanopenDrive::update_state(std::int64_t now_ns) {
       }
     }
   } else {
-    bool both = true;
+    bool both = !stop_pending_;
     for (const Axis& a : axis_) {
       both = both && a.heard && a.has_status && now_ns - a.last_heartbeat_ns <= hb_timeout_ns;
     }
-    if (both) enter(DriveState::kReady, "");
+    if (both) {
+      // Heard again: walk the (quick-stopped) drives back to Operation Enabled from zero.
+      state_ = DriveState::kStarting;
+      reason_ = "";
+      phase_ = Phase::kEnable;
+      start_ns_ = now_ns;
+      for (int i = 0; i < 2; ++i) step_enable(i, now_ns);
+    }
   }
 }
 
@@ -303,18 +325,29 @@ void CanopenDrive::master_heartbeat_if_due(std::int64_t now_ns) {
 }
 
 void CanopenDrive::command(const double vel_turns_s[2], std::int64_t now_ns) {
-  if (state_ != DriveState::kReady || !bus_usable(bus_.state())) {
+  double v[2] = {0.0, 0.0};
+  const bool finite = std::isfinite(vel_turns_s[0]) && std::isfinite(vel_turns_s[1]);
+  if (finite) {
+    v[0] = vel_turns_s[0];
+    v[1] = vel_turns_s[1];
+  }
+  const bool zero = std::round(v[0] * cfg_.vel_units_per_turn_s) == 0.0 && std::round(v[1] * cfg_.vel_units_per_turn_s) == 0.0;
+  // A zero (a stop) goes out in any state while the bus is usable; motion only when ready.
+  if (!bus_usable(bus_.state()) || (state_ != DriveState::kReady && !zero)) {
     ++counters_.commands_refused;
     return;
   }
-  double v[2] = {0.0, 0.0};
-  if (std::isfinite(vel_turns_s[0]) && std::isfinite(vel_turns_s[1])) {
-    v[0] = vel_turns_s[0];
-    v[1] = vel_turns_s[1];
-  } else {
-    ++counters_.commands_refused;  // zero goes out instead
-  }
+  if (!finite) ++counters_.commands_refused;  // zero goes out instead
   const std::uint64_t failures = counters_.send_failures;
+  if (state_ != DriveState::kReady) {
+    // Not ready: target 0 with the enable walk's own controlword while starting (so the walk goes
+    // on), else quick stop. Our heartbeat is not fed by this: only real setpoints feed it.
+    for (int i = 0; i < 2; ++i) {
+      send_rpdo(i, state_ == DriveState::kStarting ? axis_[i].controlword : canopen::kCwQuickStop, 0);
+    }
+    if (counters_.send_failures == failures) ++counters_.setpoints_sent;
+    return;
+  }
   for (int i = 0; i < 2; ++i) {
     double units = std::round(v[i] * cfg_.vel_units_per_turn_s);
     if (units > 2147483647.0) units = 2147483647.0;
@@ -328,9 +361,12 @@ void CanopenDrive::command(const double vel_turns_s[2], std::int64_t now_ns) {
 
 void CanopenDrive::stop(std::int64_t now_ns) {
   (void)now_ns;
-  if (bus_usable(bus_.state())) {
+  if (state_ == DriveState::kReady && bus_usable(bus_.state())) {
+    // Enabled: zero on the profile ramp, then shutdown (power off).
     for (int i = 0; i < 2; ++i) send_rpdo(i, canopen::kCwEnableOperation, 0);
     for (int i = 0; i < 2; ++i) send_rpdo(i, canopen::kCwShutdown, 0);
+  } else {
+    send_stop();  // any other state: quick stop, never an enable
   }
   phase_ = Phase::kIdle;
   state_ = DriveState::kDisabled;

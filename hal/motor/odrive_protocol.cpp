@@ -64,6 +64,27 @@ CanFrame encode_sdo_write_f32(std::uint8_t node_id, std::uint16_t endpoint_id, f
   return f;
 }
 
+CanFrame encode_sdo_read(std::uint8_t node_id, std::uint16_t endpoint_id) {
+  CanFrame f = encode_sdo_write_u32(node_id, endpoint_id, 0);
+  f.data[0] = 0;  // opcode: read
+  return f;
+}
+
+bool decode_tx_sdo(const CanFrame& f, std::uint8_t* node_id, std::uint16_t* endpoint_id, std::uint32_t* value) {
+  if (!matches(f, Cmd::kTxSdo, 8)) return false;
+  *node_id = node_of(f.id);
+  *endpoint_id = le::get_u16(f.data + 1);
+  *value = le::get_u32(f.data + 4);
+  return true;
+}
+
+CanFrame encode_tx_sdo(std::uint8_t node_id, std::uint16_t endpoint_id, std::uint32_t value) {
+  CanFrame f = frame(node_id, Cmd::kTxSdo, 8);
+  le::put_u16(f.data + 1, endpoint_id);
+  le::put_u32(f.data + 4, value);
+  return f;
+}
+
 bool decode_heartbeat(const CanFrame& f, FirmwareLine fw, std::uint8_t* node_id, Heartbeat* out) {
   if (!matches(f, Cmd::kHeartbeat, 8)) return false;
   Heartbeat hb;

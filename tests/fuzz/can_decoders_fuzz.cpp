@@ -24,10 +24,15 @@ class FuzzBus final : public CanBus {
   const std::uint8_t* data = nullptr;
   std::size_t size = 0;
   bool (*allowed)(const CanFrame&) = nullptr;
-  bool refuse_all_sends = false;
+  bool only_stop_frames = false;  // while set, only a stop (zero Set_Input_Vel, IDLE) may go out
   CanStatus send(const CanFrame& f) override {
-    if (refuse_all_sends || !allowed(f)) std::abort();
+    if (!allowed(f)) std::abort();
+    if (only_stop_frames && !is_odrive_stop(f)) std::abort();
     return CanStatus::kOk;
+  }
+  static bool is_odrive_stop(const CanFrame& f) {
+    const std::uint8_t n = odrive::node_of(f.id);
+    return f == odrive::encode_set_input_vel(n, 0.0f, 0.0f) || f == odrive::encode_set_axis_state(n, odrive::AxisState::kIdle);
   }
   CanStatus receive(CanFrame& f) override {
     if (size < 11) return CanStatus::kWouldBlock;
@@ -104,6 +109,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     FuzzBus bus;
     bus.allowed = odrive_allowed;
     OdriveConfig cfg;
+    cfg.watchdog_enabled = false;  // two heartbeats bring it up: no TxSdo answers here
     OdriveDrive drive(bus, cfg);
     drive.start(0);
     std::uint8_t hb[22] = {};
@@ -119,9 +125,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     bus.data = data;
     bus.size = size;
     for (std::int64_t t = 2; bus.size >= 11; ++t) {
-      bus.refuse_all_sends = drive.state() == DriveState::kReady;  // poll must not feed the watchdog
+      // poll must not feed the watchdog: from ready, only the stop of a drive leaving ready.
+      bus.only_stop_frames = drive.state() == DriveState::kReady;
       drive.poll(t * 1000000);
-      bus.refuse_all_sends = false;
+      bus.only_stop_frames = false;
       const double v[2] = {0.5, -0.5};
       drive.command(v, t * 1000000);
     }

@@ -8,3 +8,5 @@ stereonav_unit_test(test_drive_random_frames SOURCES test_drive_random_frames.cp
                     LIBS stereonav_hal_motor stereonav_hal_fake)
 stereonav_unit_test(test_odrive_sim_closed_loop SOURCES test_odrive_sim_closed_loop.cpp
                     LIBS stereonav_hal_motor stereonav_hal_fake stereonav_sim)
+stereonav_unit_test(test_drive_stop_contract SOURCES test_drive_stop_contract.cpp
+                    LIBS stereonav_hal_motor stereonav_hal_fake)

@@ -3,6 +3,8 @@
 #pragma once
 
 #include <cstdint>
+#include <cstring>
+#include <map>
 #include <vector>
 
 #include "stereonav/hal/fake/fake_can_bus.h"
@@ -28,6 +30,7 @@ class FakeCia402Pair {
     std::int32_t target = 0;
     std::int32_t position = 0;
     std::vector<std::uint16_t> controlwords;  // every controlword received
+    std::vector<std::int32_t> targets;        // every target velocity received, with its controlword
     std::vector<std::uint32_t> sdo_writes;    // index << 8 | sub, in order
     std::uint32_t consumer_heartbeat = 0;     // 0x1016:1 as written
   };
@@ -95,6 +98,7 @@ class FakeCia402Pair {
       Drive* d = find(n);
       if (d == nullptr || d->nmt != canopen::NmtState::kOperational) return;
       d->controlwords.push_back(r.controlword);
+      d->targets.push_back(r.target_velocity);
       d->target = r.target_velocity;
       const std::uint16_t s = d->statusword & 0x6F;
       const bool fault = (d->statusword & 0x4F) == 0x08;
@@ -106,6 +110,8 @@ class FakeCia402Pair {
       if ((r.controlword & 0x8F) == 0x07 && (s == 0x21 || s == 0x27)) d->statusword = 0x0233;
       if ((r.controlword & 0x8F) == 0x0F && (s == 0x23 || s == 0x21)) d->statusword = 0x0237;
       if ((r.controlword & 0x82) == 0x00) d->statusword = 0x0250;  // disable voltage
+      // Quick stop (bit 2 clear, bit 1 set): decelerate, then Switch On Disabled (0x605A = 2).
+      if ((r.controlword & 0x86) == 0x02) d->statusword = 0x0250;
     }
   }
 
@@ -113,6 +119,100 @@ class FakeCia402Pair {
   Drive d_[2];
   std::int64_t next_tpdo_ = 0;
   std::int64_t next_hb_ = 0;
+};
+
+// Two ODrive axes behind one endpoint, spoken to in raw CAN Simple bytes (independent of the
+// driver's codec): Set_Axis_State moves the axis (CLOSED_LOOP only without error), RxSdo writes
+// are stored and reads answered with a TxSdo of the stored value (unless `answer_sdo` is off or
+// `sdo_override` holds a value for that endpoint); heartbeats() sends one heartbeat per axis.
+// Every frame received is kept in `received`, in order.
+class FakeOdrivePair {
+ public:
+  struct Axis {
+    std::uint8_t node = 0;
+    std::uint8_t state = 1;  // IDLE
+    std::uint32_t error = 0;
+    std::map<std::uint16_t, std::uint32_t> endpoints;  // written by RxSdo
+  };
+  FakeOdrivePair(CanBus& bus, std::uint8_t left, std::uint8_t right) : bus_(bus) {
+    a_[0].node = left;
+    a_[1].node = right;
+  }
+  Axis& axis(int i) { return a_[i]; }
+  bool answer_sdo = true;
+  std::map<std::uint16_t, std::uint32_t> sdo_override;  // endpoint -> the value reads answer with
+  std::vector<CanFrame> received;
+
+  void step() {
+    CanFrame f;
+    while (bus_.receive(f) == CanStatus::kOk) handle(f);
+  }
+  void heartbeats() {
+    for (const Axis& a : a_) {
+      CanFrame f;
+      f.id = static_cast<std::uint32_t>(a.node) << 5 | 0x01;
+      f.len = 8;
+      for (int i = 0; i < 4; ++i) f.data[i] = static_cast<std::uint8_t>(a.error >> (8 * i));
+      f.data[4] = a.state;
+      bus_.send(f);
+    }
+  }
+  // The frames of one command id sent to one node, in order.
+  std::vector<CanFrame> sent_to(std::uint8_t node, std::uint8_t cmd) const {
+    std::vector<CanFrame> out;
+    for (const CanFrame& f : received) {
+      if (!f.extended && (f.id >> 5) == node && (f.id & 0x1F) == cmd) out.push_back(f);
+    }
+    return out;
+  }
+  static float vel_of(const CanFrame& f) {
+    std::uint32_t u = 0;
+    for (int i = 0; i < 4; ++i) u |= static_cast<std::uint32_t>(f.data[i]) << (8 * i);
+    float v;
+    std::memcpy(&v, &u, 4);
+    return v;
+  }
+  static std::uint32_t u32_of(const CanFrame& f, int at) {
+    std::uint32_t u = 0;
+    for (int i = 0; i < 4; ++i) u |= static_cast<std::uint32_t>(f.data[at + i]) << (8 * i);
+    return u;
+  }
+
+ private:
+  void handle(const CanFrame& f) {
+    received.push_back(f);
+    if (f.extended || f.rtr) return;
+    Axis* a = nullptr;
+    for (Axis& x : a_) {
+      if ((f.id >> 5) == x.node) a = &x;
+    }
+    if (a == nullptr) return;
+    const std::uint8_t cmd = f.id & 0x1F;
+    if (cmd == 0x07 && f.len >= 4) {
+      const std::uint32_t req = u32_of(f, 0);
+      if (req == 8 && a->error == 0) a->state = 8;
+      if (req == 1) a->state = 1;
+    } else if (cmd == 0x18) {
+      a->error = 0;
+    } else if (cmd == 0x04 && f.len == 8) {
+      const std::uint16_t ep = static_cast<std::uint16_t>(f.data[1] | f.data[2] << 8);
+      if (f.data[0] == 1) a->endpoints[ep] = u32_of(f, 4);
+      if (f.data[0] == 0 && answer_sdo) {
+        CanFrame r;
+        r.id = static_cast<std::uint32_t>(a->node) << 5 | 0x05;
+        r.len = 8;
+        r.data[1] = f.data[1];
+        r.data[2] = f.data[2];
+        const auto o = sdo_override.find(ep);
+        const std::uint32_t v = o != sdo_override.end() ? o->second : a->endpoints[ep];
+        for (int i = 0; i < 4; ++i) r.data[4 + i] = static_cast<std::uint8_t>(v >> (8 * i));
+        bus_.send(r);
+      }
+    }
+  }
+
+  CanBus& bus_;
+  Axis a_[2];
 };
 
 }  // namespace stereonav::hal::test

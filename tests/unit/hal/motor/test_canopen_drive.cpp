@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <vector>
 
 #include "can_test_peer.h"
 #include "stereonav/hal/alloc_guard.h"
@@ -156,26 +157,39 @@ TEST_F(CanopenDriveTest, LeavingOperationEnabledIsFault) {
   EXPECT_STREQ(drive.fault_reason(), "left drive: CiA 402 fault");
 }
 
-TEST_F(CanopenDriveTest, BusOffIsLostAndNothingIsSent) {
+TEST_F(CanopenDriveTest, BusOffIsLostNothingIsSentAndNothingStaleAfterRecovery) {
   bring_up();
   robot.set_state(CanBusState::kBusOff);
   run(1);
   EXPECT_EQ(drive.state(), DriveState::kLost);
   const double v[2] = {1.0, 1.0};
   drive.command(v, t_);
+  const auto off = drain(monitor);
+  EXPECT_TRUE(std::none_of(off.begin(), off.end(), [](const CanFrame& f) { return f.id == 0x201 || f.id == 0x202; }));
   robot.set_state(CanBusState::kActive);
-  run(150);
-  EXPECT_EQ(drive.state(), DriveState::kReady);
+  run(300);
+  EXPECT_EQ(drive.state(), DriveState::kReady) << drive.fault_reason();
+  // On recovery: the owed quick stop first, then the enable walk; every target zero.
   const auto sent = drain(monitor);
-  EXPECT_TRUE(std::none_of(sent.begin(), sent.end(), [](const CanFrame& f) { return f.id == 0x201 || f.id == 0x202; }));
+  std::vector<canopen::Rpdo1> rpdos;
+  for (const CanFrame& f : sent) {
+    std::uint8_t n = 0;
+    canopen::Rpdo1 r;
+    if (canopen::decode_rpdo1(f, &n, &r)) rpdos.push_back(r);
+  }
+  ASSERT_GE(rpdos.size(), 2u);
+  EXPECT_EQ(rpdos[0].controlword, canopen::kCwQuickStop);
+  for (const auto& r : rpdos) EXPECT_EQ(r.target_velocity, 0);
 }
 
 TEST_F(CanopenDriveTest, ControlCycleDoesNotAllocate) {
   bring_up();
   const double v[2] = {0.5, 0.5};
   // The scripted drives record into vectors: reserve so only the driver is measured.
-  drives.drive(0).controlwords.reserve(4096);
-  drives.drive(1).controlwords.reserve(4096);
+  for (int i = 0; i < 2; ++i) {
+    drives.drive(i).controlwords.reserve(4096);
+    drives.drive(i).targets.reserve(4096);
+  }
   alloc_guard::Scope scope;
   for (int i = 0; i < 200; ++i) {
     drive.command(v, t_);

@@ -1,6 +1,8 @@
 // Every 11-bit id, with random lengths, payloads and flags, thrown at both drivers while they are
-// ready: nothing crashes (ASan/UBSan build), poll() sends nothing, and command() sends exactly
-// the setpoint frames of the configured nodes (plus, for CANopen, our heartbeat) or nothing.
+// ready: nothing crashes (ASan/UBSan build), poll() sends nothing while the drive stays ready and
+// only the stop (zero + IDLE / quick stop, to the configured nodes) when a frame makes it leave
+// ready, and command() sends exactly the setpoint frames of the configured nodes (plus, for
+// CANopen, our heartbeat) or nothing.
 #include <gtest/gtest.h>
 
 #include <cstdint>
@@ -34,6 +36,7 @@ TEST(DriveRandomFrames, OdriveDriveSendsNothingUnexpected) {
   OdriveConfig cfg;
   cfg.node_id[0] = 5;
   cfg.node_id[1] = 6;
+  cfg.watchdog_enabled = false;  // its arming is tested in test_odrive_drive (here: frames only)
   OdriveDrive drive(robot, cfg);
   std::mt19937 rng(12345);
   std::int64_t t = 0;
@@ -56,7 +59,16 @@ TEST(DriveRandomFrames, OdriveDriveSendsNothingUnexpected) {
       t += kMs;
       peer.send(random_frame(rng, id));
       drive.poll(t);
-      ASSERT_TRUE(drain(peer).empty()) << "poll() sent something after id 0x" << std::hex << id;
+      const auto polled = drain(peer);
+      if (drive.state() == DriveState::kReady) {
+        ASSERT_TRUE(polled.empty()) << "poll() sent something after id 0x" << std::hex << id;
+      }
+      for (const CanFrame& f : polled) {  // the stop of a drive that left ready, nothing else
+        const bool zero = f == odrive::encode_set_input_vel(5, 0.0f, 0.0f) || f == odrive::encode_set_input_vel(6, 0.0f, 0.0f);
+        const bool idle = f == odrive::encode_set_axis_state(5, odrive::AxisState::kIdle) ||
+                          f == odrive::encode_set_axis_state(6, odrive::AxisState::kIdle);
+        ASSERT_TRUE(zero || idle) << "poll() sent id 0x" << std::hex << f.id << " after id 0x" << id;
+      }
       const double v[2] = {0.25, -0.5};
       const bool ready = drive.state() == DriveState::kReady;
       drive.command(v, t);
@@ -103,10 +115,19 @@ TEST(DriveRandomFrames, CanopenDriveSendsNothingUnexpected) {
     for (int k = 0; k < kFramesPerId; ++k) {
       t += kMs;
       drives_ep.send(random_frame(rng, id));
+      drain(monitor);  // the random frame itself
       const std::uint64_t sent_before = robot.counters().sent;
       drive.poll(t);
-      ASSERT_EQ(robot.counters().sent, sent_before) << "poll() sent after id 0x" << std::hex << id;
-      drain(monitor);  // the random frame itself
+      if (drive.state() == DriveState::kReady) {
+        ASSERT_EQ(robot.counters().sent, sent_before) << "poll() sent after id 0x" << std::hex << id;
+      }
+      for (const CanFrame& f : drain(monitor)) {  // the stop of a drive that left ready, nothing else
+        std::uint8_t n = 0;
+        canopen::Rpdo1 r;
+        ASSERT_TRUE(canopen::decode_rpdo1(f, &n, &r)) << "poll() sent id 0x" << std::hex << f.id;
+        EXPECT_EQ(r.controlword, canopen::kCwQuickStop);
+        EXPECT_EQ(r.target_velocity, 0);
+      }
       const double v[2] = {0.25, -0.5};
       const bool ready = drive.state() == DriveState::kReady;
       drive.command(v, t);

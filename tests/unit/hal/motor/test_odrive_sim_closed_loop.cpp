@@ -17,9 +17,12 @@ constexpr std::int64_t kMs = 1000000;
 struct Rig {
   explicit Rig(bool v05 = false, double lag_s = 0.0)
       : robot(net.endpoint()), odrive_ep(net.endpoint()), drive(robot, drive_cfg(v05)), sim(odrive_ep, sim_cfg(v05, lag_s)) {}
+  explicit Rig(const sim::SimOdriveConfig& sc)
+      : robot(net.endpoint()), odrive_ep(net.endpoint()), drive(robot, drive_cfg(false)), sim(odrive_ep, sc) {}
   static hal::OdriveConfig drive_cfg(bool v05) {
     hal::OdriveConfig c;
     c.firmware = v05 ? hal::odrive::FirmwareLine::kV05 : hal::odrive::FirmwareLine::kV06;
+    c.watchdog_enabled = !v05;  // 0.5.x: no CAN access to the watchdog (set with odrivetool)
     return c;
   }
   static sim::SimOdriveConfig sim_cfg(bool v05, double lag_s) {
@@ -69,13 +72,35 @@ TEST(OdriveSimClosedLoop, StartsCommandsAndFollowsThenWatchdogTrips) {
   EXPECT_LE(fb.pos_turns[0], 2.0 * 0.5 + 1e-6);
   EXPECT_EQ(rig.drive.state(), hal::DriveState::kReady);
 
-  // The computer "dies": poll goes on, no more setpoints. The ODrive's watchdog (0.2 s) trips.
-  rig.run(400, nullptr);
+  // The driver armed the watchdog with its own timeout (0.3 s), read back before closed loop.
+  EXPECT_EQ(rig.sim.axis(0).watchdog_timeout_s, static_cast<double>(0.3f));
+  EXPECT_TRUE(rig.sim.axis(1).watchdog_enabled);
+  EXPECT_GE(rig.sim.axis(1).sdo_reads, 2u);
+  // The computer "dies": poll goes on, no more setpoints. The ODrive's watchdog (0.3 s) trips and
+  // its next heartbeat (100 ms period) reports it.
+  rig.run(420, nullptr);
   EXPECT_EQ(rig.sim.axis(0).state, 1);
   EXPECT_NE(rig.sim.axis(0).error & rig.sim.watchdog_error_bit(), 0u);
   EXPECT_EQ(rig.drive.state(), hal::DriveState::kFault);
   EXPECT_STREQ(rig.drive.fault_reason(), "left axis: odrive watchdog expired");
   EXPECT_EQ(rig.sim.axis(0).vel, 0.0);
+}
+
+TEST(OdriveSimClosedLoop, TheTimeoutTheDriverWritesIsTheOneThatTrips) {
+  sim::SimOdriveConfig sc;
+  sc.watchdog_enabled = false;  // powers up without a watchdog: the driver must arm it
+  sc.watchdog_timeout_s = 5.0;
+  Rig rig(sc);
+  rig.drive.start(rig.t);
+  const double zero[2] = {0.0, 0.0};
+  rig.run(200, zero);
+  ASSERT_EQ(rig.drive.state(), hal::DriveState::kReady) << rig.drive.fault_reason();
+  EXPECT_TRUE(rig.sim.axis(0).watchdog_enabled);
+  rig.run(290, nullptr);
+  EXPECT_EQ(rig.sim.axis(0).state, 8);  // 0.29 s since the last setpoint: still armed
+  rig.run(40, nullptr);
+  EXPECT_EQ(rig.sim.axis(0).state, 1);  // past 0.3 s: expired
+  EXPECT_NE(rig.sim.axis(0).error & rig.sim.watchdog_error_bit(), 0u);
 }
 
 TEST(OdriveSimClosedLoop, V05WatchdogFedByAnyFrameStillTripsBecausePollSendsNothing) {

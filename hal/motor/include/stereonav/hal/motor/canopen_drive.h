@@ -88,6 +88,7 @@ class CanopenDrive final : public WheelDrive {
   void enter(DriveState s, const char* reason);
   void update_state(std::int64_t now_ns);
   void send_rpdo(int axis, std::uint16_t controlword, std::int32_t target);
+  void send_stop();  // quick stop + target 0 to both drives when the bus is usable, else pending
 
   CanBus& bus_;
   CanopenConfig cfg_;
@@ -99,6 +100,7 @@ class CanopenDrive final : public WheelDrive {
   DriveCounters counters_{};
   std::int64_t start_ns_ = 0;
   std::int64_t next_master_hb_ns_ = 0;  // when our next heartbeat is due
+  bool stop_pending_ = false;           // a quick stop owed to the drives since the bus was unusable
   void master_heartbeat_if_due(std::int64_t now_ns);
 };
 

@@ -84,6 +84,8 @@ CanFrame encode_estop(std::uint8_t node_id);
 // firmware-build specific (flat_endpoints.json of the exact firmware): they come from config.
 CanFrame encode_sdo_write_u32(std::uint8_t node_id, std::uint16_t endpoint_id, std::uint32_t value);
 CanFrame encode_sdo_write_f32(std::uint8_t node_id, std::uint16_t endpoint_id, float value);
+// 0.6.x RxSdo read: opcode 0, endpoint_id u16, reserved, 4 zero bytes; answered by a TxSdo.
+CanFrame encode_sdo_read(std::uint8_t node_id, std::uint16_t endpoint_id);
 
 // --- ODrive -> host (and the simulator's view of host -> ODrive) ---
 bool decode_heartbeat(const CanFrame& f, FirmwareLine fw, std::uint8_t* node_id, Heartbeat* out);
@@ -92,6 +94,10 @@ bool decode_set_axis_state(const CanFrame& f, std::uint8_t* node_id, std::uint32
 bool decode_set_controller_mode(const CanFrame& f, std::uint8_t* node_id, std::uint32_t* control,
                                 std::uint32_t* input);
 bool decode_set_input_vel(const CanFrame& f, std::uint8_t* node_id, float* vel_turns_s, float* torque_ff_nm);
+// 0.6.x TxSdo (the ODrive's answer to an RxSdo read): reserved u8, endpoint_id u16 @1, reserved
+// u8 @3, value @4 (4 raw bytes, little-endian; a bool is byte 4). 8 bytes exactly.
+bool decode_tx_sdo(const CanFrame& f, std::uint8_t* node_id, std::uint16_t* endpoint_id, std::uint32_t* value);
+CanFrame encode_tx_sdo(std::uint8_t node_id, std::uint16_t endpoint_id, std::uint32_t value);  // for tests
 CanFrame encode_heartbeat(std::uint8_t node_id, FirmwareLine fw, const Heartbeat& hb);
 CanFrame encode_encoder_estimates(std::uint8_t node_id, const EncoderEstimates& e);
 

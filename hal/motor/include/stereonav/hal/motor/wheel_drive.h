@@ -5,14 +5,21 @@
 // Contract (every implementation, tested for both):
 // - Nothing moves before start(); start() only begins a sequence, poll() advances it on the bus
 //   traffic and the injected time; state() is kReady when both axes are in closed-loop velocity
-//   control and alive.
+//   control, alive, and the controllers' own watchdog is armed and read back (unless the board
+//   says `watchdog: off`).
 // - command() is the ONLY thing that sends setpoints, and it sends them at once (no queue, so no
-//   stale setpoint can go out later). It feeds the controller's own watchdog; nothing else does.
-//   It sends nothing unless state() is kReady and the bus is up: the call is then a no-op.
+//   stale setpoint can go out later). A zero command (a stop) is always sent while the bus is
+//   usable, in any state; a non-zero one only when state() is kReady (else refused, nothing sent).
+//   Real setpoints feed the controller's own watchdog; nothing but command() and the stops does.
+// - stop() sends zero velocity and the idle / quick-stop request to EVERY axis, in any state.
+// - Entering kLost or kFault, the drive itself sends zero velocity and the idle / quick-stop
+//   request to every axis (at once, or as soon as the bus is usable again), so the stop never
+//   depends on the caller's path and the last velocity frame of every axis on the bus is a zero.
 // - Heartbeat silence longer than the configured timeout -> kLost; a controller error, fault or
 //   EMCY -> kFault, with fault_reason() naming it. Leaving kFault needs start() again after the
-//   cause is gone; kLost returns to kReady by itself when the controller is heard again in closed
-//   loop without error (the caller's SetpointGate restarts the setpoints from zero).
+//   cause is gone; from kLost, once both controllers are heard again without error, the drive
+//   runs its start sequence again by itself (kStarting, then kReady; the caller's SetpointGate
+//   restarts the setpoints from zero).
 // - Bus-off / down -> kLost (reason "bus_off" / "bus_down"), nothing sent until the bus is back.
 // - Never blocks, never allocates after construction, never throws.
 #pragma once
@@ -48,8 +55,8 @@ struct WheelFeedback {
 };
 
 struct DriveCounters {
-  std::uint64_t setpoints_sent = 0;     // command() calls that went onto the bus (both axes)
-  std::uint64_t commands_refused = 0;   // command() calls while not kReady or with non-finite input
+  std::uint64_t setpoints_sent = 0;     // command() calls that went onto the bus (both axes; zeros included)
+  std::uint64_t commands_refused = 0;   // non-zero command() calls while not kReady, or non-finite input
   std::uint64_t frames_ignored = 0;     // received frames not addressed to / not understood by us
   std::uint64_t send_failures = 0;      // bus send() results other than kOk
   std::uint64_t heartbeat_timeouts = 0;
@@ -63,9 +70,11 @@ class WheelDrive {
   virtual void start(std::int64_t now_ns) = 0;
   // Drains the bus, updates state and feedback, checks timeouts. Sends only start-sequence frames.
   virtual void poll(std::int64_t now_ns) = 0;
-  // A real setpoint (turns/s per axis): sent at once when kReady; feeds the controllers' watchdog.
+  // A setpoint (turns/s per axis): sent at once when kReady; a zero is sent in any state while the
+  // bus is usable; feeds the controllers' watchdog.
   virtual void command(const double vel_turns_s[2], std::int64_t now_ns) = 0;
-  // Zero velocity, then the axes idle / disabled; state() becomes kDisabled.
+  // Zero velocity, then the axes idle / disabled (quick stop unless enabled), in any state;
+  // state() becomes kDisabled.
   virtual void stop(std::int64_t now_ns) = 0;
   virtual DriveState state() const = 0;
   virtual WheelFeedback feedback() const = 0;
