@@ -34,6 +34,9 @@ const char* validate(const CanopenConfig& c) {
     return "canopen.heartbeat_timeout_ms: > producer_heartbeat_ms > 0";
   }
   if (c.sdo_timeout_ms <= 0 || c.start_timeout_ms <= 0) return "canopen.sdo_timeout_ms / start_timeout_ms: > 0";
+  if (c.watchdog_enabled && (c.abort_connection_option < 1 || c.abort_connection_option > 3)) {
+    return "canopen.abort_connection_option (0x6007): 1 fault, 2 disable voltage or 3 quick stop";
+  }
   return nullptr;
 }
 
@@ -46,14 +49,18 @@ void CanopenDrive::build_setup(int i) {
   Axis& a = axis_[i];
   const std::uint32_t n = cfg_.node_id[i];
   a.step_count = 0;
-  auto add = [&a](std::uint16_t index, std::uint8_t sub, std::uint8_t size, std::uint32_t value) {
-    if (a.step_count < kMaxSetupSteps) a.steps[a.step_count++] = SetupStep{index, sub, size, value};
+  auto add = [&a](std::uint16_t index, std::uint8_t sub, std::uint8_t size, std::uint32_t value, bool verify = false) {
+    if (a.step_count < kMaxSetupSteps) a.steps[a.step_count++] = SetupStep{index, sub, size, value, verify};
   };
   constexpr std::uint32_t kPdoDisabled = 0x80000000u;  // COB-ID bit 31: PDO not valid
+  const std::uint32_t consumer = (static_cast<std::uint32_t>(cfg_.master_node_id) << 16) | cfg_.consumer_timeout_ms;
+  const std::uint32_t abort_option = static_cast<std::uint16_t>(cfg_.abort_connection_option);
   add(canopen::kObjModesOfOperation, 0, 1, static_cast<std::uint32_t>(canopen::kModeProfileVelocity));
   add(canopen::kObjProducerHeartbeatTime, 0, 2, cfg_.producer_heartbeat_ms);
-  add(canopen::kObjConsumerHeartbeatTime, 1, 4,
-      (static_cast<std::uint32_t>(cfg_.master_node_id) << 16) | cfg_.consumer_timeout_ms);
+  if (cfg_.watchdog_enabled) {
+    add(canopen::kObjConsumerHeartbeatTime, 1, 4, consumer);
+    add(canopen::kObjAbortConnectionOption, 0, 2, abort_option);
+  }
   // RPDO1: controlword + target velocity, applied on receipt (transmission type 255).
   add(0x1400, 1, 4, kPdoDisabled | (canopen::kRpdo1Base + n));
   add(0x1600, 0, 1, 0);
@@ -78,6 +85,10 @@ void CanopenDrive::build_setup(int i) {
   add(0x1801, 2, 1, 255);
   add(0x1801, 5, 2, cfg_.tpdo_event_timer_ms);
   add(0x1801, 1, 4, canopen::kTpdo2Base + n);
+  if (cfg_.watchdog_enabled) {  // the drive's side of the watchdog, read back
+    add(canopen::kObjConsumerHeartbeatTime, 1, 4, consumer, true);
+    add(canopen::kObjAbortConnectionOption, 0, 2, abort_option, true);
+  }
 }
 
 void CanopenDrive::send(const CanFrame& f) {
@@ -92,7 +103,8 @@ void CanopenDrive::send_rpdo(int i, std::uint16_t controlword, std::int32_t targ
 void CanopenDrive::send_sdo(int i, std::int64_t now_ns) {
   Axis& a = axis_[i];
   const SetupStep& s = a.steps[a.step];
-  send(canopen::encode_sdo_download(cfg_.node_id[i], s.index, s.subindex, s.value, s.size));
+  send(s.verify ? canopen::encode_sdo_upload(cfg_.node_id[i], s.index, s.subindex)
+                : canopen::encode_sdo_download(cfg_.node_id[i], s.index, s.subindex, s.value, s.size));
   a.sdo_pending = true;
   a.sdo_sent_ns = now_ns;
 }
@@ -153,6 +165,12 @@ void CanopenDrive::step_enable(int i, std::int64_t now_ns) {
   std::uint16_t cw = a.controlword;
   switch (a.cia402) {
     case canopen::Cia402State::kFault:
+      if (!cfg_.clear_errors) {  // the fault is the operator's to look at, not ours to reset
+        enter(DriveState::kFault, side(i, "left drive: CiA 402 fault at start (not reset without --clear-errors)",
+                                       "right drive: CiA 402 fault at start (not reset without --clear-errors)"));
+        phase_ = Phase::kIdle;
+        return;
+      }
       // Fault reset acts on the rising edge of bit 7: clear it first if it is already set.
       cw = (a.controlword & canopen::kCwFaultReset) ? canopen::kCwDisableVoltage : canopen::kCwFaultReset;
       break;
@@ -192,7 +210,22 @@ void CanopenDrive::on_frame(const CanFrame& f, std::int64_t now_ns) {
       return;
     }
     a.sdo_pending = false;
-    if (sdo.kind != canopen::SdoReply::Kind::kDownloadOk) {
+    if (s.verify) {
+      const std::uint32_t mask = s.size >= 4 ? 0xFFFFFFFFu : (1u << (8 * s.size)) - 1u;
+      const char* why = nullptr;
+      if (sdo.kind != canopen::SdoReply::Kind::kUploadOk) {
+        why = side(i, "left drive: watchdog read-back refused (SDO upload)", "right drive: watchdog read-back refused (SDO upload)");
+      } else if ((sdo.value & mask) != (s.value & mask)) {
+        why = s.index == canopen::kObjConsumerHeartbeatTime
+                  ? side(i, "left drive: heartbeat consumer 0x1016:1 read back differs", "right drive: heartbeat consumer 0x1016:1 read back differs")
+                  : side(i, "left drive: abort connection option 0x6007 read back differs", "right drive: abort connection option 0x6007 read back differs");
+      }
+      if (why != nullptr) {
+        enter(DriveState::kFault, why);
+        phase_ = Phase::kIdle;
+        return;
+      }
+    } else if (sdo.kind != canopen::SdoReply::Kind::kDownloadOk) {
       enter(DriveState::kFault, side(i, "left drive: SDO setup write refused", "right drive: SDO setup write refused"));
       phase_ = Phase::kIdle;
       return;

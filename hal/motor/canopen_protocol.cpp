@@ -114,6 +114,22 @@ CanFrame encode_sdo_reply_ok(std::uint8_t node_id, std::uint16_t index, std::uin
   return f;
 }
 
+CanFrame encode_sdo_upload(std::uint8_t node_id, std::uint16_t index, std::uint8_t subindex) {
+  CanFrame f = frame(kSdoRxBase + node_id, 8);
+  f.data[0] = 0x40;  // initiate upload
+  le::put_u16(f.data + 1, index);
+  f.data[3] = subindex;
+  return f;
+}
+
+CanFrame encode_sdo_upload_reply(std::uint8_t node_id, std::uint16_t index, std::uint8_t subindex,
+                                 std::uint32_t value, std::uint8_t size_bytes) {
+  CanFrame f = encode_sdo_download(node_id, index, subindex, value, size_bytes);
+  f.id = kSdoTxBase + node_id;
+  f.data[0] = static_cast<std::uint8_t>(f.data[0] + 0x20);  // 0x23.. -> 0x43..: upload response
+  return f;
+}
+
 bool decode_nmt(const CanFrame& f, NmtCommand* cmd, std::uint8_t* node_id) {
   if (f.extended || f.rtr || f.id != kNmtId || f.len != 2) return false;
   const std::uint8_t c = f.data[0];
@@ -142,6 +158,11 @@ bool decode_sdo_reply(const CanFrame& f, std::uint8_t* node_id, SdoReply* out) {
   r.subindex = f.data[3];
   if (f.data[0] == 0x60) {
     r.kind = SdoReply::Kind::kDownloadOk;
+  } else if ((f.data[0] & 0xF3) == 0x43) {  // expedited upload, size indicated
+    r.kind = SdoReply::Kind::kUploadOk;
+    const int size = 4 - ((f.data[0] >> 2) & 0x3);
+    r.value = le::get_u32(f.data + 4);
+    if (size < 4) r.value &= (1u << (8 * size)) - 1u;
   } else if (f.data[0] == 0x80) {
     r.kind = SdoReply::Kind::kAbort;
     r.abort_code = le::get_u32(f.data + 4);

@@ -33,6 +33,8 @@ class FakeCia402Pair {
     std::vector<std::int32_t> targets;        // every target velocity received, with its controlword
     std::vector<std::uint32_t> sdo_writes;    // index << 8 | sub, in order
     std::uint32_t consumer_heartbeat = 0;     // 0x1016:1 as written
+    std::map<std::uint32_t, std::uint32_t> objects;  // index << 8 | sub -> value written
+    std::vector<std::uint32_t> sdo_reads;     // index << 8 | sub, in order
   };
 
   FakeCia402Pair(CanBus& bus, std::uint8_t left, std::uint8_t right) : bus_(bus) {
@@ -42,6 +44,7 @@ class FakeCia402Pair {
   Drive& drive(int i) { return d_[i]; }
   bool silent = false;
   bool abort_sdo = false;  // answer every SDO write with an abort
+  std::map<std::uint32_t, std::uint32_t> upload_override;  // index << 8 | sub -> what a read answers
 
   void step(std::int64_t now_ns) {
     CanFrame f;
@@ -86,6 +89,7 @@ class FakeCia402Pair {
       Drive* d = find(n);
       if (d == nullptr) return;
       d->sdo_writes.push_back(static_cast<std::uint32_t>(idx) << 8 | sub);
+      d->objects[static_cast<std::uint32_t>(idx) << 8 | sub] = v;
       if (idx == canopen::kObjConsumerHeartbeatTime && sub == 1) d->consumer_heartbeat = v;
       CanFrame reply = canopen::encode_sdo_reply_ok(n, idx, sub);
       if (abort_sdo) {
@@ -94,6 +98,15 @@ class FakeCia402Pair {
         reply.data[6] = 0x02;
       }
       bus_.send(reply);
+    } else if (f.id > canopen::kSdoRxBase && f.id <= canopen::kSdoRxBase + 127 && f.len == 8 && f.data[0] == 0x40) {
+      Drive* d = find(static_cast<std::uint8_t>(f.id - canopen::kSdoRxBase));
+      if (d == nullptr) return;
+      const std::uint32_t key = static_cast<std::uint32_t>(f.data[1] | f.data[2] << 8) << 8 | f.data[3];
+      d->sdo_reads.push_back(key);
+      const auto o = upload_override.find(key);
+      const std::uint32_t value = o != upload_override.end() ? o->second : d->objects[key];
+      bus_.send(canopen::encode_sdo_upload_reply(d->node, static_cast<std::uint16_t>(key >> 8),
+                                                 static_cast<std::uint8_t>(key & 0xFF), value, 4));
     } else if (canopen::decode_rpdo1(f, &n, &r)) {
       Drive* d = find(n);
       if (d == nullptr || d->nmt != canopen::NmtState::kOperational) return;

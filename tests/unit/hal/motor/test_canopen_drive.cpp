@@ -68,6 +68,60 @@ TEST_F(CanopenDriveTest, StartConfiguresProfileVelocityWatchdogAndPdosThenEnable
   }
 }
 
+TEST_F(CanopenDriveTest, WatchdogObjectsAreWrittenThenReadBack) {
+  bring_up();
+  for (int i = 0; i < 2; ++i) {
+    const auto& d = drives.drive(i);
+    EXPECT_EQ(d.objects.at(0x600700u), 3u);  // abort connection option: quick stop
+    ASSERT_EQ(d.sdo_reads.size(), 2u);
+    EXPECT_EQ(d.sdo_reads[0], 0x101601u);
+    EXPECT_EQ(d.sdo_reads[1], 0x600700u);
+  }
+}
+
+TEST_F(CanopenDriveTest, ConsumerHeartbeatReadBackDifferentRefusesToArm) {
+  drives.upload_override[0x101601u] = 0;  // the drive kept no consumer entry
+  drive.start(0);
+  run(200);
+  EXPECT_EQ(drive.state(), DriveState::kFault);
+  EXPECT_STREQ(drive.fault_reason(), "left drive: heartbeat consumer 0x1016:1 read back differs");
+  EXPECT_TRUE(drives.drive(0).controlwords.empty());  // never enabled
+}
+
+TEST_F(CanopenDriveTest, AbortOptionReadBackDifferentRefusesToArm) {
+  drives.upload_override[0x600700u] = 0;  // "no action"
+  drive.start(0);
+  run(200);
+  EXPECT_EQ(drive.state(), DriveState::kFault);
+  EXPECT_STREQ(drive.fault_reason(), "left drive: abort connection option 0x6007 read back differs");
+}
+
+TEST_F(CanopenDriveTest, WatchdogOffLeavesTheObjectsAlone) {
+  CanopenConfig c = cfg();
+  c.watchdog_enabled = false;
+  CanopenDrive d(robot, c);
+  d.start(t_);
+  for (int i = 0; i < 200; ++i) {
+    t_ += kMs;
+    drives.step(t_);
+    d.poll(t_);
+  }
+  EXPECT_EQ(d.state(), DriveState::kReady) << d.fault_reason();
+  EXPECT_EQ(drives.drive(0).objects.count(0x101601u), 0u);
+  EXPECT_EQ(drives.drive(0).objects.count(0x600700u), 0u);
+  EXPECT_TRUE(drives.drive(0).sdo_reads.empty());
+}
+
+TEST_F(CanopenDriveTest, DriveInFaultAtStartIsFaultWithoutClearErrors) {
+  drives.drive(1).statusword = 0x0218;  // Fault
+  drive.start(0);
+  run(300);
+  EXPECT_EQ(drive.state(), DriveState::kFault);
+  EXPECT_STREQ(drive.fault_reason(), "right drive: CiA 402 fault at start (not reset without --clear-errors)");
+  const auto& cws = drives.drive(1).controlwords;
+  EXPECT_EQ(std::find(cws.begin(), cws.end(), canopen::kCwFaultReset), cws.end());
+}
+
 TEST_F(CanopenDriveTest, SdoAbortIsFault) {
   drives.abort_sdo = true;
   drive.start(0);
@@ -127,17 +181,29 @@ TEST_F(CanopenDriveTest, HeartbeatLossIsLostAndRecovers) {
   EXPECT_EQ(drive.state(), DriveState::kReady);
 }
 
-TEST_F(CanopenDriveTest, EmcyIsFaultAndStartResetsTheFault) {
-  bring_up();
+TEST_F(CanopenDriveTest, EmcyIsFaultAndStartWithClearErrorsResetsTheFault) {
+  CanopenConfig c = cfg();
+  c.clear_errors = true;  // the operator's `--clear-errors`
+  CanopenDrive d(robot, c);
+  auto run_d = [&](int ms) {
+    for (int i = 0; i < ms; ++i) {
+      t_ += kMs;
+      drives.step(t_);
+      d.poll(t_);
+    }
+  };
+  d.start(t_);
+  run_d(200);
+  ASSERT_EQ(d.state(), DriveState::kReady) << d.fault_reason();
   drives_ep.send(canopen::encode_emcy(2, canopen::Emcy{0x8130, 0x11, {}}));
-  run(1);
-  EXPECT_EQ(drive.state(), DriveState::kFault);
-  EXPECT_STREQ(drive.fault_reason(), "right drive: EMCY");
-  EXPECT_EQ(drive.last_emcy(1), 0x8130);
+  run_d(1);
+  EXPECT_EQ(d.state(), DriveState::kFault);
+  EXPECT_STREQ(d.fault_reason(), "right drive: EMCY");
+  EXPECT_EQ(d.last_emcy(1), 0x8130);
   drives.drive(1).statusword = 0x0218;  // the drive sits in Fault
-  drive.start(t_);
-  run(300);
-  EXPECT_EQ(drive.state(), DriveState::kReady) << drive.fault_reason();
+  d.start(t_);
+  run_d(300);
+  EXPECT_EQ(d.state(), DriveState::kReady) << d.fault_reason();
   const auto& cws = drives.drive(1).controlwords;
   EXPECT_NE(std::find(cws.begin(), cws.end(), canopen::kCwFaultReset), cws.end());
 }

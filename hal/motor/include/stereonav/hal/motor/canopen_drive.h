@@ -1,12 +1,20 @@
 // WheelDrive on two CiA 402 drives (one node id per wheel) over CANopen.
 //
-// Start: NMT enter pre-operational, then per drive a table of SDO expedited writes, each waiting
-// for its reply (abort or `sdo_timeout_ms` -> kFault): modes of operation 0x6060 = 3 (profile
-// velocity), producer heartbeat 0x1017, heartbeat consumer 0x1016:1 watching OUR node id (so the
-// drive faults when we fall silent), RPDO1 = controlword + target velocity, TPDO1 = statusword +
-// velocity actual, TPDO2 = position actual (event-driven, inhibit/event timer from config). Then
-// NMT start, and controlword shutdown -> switch on -> enable operation (fault reset first when the
-// statusword says Fault), stepping on the TPDO1 statusword, until both read Operation Enabled.
+// Start: NMT enter pre-operational, then per drive a table of SDO expedited transfers, each waiting
+// for its reply (abort -> kFault; no reply within `sdo_timeout_ms` -> sent again; the start times
+// out after `start_timeout_ms`): modes of operation 0x6060 = 3 (profile velocity), producer
+// heartbeat 0x1017, heartbeat consumer 0x1016:1 watching OUR node id (so the drive faults when we
+// fall silent), abort connection option 0x6007 (what the drive does then: quick stop), RPDO1 =
+// controlword + target velocity, TPDO1 = statusword + velocity actual, TPDO2 = position actual
+// (event-driven, event timer from config); last, 0x1016:1 and 0x6007 are read back (SDO upload)
+// and must equal what was written, else kFault. `watchdog_enabled = false` (board `watchdog: off`)
+// leaves 0x1016 / 0x6007 as the drive has them. Then NMT start, and controlword shutdown ->
+// switch on -> enable operation, stepping on the TPDO1 statusword, until both read Operation
+// Enabled. A drive in Fault at start is kFault, unless `clear_errors` (an operator's decision:
+// `stereonav run --clear-errors`) allows the fault reset.
+//
+// Stop: entering kLost or kFault sends quick stop with target 0 to both drives (at once, or when
+// the bus is usable again); a zero command when not ready is the same quick stop.
 //
 // Our heartbeat (0x700 + master_node_id, state operational) is the drive's watchdog feed: after
 // start it is sent only from command(), so it stops when real setpoints stop.
@@ -32,6 +40,9 @@ struct CanopenConfig {
   std::uint16_t tpdo_event_timer_ms = 10;     // TPDO1/2 sent at least this often (0x1800:5, 0x1801:5)
   std::int64_t sdo_timeout_ms = 100;
   std::int64_t start_timeout_ms = 3000;
+  bool watchdog_enabled = true;               // set and read back 0x1016:1 and 0x6007 at start
+  std::int16_t abort_connection_option = 3;   // 0x6007 on heartbeat-consumer loss: 3 = quick stop
+  bool clear_errors = false;                  // fault reset at start (operator's action)
 };
 
 const char* validate(const CanopenConfig& c);
@@ -61,6 +72,7 @@ class CanopenDrive final : public WheelDrive {
     std::uint8_t subindex;
     std::uint8_t size;
     std::uint32_t value;
+    bool verify;  // an upload that must read back `value`, not a download
   };
   struct Axis {
     SetupStep steps[kMaxSetupSteps];

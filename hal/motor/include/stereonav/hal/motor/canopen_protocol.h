@@ -67,12 +67,14 @@ constexpr std::uint16_t kObjVelocityActual = 0x606C;    // i32, velocity units
 constexpr std::uint16_t kObjTargetVelocity = 0x60FF;    // i32, velocity units
 constexpr std::uint16_t kObjConsumerHeartbeatTime = 0x1016;  // sub n: u32 = node << 16 | time_ms
 constexpr std::uint16_t kObjProducerHeartbeatTime = 0x1017;  // u16 ms
+constexpr std::uint16_t kObjAbortConnectionOption = 0x6007;  // i16: 1 fault, 2 disable voltage, 3 quick stop
 
 struct SdoReply {
-  enum class Kind : std::uint8_t { kDownloadOk, kAbort, kOther } kind = Kind::kOther;
+  enum class Kind : std::uint8_t { kDownloadOk, kUploadOk, kAbort, kOther } kind = Kind::kOther;
   std::uint16_t index = 0;
   std::uint8_t subindex = 0;
   std::uint32_t abort_code = 0;  // kAbort only
+  std::uint32_t value = 0;       // kUploadOk only (expedited; bytes beyond the indicated size cleared)
 };
 
 struct Emcy {
@@ -103,6 +105,10 @@ CanFrame encode_tpdo1(std::uint8_t node_id, const Tpdo1& pdo);              // f
 CanFrame encode_tpdo2(std::uint8_t node_id, std::int32_t position_actual);  // for simulators/tests
 CanFrame encode_emcy(std::uint8_t node_id, const Emcy& e);                  // for simulators/tests
 CanFrame encode_sdo_reply_ok(std::uint8_t node_id, std::uint16_t index, std::uint8_t subindex);
+// Expedited upload (read) request: command 0x40; the answer is 0x4F / 0x4B / 0x47 / 0x43 + value.
+CanFrame encode_sdo_upload(std::uint8_t node_id, std::uint16_t index, std::uint8_t subindex);
+CanFrame encode_sdo_upload_reply(std::uint8_t node_id, std::uint16_t index, std::uint8_t subindex,
+                                 std::uint32_t value, std::uint8_t size_bytes);  // for simulators/tests
 
 bool decode_nmt(const CanFrame& f, NmtCommand* cmd, std::uint8_t* node_id);
 bool decode_heartbeat(const CanFrame& f, std::uint8_t* node_id, NmtState* state);
