@@ -34,6 +34,9 @@ const char* validate(const CanopenConfig& c) {
     return "canopen.heartbeat_timeout_ms: > producer_heartbeat_ms > 0";
   }
   if (c.sdo_timeout_ms <= 0 || c.start_timeout_ms <= 0) return "canopen.sdo_timeout_ms / start_timeout_ms: > 0";
+  if (c.watchdog_enabled && (c.abort_connection_option < 1 || c.abort_connection_option > 3)) {
+    return "canopen.abort_connection_option (0x6007): 1 fault, 2 disable voltage or 3 quick stop";
+  }
   return nullptr;
 }
 
@@ -46,14 +49,18 @@ void CanopenDrive::build_setup(int i) {
   Axis& a = axis_[i];
   const std::uint32_t n = cfg_.node_id[i];
   a.step_count = 0;
-  auto add = [&a](std::uint16_t index, std::uint8_t sub, std::uint8_t size, std::uint32_t value) {
-    if (a.step_count < kMaxSetupSteps) a.steps[a.step_count++] = SetupStep{index, sub, size, value};
+  auto add = [&a](std::uint16_t index, std::uint8_t sub, std::uint8_t size, std::uint32_t value, bool verify = false) {
+    if (a.step_count < kMaxSetupSteps) a.steps[a.step_count++] = SetupStep{index, sub, size, value, verify};
   };
   constexpr std::uint32_t kPdoDisabled = 0x80000000u;  // COB-ID bit 31: PDO not valid
+  const std::uint32_t consumer = (static_cast<std::uint32_t>(cfg_.master_node_id) << 16) | cfg_.consumer_timeout_ms;
+  const std::uint32_t abort_option = static_cast<std::uint16_t>(cfg_.abort_connection_option);
   add(canopen::kObjModesOfOperation, 0, 1, static_cast<std::uint32_t>(canopen::kModeProfileVelocity));
   add(canopen::kObjProducerHeartbeatTime, 0, 2, cfg_.producer_heartbeat_ms);
-  add(canopen::kObjConsumerHeartbeatTime, 1, 4,
-      (static_cast<std::uint32_t>(cfg_.master_node_id) << 16) | cfg_.consumer_timeout_ms);
+  if (cfg_.watchdog_enabled) {
+    add(canopen::kObjConsumerHeartbeatTime, 1, 4, consumer);
+    add(canopen::kObjAbortConnectionOption, 0, 2, abort_option);
+  }
   // RPDO1: controlword + target velocity, applied on receipt (transmission type 255).
   add(0x1400, 1, 4, kPdoDisabled | (canopen::kRpdo1Base + n));
   add(0x1600, 0, 1, 0);
@@ -78,6 +85,10 @@ void CanopenDrive::build_setup(int i) {
   add(0x1801, 2, 1, 255);
   add(0x1801, 5, 2, cfg_.tpdo_event_timer_ms);
   add(0x1801, 1, 4, canopen::kTpdo2Base + n);
+  if (cfg_.watchdog_enabled) {  // the drive's side of the watchdog, read back
+    add(canopen::kObjConsumerHeartbeatTime, 1, 4, consumer, true);
+    add(canopen::kObjAbortConnectionOption, 0, 2, abort_option, true);
+  }
 }
 
 void CanopenDrive::send(const CanFrame& f) {
@@ -92,9 +103,19 @@ void CanopenDrive::send_rpdo(int i, std::uint16_t controlword, std::int32_t targ
 void CanopenDrive::send_sdo(int i, std::int64_t now_ns) {
   Axis& a = axis_[i];
   const SetupStep& s = a.steps[a.step];
-  send(canopen::encode_sdo_download(cfg_.node_id[i], s.index, s.subindex, s.value, s.size));
+  send(s.verify ? canopen::encode_sdo_upload(cfg_.node_id[i], s.index, s.subindex)
+                : canopen::encode_sdo_download(cfg_.node_id[i], s.index, s.subindex, s.value, s.size));
   a.sdo_pending = true;
   a.sdo_sent_ns = now_ns;
+}
+
+void CanopenDrive::send_stop() {
+  if (!bus_usable(bus_.state())) {
+    stop_pending_ = true;
+    return;
+  }
+  for (int i = 0; i < 2; ++i) send_rpdo(i, canopen::kCwQuickStop, 0);
+  stop_pending_ = false;
 }
 
 void CanopenDrive::enter(DriveState s, const char* reason) {
@@ -108,6 +129,9 @@ void CanopenDrive::enter(DriveState s, const char* reason) {
   }
   state_ = s;
   reason_ = reason;
+  // The stop never depends on the caller: both drives get quick stop with target 0 now (or once
+  // the bus is back).
+  if (s == DriveState::kLost || s == DriveState::kFault) send_stop();
 }
 
 void CanopenDrive::start(std::int64_t now_ns) {
@@ -124,6 +148,7 @@ void CanopenDrive::start(std::int64_t now_ns) {
   feedback_ = WheelFeedback{};
   state_ = DriveState::kStarting;
   reason_ = "";
+  stop_pending_ = false;
   start_ns_ = now_ns;
   next_master_hb_ns_ = now_ns;
   phase_ = Phase::kSdoSetup;
@@ -140,6 +165,12 @@ void CanopenDrive::step_enable(int i, std::int64_t now_ns) {
   std::uint16_t cw = a.controlword;
   switch (a.cia402) {
     case canopen::Cia402State::kFault:
+      if (!cfg_.clear_errors) {  // the fault is the operator's to look at, not ours to reset
+        enter(DriveState::kFault, side(i, "left drive: CiA 402 fault at start (not reset without --clear-errors)",
+                                       "right drive: CiA 402 fault at start (not reset without --clear-errors)"));
+        phase_ = Phase::kIdle;
+        return;
+      }
       // Fault reset acts on the rising edge of bit 7: clear it first if it is already set.
       cw = (a.controlword & canopen::kCwFaultReset) ? canopen::kCwDisableVoltage : canopen::kCwFaultReset;
       break;
@@ -179,7 +210,22 @@ void CanopenDrive::on_frame(const CanFrame& f, std::int64_t now_ns) {
       return;
     }
     a.sdo_pending = false;
-    if (sdo.kind != canopen::SdoReply::Kind::kDownloadOk) {
+    if (s.verify) {
+      const std::uint32_t mask = s.size >= 4 ? 0xFFFFFFFFu : (1u << (8 * s.size)) - 1u;
+      const char* why = nullptr;
+      if (sdo.kind != canopen::SdoReply::Kind::kUploadOk) {
+        why = side(i, "left drive: watchdog read-back refused (SDO upload)", "right drive: watchdog read-back refused (SDO upload)");
+      } else if ((sdo.value & mask) != (s.value & mask)) {
+        why = s.index == canopen::kObjConsumerHeartbeatTime
+                  ? side(i, "left drive: heartbeat consumer 0x1016:1 read back differs", "right drive: heartbeat consumer 0x1016:1 read back differs")
+                  : side(i, "left drive: abort connection option 0x6007 read back differs", "right drive: abort connection option 0x6007 read back differs");
+      }
+      if (why != nullptr) {
+        enter(DriveState::kFault, why);
+        phase_ = Phase::kIdle;
+        return;
+      }
+    } else if (sdo.kind != canopen::SdoReply::Kind::kDownloadOk) {
       enter(DriveState::kFault, side(i, "left drive: SDO setup write refused", "right drive: SDO setup write refused"));
       phase_ = Phase::kIdle;
       return;
@@ -213,6 +259,7 @@ void CanopenDrive::on_frame(const CanFrame& f, std::int64_t now_ns) {
 void CanopenDrive::poll(std::int64_t now_ns) {
   CanFrame f;
   for (int k = 0; k < kMaxFramesPerPoll && bus_.receive(f) == CanStatus::kOk; ++k) on_frame(f, now_ns);
+  if (stop_pending_) send_stop();
   update_state(now_ns);
 }
 
@@ -260,10 +307,11 @@ void CanopenDrive::update_state(std::int64_t now_ns) {
     return;
   }
 
-  // kReady / kLost.
+  // kReady / kLost. In kLost we quick-stopped the drives ourselves: only a real fault counts.
   for (int i = 0; i < 2; ++i) {
     const Axis& a = axis_[i];
-    if (a.has_status && a.cia402 != canopen::Cia402State::kOperationEnabled) {
+    const bool faulted = a.cia402 == canopen::Cia402State::kFault || a.cia402 == canopen::Cia402State::kFaultReactionActive;
+    if (a.has_status && a.cia402 != canopen::Cia402State::kOperationEnabled && (state_ == DriveState::kReady || faulted)) {
       enter(DriveState::kFault, a.cia402 == canopen::Cia402State::kFault || a.cia402 == canopen::Cia402State::kFaultReactionActive
                                     ? side(i, "left drive: CiA 402 fault", "right drive: CiA 402 fault")
                                     : side(i, "left drive left operation enabled", "right drive left operation enabled"));
@@ -285,11 +333,18 @@ void CanopenDrive::update_state(std::int64_t now_ns) {
       }
     }
   } else {
-    bool both = true;
+    bool both = !stop_pending_;
     for (const Axis& a : axis_) {
       both = both && a.heard && a.has_status && now_ns - a.last_heartbeat_ns <= hb_timeout_ns;
     }
-    if (both) enter(DriveState::kReady, "");
+    if (both) {
+      // Heard again: walk the (quick-stopped) drives back to Operation Enabled from zero.
+      state_ = DriveState::kStarting;
+      reason_ = "";
+      phase_ = Phase::kEnable;
+      start_ns_ = now_ns;
+      for (int i = 0; i < 2; ++i) step_enable(i, now_ns);
+    }
   }
 }
 
@@ -303,18 +358,29 @@ void CanopenDrive::master_heartbeat_if_due(std::int64_t now_ns) {
 }
 
 void CanopenDrive::command(const double vel_turns_s[2], std::int64_t now_ns) {
-  if (state_ != DriveState::kReady || !bus_usable(bus_.state())) {
+  double v[2] = {0.0, 0.0};
+  const bool finite = std::isfinite(vel_turns_s[0]) && std::isfinite(vel_turns_s[1]);
+  if (finite) {
+    v[0] = vel_turns_s[0];
+    v[1] = vel_turns_s[1];
+  }
+  const bool zero = std::round(v[0] * cfg_.vel_units_per_turn_s) == 0.0 && std::round(v[1] * cfg_.vel_units_per_turn_s) == 0.0;
+  // A zero (a stop) goes out in any state while the bus is usable; motion only when ready.
+  if (!bus_usable(bus_.state()) || (state_ != DriveState::kReady && !zero)) {
     ++counters_.commands_refused;
     return;
   }
-  double v[2] = {0.0, 0.0};
-  if (std::isfinite(vel_turns_s[0]) && std::isfinite(vel_turns_s[1])) {
-    v[0] = vel_turns_s[0];
-    v[1] = vel_turns_s[1];
-  } else {
-    ++counters_.commands_refused;  // zero goes out instead
-  }
+  if (!finite) ++counters_.commands_refused;  // zero goes out instead
   const std::uint64_t failures = counters_.send_failures;
+  if (state_ != DriveState::kReady) {
+    // Not ready: target 0 with the enable walk's own controlword while starting (so the walk goes
+    // on), else quick stop. Our heartbeat is not fed by this: only real setpoints feed it.
+    for (int i = 0; i < 2; ++i) {
+      send_rpdo(i, state_ == DriveState::kStarting ? axis_[i].controlword : canopen::kCwQuickStop, 0);
+    }
+    if (counters_.send_failures == failures) ++counters_.setpoints_sent;
+    return;
+  }
   for (int i = 0; i < 2; ++i) {
     double units = std::round(v[i] * cfg_.vel_units_per_turn_s);
     if (units > 2147483647.0) units = 2147483647.0;
@@ -328,9 +394,12 @@ void CanopenDrive::command(const double vel_turns_s[2], std::int64_t now_ns) {
 
 void CanopenDrive::stop(std::int64_t now_ns) {
   (void)now_ns;
-  if (bus_usable(bus_.state())) {
+  if (state_ == DriveState::kReady && bus_usable(bus_.state())) {
+    // Enabled: zero on the profile ramp, then shutdown (power off).
     for (int i = 0; i < 2; ++i) send_rpdo(i, canopen::kCwEnableOperation, 0);
     for (int i = 0; i < 2; ++i) send_rpdo(i, canopen::kCwShutdown, 0);
+  } else {
+    send_stop();  // any other state: quick stop, never an enable
   }
   phase_ = Phase::kIdle;
   state_ = DriveState::kDisabled;
