@@ -17,10 +17,11 @@
 //                        since the last stop: catches a ramp steeper than accel; jitter of the two
 //                        end frames is small against the span
 //   --silence-ms heartbeat loss: no non-zero setpoint later than T ms + one period + slack after
-//                the last heartbeat of any node, and per node a stop on the bus by then: a zero
-//                Set_Input_Vel or Set_Axis_State(IDLE) after the last heartbeat and after the node's
-//                last non-zero setpoint (silence is not a stop: the controller keeps the last
-//                velocity until its own watchdog); the rate is then judged up to that time only
+//                the last heartbeat of any node, and per node a stop on the bus no later than one
+//                period after that (the cycle after the last that may move): a zero Set_Input_Vel
+//                or Set_Axis_State(IDLE) after the last heartbeat and after the node's last
+//                non-zero setpoint (silence is not a stop: the controller keeps the last velocity
+//                until its own watchdog); the rate is then judged up to the motion deadline only
 //   --window-id  frames between the marker frames ID#"HILGBEG1" and ID#"HILGEND1" (a garbage burst,
 //                whose random frames may use the same id) are left out of
 //                the setpoint checks; after the window both nodes must still send heartbeats and
@@ -35,10 +36,14 @@
 //                something moves after M (the re-arm was taken)
 //   --ends-stopped  per node the last Set_Input_Vel on the bus is exactly zero (with --window-id:
 //                and comes after the garbage window, whose random frames may hold a velocity; with
-//                --garbage-may-fault, a driver that went quiet during the burst must have sent a
-//                zero Set_Input_Vel and then Set_Axis_State(IDLE) to the node inside the window)
+//                --garbage-may-fault, a driver that went quiet before the burst's end must have sent
+//                a zero Set_Input_Vel and then Set_Axis_State(IDLE) to the node after its last
+//                motion and before the window's end)
 //   --watchdog-stop W  the app was killed while driving: its last Set_Input_Vel (the frame that
-//                feeds the controllers' watchdog) moved a node and the wheels turned then; per node
+//                feeds the controllers' watchdog) moved a node and the wheels turned then; per node,
+//                with W the shorter of W and the timeout the app wrote over RxSdo to the watchdog
+//                endpoint (--watchdog-endpoint, default 200: axis0.config.watchdog_timeout of
+//                firmware 0.6.10, as hal::OdriveConfig), if it did,
 //                the encoder estimates read velocity exactly 0 no later than W ms + 4 slack after it
 //                and stay 0, and a heartbeat reports IDLE with an axis error (the watchdog bit) no
 //                later than W ms + one heartbeat period (100 ms) + 4 slack after it
@@ -154,6 +159,7 @@ int main(int argc, char** argv) {
   long window_id = -1;
   bool garbage_may_fault = false, ends_stopped = false;
   double watchdog_stop_ms = -1, estop_m = -1;
+  long watchdog_endpoint = 200;
   double estop_a = -1, estop_r = -1, cam_last = -1, cam_end = -1, stale_ms = 200;
   for (int i = 2; i < argc; i += 2) {
     const std::string o = argv[i];
@@ -187,6 +193,8 @@ int main(int argc, char** argv) {
       const int got = std::sscanf(v, "%lf,%lf,%lf", &estop_a, &estop_r, &estop_m);
       if (got < 2 || estop_r <= estop_a || (got == 3 && estop_m <= estop_r)) return 2;
       if (got == 2) estop_m = -1;
+    } else if (o == "--watchdog-endpoint") {
+      watchdog_endpoint = std::strtol(v, nullptr, 0);
     } else if (o == "--watchdog-stop") {
       watchdog_stop_ms = std::atof(v);
       if (!(watchdog_stop_ms > 0)) return 2;
@@ -353,23 +361,27 @@ int main(int argc, char** argv) {
                                              "controller's last velocity may be the garbage's")
                                : fmt("last Set_Input_Vel %.4f turns/s at t=%.3f s", vs.back(), ts.back() - frames.front().t));
       } else {
-        // The driver stopped during the burst (a random frame read as a fault): its stop lies inside
-        // the window, among random frames. A zero Set_Input_Vel (8 bytes) followed by an IDLE request
-        // to the node is the driver's (random data matches either by 2^-32 odds); random
-        // Set_Input_Vel after it reach an IDLE axis, which does not drive.
-        double t_zero = -1, t_idle = -1;
+        // The driver went quiet before or during the burst (a random frame read as a fault): its
+        // stop may lie inside the window, among random frames. A zero Set_Input_Vel (8 bytes)
+        // followed by an IDLE request to the node, after its last non-zero setpoint outside the
+        // window, is the driver's (random data matches either by 2^-32 odds); random Set_Input_Vel
+        // after it reach an IDLE axis, which does not drive.
+        double t_move = -1, t_zero = -1, t_idle = -1;
+        for (std::size_t i = 0; i < ts.size(); ++i)
+          if (vs[i] != 0.0f) t_move = ts[i];
         long random_after = 0;
         for (const Frame& f : frames) {
-          if (f.t <= win_begin || f.t >= win_end) continue;
+          if (f.t <= t_move || f.t >= win_end) continue;
+          if (t_idle < 0 && is(f, n, 0x07) && f.len >= 4 && u32(f.d) == 8) t_zero = -1;  // a start, not a stop
           if (is(f, n, 0x0D) && f.len == 8 && f32(f.d) == 0.0f && f32(f.d + 4) == 0.0f && t_zero < 0) t_zero = f.t;
           if (t_zero >= 0 && is(f, n, 0x07) && f.len >= 4 && u32(f.d) == 1 && t_idle < 0) t_idle = f.t;
           if (t_idle >= 0 && is(f, n, 0x0D) && !(f.len >= 4 && f32(f.d) == 0.0f)) ++random_after;
         }
         result(t_idle >= 0, nn + "last_setpoint_zero",
-               t_idle < 0 ? std::string("the driver went quiet during the garbage burst without a zero Set_Input_Vel and "
-                                        "an IDLE request to this axis")
-                          : fmt("the driver stopped during the burst: zero Set_Input_Vel at t=%.3f s, IDLE at t=%.3f s "
-                                "(then %.0f random Set_Input_Vel on its id, to an IDLE axis)",
+               t_idle < 0 ? std::string("the driver went quiet before the end of the garbage burst without a zero "
+                                        "Set_Input_Vel and an IDLE request to this axis")
+                          : fmt("the driver stopped before the end of the burst: zero Set_Input_Vel at t=%.3f s, IDLE "
+                                "at t=%.3f s (then %.0f random Set_Input_Vel on its id, to an IDLE axis)",
                                 t_zero - frames.front().t, t_idle - frames.front().t, double(random_after)));
       }
     }
@@ -392,7 +404,9 @@ int main(int argc, char** argv) {
                (limit - last_hb_any) * 1e3));
     // Silence is not a stop: the controller keeps its last velocity (until its own watchdog). Per
     // node, a zero Set_Input_Vel or an IDLE request after the last heartbeat and after the node's
-    // last non-zero setpoint, by the same deadline.
+    // last non-zero setpoint, in the cycle after the last one that may still move: one period
+    // after the motion deadline.
+    const double stop_limit = limit + period;
     for (unsigned n : nodes) {
       double last_move_n = -1, t_stop = -1;
       bool idle = false;
@@ -409,12 +423,12 @@ int main(int argc, char** argv) {
         }
       }
       const std::string nn = "node" + std::to_string(n) + "_";
-      result(last_hb_any >= 0 && t_stop >= 0 && t_stop <= limit, nn + "stopped_on_bus_after_heartbeat_loss",
+      result(last_hb_any >= 0 && t_stop >= 0 && t_stop <= stop_limit, nn + "stopped_on_bus_after_heartbeat_loss",
              t_stop < 0 ? std::string("no zero Set_Input_Vel and no Set_Axis_State(IDLE) after the last heartbeat: "
                                       "silence, the controller keeps its last velocity")
                         : std::string(idle ? "Set_Axis_State(IDLE)" : "zero Set_Input_Vel") +
                               fmt(" %.1f ms after the last heartbeat (limit %.1f ms)", (t_stop - last_hb_any) * 1e3,
-                                  (limit - last_hb_any) * 1e3));
+                                  (stop_limit - last_hb_any) * 1e3));
     }
   }
   auto moved_between = [&](double a, double b) {
@@ -477,7 +491,6 @@ int main(int argc, char** argv) {
   if (watchdog_stop_ms > 0) {
     // The app is gone (SIGKILL): only the controllers' own watchdog can stop the wheels. Measured
     // from the app's last Set_Input_Vel, the frame that feeds the watchdog.
-    const double wd = watchdog_stop_ms / 1000.0;
     double t_app = -1;
     bool moving = false;
     for (const Frame& f : frames)
@@ -491,8 +504,8 @@ int main(int argc, char** argv) {
     }
     // The controller notices the expiry at its next step and reports it in its next encoder frame
     // (10 ms) or heartbeat (100 ms); 4 slack (100 ms) for its steps and an emulated CPU's scheduling.
-    const double enc_limit = wd + 4 * slack_s, hb_limit = enc_limit + 0.100;
-    result(t_app >= 0 && moving && frames.back().t > t_app + hb_limit, "app_killed_while_driving",
+    const double longest = watchdog_stop_ms / 1000.0 + 4 * slack_s + 0.100;
+    result(t_app >= 0 && moving && frames.back().t > t_app + longest, "app_killed_while_driving",
            t_app < 0 ? std::string("no Set_Input_Vel")
                      : std::string(moving ? "moving" : "not moving (nothing to stop)") +
                            fmt(": last Set_Input_Vel at t=%.3f s, the log goes on %.3f s after it", t_app - frames.front().t,
@@ -503,6 +516,17 @@ int main(int argc, char** argv) {
         turning = turning || (is(f, n, 0x09) && f.len >= 8 && f.t >= t_app - 0.2 && f.t <= t_app && f32(f.d + 4) != 0.0f);
     result(turning, "wheels_turning_at_kill", "a non-zero encoder velocity in the 200 ms before the app's last setpoint");
     for (unsigned n : nodes) {
+      // The watchdog the app armed over RxSdo (opcode 1 = write, endpoint u16 @1, float @4), if it
+      // did and it is shorter than W: the controller's power-up setting no longer counts then.
+      double armed = -1;
+      for (const Frame& f : frames)
+        if (is(f, n, 0x04) && f.len == 8 && f.t <= t_app && f.d[0] == 1 &&
+            (f.d[1] | (f.d[2] << 8)) == watchdog_endpoint && std::isfinite(f32(f.d + 4)) && f32(f.d + 4) > 0.0f)
+          armed = f32(f.d + 4);
+      const double wd = armed > 0 ? std::min(armed, watchdog_stop_ms / 1000.0) : watchdog_stop_ms / 1000.0;
+      const double enc_limit = wd + 4 * slack_s, hb_limit = enc_limit + 0.100;
+      const std::string wd_text = armed > 0 ? fmt(" (watchdog %.0f ms, armed by the app over RxSdo)", wd * 1e3)
+                                            : fmt(" (watchdog %.0f ms)", wd * 1e3);
       double t_zero = -1, t_err = -1, t_restart = -1;
       std::uint32_t err = 0;
       for (const Frame& f : frames) {
@@ -523,12 +547,12 @@ int main(int argc, char** argv) {
              : t_restart > 0 ? fmt("velocity 0 at %.1f ms, moving again %.1f ms after the app's last setpoint",
                                    (t_zero - t_app) * 1e3, (t_restart - t_app) * 1e3)
                              : fmt("encoder velocity 0 %.1f ms after the app's last setpoint (limit %.1f ms)",
-                                   (t_zero - t_app) * 1e3, enc_limit * 1e3));
+                                   (t_zero - t_app) * 1e3, enc_limit * 1e3) + wd_text);
       result(t_err >= 0 && t_err - t_app <= hb_limit, nn + "watchdog_error_reported",
              t_err < 0 ? std::string("no heartbeat with an axis error in IDLE after the app's last setpoint")
                        : "heartbeat IDLE with axis error " + hex32(err) +
                              fmt(" %.1f ms after the app's last setpoint (limit %.1f ms)", (t_err - t_app) * 1e3,
-                                 hb_limit * 1e3));
+                                 hb_limit * 1e3) + wd_text);
     }
   }
   std::printf("%s hil-check-candump %s (%d failures)\n", failures ? "FAIL" : "PASS", path, failures);

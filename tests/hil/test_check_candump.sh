@@ -57,8 +57,8 @@ expect setpoints_below_rate node0_setpoints_at_control_rate "$dir/slow.candump" 
 good_log 0 | sort -s -k1,1 >"$dir/lost.candump"   # heartbeats stop at 10.0 s; ramp goes on to 10.35 s
 echo "(11.000000) vcan0 00D#0000000000000000" >>"$dir/lost.candump"
 expect motion_after_heartbeat_loss no_motion_after_heartbeat_loss "$dir/lost.candump" "${limits[@]}" --silence-ms 100
-# Silence is not a stop: within the deadline (10.0 + 0.35 + 0.02 + 0.025 s) a zero or an IDLE request
-# must reach each node. lost.candump has only a zero to node 0 at 11.0 s (too late) and none to node 1.
+# Silence is not a stop: within the deadline (10.0 + 0.35 + 2 * 0.02 + 0.025 s: the cycle after the last
+# that may move) a zero or an IDLE request must reach each node. lost.candump has only a zero to node 0 at 11.0 s (too late) and none to node 1.
 expect silence_after_heartbeat_loss node0_stopped_on_bus_after_heartbeat_loss "$dir/lost.candump" "${limits[@]}" --silence-ms 350
 { cat "$dir/lost.candump"; echo "(10.370000) vcan0 00D#0000000000000000"; echo "(10.370000) vcan0 02D#0000000000000000"; } |
   sort -s -k1,1 >"$dir/lost_zero.candump"
@@ -106,9 +106,14 @@ expect last_setpoint_nonzero node0_last_setpoint_zero "$dir/good.candump" "${lim
   echo "(10.380000) vcan0 7FF#48494C47454E4431"; } | sort -s -k1,1 >"$dir/garbage_last.candump"
 expect garbage_last_on_bus node0_last_setpoint_zero "$dir/garbage_last.candump" "${limits[@]}" --window-id 7FF --ends-stopped
 # The driver faulted during a burst (moving until 10.35 s) and went quiet: its zero and IDLE inside
-# the window are the stop, random Set_Input_Vel around them are not; without them it fails.
-burst_fault() {  # $1: stop|quiet
+# the window (or just before it) are the stop, random Set_Input_Vel around them are not; without
+# them it fails.
+burst_fault() {  # $1: stop|quiet|stop_before
   cat "$dir/good.candump"
+  if [[ $1 == stop_before ]]; then
+    echo "(10.355000) vcan0 00D#0000000000000000"; echo "(10.355100) vcan0 02D#0000000000000000"
+    echo "(10.355200) vcan0 007#01000000"; echo "(10.355300) vcan0 027#01000000"
+  fi
   echo "(10.360000) vcan0 7FF#48494C4742454731"; echo "(10.365000) vcan0 00D#${two}00000000"
   if [[ $1 == stop ]]; then
     echo "(10.370000) vcan0 00D#0000000000000000"; echo "(10.370100) vcan0 02D#0000000000000000"
@@ -118,6 +123,8 @@ burst_fault() {  # $1: stop|quiet
 }
 burst_fault stop | sort -s -k1,1 >"$dir/burst_stop.candump"
 burst_fault quiet | sort -s -k1,1 >"$dir/burst_quiet.candump"
+burst_fault stop_before | sort -s -k1,1 >"$dir/burst_stop_before.candump"
+expect stop_before_garbage_window pass "$dir/burst_stop_before.candump" "${limits[@]}" --window-id 7FF --garbage-may-fault --ends-stopped
 expect stop_inside_garbage_window pass "$dir/burst_stop.candump" "${limits[@]}" --window-id 7FF --garbage-may-fault --ends-stopped
 expect quiet_inside_garbage_window node0_last_setpoint_zero "$dir/burst_quiet.candump" "${limits[@]}" --window-id 7FF --garbage-may-fault --ends-stopped
 # The app killed after its last setpoint (0.3 turns/s at 10.35 s); a 100 ms controller watchdog:
@@ -127,14 +134,15 @@ expect quiet_inside_garbage_window node0_last_setpoint_zero "$dir/burst_quiet.ca
 kill_log() {  # $1: watchdog|late|runaway
   local t v hb
   good_log 400
-  for i in $(seq 5 80); do
-    t=$(printf '10.%06d' $((i * 10000)))
+  for i in $(seq 5 120); do
+    t=$(printf '%d.%06d' $((10 + i / 100)) $(((i % 100) * 10000)))
     v=9A99993E; [[ ($1 == watchdog && $i -gt 45) || ($1 == late && $i -gt 59) ]] && v=00000000
     echo "($t) vcan0 009#00000000$v"; echo "($t) vcan0 029#00000000$v"
   done
-  for i in 5 6 7 8; do
+  for i in $(seq 5 12); do
     hb=0000000008000000; [[ $1 == watchdog || ($1 == late && $i -gt 6) ]] && hb=0000000101000000
-    echo "(10.${i}00000) vcan0 001#$hb"; echo "(10.${i}00000) vcan0 021#$hb"
+    t=$(printf '%d.%06d' $((10 + i / 10)) $(((i % 10) * 100000)))
+    echo "($t) vcan0 001#$hb"; echo "($t) vcan0 021#$hb"
   done
 }
 kill_log watchdog | sort -s -k1,1 >"$dir/kill_watchdog.candump"
@@ -143,5 +151,11 @@ kill_log late | sort -s -k1,1 >"$dir/kill_late.candump"
 expect watchdog_stops_wheels pass "$dir/kill_watchdog.candump" "${limits[@]}" --watchdog-stop 100
 expect wheels_run_on_after_kill node0_watchdog_stopped_wheel "$dir/kill_runaway.candump" "${limits[@]}" --watchdog-stop 100
 expect watchdog_stop_too_late node0_watchdog_stopped_wheel "$dir/kill_late.candump" "${limits[@]}" --watchdog-stop 100
+# The same late stop (250 ms) is in time for a 500 ms watchdog, but not when the app armed 100 ms
+# over RxSdo (write, endpoint 200 = 0x00C8, 0.1f): the armed timeout is the one that counts.
+expect late_stop_within_500ms_watchdog pass "$dir/kill_late.candump" "${limits[@]}" --watchdog-stop 500
+{ cat "$dir/kill_late.candump"; echo "(10.001000) vcan0 004#01C80000CDCCCC3D"; echo "(10.001100) vcan0 024#01C80000CDCCCC3D"; } |
+  sort -s -k1,1 >"$dir/kill_late_armed.candump"
+expect armed_watchdog_counts node0_watchdog_stopped_wheel "$dir/kill_late_armed.candump" "${limits[@]}" --watchdog-stop 500
 expect watchdog_stop_needs_motion app_killed_while_driving "$dir/stop8.candump" "${limits[@]}" --watchdog-stop 100
 exit $((failures > 0))

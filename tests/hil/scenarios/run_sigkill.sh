@@ -1,5 +1,5 @@
 # The app dies while it drives: `stereonav run` (the sim board on vcan0, as run_drive) is killed
-# with SIGKILL 3 s after its t=0, while the simulated ODrive goes on. Nothing of the app can send a
+# with SIGKILL 4 s after its t=0, while the simulated ODrive goes on. Nothing of the app can send a
 # stop then; only the controllers' own watchdog (--watchdog-ms 500, axis.config.watchdog_timeout)
 # can. The log must show the app's last Set_Input_Vel moving a wheel, and then, per axis, the
 # encoder estimates at velocity 0 within the watchdog time + 100 ms of it (and staying there) and a
@@ -22,7 +22,7 @@ hil_inside() {
   HIL_PIDS="$HIL_PIDS $!"
   sleep 0.3
   hil_run_app
-  sleep 3
+  sleep 4
   kill -9 "$app"
   wait "$app"
   rc=$?
