@@ -20,12 +20,16 @@ namespace {
 
 constexpr const char* kHelp =
     "usage: stereonav run --board NAME [--config FILE] [--scenario NAME|FILE] [--goal X,Y] [--out DIR]\n"
+    "                     [--clear-errors]\n"
     "  --board NAME       a board (board/<name>/board.yaml, compiled in) or a board file; `sim` is the simulator\n"
     "  --config FILE      run config (docs/config.md); validated before anything moves\n"
     "  --scenario S       sim board: a bundled scenario (default, corridor, ...) or a scenario file\n"
     "  --goal X,Y         goal in map coordinates (metres), overrides the config's and the scenario's\n"
     "  --out DIR          where summary.json, map.yaml/.pgm and run.png go (default: no files)\n"
     "  --list-scenarios   print the bundled scenarios and exit\n"
+    "  --clear-errors     clear the motor controllers' errors at start (ODrive Clear_Errors, CiA 402 fault\n"
+    "                     reset): an operator's decision after looking at the cause; without it a controller\n"
+    "                     that reports an error at start is a FAULT (logged when used)\n"
     "Exit status: 0 the run ended normally (goal reached, closest reachable point reached, or SIGINT/SIGTERM);\n"
     "1 bad config / board / scenario or a start failure (nothing driven); 2 usage error; 3 the run ended\n"
     "without reaching (time limit, FAULT).\n";
@@ -35,7 +39,7 @@ constexpr const char* kHelp =
 int cmd_run(int argc, char** argv) {
   const std::vector<OptionSpec> specs = {{"help", false},     {"board", true}, {"config", true},
                                          {"scenario", true},  {"goal", true},  {"out", true},
-                                         {"list-scenarios", false}};
+                                         {"list-scenarios", false}, {"clear-errors", false}};
   CliArgs args(argc, argv, 2, specs);
   if (args.has("help")) {
     std::fputs(kHelp, stdout);
@@ -50,6 +54,7 @@ int cmd_run(int argc, char** argv) {
   try {
     const BoardConfig board = load_board(*board_name);
     RunConfig config = args.has("config") ? load_run_config(*args.str("config")) : RunConfig{};
+    config.clear_errors = args.has("clear-errors");
     if (const auto goal = args.str("goal")) {
       const std::size_t comma = goal->find(',');
       char* end1 = nullptr;

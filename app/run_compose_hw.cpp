@@ -6,6 +6,7 @@
 #include <cmath>
 #include <string>
 
+#include "run_drive_config.h"
 #include "stereonav/hal/motor/canopen_drive.h"
 #include "stereonav/hal/motor/odrive_drive.h"
 #if __has_include("stereonav/hal/socketcan/socketcan_bus.h")
@@ -37,6 +38,11 @@ std::shared_ptr<HardwareBoard> compose_hardware_board(const BoardConfig& board, 
   const std::string who = "board " + board.name + ": ";
   auto hw = std::make_shared<HardwareBoard>();
   // Order: everything that can be refused is checked before the controllers are touched.
+  check_drive_safety(board, config);
+  if (!board.estop_none && (board.estop_chip.empty() || board.estop_line < 0)) {
+    throw ConfigError(who + "a real board needs an e-stop (gpio.estop_chip / estop_line) or 'estop: none'");
+  }
+  log_drive_safety(board, config, /*real_board=*/true);
   if (board.camera_calibration.empty()) throw ConfigError(who + "'camera.calibration' is required for a real camera");
   try {
     ports->calibration = stereo::load_calibration(board.camera_calibration);
@@ -65,15 +71,11 @@ std::shared_ptr<HardwareBoard> compose_hardware_board(const BoardConfig& board, 
   if (bus_ptr == nullptr) throw ConfigError(who + "CAN: this build has no SocketCAN backend (hal/socketcan)");
   hal::CanBus& bus = *bus_ptr;
   if (board.can_protocol == "odrive") {
-    hal::OdriveConfig oc;
-    oc.node_id[0] = static_cast<std::uint8_t>(board.node_id_left);
-    oc.node_id[1] = static_cast<std::uint8_t>(board.node_id_right);
+    const hal::OdriveConfig oc = odrive_drive_config(board, config);
     if (const char* bad = hal::validate(oc)) throw ConfigError(who + "ODrive: " + bad);
     hw->drive = std::make_unique<hal::OdriveDrive>(bus, oc);
   } else {
-    hal::CanopenConfig cc;
-    cc.node_id[0] = static_cast<std::uint8_t>(board.node_id_left);
-    cc.node_id[1] = static_cast<std::uint8_t>(board.node_id_right);
+    const hal::CanopenConfig cc = canopen_drive_config(board, config);
     if (const char* bad = hal::validate(cc)) throw ConfigError(who + "CANopen: " + bad);
     hw->drive = std::make_unique<hal::CanopenDrive>(bus, cc);
   }

@@ -13,6 +13,7 @@
 
 #include "stereonav/hal/fake/fake_can_bus.h"
 #include "stereonav/hal/fake/fake_gpio.h"
+#include "run_drive_config.h"
 #include "stereonav/hal/motor/odrive_drive.h"
 #include "stereonav/sim/sim_camera.h"
 #include "stereonav/sim/sim_odrive.h"
@@ -112,7 +113,9 @@ class SimBoard final : public SimHooks, public PoseSource {
       bus_ = &app_bus_;
       odrive_ = std::make_unique<sim::SimOdrive>(odrive_bus_, odrive_config(board), 0);
     }
-    drive_ = std::make_unique<hal::OdriveDrive>(*bus_, drive_config(board));
+    check_drive_safety(board, config);
+    drive_ = std::make_unique<hal::OdriveDrive>(*bus_, odrive_drive_config(board, config));
+    log_drive_safety(board, config, /*real_board=*/false);
     control_period_ns_ = static_cast<std::int64_t>(std::llround(1e9 / config.rate_hz));
     sim::SimCameraConfig cc;
     const int w = config.camera_width, h = config.camera_height;
@@ -155,12 +158,9 @@ class SimBoard final : public SimHooks, public PoseSource {
     c.node_id[0] = static_cast<std::uint8_t>(b.node_id_left);
     c.node_id[1] = static_cast<std::uint8_t>(b.node_id_right);
     c.velocity_time_constant_s = 0.05;
-    return c;
-  }
-  static hal::OdriveConfig drive_config(const BoardConfig& b) {
-    hal::OdriveConfig c;
-    c.node_id[0] = static_cast<std::uint8_t>(b.node_id_left);
-    c.node_id[1] = static_cast<std::uint8_t>(b.node_id_right);
+    // The simulated controllers answer the watchdog endpoints the board names (the driver arms them).
+    c.watchdog_timeout_endpoint = static_cast<std::uint16_t>(b.odrive_watchdog_timeout_endpoint);
+    c.enable_watchdog_endpoint = static_cast<std::uint16_t>(b.odrive_enable_watchdog_endpoint);
     return c;
   }
 

@@ -76,12 +76,34 @@ BoardConfig parse_board(const io::yaml::Node& root, const std::string& base_dir)
       b.node_id_right = static_cast<int>(ids[1]);
       if (b.node_id_left == b.node_id_right) c.fail("node_ids", "the two axes need different node ids");
     }
+    b.watchdog = c.choice("watchdog", b.watchdog ? "on" : "off", {"on", "off"}) == "on";
+    b.watchdog_timeout_ms = c.integer("watchdog_timeout_ms", b.watchdog_timeout_ms, 20, 5000);
+    b.odrive_watchdog_timeout_endpoint =
+        c.integer("odrive_watchdog_timeout_endpoint", b.odrive_watchdog_timeout_endpoint, 1, 65535);
+    b.odrive_enable_watchdog_endpoint =
+        c.integer("odrive_enable_watchdog_endpoint", b.odrive_enable_watchdog_endpoint, 1, 65535);
+    if (b.odrive_watchdog_timeout_endpoint == b.odrive_enable_watchdog_endpoint) {
+      c.fail("odrive_enable_watchdog_endpoint", "must differ from odrive_watchdog_timeout_endpoint");
+    }
+    b.canopen_abort_connection_option =
+        c.integer("canopen_abort_connection_option", b.canopen_abort_connection_option, 1, 3);
     c.finish();
   }
   {
     Section c = top.sub("gpio");
+    b.estop_none = c.has("estop") && c.choice("estop", "none", {"none"}) == "none";
     b.estop_chip = c.text("estop_chip", b.estop_chip);
     b.estop_line = c.integer("estop_line", b.estop_line, -1, 1023);
+    const bool has_line = !b.estop_chip.empty() && b.estop_line >= 0;
+    if (b.estop_none && (has_line || c.has("estop_chip") || c.has("estop_line"))) {
+      c.fail("estop", "'none' and an e-stop line (estop_chip / estop_line) contradict each other");
+    }
+    // A real robot needs a way to stop it by hand; running without one must be written down.
+    if (b.camera_uri != "sim:" && !has_line && !b.estop_none) {
+      throw ConfigError("board " + b.name +
+                        ": a real board needs an e-stop: set gpio.estop_chip and gpio.estop_line, or write "
+                        "'estop: none' in the gpio section to run without one (logged at every start)");
+    }
     b.estop_active_low = c.flag("estop_active_low", b.estop_active_low);
     b.led_chip = c.text("led_chip", b.led_chip);
     b.led_line = c.integer("led_line", b.led_line, -1, 1023);

@@ -22,8 +22,15 @@ struct BoardConfig {
   std::string can_interface = "sim";  // sim: the in-process bus; else a SocketCAN interface (can0, vcan0)
   std::string can_protocol = "odrive";  // odrive | canopen
   int node_id_left = 0, node_id_right = 1;
+  // The controllers' own watchdog, armed and read back at every start (docs/can.md); `watchdog:
+  // off` skips it (logged at every start). Endpoint ids: ODrive firmware 0.6.10 defaults.
+  bool watchdog = true;
+  int watchdog_timeout_ms = 300;  // > 2 control periods (checked against control.rate_hz)
+  int odrive_watchdog_timeout_endpoint = 200, odrive_enable_watchdog_endpoint = 201;
+  int canopen_abort_connection_option = 3;  // 0x6007: 1 fault, 2 disable voltage, 3 quick stop
   std::string estop_chip;  // "" = no e-stop line (sim: the scripted e-stop)
   int estop_line = -1;
+  bool estop_none = false;  // gpio `estop: none`: a real board without e-stop, said explicitly
   bool estop_active_low = true;
   std::string led_chip;
   int led_line = -1;
@@ -67,6 +74,9 @@ struct RunConfig {
   double counters_period_s = 10.0;
   bool progress = true;
   std::string source = "(defaults)";
+  // Command line only (`stereonav run --clear-errors`), never from a file: Clear_Errors / fault
+  // reset of the controllers at start is an operator's decision.
+  bool clear_errors = false;
 };
 
 // Reads and validates; throws ConfigError naming the key. Relative file names (map.load,

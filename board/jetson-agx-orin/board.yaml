@@ -20,6 +20,12 @@ can:
   interface: can0
   protocol: odrive
   node_ids: [0, 1]
+  # The ODrives' own watchdog, armed and read back at every start (docs/can.md): endpoint ids of
+  # firmware 0.6.10; check them against the flat_endpoints.json of the firmware you flash.
+  watchdog: on
+  watchdog_timeout_ms: 300
+  odrive_watchdog_timeout_endpoint: 200
+  odrive_enable_watchdog_endpoint: 201
 gpio:
   estop_chip: tegra234-gpio
   estop_line: 106

@@ -367,3 +367,70 @@ TEST_F(BadConfig, RealBoardsParseAndRefuseToStartWithoutTheirHardware) {
 
 }  // namespace
 }  // namespace stereonav::test
+
+namespace stereonav::test {
+namespace {
+
+// Drive safety in the board file (issue 15): a real board needs an e-stop or an explicit
+// `estop: none` (logged at every start); `watchdog: off` is logged at every start; the
+// controllers' watchdog must outlast two control periods; --clear-errors is logged.
+class BoardSafety : public StereonavRun {
+ protected:
+  RunResult run_board(const std::string& yaml, std::vector<std::string> extra = {}) {
+    write_file(path("board.yaml"), yaml);
+    std::vector<std::string> args = {"run", "--board", path("board.yaml")};
+    args.insert(args.end(), extra.begin(), extra.end());
+    return stereonav(args);
+  }
+  static constexpr const char* kRealBoard = "name: bare\ncamera:\n  uri: \"replay:/nonexistent\"\ncan:\n  interface: can9\n";
+};
+
+TEST_F(BoardSafety, RealBoardWithoutEstopIsAConfigError) {
+  const RunResult r = run_board(kRealBoard);
+  EXPECT_EQ(r.exit_code, 1) << r;
+  EXPECT_CONTAINS(r.err, "board bare: a real board needs an e-stop");
+  EXPECT_CONTAINS(r.err, "'estop: none'");
+  EXPECT_CONTAINS(r.err, "nothing was driven");
+}
+
+TEST_F(BoardSafety, RealBoardWithEstopNoneStartsAndSaysSo) {
+  const RunResult r = run_board(std::string(kRealBoard) + "gpio:\n  estop: none\n");
+  EXPECT_EQ(r.exit_code, 1) << r;  // no calibration, camera or CAN here: refused later
+  EXPECT_EQ(r.err.find("needs an e-stop"), std::string::npos) << r;
+  EXPECT_CONTAINS(r.err, "WARNING board bare: gpio.estop none: this robot runs WITHOUT an e-stop");
+  EXPECT_CONTAINS(r.err, "'camera.calibration' is required");
+}
+
+TEST_F(BoardSafety, EstopNoneAndAnEstopLineContradict) {
+  const RunResult r = run_board(std::string(kRealBoard) + "gpio:\n  estop: none\n  estop_chip: gpiochip0\n  estop_line: 3\n");
+  EXPECT_EQ(r.exit_code, 1) << r;
+  EXPECT_CONTAINS(r.err, "'gpio.estop'");
+  EXPECT_CONTAINS(r.err, "contradict");
+}
+
+TEST_F(BoardSafety, EstopOtherThanNoneIsRefused) {
+  const RunResult r = run_board(std::string(kRealBoard) + "gpio:\n  estop: later\n");
+  EXPECT_EQ(r.exit_code, 1) << r;
+  EXPECT_CONTAINS(r.err, "'gpio.estop': must be one of none");
+}
+
+TEST_F(BoardSafety, WatchdogShorterThanTwoControlPeriodsIsRefused) {
+  const RunResult r = run_board("name: simx\ncan:\n  watchdog_timeout_ms: 150\n");
+  EXPECT_EQ(r.exit_code, 1) << r;
+  EXPECT_CONTAINS(r.err, "board simx: can.watchdog_timeout_ms 150 is not more than 2 control periods (200 ms at 10.0 Hz)");
+}
+
+TEST_F(BoardSafety, WatchdogOffAndClearErrorsAreLoggedAtStart) {
+  write_file(path("short.yaml"), "run:\n  time_limit_s: 1\nmap:\n  save: false\n");
+  RunResult r = run_board("name: simx\ncan:\n  watchdog: off\n", {"--config", path("short.yaml")});
+  EXPECT_NE(r.exit_code, 1) << r;  // it ran
+  EXPECT_CONTAINS(r.err, "WARNING board simx: can.watchdog off");
+  EXPECT_EQ(r.err.find("--clear-errors"), std::string::npos) << r;
+  r = stereonav({"run", "--board", "sim", "--clear-errors", "--config", path("short.yaml")});
+  EXPECT_NE(r.exit_code, 1) << r;
+  EXPECT_CONTAINS(r.err, "--clear-errors: the controllers' errors are cleared at start");
+  EXPECT_EQ(r.err.find("watchdog off"), std::string::npos) << r;
+}
+
+}  // namespace
+}  // namespace stereonav::test
