@@ -129,6 +129,41 @@ TEST(OdriveSimClosedLoop, FirstOrderLagIsFollowed) {
   EXPECT_NEAR(rig.drive.feedback().vel_turns_s[0], 1.0, 1e-3);
 }
 
+// Issue 15: after heartbeat loss the last non-zero setpoint stayed in force until the controller's
+// own watchdog expired (or for ever, unarmed). Now the loss itself idles both axes at once.
+TEST(OdriveSimClosedLoop, HeartbeatLossIdlesBothAxesAtOnce) {
+  Rig rig;
+  rig.drive.start(rig.t);
+  const double zero[2] = {0.0, 0.0}, cmd[2] = {0.8, 0.8};
+  rig.run(200, zero);
+  ASSERT_EQ(rig.drive.state(), hal::DriveState::kReady) << rig.drive.fault_reason();
+  rig.run(200, cmd);
+  rig.sim.set_silent(true);  // no more heartbeats or estimates; it still hears the bus
+  for (int i = 0; i < 600 && rig.drive.state() == hal::DriveState::kReady; ++i) rig.run(1, cmd);
+  ASSERT_EQ(rig.drive.state(), hal::DriveState::kLost);
+  rig.run(20, cmd);  // well inside the 0.3 s watchdog: only the driver's stop can act this soon
+  for (int i = 0; i < 2; ++i) {
+    EXPECT_EQ(rig.sim.axis(i).state, 1) << "axis " << i;
+    EXPECT_EQ(rig.sim.axis(i).input_vel, 0.0) << "axis " << i;
+    EXPECT_EQ(rig.sim.axis(i).error, 0u) << "axis " << i << ": stopped by us, not by its watchdog";
+  }
+}
+
+TEST(OdriveSimClosedLoop, ErrorOnTheRightAxisIdlesTheLeftAxisToo) {
+  Rig rig;
+  rig.drive.start(rig.t);
+  const double zero[2] = {0.0, 0.0}, cmd[2] = {1.0, 1.0};
+  rig.run(200, zero);
+  ASSERT_EQ(rig.drive.state(), hal::DriveState::kReady) << rig.drive.fault_reason();
+  rig.run(200, cmd);
+  rig.sim.inject_error(1, 0x1u);
+  rig.run(120, cmd);  // the next heartbeat (100 ms) reports it
+  ASSERT_EQ(rig.drive.state(), hal::DriveState::kFault);
+  EXPECT_EQ(rig.sim.axis(0).state, 1);
+  EXPECT_EQ(rig.sim.axis(0).input_vel, 0.0);
+  EXPECT_EQ(rig.sim.axis(0).error, 0u);
+}
+
 TEST(OdriveSimClosedLoop, SilentControllerIsLost) {
   Rig rig;
   rig.drive.start(rig.t);
