@@ -31,6 +31,9 @@ can:
   interface: vcan0
   protocol: odrive
   node_ids: [0, 1]
+  watchdog_timeout_ms: 500   # TCG start-up, as lib/run_app.sh
+gpio:
+  estop: none                # no GPIO simulator in the VM's kernel: written down, logged at start
 robot:
   radius_m: 0.25
   height_m: 0.6
@@ -68,6 +71,7 @@ YAML
   [ "$rc" -eq 3 ] || echo "FAIL stereonav run exited $rc"
   grep -q 'camera started (replay /tmp/hil/replay' run.log || echo "FAIL the run did not use the replay camera"
   grep -q -e '-> RUNNING' run.log || echo "FAIL the app never drove"
+  grep -q 'WARNING.*WITHOUT an e-stop' run.log || echo "FAIL no warning for the board's 'estop: none'"
   grep -q '^stereonav run: goal not reached on board hw-vcan0' run.log || echo "FAIL the run did not end through its own exit path"
   return 0
 }

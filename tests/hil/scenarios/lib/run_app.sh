@@ -15,6 +15,10 @@ can:
   interface: vcan0
   protocol: odrive
   node_ids: [0, 1]
+  # The controllers' watchdog the app arms (RxSdo): under TCG the start (SDO read-back, closed
+  # loop, first costmap/plan/TEB) takes 250-430 ms from the closed-loop request to the first
+  # setpoint, more than the 300 ms default (docs/hil.md).
+  watchdog_timeout_ms: 500
 robot:
   radius_m: 0.25
   height_m: 0.6
