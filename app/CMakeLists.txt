@@ -20,10 +20,28 @@ target_include_directories(stereonav_stereo PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/s
 target_include_directories(stereonav_stereo SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(stereonav_stereo PUBLIC stereonav_algo stereonav_hal ${OpenCV_LIBS} Threads::Threads PRIVATE stereonav_warnings)
 
-# The binary: every app/*.cpp; each cmd_*.cpp registers its subcommand (command_registry.h).
+# The run job (app/run_*.cpp: the loop, its config, the board compositions, the outputs) as a
+# library, so tests/unit/app/run/ drives RunLoop in-process on fakes and an injected clock.
+file(GLOB _run_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/run_*.cpp)
+# json_writer.cpp: summary.json; the commands use it from here too.
+list(APPEND _run_sources ${CMAKE_CURRENT_SOURCE_DIR}/json_writer.cpp)
+add_library(stereonav_run STATIC ${_run_sources})
+target_include_directories(stereonav_run PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(stereonav_run PUBLIC stereonav_io stereonav_stereo stereonav_sim stereonav_algo
+                      $<TARGET_NAME_IF_EXISTS:stereonav_camera>
+                      $<TARGET_NAME_IF_EXISTS:stereonav_hal_motor>
+                      $<TARGET_NAME_IF_EXISTS:stereonav_hal_socketcan>
+                      $<TARGET_NAME_IF_EXISTS:stereonav_hal_gpiod>
+                      $<TARGET_NAME_IF_EXISTS:stereonav_hal_fake>
+                      $<TARGET_NAME_IF_EXISTS:stereonav_cuda>
+                      $<TARGET_NAME_IF_EXISTS:stereonav_hal_systemd>
+                      stereonav_hal stereonav_alloc_guard PRIVATE stereonav_warnings)
+
+# The binary: every other app/*.cpp; each cmd_*.cpp registers its subcommand (command_registry.h).
 file(GLOB _app_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+list(REMOVE_ITEM _app_sources ${_run_sources})
 add_executable(stereonav ${_app_sources})
-target_link_libraries(stereonav PRIVATE stereonav_io stereonav_stereo stereonav_sim stereonav_algo
+target_link_libraries(stereonav PRIVATE stereonav_run stereonav_io stereonav_stereo stereonav_sim stereonav_algo
                       $<TARGET_NAME_IF_EXISTS:stereonav_camera>
                       $<TARGET_NAME_IF_EXISTS:stereonav_hal_motor>
                       $<TARGET_NAME_IF_EXISTS:stereonav_hal_socketcan>
