@@ -55,7 +55,7 @@ constexpr double kPi = 3.14159265358979323846;
 
 // Why the robot is held, coarse enough that a change is an event worth a log line.
 enum class HoldCause : std::uint8_t {
-  kNone, kStarting, kStale, kCollecting, kEstop, kEstopLatched, kDriveNotReady, kDriveLost, kBusOff,
+  kNone, kStarting, kStale, kFutureStamp, kCollecting, kEstop, kEstopLatched, kDriveNotReady, kDriveLost, kBusOff,
   kRecovering, kInvalid, kMap, kNoGoal, kGoalReached, kClosestReachable, kNoPath, kDriveFault,
 };
 
@@ -484,6 +484,7 @@ void RunLoop::Impl::update_state(std::int64_t now_ns, const control::GateOutput&
     case R::kStarting: c = HoldCause::kStarting; break;
     case R::kNoFrame:
     case R::kFrameStale: c = HoldCause::kStale; break;
+    case R::kFrameFromFuture: c = HoldCause::kFutureStamp; break;
     case R::kCollectingFrames: c = HoldCause::kCollecting; break;
     case R::kMapNotReady: c = HoldCause::kMap; break;
     case R::kDriveNotReady: c = HoldCause::kDriveNotReady; break;
@@ -518,6 +519,7 @@ void RunLoop::Impl::update_state(std::int64_t now_ns, const control::GateOutput&
     case HoldCause::kNone: std::snprintf(text, sizeof text, "driving to the goal (%.2f, %.2f)", static_cast<double>(goal_x), static_cast<double>(goal_y)); break;
     case HoldCause::kStarting: std::snprintf(text, sizeof text, "starting: camera, map and controllers not yet all confirmed"); break;
     case HoldCause::kStale: std::snprintf(text, sizeof text, "stale input: newest camera frame %.0f ms old (limit %d ms)", age_ms, cfg.max_frame_age_ms); break;
+    case HoldCause::kFutureStamp: std::snprintf(text, sizeof text, "invalid input: newest camera frame stamped %.0f ms in the future (tolerance %.0f ms)", -age_ms, gate_cfg.future_stamp_tolerance_ms); break;
     case HoldCause::kCollecting: std::snprintf(text, sizeof text, "waiting for %d fresh camera frames in a row", cfg.resume_frames); break;
     case HoldCause::kMap: std::snprintf(text, sizeof text, "map not ready"); break;
     case HoldCause::kDriveNotReady: std::snprintf(text, sizeof text, "controllers not ready (%s)", hal::to_string(ports.drive->state())); break;

@@ -21,7 +21,8 @@ double clamped_dt_s(const GateConfig& c, double dt_s) {
 }  // namespace
 
 Status validate(const GateConfig& c) {
-  if (!positive(c.max_frame_age_ms) || c.fresh_frames_to_resume < 1 || !positive(c.v_max_mps) ||
+  const bool tolerance_ok = std::isfinite(c.future_stamp_tolerance_ms) && c.future_stamp_tolerance_ms >= 0.0;
+  if (!positive(c.max_frame_age_ms) || !tolerance_ok || c.fresh_frames_to_resume < 1 || !positive(c.v_max_mps) ||
       !positive(c.omega_max_radps) || !positive(c.a_max_mps2) || !positive(c.alpha_max_radps2) ||
       !positive(c.max_dt_ms)) {
     return Status::kInvalidArgument;
@@ -35,6 +36,7 @@ const char* to_string(StopReason r) {
     case StopReason::kStarting: return "starting";
     case StopReason::kNoFrame: return "no_frame";
     case StopReason::kFrameStale: return "frame_stale";
+    case StopReason::kFrameFromFuture: return "frame_from_future";
     case StopReason::kCollectingFrames: return "collecting_frames";
     case StopReason::kMapNotReady: return "map_not_ready";
     case StopReason::kDriveNotReady: return "drive_not_ready";
@@ -58,7 +60,10 @@ GateOutput SetpointGate::update(const GateInputs& in) {
 
   // Freshness is counted every cycle whatever else stops us, on the frames' own capture stamps.
   const std::int64_t max_age_ns = static_cast<std::int64_t>(c_.max_frame_age_ms * 1e6);
-  const bool fresh = in.have_frame && in.now_ns - in.frame_stamp_ns <= max_age_ns;
+  const std::int64_t future_ns = static_cast<std::int64_t>(c_.future_stamp_tolerance_ms * 1e6);
+  const std::int64_t age_ns = in.now_ns - in.frame_stamp_ns;
+  const bool from_future = in.have_frame && age_ns < -future_ns;
+  const bool fresh = in.have_frame && !from_future && age_ns <= max_age_ns;
   if (!fresh) {
     fresh_count_ = 0;
   } else if (!have_seq_ || in.frame_seq != last_seq_) {
@@ -93,6 +98,8 @@ GateOutput SetpointGate::update(const GateInputs& in) {
     reason = StopReason::kDriveNotReady;
   } else if (!in.have_frame) {
     reason = StopReason::kNoFrame;
+  } else if (from_future) {
+    reason = StopReason::kFrameFromFuture;
   } else if (!fresh) {
     reason = StopReason::kFrameStale;
   } else if (fresh_count_ < c_.fresh_frames_to_resume) {

@@ -555,7 +555,7 @@ FrameStatus AravisCamera::grab(StereoFrame& frame, std::int64_t timeout_ns) {
     }
     // Aravis stamps arrival on the real-time clock; the interface wants the monotonic one.
     const std::int64_t arrival = static_cast<std::int64_t>(arv_buffer_get_system_timestamp(b0));
-    frame.timestamp_ns = clock_ns(CLOCK_MONOTONIC) - (clock_ns(CLOCK_REALTIME) - arrival);
+    frame.timestamp_ns = arrival_to_monotonic_ns(arrival, clock_ns(CLOCK_REALTIME), clock_ns(CLOCK_MONOTONIC));
     frame.sequence = arv_buffer_get_frame_id(b0);
     ++m.counters.frames_ok;
   }
@@ -571,6 +571,12 @@ CameraCounters AravisCamera::counters() const {
     c.packets_resent += impl_->side[i].resent();
   }
   return c;
+}
+
+std::int64_t arrival_to_monotonic_ns(std::int64_t arrival_realtime_ns, std::int64_t now_realtime_ns,
+                                     std::int64_t now_monotonic_ns) {
+  const std::int64_t age_ns = now_realtime_ns - arrival_realtime_ns;
+  return now_monotonic_ns - (age_ns > 0 ? age_ns : 0);
 }
 
 std::unique_ptr<StereoCamera> make_gige_camera(const std::string& spec, const CameraOptions&, std::string* error) {

@@ -173,6 +173,46 @@ TEST(SetpointGate, RepeatedFrameDoesNotCountAsFresh) {
   }
 }
 
+TEST(SetpointGate, FrameStampedInTheFutureIsNotFresh) {
+  GateRig r;
+  r.all_good();
+  ASSERT_GT(r.run_until_moving(), 0);
+  // New frames keep coming, but stamped 50 ms ahead of the loop's clock (e.g. a realtime clock
+  // stepped back under a conversion): a negative age is no evidence of liveness.
+  r.latency = -50 * kMs;
+  for (int i = 0; i < 10; ++i) {
+    const GateOutput o = r.step();
+    EXPECT_EQ(o.reason, StopReason::kFrameFromFuture) << "cycle " << i;
+    EXPECT_EQ(o.cmd.v_mps, 0.0);
+    EXPECT_EQ(o.cmd.omega_radps, 0.0);
+  }
+  // Honest stamps again: N fresh frames before motion, as after any stale period.
+  r.latency = 30 * kMs;
+  EXPECT_EQ(r.step().reason, StopReason::kCollectingFrames);
+}
+
+TEST(SetpointGate, FutureStampWithinTheToleranceIsFresh) {
+  GateRig r;
+  r.all_good();
+  // Camera and loop clocks read a few microseconds apart: not a fault.
+  r.latency = -static_cast<std::int64_t>(kFutureStampToleranceMsDefault * 1e6);
+  ASSERT_GT(r.run_until_moving(), 0);
+  r.latency -= 1;  // one nanosecond beyond the tolerance
+  EXPECT_EQ(r.step().reason, StopReason::kFrameFromFuture);
+}
+
+TEST(SetpointGate, LatchedAtStartNeedsAReleaseSeenAndARearm) {
+  // A start after an unclean exit (or with a persisted latch) begins latched.
+  GateRig r;
+  r.gate.latch_estop();
+  EXPECT_TRUE(r.gate.estop_latched());
+  EXPECT_FALSE(r.gate.rearm());  // no update has seen the e-stop released yet
+  r.all_good();
+  for (int i = 0; i < 10; ++i) EXPECT_EQ(r.step().reason, StopReason::kEstopLatched);
+  EXPECT_TRUE(r.gate.rearm());
+  EXPECT_GT(r.run_until_moving(), 0);
+}
+
 TEST(SetpointGate, DriveLostOrFaultStopsAndRestartsFromZero) {
   for (DriveStatus bad : {DriveStatus::kLost, DriveStatus::kFault, DriveStatus::kNotReady}) {
     GateRig r;
@@ -361,6 +401,11 @@ TEST(SetpointGate, ValidateRejectsNonsense) {
   c = cfg();
   c.a_max_mps2 = -1.0;
   EXPECT_EQ(validate(c), Status::kInvalidArgument);
+  c = cfg();
+  c.future_stamp_tolerance_ms = -1.0;
+  EXPECT_EQ(validate(c), Status::kInvalidArgument);
+  c.future_stamp_tolerance_ms = 0.0;  // exact clocks: allowed
+  EXPECT_EQ(validate(c), Status::kOk);
 }
 
 }  // namespace

@@ -135,6 +135,23 @@ TEST(GigeSpec, ParsesParametersAndRefusesBadOnes) {
   EXPECT_NE(err.find("socket_buffer must be auto or 65536..1073741824 bytes"), std::string::npos) << err;
 }
 
+// The realtime -> monotonic conversion on injected clock readings (no camera needed).
+TEST(ArrivalStamp, IsTheRealtimeAgeBeforeNowOnTheMonotonicClock) {
+  constexpr std::int64_t kS = 1000000000;
+  // Arrived 30 ms before the grab: stamped 30 ms before monotonic now.
+  EXPECT_EQ(arrival_to_monotonic_ns(1700000000 * kS, 1700000000 * kS + 30000000, 500 * kS), 500 * kS - 30000000);
+}
+
+TEST(ArrivalStamp, RealtimeClockSteppedBackNeverGivesAFutureStamp) {
+  constexpr std::int64_t kS = 1000000000;
+  // Arrival read at realtime T; before the grab the realtime clock stepped back 2 s (NTP).
+  const std::int64_t arrival = 1700000000 * kS, now_rt = arrival - 2 * kS + 10000000, now_mono = 500 * kS;
+  const std::int64_t stamp = arrival_to_monotonic_ns(arrival, now_rt, now_mono);
+  EXPECT_LE(stamp, now_mono) << "stamped " << (stamp - now_mono) / 1000000 << " ms in the future";
+  // Stepped forward: the frame looks old (the gate stops), still never in the future.
+  EXPECT_EQ(arrival_to_monotonic_ns(arrival, arrival + 5 * kS, now_mono), now_mono - 5 * kS);
+}
+
 TEST(AravisCamera, NoCameraIsAClearError) {
   auto cam = camera_for("no-such-camera-here");
   std::string err;

@@ -6,12 +6,15 @@
 // 2. Frame age: the newest camera frame's CAPTURE stamp older than max_frame_age_ms -> zero in this
 //    cycle (so within one control period); motion resumes only after N fresh frames (distinct
 //    sequence numbers, each fresh when seen). A frame that arrives late (old stamp) is not fresh.
+//    A frame stamped in the future by more than future_stamp_tolerance_ms is not fresh either (a
+//    negative age proves nothing: a clock conversion went wrong); it stops like a stale one.
 // 3. Drive not ready / lost / fault -> zero; after it is ready again, the first output is zero and
 //    the speed ramps up from zero.
 // 4. Bus-off / bus down -> zero; the first setpoint after recovery is zero and the ramp restarts
 //    from zero (no earlier setpoint is resumed).
 // 5. E-stop asserted (or unreadable) -> zero in the same cycle; latched until the e-stop is
-//    released AND rearm() is called after the release.
+//    released AND rearm() is called after the release. latch_estop() sets the latch without a
+//    press (a start after an unclean exit, or a latch persisted across a restart).
 // 6. Limits: |v| <= v_max, |w| <= omega_max, |dv| <= a_max * dt, |dw| <= alpha_max * dt, finite.
 //    A stop (output exactly zero with a stop reason) is exempt from the rate limit: the stop rules
 //    above require zero at once; the controller's own ramp (ODrive vel_ramp_rate / the drive's
@@ -25,8 +28,13 @@
 
 namespace stereonav::control {
 
+// Camera and loop clocks are read at slightly different moments (and a conversion between clocks
+// rounds): a stamp up to this far ahead of `now` is taken as "now". Beyond it: not fresh.
+constexpr double kFutureStampToleranceMsDefault = 5.0;
+
 struct GateConfig {
   double max_frame_age_ms = 200.0;
+  double future_stamp_tolerance_ms = kFutureStampToleranceMsDefault;  // >= 0
   int fresh_frames_to_resume = 3;
   double v_max_mps = 0.5;
   double omega_max_radps = 1.0;
@@ -56,6 +64,7 @@ enum class StopReason : std::uint8_t {
   kStarting,          // not yet confirmed: camera, map and drive
   kNoFrame,
   kFrameStale,
+  kFrameFromFuture,   // the newest frame is stamped ahead of now by more than the tolerance
   kCollectingFrames,  // fresh frames seen, fewer than fresh_frames_to_resume
   kMapNotReady,
   kDriveNotReady,
@@ -82,6 +91,12 @@ class SetpointGate {
   // Explicit re-arm after an e-stop: accepted only when the last update saw the e-stop released.
   // Returns true when the latch was cleared.
   bool rearm();
+  // Latches as if the e-stop had been pressed (start after an unclean exit / a persisted latch);
+  // rearm() clears it once an update has seen the e-stop released.
+  void latch_estop() {
+    estop_latched_ = true;
+    estop_seen_released_ = false;
+  }
   bool estop_latched() const { return estop_latched_; }
   // True once every input was confirmed and a (limited) request passed.
   bool started() const { return started_; }

@@ -41,6 +41,14 @@ struct GigeSpec {
 // Parses what follows `gige:`. False with `error` naming the bad parameter.
 bool parse_gige_spec(const std::string& spec, GigeSpec* out, std::string* error);
 
+// A frame's capture stamp on the monotonic clock (the StereoCamera interface's) from Aravis's
+// arrival stamp on the realtime clock: now_mono - (now_realtime - arrival). The age is clamped to
+// >= 0: after the realtime clock stepped back (NTP, an operator) between arrival and grab, the raw
+// difference is negative and the frame would be stamped in the future, i.e. look fresher than any
+// real frame. A stepped-forward clock only makes the frame look old (it stops, never drives).
+std::int64_t arrival_to_monotonic_ns(std::int64_t arrival_realtime_ns, std::int64_t now_realtime_ns,
+                                     std::int64_t now_monotonic_ns);
+
 class AravisCamera final : public StereoCamera {
  public:
   explicit AravisCamera(GigeSpec spec);
