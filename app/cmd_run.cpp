@@ -3,6 +3,7 @@
 // anything is driven; docs/app.md and docs/config.md describe it.
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -26,7 +27,8 @@ constexpr const char* kHelp =
     "  --goal X,Y         goal in map coordinates (metres), overrides the config's and the scenario's\n"
     "  --out DIR          where summary.json, map.yaml/.pgm and run.png go (default: no files)\n"
     "  --list-scenarios   print the bundled scenarios and exit\n"
-    "Exit status: 0 the run ended normally (goal reached, closest reachable point reached, or SIGINT/SIGTERM);\n"
+    "Exit status: 0 the run ended normally (goal reached, closest reachable point reached, or SIGINT/SIGTERM/\n"
+    "SIGHUP/SIGQUIT: zero velocity, controllers idle, outputs written);\n"
     "1 bad config / board / scenario or a start failure (nothing driven); 2 usage error; 3 the run ended\n"
     "without reaching (time limit, FAULT).\n";
 
@@ -63,6 +65,10 @@ int cmd_run(int argc, char** argv) {
       config.has_goal = true;
       config.goal_x_m = x;
       config.goal_y_m = y;
+    }
+    // systemd's StateDirectory= (the unit's) when the config names no state directory.
+    if (config.state_dir.empty()) {
+      if (const char* sd = std::getenv("STATE_DIRECTORY")) config.state_dir = sd;
     }
     const std::string out_dir = args.str_or("out", "");
     const bool is_sim = board.camera_uri == "sim:";

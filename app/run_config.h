@@ -66,6 +66,9 @@ struct RunConfig {
   double progress_period_s = 1.0;
   double counters_period_s = 10.0;
   bool progress = true;
+  // Where the e-stop latch and the unclean-exit marker persist across restarts ("" = not persisted;
+  // `stereonav run` then takes $STATE_DIRECTORY, set by systemd's StateDirectory=).
+  std::string state_dir;
   std::string source = "(defaults)";
 };
 

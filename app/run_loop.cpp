@@ -77,6 +77,42 @@ int parse_goal_text(const char* text, float* x, float* y) {
   return 1;
 }
 
+const char* signal_name(int sig) {
+  switch (sig) {
+    case SIGHUP: return "SIGHUP";
+    case SIGINT: return "SIGINT";
+    case SIGQUIT: return "SIGQUIT";
+    case SIGTERM: return "SIGTERM";
+    default: return "signal";
+  }
+}
+
+// The GPU pipeline (compute: cuda) behind the loop's CoreCompute port.
+class GpuCompute final : public CoreCompute {
+ public:
+  explicit GpuCompute(std::unique_ptr<cuda::GpuPipeline> p) : p_(std::move(p)) {}
+  Status process(CloudView in, const RigidTransform& sensor_to_robot) override { return p_->process(in, sensor_to_robot); }
+  const CoreFrame& frame() const override { return p_->frame(); }
+  bool usable() const override { return p_->ready(); }
+  const char* error() const override { return p_->error().c_str(); }
+
+ private:
+  std::unique_ptr<cuda::GpuPipeline> p_;
+};
+
+// Files of the state directory (run.state_dir / $STATE_DIRECTORY): the e-stop latch, and the
+// marker of a run in progress (left behind by a crash, SIGKILL or a watchdog abort).
+constexpr const char* kLatchFile = "estop-latched";
+constexpr const char* kRunningFile = "running";
+
+bool write_small_file(const char* path, const char* text) {
+  const int fd = ::open(path, O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) return false;
+  const std::size_t n = std::strlen(text);
+  const bool ok = ::write(fd, text, n) == static_cast<ssize_t>(n) && ::fsync(fd) == 0;
+  return ::close(fd) == 0 && ok;
+}
+
 control::DriveStatus drive_status(hal::DriveState s) {
   switch (s) {
     case hal::DriveState::kReady: return control::DriveStatus::kReady;
@@ -104,8 +140,10 @@ struct RunLoop::Impl {
   PointCloud cloud;
   std::unique_ptr<stereo::StereoPipeline> stereo_front;  // stereo-pair cameras only
   RigidTransform sensor_to_robot;
-  std::unique_ptr<CorePipeline> pipeline;       // compute: cpu (or the fallback)
-  std::unique_ptr<cuda::GpuPipeline> gpu;        // compute: cuda, when a device is usable
+  std::unique_ptr<CorePipeline> pipeline;       // compute: cpu, and always the fallback (sized at init)
+  std::unique_ptr<CoreCompute> gpu;              // compute: cuda, when a device is usable
+  CoreCompute* accel = nullptr;                  // gpu, or the test's ports.compute; null: the CPU
+  bool on_cpu_fallback = false;                  // accel died: the CPU pipeline runs from now on
   std::unique_ptr<map::OccupancyGrid> grid;
   map::StateGrid states;
   bool map_dirty = true;
@@ -137,11 +175,30 @@ struct RunLoop::Impl {
   std::int64_t t0_ns = 0;
   std::int64_t t0_wall_ns = 0;
 
-  // Frame bookkeeping.
+  // Frame bookkeeping: only perceived and integrated frames count for the gate (issue 15).
   bool have_frame = false;
   std::int64_t frame_stamp_ns = 0;
   std::uint64_t frame_seq = 0;
+  bool have_integrated = false;
   std::int64_t last_integrate_ns = 0;
+  std::int64_t max_frame_age_ns = 0, future_tolerance_ns = 0;
+  PerceptionCounters pc;
+  bool perception_failing = false;      // in a run of failed frames
+  bool failing_logged = false;          // its start was logged (so its end is too)
+  std::uint64_t failed_in_run = 0;
+  std::int64_t next_failure_log_ns = 0;  // at most one "perception failing" line a second
+  control::GateInputs last_gi;
+  control::StopReason last_reason = control::StopReason::kStarting;
+
+  // The e-stop latch across restarts (run.state_dir): paths built at init, no allocation later.
+  std::string latch_path, running_path;
+  bool latch_on_disk = false;
+  bool latch_write_warned = false;
+
+  // run() in pieces (begin / step / end).
+  hal::SystemdNotifier notifier;
+  std::int64_t watchdog_ns = 0, next_watchdog_ns = 0, now = 0, k = 0;
+  double limit_s = 0.0;
 
   // Counters.
   std::uint64_t cycles = 0, frames = 0, frame_timeouts = 0, frames_incomplete = 0, frames_degraded = 0;
@@ -220,6 +277,10 @@ struct RunLoop::Impl {
   void init_goal_inputs();
   void poll_goal_inputs(std::int64_t now_ns);
   void process_frame(std::int64_t now_ns);
+  const char* perceive(std::int64_t now_ns);
+  void perception_failed(std::int64_t now_ns, const char* what);
+  void init_persistence();
+  void persist_latch(bool latched);
   void cycle(std::int64_t now_ns);
   void update_state(std::int64_t now_ns, const control::GateOutput& g);
   void print_progress(std::int64_t now_ns);
@@ -274,23 +335,28 @@ void RunLoop::Impl::init() {
   if (const ::stereonav::ConfigError e = validate(core)) {
     throw ConfigError(std::string("core pipeline settings: ") + e.section + "." + e.field);
   }
-  if (cfg.compute == "cuda") {
+  if (ports.compute != nullptr) {
+    accel = ports.compute;
+  } else if (cfg.compute == "cuda") {
     std::string why;
     if (cuda::available(&why)) {
-      gpu = std::make_unique<cuda::GpuPipeline>(core, cloud.capacity());
-      if (!gpu->ready()) {
-        why = gpu->error();
-        gpu.reset();
+      auto p = std::make_unique<cuda::GpuPipeline>(core, cloud.capacity());
+      if (p->ready()) {
+        gpu = std::make_unique<GpuCompute>(std::move(p));
+      } else {
+        why = p->error();
       }
     }
     if (gpu) {
-      log_line("compute: cuda (the core pipeline on the GPU)");
+      accel = gpu.get();
+      log_line("compute: cuda (the core pipeline on the GPU; the CPU pipeline is its fallback)");
     } else {
       std::snprintf(text, sizeof text, "compute: cuda requested but not usable (%s): using the CPU", why.c_str());
       log_line(text);
     }
   }
-  if (!gpu) pipeline = std::make_unique<CorePipeline>(core);
+  // Always sized here: the fallback when the GPU dies mid-run, so switching allocates nothing.
+  pipeline = std::make_unique<CorePipeline>(core);
 
   // The map: a recorded one (its geometry), the config's extent, or the board's / scenario's.
   map::OccupancyConfig occ;
@@ -368,6 +434,8 @@ void RunLoop::Impl::init() {
   gate_cfg.max_dt_ms = 2000.0 * period_s;
   if (control::validate(gate_cfg) != Status::kOk) throw ConfigError("control: invalid limits for the safety gate");
   gate = std::make_unique<control::SetpointGate>(gate_cfg);
+  max_frame_age_ns = static_cast<std::int64_t>(gate_cfg.max_frame_age_ms * 1e6);
+  future_tolerance_ns = static_cast<std::int64_t>(gate_cfg.future_stamp_tolerance_ms * 1e6);
   odom = std::make_unique<control::WheelOdometry>(kin_cfg);
 
   // Trajectory: one pose per cycle for the run's length (real boards: an hour at most, then counted).
@@ -377,6 +445,52 @@ void RunLoop::Impl::init() {
   // Goals: --goal / config first, else the scenario's.
   init_goal_inputs();
   if (!out_dir.empty()) fs::create_directories(out_dir);
+  if (!cfg.state_dir.empty()) {
+    std::error_code ec;
+    fs::create_directories(cfg.state_dir, ec);
+    if (ec) throw ConfigError("run.state_dir: cannot create " + cfg.state_dir + ": " + ec.message());
+    latch_path = (fs::path(cfg.state_dir) / kLatchFile).string();
+    running_path = (fs::path(cfg.state_dir) / kRunningFile).string();
+  }
+}
+
+// At start: a persisted latch, or the marker of a run that never ended cleanly, starts latched
+// (the operator re-arms: `rearm` on the goal socket / file). Then this run's marker is written.
+void RunLoop::Impl::init_persistence() {
+  if (running_path.empty()) {
+    log_line("e-stop latch: not persisted (no run.state_dir / $STATE_DIRECTORY): a restart forgets it");
+    return;
+  }
+  const bool latched_before = ::access(latch_path.c_str(), F_OK) == 0;
+  const bool unclean = ::access(running_path.c_str(), F_OK) == 0;
+  if (latched_before || unclean) {
+    gate->latch_estop();
+    std::snprintf(text, sizeof text, "e-stop latch: STARTING LATCHED: %s (%s): send `rearm` (goal socket / file) to drive",
+                  unclean ? "the previous run did not end cleanly" : "the e-stop was latched when the previous run ended",
+                  unclean ? running_path.c_str() : latch_path.c_str());
+    log_line(text);
+    persist_latch(true);
+  } else {
+    std::snprintf(text, sizeof text, "e-stop latch: persisted in %s; the previous run ended cleanly, not latched",
+                  cfg.state_dir.c_str());
+    log_line(text);
+  }
+  if (!write_small_file(running_path.c_str(), "running\n")) {
+    throw ConfigError("run.state_dir: cannot write " + running_path + ": " + std::strerror(errno));
+  }
+}
+
+// The latch on disk follows the gate's (set on a press, cleared by a re-arm). No allocation.
+void RunLoop::Impl::persist_latch(bool latched) {
+  latch_on_disk = latched;
+  if (latch_path.empty()) return;
+  const bool ok = latched ? write_small_file(latch_path.c_str(), "latched\n")
+                          : (::unlink(latch_path.c_str()) == 0 || errno == ENOENT);
+  if (!ok && !latch_write_warned) {
+    latch_write_warned = true;
+    std::snprintf(text, sizeof text, "warning: e-stop latch: cannot update %s: %s", latch_path.c_str(), std::strerror(errno));
+    log_line(text);
+  }
 }
 
 void RunLoop::Impl::init_goal_inputs() {
@@ -446,34 +560,108 @@ void RunLoop::Impl::poll_goal_inputs(std::int64_t now_ns) {
   }
 }
 
+// One complete frame: perceived and integrated, or counted (and logged) by the step that failed.
+// Only a frame that passed every step refreshes what the gate sees (have_frame, stamp, sequence).
 void RunLoop::Impl::process_frame(std::int64_t now_ns) {
   ++frames;
+  if (frame.timestamp_ns - now_ns > future_tolerance_ns) {
+    ++pc.future_stamps;
+    perception_failed(now_ns, "stamped in the future");
+    return;
+  }
+  if (const char* what = perceive(now_ns)) {
+    perception_failed(now_ns, what);
+    return;
+  }
   have_frame = true;
   frame_stamp_ns = frame.timestamp_ns;
   frame_seq = frame.sequence;
+  ++pc.perceived;
+  if (perception_failing) {
+    perception_failing = false;
+    if (failing_logged) {
+      std::snprintf(text, sizeof text, "perception: frames perceived again at t=%.2fs after %llu failed", seconds(now_ns),
+                    static_cast<unsigned long long>(failed_in_run));
+      log_line(text);
+    }
+  }
+}
+
+void RunLoop::Impl::perception_failed(std::int64_t now_ns, const char* what) {
+  ++pc.failed;
+  if (!perception_failing) {
+    perception_failing = true;
+    failed_in_run = 0;
+    failing_logged = now_ns >= next_failure_log_ns;
+    if (failing_logged) {
+      next_failure_log_ns = now_ns + 1000000000;
+      std::snprintf(text, sizeof text,
+                    "perception: frame %llu not used (%s) at t=%.2fs: held on the last perceived frame (counts: counters line)",
+                    static_cast<unsigned long long>(frame.sequence), what, seconds(now_ns));
+      log_line(text);
+    }
+  }
+  ++failed_in_run;
+}
+
+// Returns nullptr when the frame went through, else the step that failed (counted here).
+const char* RunLoop::Impl::perceive(std::int64_t now_ns) {
   if (stereo_front) {
     if (stereo_front->process(frame, cloud) != Status::kOk) {
-      ++frames_degraded;
-      return;
+      ++pc.failed_stereo;
+      return "stereo front end failed";
     }
   } else {
     const hal::ImageView& d = frame.disparity;
-    (void)reproject_disparity(reinterpret_cast<const std::uint16_t*>(d.data), d.stride / 2,
-                              static_cast<std::uint32_t>(d.width), static_cast<std::uint32_t>(d.height),
-                              static_cast<float>(ports.camera->info().disparity_scale), ports.reproject, cloud);
+    const Status rs = reproject_disparity(reinterpret_cast<const std::uint16_t*>(d.data), d.stride / 2,
+                                          static_cast<std::uint32_t>(d.width), static_cast<std::uint32_t>(d.height),
+                                          static_cast<float>(ports.camera->info().disparity_scale), ports.reproject, cloud);
+    if (rs != Status::kOk) {
+      ++pc.failed_reprojection;
+      return "reprojection failed";
+    }
   }
-  const Status s = gpu ? gpu->process(cloud.view(), sensor_to_robot) : pipeline->process(cloud.view(), sensor_to_robot);
-  const CoreFrame& f = gpu ? gpu->frame() : pipeline->frame();
-  if (f.degraded || s == Status::kCapacityExceeded) ++frames_degraded;
-  if (s == Status::kInvalidArgument) return;
-  const float dt = last_integrate_ns > 0 ? static_cast<float>(now_ns - last_integrate_ns) * 1e-9f : 0.f;
+  Status s = Status::kOk;
+  const CoreFrame* f = nullptr;
+  if (accel != nullptr && !on_cpu_fallback) {
+    s = accel->process(cloud.view(), sensor_to_robot);
+    if (s == Status::kInvalidArgument && !accel->usable()) {
+      // The device is gone for good (a CUDA fault): the CPU pipeline, sized at init, takes this
+      // frame and every later one. The gate held nothing stale meanwhile: this frame is redone.
+      on_cpu_fallback = true;
+      ++pc.compute_fallbacks;
+      std::snprintf(text, sizeof text, "compute: the GPU pipeline failed (%s) at t=%.2fs: falling back to the CPU pipeline",
+                    accel->error(), seconds(now_ns));
+      log_line(text);
+    } else {
+      f = &accel->frame();
+    }
+  }
+  if (f == nullptr) {
+    s = pipeline->process(cloud.view(), sensor_to_robot);
+    f = &pipeline->frame();
+  }
+  if (f->degraded || s == Status::kCapacityExceeded) ++frames_degraded;
+  if (s == Status::kInvalidArgument) {
+    ++pc.failed_pipeline;
+    return "core pipeline: invalid argument";
+  }
+  const float dt = have_integrated ? static_cast<float>(now_ns - last_integrate_ns) * 1e-9f : 0.f;
+  if (grid->integrate(f->obstacle_points.view(), f->floor_points.view(), pose(), sensor_to_robot.t.x(),
+                      sensor_to_robot.t.y(), dt) != Status::kOk) {
+    ++pc.failed_integrate;
+    return "map integrate failed";
+  }
+  have_integrated = true;
   last_integrate_ns = now_ns;
-  (void)grid->integrate(f.obstacle_points.view(), f.floor_points.view(), pose(), sensor_to_robot.t.x(),
-                        sensor_to_robot.t.y(), dt);
   if (!grid->last_change().empty()) {
     map_dirty = true;
-    (void)grid->to_states(&states);
+    if (grid->to_states(&states) != Status::kOk) {
+      ++pc.failed_integrate;
+      return "map states failed";
+    }
   }
+  return nullptr;
 }
 
 void RunLoop::Impl::update_state(std::int64_t now_ns, const control::GateOutput& g) {
@@ -621,11 +809,13 @@ void RunLoop::Impl::cycle(std::int64_t now_ns) {
   gi.have_frame = have_frame;
   gi.frame_stamp_ns = frame_stamp_ns;
   gi.frame_seq = frame_seq;
-  gi.map_ok = grid->ready();
+  // The map is usable when a frame was integrated within max_frame_age (not merely constructed).
+  gi.map_ok = have_integrated && now_ns - last_integrate_ns <= max_frame_age_ns;
   gi.drive = drive_status(drive.state());
   const hal::CanBusState bs = ports.bus != nullptr ? ports.bus->state() : hal::CanBusState::kActive;
   gi.bus_ok = bs != hal::CanBusState::kBusOff && bs != hal::CanBusState::kDown;
   gi.estop_asserted = estop;
+  last_gi = gi;
 
   if (state == RunState::kRunning || state == RunState::kHold) {
     if (has_goal) {
@@ -643,6 +833,9 @@ void RunLoop::Impl::cycle(std::int64_t now_ns) {
     gi.request.omega_radps = nav_status.command.omega_radps;
     if (nav_status.goal_reached) gi.request = {};
     const control::GateOutput g = gate->update(gi);
+    last_gi = gi;
+    last_reason = g.reason;
+    if (gate->estop_latched() != latch_on_disk) persist_latch(gate->estop_latched());
     update_state(now_ns, g);
     if (state == RunState::kFault) {
       drive.stop(now_ns);
@@ -671,9 +864,11 @@ void RunLoop::Impl::print_progress(std::int64_t now_ns) {
 void RunLoop::Impl::print_counters(std::int64_t now_ns, const char* when) {
   const hal::CanCounters cc = ports.bus != nullptr ? ports.bus->counters() : hal::CanCounters{};
   const std::uint64_t allocs = hal::alloc_guard::process_allocations() - alloc_at_loop_start;
-  std::snprintf(text, sizeof text,
+  char line[512];
+  // Two calls: glibc's printf allocates a scratch buffer beyond about 20 conversions in one format.
+  const int n = std::snprintf(line, sizeof line,
                 "counters (%s) t=%.1fs state=%s cycles=%llu frames=%llu timeouts=%llu incomplete=%llu degraded=%llu "
-                "allocations=%llu can_sent=%llu can_received=%llu can_errors=%llu overruns=%llu replans=%u",
+                "allocations=%llu can_sent=%llu can_received=%llu can_errors=%llu overruns=%llu replans=%u ",
                 when, seconds(now_ns), to_string(state), static_cast<unsigned long long>(cycles),
                 static_cast<unsigned long long>(frames), static_cast<unsigned long long>(frame_timeouts),
                 static_cast<unsigned long long>(frames_incomplete), static_cast<unsigned long long>(frames_degraded),
@@ -681,7 +876,15 @@ void RunLoop::Impl::print_counters(std::int64_t now_ns, const char* when) {
                 static_cast<unsigned long long>(cc.received),
                 static_cast<unsigned long long>(cc.tx_errors + cc.rx_errors + cc.dropped + cc.error_frames),
                 static_cast<unsigned long long>(overruns), nav_status.replans);
-  log_line(text);
+  const std::size_t used = n > 0 && static_cast<std::size_t>(n) < sizeof line ? static_cast<std::size_t>(n) : 0;
+  std::snprintf(line + used, sizeof line - used,
+                "perceived=%llu failed=%llu failed_stereo=%llu failed_reprojection=%llu failed_pipeline=%llu "
+                "failed_integrate=%llu future_stamps=%llu compute_fallbacks=%llu",
+                static_cast<unsigned long long>(pc.perceived), static_cast<unsigned long long>(pc.failed),
+                static_cast<unsigned long long>(pc.failed_stereo), static_cast<unsigned long long>(pc.failed_reprojection),
+                static_cast<unsigned long long>(pc.failed_pipeline), static_cast<unsigned long long>(pc.failed_integrate),
+                static_cast<unsigned long long>(pc.future_stamps), static_cast<unsigned long long>(pc.compute_fallbacks));
+  log_line(line);
 }
 
 void RunLoop::Impl::write_outputs(std::int64_t now_ns) {
@@ -717,6 +920,14 @@ void RunLoop::Impl::write_outputs(std::int64_t now_ns) {
   r.overruns = overruns;
   r.frame_timeouts = frame_timeouts;
   r.frames_degraded = frames_degraded;
+  r.frames_perceived = pc.perceived;
+  r.frames_failed = pc.failed;
+  r.frames_failed_stereo = pc.failed_stereo;
+  r.frames_failed_reprojection = pc.failed_reprojection;
+  r.frames_failed_pipeline = pc.failed_pipeline;
+  r.frames_failed_integrate = pc.failed_integrate;
+  r.frames_future_stamp = pc.future_stamps;
+  r.compute_fallbacks = pc.compute_fallbacks;
   if (ports.bus != nullptr) {
     const hal::CanCounters cc = ports.bus->counters();
     r.can_sent = cc.sent;
@@ -754,10 +965,15 @@ void RunLoop::Impl::write_outputs(std::int64_t now_ns) {
 }
 
 void RunLoop::Impl::finish(std::int64_t now_ns) {
-  // Zero velocity, then the controllers idle.
+  // Zero velocity whatever the drive's state (a drive that is not ready may still turn at its last
+  // setpoint; the driver puts it on the bus while the bus is usable), then the controllers idle.
   const double zero[2] = {0.0, 0.0};
-  if (ports.drive->state() == hal::DriveState::kReady) ports.drive->command(zero, now_ns);
+  const hal::DriveState before = ports.drive->state();
+  ports.drive->command(zero, now_ns);
   ports.drive->stop(now_ns);
+  std::snprintf(text, sizeof text, "shutdown: zero velocity, then idle, sent to the controllers (drive was %s)",
+                hal::to_string(before));
+  log_line(text);
   if (ports.sim != nullptr) ports.sim->advance_to(now_ns + period_ns);
   ports.drive->poll(now_ns + period_ns);
 }
@@ -783,18 +999,26 @@ RunLoop::~RunLoop() {
 void RunLoop::request_stop(int signal_number) { g_stop_signal = signal_number; }
 
 RunResult RunLoop::run() {
+  begin();
+  while (step()) {
+  }
+  return end();
+}
+
+void RunLoop::begin() {
   Impl& m = *impl_;
   struct sigaction sa {};
   sa.sa_handler = on_stop_signal;
   sigemptyset(&sa.sa_mask);
-  ::sigaction(SIGINT, &sa, nullptr);
-  ::sigaction(SIGTERM, &sa, nullptr);
+  // The same controlled stop for each (a dropped ssh session is SIGHUP, Ctrl-Backslash SIGQUIT).
+  for (const int sig : kStopSignals) ::sigaction(sig, &sa, nullptr);
 
   hal::Clock& clock = *m.ports.clock;
   m.t0_ns = clock.now_ns();
   m.t0_wall_ns = m.wall.now_ns();
   m.state_since_ns = m.t0_ns;
   m.next_progress_ns = m.t0_ns;
+  m.next_failure_log_ns = m.t0_ns;
   m.next_counters_ns = m.t0_ns + static_cast<std::int64_t>(m.cfg.counters_period_s * 1e9);
   float gx = 0.f, gy = 0.f;
   const char* goal_source = nullptr;
@@ -808,96 +1032,123 @@ RunResult RunLoop::run() {
     goal_source = "the scenario";
   }
   if (goal_source != nullptr) m.set_goal(gx, gy, m.t0_ns, goal_source);
-  const double limit_s = m.cfg.time_limit_s > 0.0 ? m.cfg.time_limit_s : (m.ports.sim ? m.ports.sim->time_limit_s() : 0.0);
+  m.limit_s = m.cfg.time_limit_s > 0.0 ? m.cfg.time_limit_s : (m.ports.sim ? m.ports.sim->time_limit_s() : 0.0);
   std::snprintf(m.text, sizeof m.text, "init done: board %s, %s, map %dx%d cells of %.2f m, control %.1f Hz%s",
                 m.board.name.c_str(), m.ports.camera->info().description.c_str(), m.grid->geometry().width,
                 m.grid->geometry().height, static_cast<double>(m.grid->geometry().resolution_m), m.cfg.rate_hz,
                 m.ports.simulated_time ? ", simulated time" : "");
   m.log_line(m.text);
+  m.init_persistence();
   std::fflush(stdout);
 
   // Under systemd (Type=notify, WatchdogSec): READY once the loop runs, WATCHDOG=1 from the loop
   // itself, so a hung loop gets the service restarted. Disabled when $NOTIFY_SOCKET is not set.
-  const hal::SystemdNotifier notifier = hal::SystemdNotifier::from_environment();
-  const std::int64_t watchdog_ns =
-      std::chrono::duration_cast<std::chrono::nanoseconds>(notifier.watchdog_interval()).count();
-  std::int64_t next_watchdog_ns = m.wall.now_ns();
-  notifier.ready();
+  m.notifier = hal::SystemdNotifier::from_environment();
+  m.watchdog_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(m.notifier.watchdog_interval()).count();
+  m.next_watchdog_ns = m.wall.now_ns();
+  m.notifier.ready();
 
   // From here on nothing may allocate: count (and abort, when configured).
   m.alloc_at_loop_start = hal::alloc_guard::process_allocations();
   if (m.cfg.abort_on_allocation) hal::alloc_guard::set_abort_on_allocation(true);
-  std::int64_t now = m.t0_ns;
-  std::int64_t k = 0;
-  for (;;) {
-    if (g_stop_signal != 0) {
-      std::snprintf(m.end_reason, sizeof m.end_reason, "stopped by signal %d", static_cast<int>(g_stop_signal));
-      m.log_line(m.end_reason);
-      break;
-    }
-    m.cycle(now);
-    if (watchdog_ns > 0 && m.wall.now_ns() >= next_watchdog_ns) {
-      notifier.watchdog();
-      next_watchdog_ns = m.wall.now_ns() + watchdog_ns;
-    }
-    if (m.state == RunState::kFault && (m.ports.sim != nullptr || !m.changes.empty())) {
-      std::snprintf(m.end_reason, sizeof m.end_reason, "%s", m.changes.empty() ? "fault" : m.changes.back().reason);
-      m.exit_code = 3;
-      break;
-    }
-    if (m.ports.sim != nullptr && m.state == RunState::kHold &&
-        (m.cause == HoldCause::kGoalReached || m.cause == HoldCause::kClosestReachable)) {
-      m.reached = m.cause == HoldCause::kGoalReached;
-      std::snprintf(m.end_reason, sizeof m.end_reason, "%s", m.changes.back().reason);
-      break;
-    }
-    if (limit_s > 0.0 && m.seconds(now) >= limit_s) {
-      std::snprintf(m.end_reason, sizeof m.end_reason, "time limit %.0f s reached in state %s (%s)", limit_s,
-                    to_string(m.state), m.changes.empty() ? "" : m.changes.back().reason);
-      m.log_line(m.end_reason);
-      m.exit_code = 3;
-      break;
-    }
-    if (m.cfg.progress && now >= m.next_progress_ns) {
-      m.next_progress_ns += static_cast<std::int64_t>(m.cfg.progress_period_s * 1e9);
-      m.print_progress(now);
-    }
-    if (now >= m.next_counters_ns) {
-      m.next_counters_ns += static_cast<std::int64_t>(m.cfg.counters_period_s * 1e9);
-      m.print_counters(now, "periodic");
-    }
-    ++k;
-    const std::int64_t next = m.t0_ns + k * m.period_ns;
-    if (m.ports.simulated_time) {
-      m.ports.sim_clock->set_ns(next);
+  m.now = m.t0_ns;
+  m.k = 0;
+}
+
+bool RunLoop::step() {
+  Impl& m = *impl_;
+  if (g_stop_signal != 0) {
+    const int sig = static_cast<int>(g_stop_signal);
+    std::snprintf(m.end_reason, sizeof m.end_reason, "stopped by signal %d (%s)", sig, signal_name(sig));
+    m.log_line(m.end_reason);
+    return false;
+  }
+  m.cycle(m.now);
+  if (m.watchdog_ns > 0 && m.wall.now_ns() >= m.next_watchdog_ns) {
+    m.notifier.watchdog();
+    m.next_watchdog_ns = m.wall.now_ns() + m.watchdog_ns;
+  }
+  if (m.state == RunState::kFault && (m.ports.sim != nullptr || !m.changes.empty())) {
+    std::snprintf(m.end_reason, sizeof m.end_reason, "%s", m.changes.empty() ? "fault" : m.changes.back().reason);
+    m.exit_code = 3;
+    return false;
+  }
+  if (m.ports.sim != nullptr && m.state == RunState::kHold &&
+      (m.cause == HoldCause::kGoalReached || m.cause == HoldCause::kClosestReachable)) {
+    m.reached = m.cause == HoldCause::kGoalReached;
+    std::snprintf(m.end_reason, sizeof m.end_reason, "%s", m.changes.back().reason);
+    return false;
+  }
+  if (m.limit_s > 0.0 && m.seconds(m.now) >= m.limit_s) {
+    std::snprintf(m.end_reason, sizeof m.end_reason, "time limit %.0f s reached in state %s (%s)", m.limit_s,
+                  to_string(m.state), m.changes.empty() ? "" : m.changes.back().reason);
+    m.log_line(m.end_reason);
+    m.exit_code = 3;
+    return false;
+  }
+  if (m.cfg.progress && m.now >= m.next_progress_ns) {
+    m.next_progress_ns += static_cast<std::int64_t>(m.cfg.progress_period_s * 1e9);
+    m.print_progress(m.now);
+  }
+  if (m.now >= m.next_counters_ns) {
+    m.next_counters_ns += static_cast<std::int64_t>(m.cfg.counters_period_s * 1e9);
+    m.print_counters(m.now, "periodic");
+  }
+  ++m.k;
+  hal::Clock& clock = *m.ports.clock;
+  const std::int64_t next = m.t0_ns + m.k * m.period_ns;
+  if (m.ports.simulated_time) {
+    m.ports.sim_clock->set_ns(next);
+  } else {
+    const std::int64_t late = clock.now_ns() - next;
+    if (late > 0) {
+      ++m.overruns;
     } else {
-      const std::int64_t late = clock.now_ns() - next;
-      if (late > 0) {
-        ++m.overruns;
-      } else {
-        struct timespec ts;
-        ts.tv_sec = static_cast<time_t>(next / 1000000000);
-        ts.tv_nsec = static_cast<long>(next % 1000000000);
-        while (::clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR && g_stop_signal == 0) {
-        }
+      struct timespec ts;
+      ts.tv_sec = static_cast<time_t>(next / 1000000000);
+      ts.tv_nsec = static_cast<long>(next % 1000000000);
+      while (::clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR && g_stop_signal == 0) {
       }
     }
-    now = clock.now_ns();
   }
+  m.now = clock.now_ns();
+  return true;
+}
+
+RunResult RunLoop::end() {
+  Impl& m = *impl_;
   m.heap_after_init = hal::alloc_guard::process_allocations() - m.alloc_at_loop_start;
   hal::alloc_guard::set_abort_on_allocation(false);
-  notifier.stopping();
-  m.finish(now);
-  m.print_counters(now, "exit");
+  m.notifier.stopping();
+  m.finish(m.now);
+  m.print_counters(m.now, "exit");
   if (m.heap_after_init > 0) {
     std::printf("warning: %llu heap allocations after init\n", static_cast<unsigned long long>(m.heap_after_init));
   }
-  m.write_outputs(now);
+  m.write_outputs(m.now);
+  // A clean end (outputs written): the next start need not begin latched for this run's sake.
+  if (!m.running_path.empty()) ::unlink(m.running_path.c_str());
   RunResult res;
   res.exit_code = m.exit_code;
   res.reached = m.reached;
   res.reason = m.reached ? std::string("goal reached") : std::string(m.end_reason);
   return res;
+}
+
+RunSnapshot RunLoop::snapshot() const {
+  const Impl& m = *impl_;
+  RunSnapshot r;
+  r.state = m.state;
+  r.gate_reason = m.last_reason;
+  r.gate_inputs = m.last_gi;
+  r.cmd = {static_cast<double>(m.last_cmd.v_mps), static_cast<double>(m.last_cmd.omega_radps)};
+  r.estop_latched = m.gate->estop_latched();
+  r.on_cpu_fallback = m.on_cpu_fallback;
+  r.perception = m.pc;
+  r.perception.frames = m.frames;
+  r.cycles = m.cycles;
+  r.setpoints = m.setpoints;
+  return r;
 }
 
 }  // namespace stereonav::app

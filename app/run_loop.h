@@ -5,6 +5,7 @@
 // (docs/app.md). Nothing in cycle() allocates; the allocation guard counts what does.
 #pragma once
 
+#include <csignal>
 #include <cstddef>
 #include <cstdint>
 #include <memory>
@@ -67,6 +68,18 @@ class SimHooks {
   virtual std::vector<float> push_points_xy() const = 0;
 };
 
+// The core pipeline (filter, voxels, floor, obstacles) as the loop calls it: the GPU's behind this
+// interface (compute: cuda), or a test's. The CPU pipeline (algo's CorePipeline) is the fallback.
+class CoreCompute {
+ public:
+  virtual ~CoreCompute() = default;
+  virtual Status process(CloudView in, const RigidTransform& sensor_to_robot) = 0;
+  virtual const CoreFrame& frame() const = 0;
+  // False once the device failed for good (a CUDA fault): the loop switches to the CPU pipeline.
+  virtual bool usable() const = 0;
+  virtual const char* error() const = 0;  // why not usable; "" otherwise
+};
+
 inline stereo::StereoPipelineConfig default_stereo_config() {
   stereo::StereoPipelineConfig c;
   c.matcher.kind = stereo::MatcherKind::kFixedBm;
@@ -85,6 +98,9 @@ struct RunPorts {
   hal::DigitalInput* estop = nullptr;  // null: no e-stop line
   PoseSource* pose = nullptr;          // null: wheel odometry from the drive's feedback
   SimHooks* sim = nullptr;
+  // Tests: the core pipeline to run instead of the configured one (the CPU pipeline stays its
+  // fallback). Null: `compute:` decides.
+  CoreCompute* compute = nullptr;
   // The map's extent when the config gives none (the scenario's; real boards: 40 m square at 0).
   float map_min_x_m = -20.f, map_min_y_m = -20.f, map_max_x_m = 20.f, map_max_y_m = 20.f;
   float start_x_m = 0.f, start_y_m = 0.f, start_yaw_rad = 0.f;  // odometry origin in the map frame
@@ -100,6 +116,32 @@ struct RunPorts {
   std::string board_name, scenario_name;
 };
 
+// Frames that reached the loop and why some were not used. A frame counts as perceived (fresh for
+// the gate, map_ok) only when every step succeeded; each failure is counted by its step.
+struct PerceptionCounters {
+  std::uint64_t frames = 0;                 // grabbed complete (the summary's `frames`)
+  std::uint64_t perceived = 0;              // perceived and integrated: the gate saw them
+  std::uint64_t failed = 0;                 // the sum of the failures below
+  std::uint64_t failed_stereo = 0;          // stereo front end (rectify / match / reproject)
+  std::uint64_t failed_reprojection = 0;    // disparity -> cloud
+  std::uint64_t failed_pipeline = 0;        // core pipeline: invalid argument / device fault
+  std::uint64_t failed_integrate = 0;       // occupancy grid integrate / states
+  std::uint64_t future_stamps = 0;          // stamped beyond the gate's future tolerance: ignored
+  std::uint64_t compute_fallbacks = 0;      // the GPU pipeline died and the CPU took over
+};
+
+// What a test sees between cycles.
+struct RunSnapshot {
+  RunState state = RunState::kInit;
+  control::StopReason gate_reason = control::StopReason::kStarting;
+  control::GateInputs gate_inputs;          // the last cycle's
+  control::BodyTwist cmd;                   // the last setpoint sent
+  bool estop_latched = false;
+  bool on_cpu_fallback = false;             // the configured compute failed; the CPU runs
+  PerceptionCounters perception;
+  std::uint64_t cycles = 0, setpoints = 0;
+};
+
 struct RunResult {
   int exit_code = 0;
   bool reached = false;
@@ -112,12 +154,21 @@ class RunLoop {
   RunLoop(const BoardConfig& board, const RunConfig& config, const RunPorts& ports, const std::string& out_dir);
   ~RunLoop();
 
-  // Runs until the goal is reached (sim), the time limit, FAULT (sim), or SIGINT/SIGTERM. Then
-  // stops the robot and writes the outputs (summary.json, map, pictures).
+  // Runs until the goal is reached (sim), the time limit, FAULT (sim), or a stop signal (SIGINT,
+  // SIGTERM, SIGHUP, SIGQUIT). Then stops the robot and writes the outputs (summary.json, map,
+  // pictures). run() is begin(), step() until it returns false, end().
   RunResult run();
 
-  // Request a stop from a signal handler (async-signal-safe).
+  // The same in pieces, for tests (simulated time: each step() advances the sim clock one period).
+  void begin();
+  bool step();  // one cycle and the end checks; false when the run is over (call end())
+  RunResult end();
+  RunSnapshot snapshot() const;
+
+  // Request a stop from a signal handler (async-signal-safe); 0 withdraws a request (tests).
   static void request_stop(int signal_number);
+  // The signals that stop a run the controlled way (installed by begin()).
+  static constexpr int kStopSignals[] = {SIGHUP, SIGINT, SIGQUIT, SIGTERM};
 
  private:
   struct Impl;

@@ -69,6 +69,14 @@ void write_summary_json(const std::string& path, const RunReport& r) {
   w.value("can_sent", r.can_sent);
   w.value("can_received", r.can_received);
   w.value("can_errors", r.can_errors);
+  w.value("frames_perceived", r.frames_perceived);
+  w.value("frames_failed", r.frames_failed);
+  w.value("frames_failed_stereo", r.frames_failed_stereo);
+  w.value("frames_failed_reprojection", r.frames_failed_reprojection);
+  w.value("frames_failed_pipeline", r.frames_failed_pipeline);
+  w.value("frames_failed_integrate", r.frames_failed_integrate);
+  w.value("frames_future_stamp", r.frames_future_stamp);
+  w.value("compute_fallbacks", r.compute_fallbacks);
   w.end_object();
   if (!r.map_loaded.empty()) {
     w.value("map_loaded", r.map_loaded);

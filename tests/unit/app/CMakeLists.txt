@@ -14,3 +14,6 @@ foreach(_src IN LISTS _command_tests)
   target_compile_definitions(${_name} PRIVATE STEREONAV_BIN="${_stereonav_bin}")
   add_dependencies(${_name} stereonav)
 endforeach()
+
+# The run job in-process (RunLoop on the simulator board's parts, fakes and its simulated clock).
+add_subdirectory(run)

@@ -1,0 +1,181 @@
+// RunLoop in-process on the simulator board's parts: its FakeClock (the loop advances it one
+// control period per step), the SimCamera, the real OdriveDrive on the fake CAN network. Wrappers
+// let a test break frames (FaultyCamera), fail or kill the core pipeline (FakeCompute), press the
+// e-stop (its own FakeDigitalInput) and record what the loop asks of the drive (RecordingDrive).
+#pragma once
+
+#include <gtest/gtest.h>
+
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "run_compose_sim.h"
+#include "run_config.h"
+#include "run_loop.h"
+#include "run_scenario_file.h"
+#include "stereonav/algo/pipeline/core_pipeline.h"
+#include "stereonav/hal/fake/fake_gpio.h"
+
+namespace stereonav::app::test {
+
+// A long empty room: the robot drives to a goal 27 m away (about a minute) with nothing in the way.
+inline constexpr const char* kLongRoom =
+    "name: long-room\ntime_limit_s: 600\nworld:\n  room: [0, -2, 30, 2]\nrobot:\n  start: [1, 0, 0]\n  goal: [28, 0]\n";
+
+class FaultyCamera final : public hal::StereoCamera {
+ public:
+  explicit FaultyCamera(hal::StereoCamera& inner) : inner_(inner) {}
+  bool open(std::string* error) override { return inner_.open(error); }
+  const hal::CameraInfo& info() const override { return inner_.info(); }
+  bool start(std::string* error) override { return inner_.start(error); }
+  void stop() override { inner_.stop(); }
+  hal::CameraCounters counters() const override { return inner_.counters(); }
+  hal::FrameStatus grab(hal::StereoFrame& frame, std::int64_t timeout_ns) override {
+    if (broken_) {  // the loop's own view back, as it sized it
+      frame.disparity = saved_;
+      broken_ = false;
+    }
+    const hal::FrameStatus s = inner_.grab(frame, timeout_ns);
+    if (s != hal::FrameStatus::kOk) return s;
+    if (break_disparity) {  // a frame the reprojection must refuse (no pixels)
+      saved_ = frame.disparity;
+      broken_ = true;
+      frame.disparity.width = 0;
+    }
+    frame.timestamp_ns += stamp_shift_ns;
+    return s;
+  }
+
+  bool break_disparity = false;
+  std::int64_t stamp_shift_ns = 0;  // > 0: frames stamped in the future
+
+ private:
+  hal::StereoCamera& inner_;
+  hal::ImageView saved_;
+  bool broken_ = false;
+};
+
+// The CPU pipeline behind the CoreCompute port, as the GPU would be: it can fail a frame
+// (kInvalidArgument, still usable) or die (a device fault: kInvalidArgument and unusable for good).
+class FakeCompute final : public CoreCompute {
+ public:
+  FakeCompute() : cpu_(config()) {}
+  Status process(CloudView in, const RigidTransform& sensor_to_robot) override {
+    ++calls;
+    if (die) dead_ = true;
+    if (dead_ || fail) return Status::kInvalidArgument;
+    return cpu_.process(in, sensor_to_robot);
+  }
+  const CoreFrame& frame() const override { return cpu_.frame(); }
+  bool usable() const override { return !dead_; }
+  const char* error() const override { return dead_ ? "fake device fault" : ""; }
+
+  bool fail = false, die = false;
+  std::uint64_t calls = 0;
+
+ private:
+  static CoreConfig config() {
+    CoreConfig c;
+    c.filter.max_range_m = 12.f;
+    c.obstacle.ceiling_m = 0.8f;
+    c.filter.ceiling_m = 0.8f;
+    c.max_input_points = 320 * 240;
+    return c;
+  }
+  bool dead_ = false;
+  CorePipeline cpu_;
+};
+
+// What the loop asked of the drive, in order (capacity reserved: recording allocates nothing).
+class RecordingDrive final : public hal::WheelDrive {
+ public:
+  struct Call {
+    char what;  // 'c' command, 's' stop, 'S' start
+    double v0, v1;
+    hal::DriveState state;  // the drive's state when called
+  };
+  explicit RecordingDrive(hal::WheelDrive& inner) : inner_(inner) { calls.reserve(1 << 16); }
+  void start(std::int64_t now_ns) override {
+    note('S', 0.0, 0.0);
+    inner_.start(now_ns);
+  }
+  void poll(std::int64_t now_ns) override { inner_.poll(now_ns); }
+  void command(const double vel_turns_s[2], std::int64_t now_ns) override {
+    note('c', vel_turns_s[0], vel_turns_s[1]);
+    inner_.command(vel_turns_s, now_ns);
+  }
+  void stop(std::int64_t now_ns) override {
+    note('s', 0.0, 0.0);
+    inner_.stop(now_ns);
+  }
+  hal::DriveState state() const override { return inner_.state(); }
+  hal::WheelFeedback feedback() const override { return inner_.feedback(); }
+  const char* fault_reason() const override { return inner_.fault_reason(); }
+  hal::DriveCounters counters() const override { return inner_.counters(); }
+
+  std::vector<Call> calls;
+
+ private:
+  void note(char what, double v0, double v1) {
+    if (calls.size() < calls.capacity()) calls.push_back({what, v0, v1, inner_.state()});
+  }
+  hal::WheelDrive& inner_;
+};
+
+struct RunRig {
+  explicit RunRig(const std::string& scenario_text = kLongRoom) : scenario(parse_scenario(scenario_text, "rig.yaml")) {
+    board = load_board("sim");
+    config.progress = false;
+  }
+
+  // Composes the board, swaps in the wrappers, builds the loop and begins the run.
+  void start() {
+    sim = compose_sim_board(board, config, scenario, &ports);
+    camera = std::make_unique<FaultyCamera>(*ports.camera);
+    ports.camera = camera.get();
+    drive = std::make_unique<RecordingDrive>(*ports.drive);
+    ports.drive = drive.get();
+    ports.estop = &estop;
+    if (use_fake_compute) ports.compute = &compute;
+    loop = std::make_unique<RunLoop>(board, config, ports, out_dir);
+    loop->begin();
+  }
+
+  // One cycle; false when the run ended.
+  bool step() {
+    const bool going = loop->step();
+    snap = loop->snapshot();
+    return going;
+  }
+  // Steps until `done` holds (true) or `max_cycles` passed (false).
+  bool step_until(const std::function<bool(const RunSnapshot&)>& done, int max_cycles) {
+    for (int i = 0; i < max_cycles; ++i) {
+      if (!step()) return false;
+      if (done(snap)) return true;
+    }
+    return false;
+  }
+  bool drive_to_running() {
+    return step_until([](const RunSnapshot& s) { return s.state == RunState::kRunning && s.cmd.v_mps > 0.1; }, 300);
+  }
+
+  BoardConfig board;
+  RunConfig config;
+  sim::Scenario scenario;
+  RunPorts ports;
+  std::shared_ptr<SimBoard> sim;
+  std::unique_ptr<FaultyCamera> camera;
+  std::unique_ptr<RecordingDrive> drive;
+  hal::FakeDigitalInput estop{false};
+  FakeCompute compute;
+  bool use_fake_compute = false;
+  std::string out_dir;
+  std::unique_ptr<RunLoop> loop;
+  RunSnapshot snap;
+};
+
+}  // namespace stereonav::app::test
