@@ -206,6 +206,50 @@ TEST_F(Scenario, SigtermStopsTheRobotSavesTheMapAndExitsZero) {
   EXPECT_EQ(u64(s, "heap_allocations_after_init"), 0u);
 }
 
+// SIGHUP (a dropped ssh session), SIGINT, SIGQUIT, SIGTERM: the same controlled stop, each.
+class StopSignal : public Scenario, public ::testing::WithParamInterface<int> {};
+
+TEST_P(StopSignal, ZeroVelocityIdleOutputsWrittenExitZero) {
+  const int sig = GetParam();
+  write_file(path("long.yaml"), "run:\n  time_limit_s: 100000\n");
+  write_file(path("idle.yaml"), "name: idle\nworld:\n  room: [0, -2, 6, 2]\nrobot:\n  start: [1, 0, 0]\n");
+  const std::string out_path = path("sig.out");
+  const pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    const int out = open(out_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0600);
+    if (out < 0 || dup2(out, 1) < 0) _exit(126);
+    const std::string dir = path("sig"), cfg = path("long.yaml"), scenario = path("idle.yaml");
+    execl(STEREONAV_BIN, STEREONAV_BIN, "run", "--board", "sim", "--scenario", scenario.c_str(), "--config",
+          cfg.c_str(), "--out", dir.c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  // Wait (synchronisation, not timing) until the loop holds with the controllers up, then signal.
+  for (int k = 0; k < 6000 && read_file(out_path).find("no goal") == std::string::npos; ++k) usleep(10000);
+  ASSERT_EQ(kill(pid, sig), 0);
+  int status = 0;
+  ASSERT_EQ(waitpid(pid, &status, 0), pid);
+  const std::string log = read_file(out_path);
+  ASSERT_TRUE(WIFEXITED(status)) << "killed by signal " << (WIFSIGNALED(status) ? WTERMSIG(status) : 0) << "\n" << log;
+  EXPECT_EQ(WEXITSTATUS(status), 0) << log;
+  EXPECT_CONTAINS(log, "stopped by signal " + std::to_string(sig));
+  EXPECT_CONTAINS(log, "shutdown: zero velocity, then idle, sent to the controllers (drive was ready)");
+  EXPECT_TRUE(fs::exists(path("sig/map.yaml")));
+  const Json s = parse_json(read_file(path("sig/summary.json")));
+  EXPECT_CONTAINS(at(s, "reason").text, "signal " + std::to_string(sig));
+  EXPECT_EQ(u64(s, "heap_allocations_after_init"), 0u);
+}
+
+INSTANTIATE_TEST_SUITE_P(Each, StopSignal, ::testing::Values(SIGHUP, SIGINT, SIGQUIT, SIGTERM),
+                         [](const ::testing::TestParamInfo<int>& i) {
+                           switch (i.param) {
+                             case SIGHUP: return std::string("SIGHUP");
+                             case SIGINT: return std::string("SIGINT");
+                             case SIGQUIT: return std::string("SIGQUIT");
+                             default: return std::string("SIGTERM");
+                           }
+                         });
+
 TEST_F(Scenario, AGoalWrittenToTheGoalFileAtRunTimeIsDrivenTo) {
   // No goal at start: the robot holds ("no goal") until the watched file names one.
   const std::string goal_file = path("goal");
