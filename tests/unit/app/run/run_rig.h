@@ -35,15 +35,18 @@ class FaultyCamera final : public hal::StereoCamera {
   void stop() override { inner_.stop(); }
   hal::CameraCounters counters() const override { return inner_.counters(); }
   hal::FrameStatus grab(hal::StereoFrame& frame, std::int64_t timeout_ns) override {
-    if (broken_) {  // the loop's own view back, as it sized it
-      frame.disparity = saved_;
+    if (broken_) {  // the loop's own views back, as it sized them
+      frame.left = saved_left_;
+      frame.disparity = saved_disparity_;
       broken_ = false;
     }
     const hal::FrameStatus s = inner_.grab(frame, timeout_ns);
     if (s != hal::FrameStatus::kOk) return s;
-    if (break_disparity) {  // a frame the reprojection must refuse (no pixels)
-      saved_ = frame.disparity;
+    if (break_disparity) {  // a frame the reprojection / the stereo front end must refuse (no pixels)
+      saved_left_ = frame.left;
+      saved_disparity_ = frame.disparity;
       broken_ = true;
+      frame.left.width = 0;
       frame.disparity.width = 0;
     }
     frame.timestamp_ns += stamp_shift_ns;
@@ -55,7 +58,7 @@ class FaultyCamera final : public hal::StereoCamera {
 
  private:
   hal::StereoCamera& inner_;
-  hal::ImageView saved_;
+  hal::ImageView saved_left_, saved_disparity_;
   bool broken_ = false;
 };
 

@@ -56,6 +56,23 @@ TEST(RunPerception, FailedReprojectionIsNotAFreshFrameAndStopsTheRobot) {
   EXPECT_EQ(lines, 2u) << "one line per failure run, not per frame:\n" << log;
 }
 
+TEST(RunPerception, FailedStereoFrontEndIsNotAFreshFrame) {
+  RunRig r;
+  r.config.camera_mode = "pair";  // the sim camera sends stereo pairs: rectify, match, reproject
+  r.start();
+  ASSERT_TRUE(r.drive_to_running());
+  const PerceptionCounters before = r.snap.perception;
+  r.camera->break_disparity = true;
+  ASSERT_TRUE(r.step_until([](const RunSnapshot& s) { return s.gate_reason != StopReason::kNone; }, 50));
+  EXPECT_EQ(r.snap.gate_reason, StopReason::kFrameStale);
+  for (int i = 0; i < 10; ++i) ASSERT_TRUE(r.step());
+  EXPECT_EQ(r.snap.state, RunState::kHold);
+  EXPECT_EQ(r.snap.cmd.v_mps, 0.0);
+  const PerceptionCounters& p = r.snap.perception;
+  EXPECT_EQ(p.failed_stereo, p.frames - before.frames);
+  EXPECT_EQ(p.perceived, before.perceived);
+}
+
 TEST(RunPerception, CorePipelineInvalidArgumentIsNotAFreshFrame) {
   RunRig r;
   r.use_fake_compute = true;
