@@ -788,7 +788,8 @@ void RunLoop::Impl::cycle(std::int64_t now_ns) {
       drive.start(now_ns);
       enter(RunState::kWaitControllers, now_ns, "first camera frame processed; starting the controllers");
     } else if (static_cast<double>(now_ns - state_since_ns) * 1e-9 > cfg.wait_camera_s) {
-      std::snprintf(text, sizeof text, "no camera frame within %.1f s", cfg.wait_camera_s);
+      std::snprintf(text, sizeof text, "no camera frame within %.1f s (%llu received, %llu not perceived)",
+                    cfg.wait_camera_s, static_cast<unsigned long long>(frames), static_cast<unsigned long long>(pc.failed));
       enter(RunState::kFault, now_ns, text);
     }
   }

@@ -88,6 +88,25 @@ TEST(RunPerception, CorePipelineInvalidArgumentIsNotAFreshFrame) {
   EXPECT_EQ(r.snap.perception.compute_fallbacks, 0u);
 }
 
+TEST(RunPerception, PerceptionFailingFromTheStartNeverStartsTheControllers) {
+  RunRig r;
+  r.use_fake_compute = true;
+  r.compute.fail = true;
+  r.start();
+  // Frames arrive but none is perceived: WAIT_CAMERA runs out (5 s) into FAULT, nothing started.
+  while (r.step()) {
+    ASSERT_LT(r.snap.cycles, 100u) << "still in " << to_string(r.snap.state);
+  }
+  EXPECT_EQ(r.snap.state, RunState::kFault);
+  EXPECT_GT(r.snap.perception.failed_pipeline, 40u);
+  EXPECT_EQ(r.snap.perception.perceived, 0u);
+  for (const RecordingDrive::Call& c : r.drive->calls) EXPECT_NE(c.what, 'S') << "controllers started";
+  const RunResult res = r.loop->end();
+  EXPECT_EQ(res.exit_code, 3);
+  EXPECT_NE(res.reason.find("no camera frame within 5.0 s"), std::string::npos) << res.reason;
+  EXPECT_NE(res.reason.find("not perceived"), std::string::npos) << res.reason;
+}
+
 TEST(RunPerception, MapOkMeansIntegratedWithinMaxFrameAge) {
   RunRig r;
   r.start();
