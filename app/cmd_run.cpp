@@ -3,6 +3,7 @@
 // anything is driven; docs/app.md and docs/config.md describe it.
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -30,7 +31,8 @@ constexpr const char* kHelp =
     "  --clear-errors     clear the motor controllers' errors at start (ODrive Clear_Errors, CiA 402 fault\n"
     "                     reset): an operator's decision after looking at the cause; without it a controller\n"
     "                     that reports an error at start is a FAULT (logged when used)\n"
-    "Exit status: 0 the run ended normally (goal reached, closest reachable point reached, or SIGINT/SIGTERM);\n"
+    "Exit status: 0 the run ended normally (goal reached, closest reachable point reached, or SIGINT/SIGTERM/\n"
+    "SIGHUP/SIGQUIT: zero velocity, controllers idle, outputs written);\n"
     "1 bad config / board / scenario or a start failure (nothing driven); 2 usage error; 3 the run ended\n"
     "without reaching (time limit, FAULT).\n";
 
@@ -68,6 +70,10 @@ int cmd_run(int argc, char** argv) {
       config.has_goal = true;
       config.goal_x_m = x;
       config.goal_y_m = y;
+    }
+    // systemd's StateDirectory= (the unit's) when the config names no state directory.
+    if (config.state_dir.empty()) {
+      if (const char* sd = std::getenv("STATE_DIRECTORY")) config.state_dir = sd;
     }
     const std::string out_dir = args.str_or("out", "");
     const bool is_sim = board.camera_uri == "sim:";

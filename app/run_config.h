@@ -73,6 +73,9 @@ struct RunConfig {
   double progress_period_s = 1.0;
   double counters_period_s = 10.0;
   bool progress = true;
+  // Where the e-stop latch and the unclean-exit marker persist across restarts ("" = not persisted;
+  // `stereonav run` then takes $STATE_DIRECTORY, set by systemd's StateDirectory=).
+  std::string state_dir;
   std::string source = "(defaults)";
   // Command line only (`stereonav run --clear-errors`), never from a file: Clear_Errors / fault
   // reset of the controllers at start is an operator's decision.
