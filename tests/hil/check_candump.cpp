@@ -5,6 +5,8 @@
 //
 //   hil-check-candump LOG --nodes 0,1 [--rate-hz R] [--vmax TURNS_S] [--accel TURNS_S2]
 //                     [--slack-ms 25] [--max-step-ms 100] [--min-setpoints N] [--silence-ms T] [--window-id HEX]
+//                     [--garbage-may-fault] [--estop A,R[,M]] [--camera-stop L,E] [--stale-ms 200]
+//                     [--ends-stopped] [--watchdog-stop W [--watchdog-endpoint 200]]
 //   --rate-hz    Set_Input_Vel per node at this rate: median interval within 10 %, and at least
 //                80 % of the intervals within +-50 % of the period
 //   --vmax       every setpoint finite and |vel| <= vmax (torque feed-forward finite)
