@@ -469,6 +469,9 @@ void RunLoop::Impl::init_persistence() {
                   unclean ? "the previous run did not end cleanly" : "the e-stop was latched when the previous run ended",
                   unclean ? running_path.c_str() : latch_path.c_str());
     log_line(text);
+    if (cfg.goal_socket.empty() && cfg.goal_file.empty() && ports.sim == nullptr) {
+      log_line("warning: e-stop latch: no goal.socket or goal.file configured: `rearm` cannot arrive; configure one");
+    }
     persist_latch(true);
   } else {
     std::snprintf(text, sizeof text, "e-stop latch: persisted in %s; the previous run ended cleanly, not latched",
