@@ -850,6 +850,11 @@ void RunLoop::Impl::cycle(std::int64_t now_ns) {
     drive.command(axis, now_ns);
     ++setpoints;
     last_cmd = {static_cast<float>(g.cmd.v_mps), static_cast<float>(g.cmd.omega_radps)};
+  } else if (state == RunState::kWaitControllers) {
+    // Zero while the controllers come up: it feeds the watchdog the driver armed, which only
+    // setpoints feed, so a slow start cannot let it expire before the first real setpoint.
+    const double zero[2] = {0.0, 0.0};
+    drive.command(zero, now_ns);
   } else if (state == RunState::kFault) {
     drive.stop(now_ns);
   }
