@@ -11,7 +11,7 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
-#include <sstream>
+#include <algorithm>
 #include <system_error>
 #include <utility>
 
@@ -19,14 +19,33 @@ namespace stereonav::io::yaml {
 
 namespace {
 
-// Config files are small; a bigger file is a mistake (a map image passed as its YAML).
-constexpr std::uintmax_t kMaxFileBytes = 16u << 20;
-
 struct Line {
   int number = 0;    // 1-based
-  int indent = 0;    // leading spaces
-  std::string text;  // after the indent, comment removed, right-trimmed; never empty
+  int indent = 0;    // leading spaces, plus the width of the "- " entries already consumed
+  std::string body;  // after the indent, comment removed, right-trimmed; never empty
+  std::size_t start = 0;  // the unparsed rest begins here ("- - x" moves it on, copying nothing)
+  std::string_view text() const { return std::string_view(body).substr(start); }
 };
+
+std::string too_large(const std::string& source, std::uintmax_t bytes) {
+  return source + ": " + std::to_string(bytes) + " bytes is too large for a YAML file (limit " +
+         std::to_string(kMaxInputBytes) + ")";
+}
+
+// `path` + `suffix`, cut to its last kMaxPathChars characters behind "..." when longer.
+std::string child_path(const std::string& path, std::string_view sep, std::string_view suffix) {
+  std::string p;
+  p.reserve(std::min(path.size() + sep.size() + suffix.size(), kMaxPathChars + 3));
+  if (path.size() + sep.size() + suffix.size() <= kMaxPathChars) {
+    p.append(path).append(sep).append(suffix);
+    return p;
+  }
+  std::string whole = path;
+  whole.append(sep).append(suffix);
+  p = "...";
+  p.append(whole, whole.size() - kMaxPathChars, kMaxPathChars);
+  return p;
+}
 
 bool is_blank(char c) { return c == ' ' || c == '\t'; }
 
@@ -109,7 +128,7 @@ class Parser {
       const Line& l = lines_[pos_];
       fail(l.number, l.indent > 0 ? "bad indentation (" + std::to_string(l.indent) + " spaces, expected " +
                                         std::to_string(lines_[0].indent) + ")"
-                                  : "unexpected " + shown(l.text) + " after the document's top-level node");
+                                  : "unexpected " + shown(l.text()) + " after the document's top-level node");
     }
     return root;
   }
@@ -145,9 +164,27 @@ class Parser {
   Node plain_scalar(std::string_view t, int number, const std::string& key, const std::string& path) const;
   void check_indicator(std::string_view t, int number) const;
 
+  // Entered once per sequence or mapping being parsed; refuses nesting beyond kMaxDepth before
+  // recursing further, so the stack use is bounded whatever the input.
+  class Level {
+   public:
+    Level(Parser& p, int number) : p_(p) {
+      if (++p_.depth_ > kMaxDepth) {
+        p_.fail(number, "nesting deeper than " + std::to_string(kMaxDepth) + " levels of sequences and mappings");
+      }
+    }
+    ~Level() { --p_.depth_; }
+    Level(const Level&) = delete;
+    Level& operator=(const Level&) = delete;
+
+   private:
+    Parser& p_;
+  };
+
   std::shared_ptr<const std::string> src_;
   std::vector<Line> lines_;
   std::size_t pos_ = 0;
+  int depth_ = 0;
 };
 
 std::string Parser::strip_comment(std::string_view t, int number) const {
@@ -183,7 +220,7 @@ void Parser::split_lines(std::string_view text) {
 
     std::size_t indent = 0;
     while (indent < raw.size() && raw[indent] == ' ') ++indent;
-    const std::string body = strip_comment(raw.substr(indent), number);
+    std::string body = strip_comment(raw.substr(indent), number);
     if (body.empty() || body.find_first_not_of(" \t") == std::string::npos) continue;
     if (body[0] == '\t') fail(number, "tab in indentation (YAML indents with spaces only)");
     if (indent > static_cast<std::size_t>(INT_MAX / 2)) fail(number, "line indented too far");
@@ -202,7 +239,7 @@ void Parser::split_lines(std::string_view text) {
       fail(number, "tab after '-' (use a space)");
     }
     started = true;
-    lines_.push_back(Line{number, static_cast<int>(indent), body});
+    lines_.push_back(Line{number, static_cast<int>(indent), std::move(body), 0});
   }
 }
 
@@ -321,7 +358,13 @@ Node Parser::plain_scalar(std::string_view t, int number, const std::string& key
 }
 
 Node Parser::parse_inline(std::string_view t, int number, const std::string& key, const std::string& path) const {
-  if (t[0] == '[') return parse_flow_sequence(t, number, key, path);
+  if (t[0] == '[') {
+    // A flow sequence is one more level (its items are scalars: nested flows are refused).
+    if (depth_ + 1 > kMaxDepth) {
+      fail(number, "nesting deeper than " + std::to_string(kMaxDepth) + " levels of sequences and mappings");
+    }
+    return parse_flow_sequence(t, number, key, path);
+  }
   if (t[0] == '\'' || t[0] == '"') {
     std::size_t end = 0;
     Node n = make(Node::Kind::kScalar, number, key, path);
@@ -350,7 +393,7 @@ Node Parser::parse_flow_sequence(std::string_view t, int number, const std::stri
     for (;;) {
       skip();
       if (i >= t.size()) fail(number, "flow sequence not closed on this line (multi-line '[ ... ]' is not supported)");
-      const std::string item_path = path + "[" + std::to_string(seq.children_.size()) + "]";
+      const std::string item_path = child_path(path, "", "[" + std::to_string(seq.children_.size()) + "]");
       const char c = t[i];
       if (c == ',' || c == ']') fail(number, "empty entry in flow sequence");
       if (c == '[') fail(number, "nested flow sequences are not supported");
@@ -396,30 +439,32 @@ Node Parser::parse_flow_sequence(std::string_view t, int number, const std::stri
 
 Node Parser::parse_node(const std::string& key, const std::string& path) {
   const Line& l = lines_[pos_];
-  if (is_seq_entry(l.text)) return parse_sequence(l.indent, key, path);
-  if (key_colon(l.text, l.number) != std::string_view::npos) return parse_mapping(l.indent, key, path);
-  Node n = parse_inline(l.text, l.number, key, path);
+  if (is_seq_entry(l.text())) return parse_sequence(l.indent, key, path);
+  if (key_colon(l.text(), l.number) != std::string_view::npos) return parse_mapping(l.indent, key, path);
+  Node n = parse_inline(l.text(), l.number, key, path);
   ++pos_;
   return n;
 }
 
 Node Parser::parse_mapping(int indent, const std::string& key, const std::string& path) {
+  const Level level(*this, lines_[pos_].number);
   Node map = make(Node::Kind::kMapping, lines_[pos_].number, key, path);
   while (pos_ < lines_.size() && lines_[pos_].indent == indent) {
     const Line& l = lines_[pos_];
     const int number = l.number;
-    if (is_seq_entry(l.text)) fail(number, "sequence entry where a mapping key was expected");
-    const std::size_t colon = key_colon(l.text, number);
-    if (colon == std::string_view::npos) fail(number, "expected 'key: value', found " + shown(l.text));
-    const std::string k = parse_key(std::string_view(l.text).substr(0, colon), number);
+    const std::string_view text = l.text();
+    if (is_seq_entry(text)) fail(number, "sequence entry where a mapping key was expected");
+    const std::size_t colon = key_colon(text, number);
+    if (colon == std::string_view::npos) fail(number, "expected 'key: value', found " + shown(text));
+    const std::string k = parse_key(text.substr(0, colon), number);
     for (const Node& c : map.children_) {
       if (c.key_ == k) fail(number, "duplicate key " + shown(k) + " (first on line " + std::to_string(c.line_) + ")");
     }
-    const std::string child_path = path.empty() ? k : path + "." + k;
-    std::string_view rest = std::string_view(l.text).substr(colon + 1);
+    const std::string value_path = child_path(path, path.empty() ? "" : ".", k);
+    std::string_view rest = text.substr(colon + 1);
     while (!rest.empty() && is_blank(rest.front())) rest.remove_prefix(1);
     if (!rest.empty()) {
-      map.children_.push_back(parse_inline(rest, number, k, child_path));
+      map.children_.push_back(parse_inline(rest, number, k, value_path));
       ++pos_;
       if (pos_ < lines_.size() && lines_[pos_].indent > indent) {
         fail(lines_[pos_].number, "unexpected indentation: " + shown(k) + " already has a value on line " +
@@ -429,11 +474,11 @@ Node Parser::parse_mapping(int indent, const std::string& key, const std::string
     }
     ++pos_;
     if (pos_ < lines_.size() && lines_[pos_].indent > indent) {
-      map.children_.push_back(parse_node(k, child_path));
-    } else if (pos_ < lines_.size() && lines_[pos_].indent == indent && is_seq_entry(lines_[pos_].text)) {
-      map.children_.push_back(parse_sequence(indent, k, child_path));  // "key:\n- item": same indent
+      map.children_.push_back(parse_node(k, value_path));
+    } else if (pos_ < lines_.size() && lines_[pos_].indent == indent && is_seq_entry(lines_[pos_].text())) {
+      map.children_.push_back(parse_sequence(indent, k, value_path));  // "key:\n- item": same indent
     } else {
-      map.children_.push_back(make(Node::Kind::kNull, number, k, child_path));
+      map.children_.push_back(make(Node::Kind::kNull, number, k, value_path));
     }
   }
   if (pos_ < lines_.size() && lines_[pos_].indent > indent) {
@@ -444,14 +489,16 @@ Node Parser::parse_mapping(int indent, const std::string& key, const std::string
 }
 
 Node Parser::parse_sequence(int indent, const std::string& key, const std::string& path) {
+  const Level level(*this, lines_[pos_].number);
   Node seq = make(Node::Kind::kSequence, lines_[pos_].number, key, path);
-  while (pos_ < lines_.size() && lines_[pos_].indent == indent && is_seq_entry(lines_[pos_].text)) {
+  while (pos_ < lines_.size() && lines_[pos_].indent == indent && is_seq_entry(lines_[pos_].text())) {
     Line& l = lines_[pos_];
     const int number = l.number;
-    const std::string item_path = path + "[" + std::to_string(seq.children_.size()) + "]";
+    const std::string item_path = child_path(path, "", "[" + std::to_string(seq.children_.size()) + "]");
+    const std::string_view text = l.text();
     std::size_t off = 1;
-    while (off < l.text.size() && l.text[off] == ' ') ++off;
-    if (off == l.text.size()) {
+    while (off < text.size() && text[off] == ' ') ++off;
+    if (off == text.size()) {
       ++pos_;
       if (pos_ < lines_.size() && lines_[pos_].indent > indent) {
         seq.children_.push_back(parse_node("", item_path));
@@ -460,12 +507,12 @@ Node Parser::parse_sequence(int indent, const std::string& key, const std::strin
       }
       continue;
     }
-    const std::string rest = l.text.substr(off);
+    const std::string_view rest = text.substr(off);
     if (is_seq_entry(rest) || key_colon(rest, number) != std::string_view::npos) {
       // "- key: v" / "- - x": the item is a block node whose first line starts at the item's column;
       // its further lines sit at that column.
       l.indent += static_cast<int>(off);
-      l.text = rest;
+      l.start += off;
       seq.children_.push_back(parse_node("", item_path));
       continue;
     }
@@ -599,7 +646,10 @@ std::vector<double> Node::as_doubles() const {
 
 // ---- entry points -------------------------------------------------------------------------------
 
-Node parse(std::string_view text, const std::string& source) { return Parser(text, source).run(); }
+Node parse(std::string_view text, const std::string& source) {
+  if (text.size() > kMaxInputBytes) throw YamlError(too_large(source, text.size()));
+  return Parser(text, source).run();
+}
 
 Node read_file(const std::string& path) {
   std::error_code ec;
@@ -607,14 +657,15 @@ Node read_file(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw YamlError(path + ": cannot open: " + std::strerror(errno));
   const std::uintmax_t size = std::filesystem::file_size(path, ec);
-  if (!ec && size > kMaxFileBytes) {
-    throw YamlError(path + ": " + std::to_string(size) + " bytes is too large for a YAML file (limit " +
-                    std::to_string(kMaxFileBytes) + ")");
-  }
-  std::ostringstream ss;
-  ss << in.rdbuf();
+  if (!ec && size > kMaxInputBytes) throw YamlError(too_large(path, size));
+  // Read at most one byte over the limit: a FIFO or device with no size cannot feed us forever.
+  std::string text(kMaxInputBytes + 1, '\0');
+  in.read(text.data(), static_cast<std::streamsize>(text.size()));
   if (in.bad()) throw YamlError(path + ": read error");
-  return parse(ss.str(), path);
+  text.resize(static_cast<std::size_t>(in.gcount()));
+  if (text.size() > kMaxInputBytes) throw YamlError(path + ": more than " + std::to_string(kMaxInputBytes) +
+                                                    " bytes is too large for a YAML file");
+  return parse(text, path);
 }
 
 }  // namespace stereonav::io::yaml

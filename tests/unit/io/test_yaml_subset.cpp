@@ -11,6 +11,8 @@
 #include <string>
 #include <vector>
 
+#include <sys/resource.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 namespace {
@@ -399,6 +401,141 @@ TEST(YamlErrors, RandomMutationsOnlyEverThrowYamlError) {
     } catch (const YamlError&) {
     }
   }
+}
+
+// ---- limits: nesting depth and input size -------------------------------------------------------
+
+// The documented limits (docs/formats-map.md): collections nested at most 64 deep, 1 MiB of text.
+constexpr int kDepthLimit = stereonav::io::yaml::kMaxDepth;
+constexpr std::size_t kSizeLimit = stereonav::io::yaml::kMaxInputBytes;
+static_assert(kDepthLimit == 64 && kSizeLimit == std::size_t{1} << 20, "the messages below name these values");
+
+// `levels` block sequences nested on one line ("- - - x"), the form that crashed the old parser.
+std::string nested_sequences(int levels, const std::string& leaf = "x") {
+  std::string s;
+  s.reserve(static_cast<std::size_t>(levels) * 2 + leaf.size() + 1);
+  for (int i = 0; i < levels; ++i) s += "- ";
+  return s + leaf + "\n";
+}
+
+// `levels` block mappings nested by indentation ("a:\n  a:\n    a: 1").
+std::string nested_mappings(int levels) {
+  std::string s;
+  for (int i = 0; i < levels; ++i) s += std::string(static_cast<std::size_t>(2 * i), ' ') + (i + 1 < levels ? "a:\n" : "a: 1\n");
+  return s;
+}
+
+// What parsing `text` does in a child process, so that a crash fails this test only.
+struct ChildParse {
+  bool exited = false;      // false: killed by a signal (the crash this guards against)
+  std::string outcome;      // "ok" or the YamlError message
+  long peak_growth_kib = -1;  // growth of the child's peak resident size while parsing
+};
+
+ChildParse parse_in_child(const std::string& text) {
+  int fds[2];
+  if (::pipe(fds) != 0) return {};
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    ::close(fds[0]);
+    rusage before{}, after{};
+    ::getrusage(RUSAGE_SELF, &before);
+    std::string outcome = "ok";
+    try {
+      (void)doc(text);
+    } catch (const YamlError& e) {
+      outcome = e.what();
+    }
+    ::getrusage(RUSAGE_SELF, &after);
+    const std::string msg = std::to_string(after.ru_maxrss - before.ru_maxrss) + "\n" + outcome;
+    const ssize_t n = ::write(fds[1], msg.data(), msg.size());
+    ::_exit(n == static_cast<ssize_t>(msg.size()) ? 0 : 1);
+  }
+  ::close(fds[1]);
+  std::string got;
+  char buf[4096];
+  for (ssize_t n; (n = ::read(fds[0], buf, sizeof buf)) > 0;) got.append(buf, static_cast<std::size_t>(n));
+  ::close(fds[0]);
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  ChildParse r;
+  r.exited = WIFEXITED(status) && WEXITSTATUS(status) == 0;
+  const std::size_t nl = got.find('\n');
+  if (r.exited && nl != std::string::npos) {
+    r.peak_growth_kib = std::stol(got.substr(0, nl));
+    r.outcome = got.substr(nl + 1);
+  }
+  return r;
+}
+
+TEST(YamlLimits, ThirtyThousandNestedSequencesOnOneLineAreRefusedNotACrash) {
+  const ChildParse r = parse_in_child(nested_sequences(30000));
+  ASSERT_TRUE(r.exited) << "the parser crashed on a 30000-deep line";
+  EXPECT_NE(r.outcome.find("test.yaml:1: nesting deeper than 64"), std::string::npos) << r.outcome;
+  // Refused at the limit, before the rest of the line is parsed: no memory to speak of.
+  EXPECT_LT(r.peak_growth_kib, 8 * 1024);
+}
+
+TEST(YamlLimits, NestingAtTheLimitParsesAndOneMoreLevelIsRefused) {
+  const Node seq = doc(nested_sequences(kDepthLimit));
+  const Node* n = &seq;
+  for (int i = 0; i < kDepthLimit; ++i) {
+    ASSERT_TRUE(n->is_sequence()) << "level " << i;
+    ASSERT_EQ(n->size(), 1u);
+    n = &(*n)[0];
+  }
+  EXPECT_EQ(n->as_string(), "x");
+  EXPECT_YAML_ERROR(nested_sequences(kDepthLimit + 1), "test.yaml:1: nesting deeper than 64");
+
+  const Node map = doc(nested_mappings(kDepthLimit));
+  n = &map;
+  for (int i = 0; i + 1 < kDepthLimit; ++i) n = &n->at("a");
+  EXPECT_EQ(n->at("a").as_int(), 1);
+  EXPECT_YAML_ERROR(nested_mappings(kDepthLimit + 1), "test.yaml:65: nesting deeper than 64");
+  // Mixed: a mapping in each sequence item.
+  std::string mixed;
+  for (int i = 0; i <= kDepthLimit / 2; ++i) mixed += std::string(static_cast<std::size_t>(4 * i), ' ') + "- k:\n";
+  EXPECT_YAML_ERROR(mixed, "nesting deeper than 64");
+}
+
+TEST(YamlLimits, DeepInputAtTheLimitCopiesNoTextPerLevel) {
+  // 64 levels on one line ending in a 512 KiB scalar: the old parser copied the rest of the line at
+  // every level (32 MiB here; 485 MB for 10000 levels). One line, one value: a few MiB at most.
+  const std::string leaf(std::size_t{512} << 10, 'v');
+  const ChildParse r = parse_in_child(nested_sequences(kDepthLimit, leaf));
+  ASSERT_TRUE(r.exited);
+  EXPECT_EQ(r.outcome, "ok");
+  EXPECT_GT(r.peak_growth_kib, 0);  // the scalar itself is kept: the measure sees it
+  EXPECT_LT(r.peak_growth_kib, 8 * 1024) << "peak growth " << r.peak_growth_kib << " KiB";
+}
+
+TEST(YamlLimits, InputOverTheSizeLimitIsRefused) {
+  std::string big = "a: 1\n";
+  while (big.size() <= kSizeLimit) big += "# padding padding padding padding padding padding padding\n";
+  EXPECT_YAML_ERROR(big, "test.yaml: " + std::to_string(big.size()) + " bytes is too large");
+  std::string at_limit = "a: 1\n";
+  while (at_limit.size() + 1 < kSizeLimit) at_limit += '#';
+  at_limit += '\n';
+  ASSERT_EQ(at_limit.size(), kSizeLimit);
+  EXPECT_EQ(doc(at_limit).at("a").as_int(), 1);
+
+  const std::string path = (fs::path(::testing::TempDir()) / ("yaml_big_" + std::to_string(::getpid()) + ".yaml")).string();
+  {
+    std::FILE* f = std::fopen(path.c_str(), "wb");
+    ASSERT_NE(f, nullptr);
+    std::fwrite(big.data(), 1, big.size(), f);
+    std::fclose(f);
+  }
+  try {
+    read_file(path);
+    ADD_FAILURE() << "expected YamlError";
+  } catch (const YamlError& e) {
+    EXPECT_NE(std::string(e.what()).find(path + ": " + std::to_string(big.size()) + " bytes is too large"),
+              std::string::npos)
+        << e.what();
+  }
+  std::error_code ec;
+  fs::remove(path, ec);
 }
 
 }  // namespace

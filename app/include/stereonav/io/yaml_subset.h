@@ -12,6 +12,18 @@
 
 namespace stereonav::io::yaml {
 
+// Limits that keep a hostile or mistaken file from exhausting the stack or the heap (a config file
+// is a few KiB; one line of "- - - ..." used to recurse once per level). Over either: YamlError.
+// Sequences and mappings (block or flow) nested deeper than this are refused, with the line.
+inline constexpr int kMaxDepth = 64;
+// Documents longer than this are refused before parsing (parse() and read_file() alike). A node
+// costs ~230 bytes however short its text, so this also bounds the tree (60 MB measured for 1 MiB
+// of "- 1" lines, the worst case).
+inline constexpr std::size_t kMaxInputBytes = std::size_t{1} << 20;
+// Paths longer than this are kept as "..." and their last kMaxPathChars characters: a path is for
+// messages only, and copying a long key's path into every node below it would grow quadratically.
+inline constexpr std::size_t kMaxPathChars = 256;
+
 // Every message starts "<source>:<line>: " (source: the file name, or the name given to parse()).
 class YamlError : public std::runtime_error {
  public:
