@@ -4,12 +4,14 @@
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core.hpp>
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "stereonav/stereo/calibration.h"
@@ -20,6 +22,104 @@ namespace {
 // Baselines above this are almost surely millimetres written where metres were expected (a 60 mm
 // rig saved in mm reads as 60 m). Real stereo rigs on a robot are centimetres to a metre or two.
 constexpr double kMaxPlausibleBaselineM = 5.0;
+
+// Checked before OpenCV's FileStorage sees a file: it recurses once per nesting level (50 000
+// levels overflow the stack) and reads any size. A calibration file is ~2 KiB and 3 levels deep
+// (the top map, an opencv-matrix map, its data sequence).
+constexpr std::uintmax_t kMaxCalibrationBytes = std::uintmax_t{1} << 20;
+constexpr int kMaxCalibrationDepth = 16;
+
+// Line of the first place where an XML file nests elements deeper than kMaxCalibrationDepth, or 0.
+int xml_too_deep_line(std::string_view t) {
+  int depth = 0, line = 1;
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    if (t[i] == '\n') ++line;
+    if (t[i] != '<' || i + 1 >= t.size()) continue;
+    const char next = t[i + 1];
+    std::size_t end = t.find(next == '!' && t.compare(i, 4, "<!--") == 0 ? "-->" : ">", i);
+    if (end == std::string_view::npos) end = t.size() - 1;
+    if (next == '/') {
+      --depth;
+    } else if (next != '?' && next != '!' && t[end - 1] != '/') {
+      if (++depth > kMaxCalibrationDepth) return line;
+    }
+    for (std::size_t k = i; k < end; ++k) line += t[k] == '\n' ? 1 : 0;
+    i = end;
+  }
+  return 0;
+}
+
+// The same for YAML or JSON, an upper bound of the depth at each line: open block levels (by
+// indentation), the "- " entries that open further sequences on one line, and flow brackets.
+int yaml_too_deep_line(std::string_view t) {
+  std::vector<std::size_t> indents;  // open block levels
+  int flow = 0, line = 0;
+  for (std::size_t pos = 0; pos <= t.size();) {
+    std::size_t nl = t.find('\n', pos);
+    if (nl == std::string_view::npos) nl = t.size();
+    const std::string_view raw = t.substr(pos, nl - pos);
+    pos = nl + 1;
+    ++line;
+    std::size_t i = raw.find_first_not_of(' ');
+    if (i == std::string_view::npos || raw[i] == '#' || raw[i] == '%') continue;
+    int depth = 0;
+    if (flow == 0) {
+      while (!indents.empty() && indents.back() >= i) indents.pop_back();
+      if (indents.size() >= static_cast<std::size_t>(kMaxCalibrationDepth)) return line;
+      indents.push_back(i);
+      int dashes = 0;
+      while (i < raw.size() && raw[i] == '-' && (i + 1 == raw.size() || raw[i + 1] == ' ')) {
+        ++dashes;
+        i = raw.find_first_not_of(' ', i + 1);
+        if (i == std::string_view::npos) i = raw.size();
+      }
+      depth = static_cast<int>(indents.size()) + dashes;  // one more than it can be for "- x"
+      if (depth > kMaxCalibrationDepth) return line;
+    } else {
+      depth = static_cast<int>(indents.size());
+    }
+    for (; i < raw.size(); ++i) {
+      const char c = raw[i];
+      if (c == '"' || c == '\'') {
+        for (++i; i < raw.size() && raw[i] != c; ++i) i += (c == '"' && raw[i] == '\\') ? 1 : 0;
+      } else if (c == '#' && (i == 0 || raw[i - 1] == ' ')) {
+        break;
+      } else if (c == '[' || c == '{') {
+        ++flow;
+      } else if ((c == ']' || c == '}') && flow > 0) {
+        --flow;
+      }
+      if (depth + flow > kMaxCalibrationDepth) return line;
+    }
+  }
+  return 0;
+}
+
+// Refuses a file too large or too deeply nested for FileStorage, naming the file and the line.
+void check_before_opencv(const std::string& path) {
+  std::error_code ec;
+  const std::uintmax_t size = std::filesystem::file_size(path, ec);
+  if (!ec && size > kMaxCalibrationBytes) {
+    throw CalibrationError(path + ": " + std::to_string(size) + " bytes is too large for a calibration file (limit " +
+                           std::to_string(kMaxCalibrationBytes) + ")");
+  }
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw CalibrationError(path + ": cannot open calibration file (" + std::strerror(errno) + ")");
+  std::string text(static_cast<std::size_t>(kMaxCalibrationBytes) + 1, '\0');
+  in.read(text.data(), static_cast<std::streamsize>(text.size()));
+  text.resize(static_cast<std::size_t>(in.gcount()));
+  if (text.size() > kMaxCalibrationBytes) {
+    throw CalibrationError(path + ": more than " + std::to_string(kMaxCalibrationBytes) +
+                           " bytes is too large for a calibration file");
+  }
+  const std::size_t first = text.find_first_not_of(" \t\r\n");
+  const bool xml = first != std::string::npos && text[first] == '<';
+  const int line = xml ? xml_too_deep_line(text) : yaml_too_deep_line(text);
+  if (line > 0) {
+    throw CalibrationError(path + ": nesting deeper than " + std::to_string(kMaxCalibrationDepth) + " levels (line " +
+                           std::to_string(line) + "); a calibration file has 3");
+  }
+}
 
 [[noreturn]] void fail(const std::string& source, const std::string& key, const std::string& why) {
   throw CalibrationError(source + ": " + key + ": " + why);
@@ -34,6 +134,7 @@ class CalibFile {
     if (!std::filesystem::is_regular_file(path, ec)) {
       throw CalibrationError(path + ": cannot open calibration file (no such file)");
     }
+    check_before_opencv(path);
     try {
       if (!fs_.open(path, cv::FileStorage::READ | cv::FileStorage::FORMAT_AUTO)) {
         throw CalibrationError(path + ": cannot open calibration file");
@@ -86,6 +187,14 @@ class CalibFile {
     } else if (n.isMap()) {
       if (n["rows"].empty() || n["cols"].empty() || n["data"].empty()) {
         fail(path_, key, "is not an opencv-matrix (needs rows, cols, dt, data)");
+      }
+      // OpenCV converts the data to dt on reading, saturating: fx 1000 as 'u' (8-bit) reads 255.
+      if (n["dt"].isString()) {
+        const std::string dt = n["dt"].string();
+        if (dt == "u" || dt == "c" || dt == "w" || dt == "s" || dt == "i") {
+          fail(path_, key, "matrix type dt '" + dt + "' is an integer type; calibration matrices must be 'd' or 'f'");
+        }
+        if (dt != "d" && dt != "f") fail(path_, key, "matrix type dt '" + dt + "' is not supported; use 'd' or 'f'");
       }
       try {
         n >> m;

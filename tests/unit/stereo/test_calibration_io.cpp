@@ -11,6 +11,7 @@
 #include <fstream>
 #include <string>
 
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include "stereonav/stereo/calibration.h"
@@ -355,6 +356,87 @@ TEST_F(CalibrationIo, StereoCalibPairErrorsNameFileAndKey) {
   // Millimetres where metres are expected (baseline above 5 m) are refused.
   const std::string mm = write("mm.yml", "%YAML:1.0\n---\n" + matrix("R", 3, 3, kI) + matrix("T", 3, 1, "-60, 0, 0"));
   EXPECT_CONTAINS(error_of_pair(in, mm, 1280, 720), "mm.yml: T: baseline 60");
+}
+
+// ---- limits checked before OpenCV sees the file, and integer matrix types --------------------
+
+// load_calibration(path) in a child process: "ok", the CalibrationError message, or "crashed"
+// (OpenCV's FileStorage recurses per nesting level and overflows the stack on a deep file).
+std::string load_in_child(const std::string& path) {
+  int fds[2];
+  if (::pipe(fds) != 0) return "pipe failed";
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    ::close(fds[0]);
+    std::string outcome = "ok";
+    try {
+      (void)load_calibration(path);
+    } catch (const CalibrationError& e) {
+      outcome = e.what();
+    } catch (const std::exception& e) {
+      outcome = std::string("other exception: ") + e.what();
+    }
+    const ssize_t n = ::write(fds[1], outcome.data(), outcome.size());
+    ::_exit(n == static_cast<ssize_t>(outcome.size()) ? 0 : 1);
+  }
+  ::close(fds[1]);
+  std::string got;
+  char buf[4096];
+  for (ssize_t n; (n = ::read(fds[0], buf, sizeof buf)) > 0;) got.append(buf, static_cast<std::size_t>(n));
+  ::close(fds[0]);
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  return WIFEXITED(status) && WEXITSTATUS(status) == 0 ? got : "crashed";
+}
+
+TEST_F(CalibrationIo, DeeplyNestedFilesAreRefusedBeforeOpenCvReadsThem) {
+  const int kLevels = 50000;
+  std::string flow = "%YAML:1.0\n---\nimage_width: 1280\nK1: ", block = flow, xml = "<?xml version=\"1.0\"?>\n<opencv_storage>\n";
+  for (int i = 0; i < kLevels; ++i) flow += '[';
+  for (int i = 0; i < kLevels; ++i) flow += ']';
+  flow += "\n";
+  block += "\n";
+  for (int i = 0; i < kLevels; ++i) block += "- ";
+  block += "1\n";
+  for (int i = 0; i < kLevels; ++i) xml += "<a>";
+  for (int i = 0; i < kLevels; ++i) xml += "</a>";
+  xml += "\n</opencv_storage>\n";
+  for (const auto& [name, text] : {std::pair<std::string, std::string>{"flow.yml", flow}, {"block.yml", block},
+                                   {"xml.xml", xml}}) {
+    const std::string p = write(name, text);
+    const std::string outcome = load_in_child(p);
+    EXPECT_CONTAINS(outcome, p + ": nesting deeper than 16 levels (line ");
+  }
+  // A file at a modest depth is not refused for it: 16 levels of flow sequences reach OpenCV,
+  // which then finds K1 is no matrix.
+  Fields f;
+  f.k1 = "K1: " + std::string(15, '[') + "1" + std::string(15, ']') + "\n";
+  EXPECT_CONTAINS(error_of(f.text()), "K1: ");
+  EXPECT_EQ(error_of(f.text()).find("nesting"), std::string::npos);
+}
+
+TEST_F(CalibrationIo, OversizedFilesAreRefusedBeforeOpenCvReadsThem) {
+  Fields f;
+  std::string text = f.text();
+  while (text.size() <= (std::size_t{1} << 20)) text += "# padding padding padding padding padding padding\n";
+  const std::string p = write("big.yml", text);
+  EXPECT_CONTAINS(load_in_child(p), p + ": " + std::to_string(text.size()) +
+                                        " bytes is too large for a calibration file (limit 1048576)");
+}
+
+TEST_F(CalibrationIo, IntegerMatrixTypesAreRefused) {
+  // An 8-bit matrix saturates fx = 1000 to 255 when OpenCV reads it; no integer type is a
+  // calibration OpenCV wrote, so every one is refused with its key rather than converted.
+  for (const char* dt : {"u", "c", "w", "s", "i"}) {
+    Fields f;
+    f.k1 = "K1: !!opencv-matrix\n   rows: 3\n   cols: 3\n   dt: " + std::string(dt) +
+           "\n   data: [ 1000, 0, 640, 0, 1000, 360, 0, 0, 1 ]\n";
+    EXPECT_CONTAINS(error_of(f.text()), std::string("K1: matrix type dt '") + dt +
+                                            "' is an integer type; calibration matrices must be 'd' or 'f'");
+  }
+  Fields f;
+  f.k1 = "K1: !!opencv-matrix\n   rows: 3\n   cols: 3\n   dt: f\n   data: [ 1000, 0, 640, 0, 1000, 360, 0, 0, 1 ]\n";
+  EXPECT_EQ(load_calibration(write("float.yml", f.text())).K1[0], 1000.0);
 }
 
 }  // namespace
