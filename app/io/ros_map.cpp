@@ -80,12 +80,23 @@ RosMapMeta parse_meta(const yaml::Node& root, const std::string& yaml_path) {
   if (!(m.resolution_m > 0.0) || !finite_float(m.resolution_m) || !(static_cast<float>(m.resolution_m) > 0.0f)) {
     res.fail("must be a positive finite number of metres per cell, found " + res.text());
   }
+  if (m.resolution_m < kRosMapMinResolutionM || m.resolution_m > kRosMapMaxResolutionM) {
+    res.fail("must be within [" + shortest(kRosMapMinResolutionM) + ", " + shortest(kRosMapMaxResolutionM) +
+             "] m per cell, found " + res.text());
+  }
 
   const yaml::Node& origin = root.at("origin");
   const std::vector<double> o = origin.as_doubles();
   if (o.size() != 3) origin.fail("must be [x, y, yaw] (3 numbers), found " + std::to_string(o.size()));
   for (std::size_t i = 0; i < 3; ++i) {
     if (!finite_float(o[i])) origin[i].fail("must be a finite number, found " + origin[i].text());
+  }
+  for (std::size_t i = 0; i < 2; ++i) {
+    if (std::fabs(o[i]) > kRosMapMaxOriginM) {
+      char bound[32];
+      std::snprintf(bound, sizeof(bound), "%g", kRosMapMaxOriginM);
+      origin[i].fail(std::string("must be within [-") + bound + ", " + bound + "] m, found " + origin[i].text());
+    }
   }
   m.origin_x_m = o[0];
   m.origin_y_m = o[1];

@@ -633,6 +633,37 @@ TEST(RosMapErrors, OriginMustBeThreeFiniteNumbers) {
   }
 }
 
+TEST(RosMapErrors, ResolutionOutsideItsBoundsIsRefused) {
+  // 1e-30 m per cell (or 1e30) loaded and planned nonsense: every cell a point, or the map a galaxy.
+  TempDir dir;
+  write_file(dir.file("m.pgm"), p5(1, 1, {0}));
+  for (const char* r : {"1e-30", "0.000999", "100.001", "1e30"}) {
+    write_file(dir.file("m.yaml"), map_yaml("m.pgm", std::string("resolution: ") + r + "\n"));
+    EXPECT_LOAD_ERROR(dir.file("m.yaml"), std::string("'resolution': must be within [0.001, 100] m per cell, found ") + r);
+  }
+  for (const char* r : {"0.001", "100"}) {
+    write_file(dir.file("m.yaml"), map_yaml("m.pgm", std::string("resolution: ") + r + "\n"));
+    EXPECT_NO_THROW(stereonav::io::read_ros_map_yaml(dir.file("m.yaml"))) << r;
+  }
+}
+
+TEST(RosMapErrors, OriginOutsideItsBoundsIsRefused) {
+  TempDir dir;
+  write_file(dir.file("m.pgm"), p5(1, 1, {0}));
+  const std::pair<const char*, const char*> cases[] = {
+      {"[1e30, 0, 0]", "'origin[0]': must be within [-1e+06, 1e+06] m, found 1e30"},
+      {"[0, -1000000.5, 0]", "'origin[1]': must be within [-1e+06, 1e+06] m, found -1000000.5"},
+  };
+  for (const auto& c : cases) {
+    write_file(dir.file("m.yaml"), map_yaml("m.pgm", std::string("origin: ") + c.first + "\n"));
+    EXPECT_LOAD_ERROR(dir.file("m.yaml"), c.second);
+  }
+  write_file(dir.file("m.yaml"), map_yaml("m.pgm", "origin: [-1000000, 1000000, 0]\n"));
+  const auto meta = stereonav::io::read_ros_map_yaml(dir.file("m.yaml"));
+  EXPECT_EQ(meta.origin_x_m, -1e6);
+  EXPECT_EQ(meta.origin_y_m, 1e6);
+}
+
 TEST(RosMapErrors, ThresholdsMustBeInUnitRangeAndOrdered) {
   TempDir dir;
   write_file(dir.file("m.pgm"), p5(1, 1, {0}));

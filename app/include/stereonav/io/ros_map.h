@@ -16,6 +16,12 @@ class RosMapError : public std::runtime_error {
 
 // Largest map side accepted (cells), on load and on save: matches the image readers' limits.
 inline constexpr int kRosMapMaxSide = 20000;
+// Bounds of the YAML's `resolution` (m per cell) and of |origin x|, |origin y| (m): outside them a
+// map is a mistake (1e-30 or 1e30 loaded and planned nonsense), refused with the key and value.
+// A millimetre grid to 100 m cells; a million metres is farther than any robot site's frame.
+inline constexpr double kRosMapMinResolutionM = 1e-3;
+inline constexpr double kRosMapMaxResolutionM = 100.0;
+inline constexpr double kRosMapMaxOriginM = 1e6;
 
 // A map YAML's contents, validated.
 struct RosMapMeta {
