@@ -1,8 +1,9 @@
 // `stereonav process`: the core pipeline on a PCD file, with per-stage timings measured inside
-// the process and the heap allocations counted after the first frame.
+// the process and the heap allocations counted after the first frame (not measured with one).
 #include <algorithm>
 #include <array>
 #include <cstdio>
+#include <limits>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -24,14 +25,22 @@ constexpr const char* kHelp =
     "         [--camera-pitch DEG] [--camera-roll DEG] [--camera-yaw DEG] [--ceiling M]\n"
     "         [--floor-tolerance M] [--voxel M] [--max-voxels N] [--max-floor-tilt DEG]\n"
     "         [--distance-threshold M] [--min-obstacle-height M] [--min-range M] [--max-range M]\n"
-    "         [--seed N] [--unfused] [--repeat N] [--abort-on-allocation] [--json]\n"
+    "         [--seed N] [--min-floor-fraction F] [--max-floor-offset M] [--unfused] [--repeat N]\n"
+    "         [--abort-on-allocation] [--allow-degraded] [--json]\n"
     "  --frame optical (default): points in the camera optical frame (x right, y down, z forward),\n"
     "      converted to the robot frame with the camera extrinsics; without --camera-height no\n"
     "      passthrough is applied.\n"
     "  --frame robot: points already in the robot frame (x forward, y left, z up, floor at z = 0).\n"
     "  The floor is printed as n.p + d = 0 in the input file's own frame, n pointing up.\n"
     "  --abort-on-allocation: abort the process on any heap allocation in frames after the first\n"
-    "      (the firmware policy; heap_allocations counts them otherwise).\n";
+    "      (the firmware policy; heap_allocations counts them otherwise; null with --repeat 1).\n"
+    "  --max-floor-offset M: a floor farther than M from z = 0 in the robot frame is rejected\n"
+    "      (default 0.15 with --camera-height or --frame robot; unchecked otherwise).\n"
+    "  Exit 4 when the frame is degraded (capacity_exceeded), unless --allow-degraded.\n";
+
+// Exit code of a run whose last frame was degraded (docs/cli.md): the output is printed, but a
+// script must not take a partial result for a good one.
+constexpr int kExitDegraded = 4;
 
 // The option that sets each validated config field, and the rule it broke, for error messages.
 std::string explain(const ConfigError& e) {
@@ -49,6 +58,8 @@ std::string explain(const ConfigError& e) {
       {"voxel", "max_voxels", "--max-voxels must be in [1, 67108864]"},
       {"ransac", "distance_threshold_m", "--distance-threshold must be in (0, 10) m"},
       {"ransac", "max_tilt_rad", "--max-floor-tilt must be in [0, 90) degrees"},
+      {"ransac", "min_inlier_fraction", "--min-floor-fraction must be in [0, 1)"},
+      {"ransac", "max_floor_offset_m", "--max-floor-offset must be above 0 m"},
       {"obstacle", "min_obstacle_height_m", "--min-obstacle-height must be in [0, 10) m"},
       {"obstacle", "ceiling_m", "--ceiling must exceed --min-obstacle-height"}};
   for (const Rule& r : kRules) {
@@ -65,7 +76,8 @@ int cmd_process(int argc, char** argv) {
       {"camera-roll", true}, {"camera-yaw", true}, {"ceiling", true}, {"floor-tolerance", true},
       {"voxel", true}, {"max-voxels", true}, {"max-floor-tilt", true}, {"distance-threshold", true},
       {"min-obstacle-height", true}, {"min-range", true}, {"max-range", true}, {"seed", true},
-      {"unfused", false}, {"repeat", true}, {"abort-on-allocation", false}, {"json", false}};
+      {"min-floor-fraction", true}, {"max-floor-offset", true}, {"unfused", false}, {"repeat", true},
+      {"abort-on-allocation", false}, {"allow-degraded", false}, {"json", false}};
   const CliArgs args(argc, argv, 2, specs);
   if (args.has("help")) {
     std::fputs(kHelp, stdout);
@@ -103,12 +115,24 @@ int cmd_process(int argc, char** argv) {
       deg_to_rad(static_cast<float>(args.number_or("max-floor-tilt", rad_to_deg(cfg.ransac.max_tilt_rad), 0.0, 89.9)));
   cfg.ransac.distance_threshold_m =
       static_cast<float>(args.number_or("distance-threshold", cfg.ransac.distance_threshold_m, 0.0, 10.0));
+  // The floor's height is checked against the extrinsics only where they give it (the robot frame
+  // puts the floor at z = 0); without --camera-height the optical cloud's floor is at an unknown z.
+  const bool height_known = !optical || height.has_value();
+  if (!height_known && args.has("max-floor-offset")) {
+    throw UsageError("--max-floor-offset needs --camera-height (or --frame robot): without it the floor height is unknown");
+  }
+  cfg.ransac.max_floor_offset_m =
+      height_known ? static_cast<float>(args.number_or("max-floor-offset", cfg.ransac.max_floor_offset_m, 0.0, 1000.0))
+                   : std::numeric_limits<float>::infinity();
+  cfg.ransac.min_inlier_fraction =
+      static_cast<float>(args.number_or("min-floor-fraction", cfg.ransac.min_inlier_fraction, 0.0, 1.0));
   cfg.ransac.seed = static_cast<std::uint64_t>(
       args.integer_or("seed", static_cast<std::int64_t>(cfg.ransac.seed), 0, std::int64_t{1} << 53));
   cfg.obstacle.min_obstacle_height_m =
       static_cast<float>(args.number_or("min-obstacle-height", cfg.obstacle.min_obstacle_height_m, 0.0, 10.0));
   const auto repeat = static_cast<std::size_t>(args.integer_or("repeat", 1, 1, 1000000));
   const bool json = args.has("json");
+  const bool allow_degraded = args.has("allow-degraded");
 
   PointCloud cloud;
   const io::PcdInfo info = io::read_pcd(*path, cloud);
@@ -152,6 +176,17 @@ int cmd_process(int argc, char** argv) {
   }
 
   const CoreFrame& f = pipeline.frame();
+  // Allocations are counted in frames 2..N only: with one frame nothing was measured.
+  const bool allocations_measured = repeat > 1;
+  const int exit_code = (f.degraded || status == Status::kCapacityExceeded) && !allow_degraded ? kExitDegraded : 0;
+  auto report_degraded = [&] {
+    if (exit_code == kExitDegraded) {
+      std::fprintf(stderr,
+                   "stereonav process: degraded frame (%s): the voxel table overflowed or points fell outside its key "
+                   "range, results are partial; exit %d (--allow-degraded accepts it)\n",
+                   to_string(status), kExitDegraded);
+    }
+  };
   const Plane floor_in_file = transform_plane(f.floor.plane, to_robot.inverse());
   auto ms = [&](Stage s) { return median_ms(stage_ns[static_cast<std::size_t>(s)]); };
 
@@ -167,11 +202,14 @@ int cmd_process(int argc, char** argv) {
       std::printf("floor: none found\n");
     }
     std::printf("obstacle voxels: %u, floor voxels: %u\n", f.split.obstacle_points, f.split.floor_points);
+    const std::string allocations = allocations_measured ? std::to_string(allocations_after_first)
+                                                         : std::string("not measured (--repeat 1)");
     std::printf("median ms over %zu: filter %.3f, voxel %.3f, ransac %.3f, total %.3f; heap allocations after the "
-                "first frame: %llu\n",
+                "first frame: %s\n",
                 repeat, ms(Stage::kFilter), ms(Stage::kVoxel), ms(Stage::kRansac), median_ms(total_ns),
-                static_cast<unsigned long long>(allocations_after_first));
-    return 0;
+                allocations.c_str());
+    report_degraded();
+    return exit_code;
   }
 
   JsonWriter w;
@@ -195,6 +233,8 @@ int cmd_process(int argc, char** argv) {
   }
   w.value("inliers", static_cast<std::uint64_t>(f.floor.inliers));
   w.value("hypotheses", static_cast<std::uint64_t>(f.floor.hypotheses));
+  w.value("candidate_inliers", static_cast<std::uint64_t>(f.floor.candidate_inliers));
+  w.value("rejected", to_string(f.floor.rejected));
   w.end_object();
   w.value("obstacle_points", static_cast<std::uint64_t>(f.split.obstacle_points));
   w.value("floor_points", static_cast<std::uint64_t>(f.split.floor_points));
@@ -205,7 +245,11 @@ int cmd_process(int argc, char** argv) {
   w.value("split", ms(Stage::kSplit));
   w.value("total", median_ms(total_ns));
   w.end_object();
-  w.value("heap_allocations", allocations_after_first);
+  if (allocations_measured) {
+    w.value("heap_allocations", allocations_after_first);
+  } else {
+    w.null("heap_allocations");
+  }
   w.value("degraded", f.degraded);
   w.value("voxel_overflow_points", f.voxel.overflow_points + f.voxel.out_of_range_points);
   w.value("fused", cfg.fuse_filter_voxel);
@@ -214,7 +258,8 @@ int cmd_process(int argc, char** argv) {
   w.value("status", std::string(to_string(status)));
   w.end_object();
   std::printf("%s\n", w.str().c_str());
-  return 0;
+  report_degraded();
+  return exit_code;
 }
 
 }  // namespace stereonav::app

@@ -48,6 +48,8 @@ const char* validate(const RansacConfig& c) {
   if (c.preview_points < 16) return "preview_points";
   if (c.finalists == 0 || c.finalists > 16) return "finalists";
   if (c.refine_iterations == 0 || c.refine_iterations > 100) return "refine_iterations";
+  if (!(c.min_inlier_fraction >= 0.0f && c.min_inlier_fraction < 1.0f)) return "min_inlier_fraction";
+  if (!(c.max_floor_offset_m > 0.0f)) return "max_floor_offset_m";  // NaN fails too; infinity: unchecked
   return nullptr;
 }
 
@@ -57,6 +59,12 @@ RansacPlane::RansacPlane(std::size_t max_points, const RansacConfig& c)
   py_.reserve_at_init(c.preview_points);
   pz_.reserve_at_init(c.preview_points);
   mask_.reserve_at_init(max_points);
+}
+
+bool RansacPlane::plausible_height(const Plane& p) const {
+  if (std::isinf(config_.max_floor_offset_m)) return true;
+  const float c = p.n.dot(config_.up);  // >= cos(max tilt) > 0 for an oriented candidate
+  return std::fabs(p.d) <= config_.max_floor_offset_m * c;  // |-d / c| <= offset
 }
 
 std::uint32_t RansacPlane::count_inliers(CloudView pts, const Plane& p) const {
@@ -138,7 +146,10 @@ Status RansacPlane::fit(CloudView pts, FloorFit& out) {
   if (pts.size > mask_.capacity()) return Status::kCapacityExceeded;
   mask_.resize(pts.size);
   std::fill(mask_.begin(), mask_.end(), std::uint8_t{0});
-  if (pts.size < config_.min_inliers || pts.size < 3) return Status::kNoFloor;
+  if (pts.size < config_.min_inliers || pts.size < 3) {
+    out.rejected = FloorRejection::kNoPlane;
+    return Status::kNoFloor;
+  }
   rng_.reseed(config_.seed);  // each frame is reproducible on its own
   const auto n = static_cast<std::uint32_t>(pts.size);
 
@@ -161,6 +172,7 @@ Status RansacPlane::fit(CloudView pts, FloorFit& out) {
   std::uint64_t needed = config_.max_iterations;
   const std::uint64_t max_samples = std::uint64_t{config_.max_iterations} * 8;
 
+  std::uint32_t off_height = 0;  // samples that gave a plane within the tilt limit but off the height band
   while (out.hypotheses < needed && out.samples < max_samples) {
     ++out.samples;
     // Every other sample is local (NAPSAC-style): the second and third points are drawn near the
@@ -182,6 +194,12 @@ Status RansacPlane::fit(CloudView pts, FloorFit& out) {
     // Degenerate samples (repeated or collinear points) give no plane.
     if (!plane_math::from_points(p0, p1, p2, h.n.data(), h.d)) continue;
     if (!orient_and_check(h, config_.up, cos_max_tilt_)) continue;
+    // A plane far from the expected floor height (a table top) is not scored: it would crowd the
+    // floor out of the finalists. The refined plane is checked again below.
+    if (!plausible_height(h)) {
+      ++off_height;
+      continue;
+    }
     ++out.hypotheses;
     const std::uint32_t score =
         count_within(px_.data(), py_.data(), pz_.data(), np, h, config_.distance_threshold_m);
@@ -204,7 +222,10 @@ Status RansacPlane::fit(CloudView pts, FloorFit& out) {
       }
     }
   }
-  if (nbest == 0) return Status::kNoFloor;
+  if (nbest == 0) {
+    out.rejected = off_height > 0 ? FloorRejection::kHeight : FloorRejection::kNoPlane;
+    return Status::kNoFloor;
+  }
 
   // Finalists scored on every point, best first. A finalist whose inliers, fitted by least squares,
   // form a plane steeper than the limit is a slope or wall seen in a slice: it is dropped, not kept
@@ -213,7 +234,7 @@ Status RansacPlane::fit(CloudView pts, FloorFit& out) {
   for (std::uint32_t i = 0; i < nbest; ++i) counts[i] = count_inliers(pts, best[i].plane);
   std::uint32_t best_count = 0;
   Plane plane;
-  bool have_plane = false;
+  bool have_plane = false, height_rejected = false;
   for (std::uint32_t round = 0; round < nbest && !have_plane; ++round) {
     std::uint32_t pick = 0;
     for (std::uint32_t i = 1; i < nbest; ++i) {
@@ -224,13 +245,20 @@ Status RansacPlane::fit(CloudView pts, FloorFit& out) {
     best_count = counts[pick];
     counts[pick] = 0;
     have_plane = refine(pts, plane);
+    if (have_plane && !plausible_height(plane)) {
+      have_plane = false;  // the least-squares plane left the height band: not this one
+      height_rejected = true;
+    }
     if (have_plane) best_count = count_inliers(pts, plane);
   }
-  if (!have_plane) return Status::kNoFloor;
+  if (!have_plane) {
+    out.rejected = height_rejected ? FloorRejection::kHeight : FloorRejection::kNoPlane;
+    return Status::kNoFloor;
+  }
   // Further rounds re-select the inliers, kept only while they do not lose any.
   for (std::uint32_t it = 1; it < config_.refine_iterations; ++it) {
     Plane refined = plane;
-    if (!refine(pts, refined)) break;
+    if (!refine(pts, refined) || !plausible_height(refined)) break;
     const std::uint32_t c = count_inliers(pts, refined);
     if (c < best_count) break;
     const bool converged = (refined.n - plane.n).norm() < 1e-6f && std::fabs(refined.d - plane.d) < 1e-6f;
@@ -238,7 +266,16 @@ Status RansacPlane::fit(CloudView pts, FloorFit& out) {
     best_count = c;
     if (converged) break;
   }
-  if (best_count < config_.min_inliers) return Status::kNoFloor;
+  // Counts are checked last, on the refined plane; the count is reported even when too few.
+  out.candidate_inliers = best_count;
+  if (best_count < config_.min_inliers) {
+    out.rejected = FloorRejection::kMinInliers;
+    return Status::kNoFloor;
+  }
+  if (static_cast<double>(best_count) < static_cast<double>(config_.min_inlier_fraction) * static_cast<double>(n)) {
+    out.rejected = FloorRejection::kInlierFraction;
+    return Status::kNoFloor;
+  }
   select_inliers(pts, plane);
   out.found = true;
   out.plane = plane;

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 
 #include "cloud_builders.h"
 #include "stereonav/algo/segment/ransac_plane.h"
@@ -153,7 +154,93 @@ TEST(RansacPlane, FittingAllocatesNothing) {
   EXPECT_EQ(guard.allocations(), 0u);
 }
 
+TEST(RansacPlane, PureNoiseIsNoFloor) {
+  // 20k points uniform in a room-sized box: the best plane holds ~2 % of them. Not a floor.
+  test::TestRng rng(9);
+  std::vector<Eigen::Vector3f> pts;
+  for (int i = 0; i < 20000; ++i) {
+    pts.emplace_back(rng.uniform(0, 6), rng.uniform(-3, 3), rng.uniform(-0.3f, 2.0f));
+  }
+  const PointCloud c = test::cloud_of(pts);
+  RansacPlane r(c.size(), RansacConfig{});
+  FloorFit fit;
+  EXPECT_EQ(r.fit(c.view(), fit), Status::kNoFloor);
+  EXPECT_FALSE(fit.found);
+  EXPECT_EQ(fit.rejected, FloorRejection::kInlierFraction);
+  EXPECT_EQ(fit.inliers, 0u);
+  EXPECT_GT(fit.candidate_inliers, 0u);  // the best plane's count is still reported, for the record
+  EXPECT_LT(fit.candidate_inliers, c.size() / 20);
+  std::uint32_t masked = 0;
+  for (std::size_t i = 0; i < c.size(); ++i) masked += r.inlier_mask()[i];
+  EXPECT_EQ(masked, 0u) << "no floor: no point may be marked as floor";
+}
+
+TEST(RansacPlane, FloorJustAboveTheMinimumFractionIsFoundJustBelowIsNot) {
+  for (const std::size_t floor_points : {600u, 400u}) {  // of 10000: 6 % and 4 %, limit 5 %
+    test::TestRng rng(10);
+    std::vector<Eigen::Vector3f> pts;
+    test::add_plane(pts, rng, floor_points, 0, 4, -2, 2, 0.0f, 0, 0, 0.003f);
+    test::add_wall(pts, rng, 10000 - floor_points, 3.0f, -2, 2, 0.1f, 2.5f);
+    const PointCloud c = test::cloud_of(pts);
+    RansacPlane r(c.size(), RansacConfig{});
+    FloorFit fit;
+    const Status st = r.fit(c.view(), fit);
+    if (floor_points == 600u) {
+      EXPECT_EQ(st, Status::kOk);
+      EXPECT_EQ(fit.rejected, FloorRejection::kNone);
+    } else {
+      EXPECT_EQ(st, Status::kNoFloor);
+      EXPECT_EQ(fit.rejected, FloorRejection::kInlierFraction);
+    }
+  }
+}
+
+TEST(RansacPlane, FloorAtAnImplausibleHeightIsNoFloor) {
+  // The cloud is in the robot frame: the extrinsics put the floor at z = 0. A plane 0.5 m off is
+  // a table top, or wrong extrinsics; either way it is not the floor to drive on.
+  test::TestRng rng(11);
+  std::vector<Eigen::Vector3f> pts;
+  test::add_plane(pts, rng, 4000, 0, 4, -2, 2, 0.5f, 0, 0, 0.003f);
+  const PointCloud c = test::cloud_of(pts);
+  RansacPlane r(c.size(), RansacConfig{});
+  FloorFit fit;
+  EXPECT_EQ(r.fit(c.view(), fit), Status::kNoFloor);
+  EXPECT_FALSE(fit.found);
+  EXPECT_EQ(fit.rejected, FloorRejection::kHeight);
+  // With the height unknown (no extrinsics), the same plane is a floor.
+  RansacConfig unknown;
+  unknown.max_floor_offset_m = std::numeric_limits<float>::infinity();
+  RansacPlane u(c.size(), unknown);
+  ASSERT_EQ(u.fit(c.view(), fit), Status::kOk);
+  EXPECT_NEAR(fit.plane.d, -0.5f, 0.005f);
+}
+
+TEST(RansacPlane, LargerTableAboveTheFloorIsNotTakenForIt) {
+  test::TestRng rng(12);
+  std::vector<Eigen::Vector3f> pts;
+  test::add_plane(pts, rng, 5000, 1, 3, -1, 1, 0.7f, 0, 0, 0.003f);  // table top, most of the view
+  test::add_plane(pts, rng, 2000, 0, 5, -2, 2, 0.0f, 0, 0, 0.005f);  // the floor around it
+  const PointCloud c = test::cloud_of(pts);
+  RansacPlane r(c.size(), RansacConfig{});
+  FloorFit fit;
+  ASSERT_EQ(r.fit(c.view(), fit), Status::kOk);
+  EXPECT_NEAR(fit.plane.d, 0.0f, 0.01f);
+  EXPECT_NEAR(static_cast<float>(fit.inliers), 2000.0f, 60.0f);
+}
+
 TEST(RansacPlane, RejectsUnusableConfig) {
+  {
+    RansacConfig c;
+    c.min_inlier_fraction = -0.1f;
+    EXPECT_STREQ(validate(c), "min_inlier_fraction");
+    c.min_inlier_fraction = 1.0f;
+    EXPECT_STREQ(validate(c), "min_inlier_fraction");
+    c = RansacConfig{};
+    c.max_floor_offset_m = 0.0f;
+    EXPECT_STREQ(validate(c), "max_floor_offset_m");
+    c.max_floor_offset_m = std::numeric_limits<float>::quiet_NaN();
+    EXPECT_STREQ(validate(c), "max_floor_offset_m");
+  }
   RansacConfig c;
   c.distance_threshold_m = 0;
   EXPECT_STREQ(validate(c), "distance_threshold_m");

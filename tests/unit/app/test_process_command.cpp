@@ -91,7 +91,10 @@ TEST_F(ProcessCommand, JsonOutputHasTheContractFieldsAndFindsTheTrueFloor) {
     ASSERT_NO_THROW(num(j, field));
     EXPECT_TRUE(std::isfinite(num(j, field)));
   }
-  for (const char* stage : {"filter", "voxel", "ransac", "total"}) EXPECT_GE(num(j, std::string("timings_ms.") + stage), 0.0);
+  // Fused mode (the default) times the filter as part of the voxel stage: filter is exactly 0, the
+  // stages that do work take time.
+  EXPECT_EQ(num(j, "timings_ms.filter"), 0.0);
+  for (const char* stage : {"voxel", "ransac", "total"}) EXPECT_GT(num(j, std::string("timings_ms.") + stage), 0.0) << stage;
   ASSERT_NO_THROW(vec3(j, "floor.normal"));
   ASSERT_TRUE(boolean(j, "floor.found"));
 
@@ -130,10 +133,47 @@ TEST_F(ProcessCommand, WithoutCameraHeightNoPassthroughDropsPoints) {
 
 TEST_F(ProcessCommand, MaxVoxelsBelowTheSceneMarksTheFrameDegraded) {
   const Json j = stereonav_json({"process", "--pcd", synth_pcd_, "--camera-height", "0.8", "--camera-pitch", "12",
-                                 "--max-voxels", "10", "--json"});
+                                 "--max-voxels", "10", "--allow-degraded", "--json"});
   EXPECT_TRUE(boolean(j, "degraded"));
   EXPECT_EQ(u64(j, "voxels"), 10u);
   EXPECT_GT(u64(j, "voxel_overflow_points"), 0u);
+}
+
+TEST_F(ProcessCommand, DegradedFrameExitsFourUnlessAllowed) {
+  // A partial result must not pass for a good one in a script: exit 4 (docs/cli.md), with the
+  // output still printed so the caller can see why.
+  for (const bool json : {true, false}) {
+    std::vector<std::string> args = {"process", "--pcd", synth_pcd_, "--camera-height", "0.8", "--camera-pitch", "12",
+                                     "--max-voxels", "10"};
+    if (json) args.push_back("--json");
+    const RunResult r = stereonav(args);
+    EXPECT_EQ(r.exit_code, 4) << r;
+    EXPECT_CONTAINS(r.err, "degraded frame (capacity_exceeded)");
+    if (json) {
+      const Json j = parse_json(r.out);
+      EXPECT_TRUE(boolean(j, "degraded"));
+      EXPECT_EQ(at(j, "status").text, "capacity_exceeded");
+    } else {
+      EXPECT_CONTAINS(r.out, "DEGRADED");
+    }
+    args.push_back("--allow-degraded");
+    const RunResult allowed = stereonav(args);
+    EXPECT_EQ(allowed.exit_code, 0) << allowed;
+  }
+}
+
+TEST_F(ProcessCommand, OneFrameReportsAllocationsAsNotMeasured) {
+  // Only frames after the first are counted: with one frame there is nothing to count, and a 0
+  // there would read as "measured, none".
+  const RunResult r = stereonav({"process", "--pcd", synth_pcd_, "--camera-height", "0.8", "--camera-pitch", "12",
+                                 "--json"});
+  ASSERT_EQ(r.exit_code, 0) << r;
+  EXPECT_EQ(at(parse_json(r.out), "heap_allocations").type, Json::Type::kNull);
+  const RunResult text = stereonav({"process", "--pcd", synth_pcd_, "--camera-height", "0.8", "--camera-pitch", "12"});
+  EXPECT_CONTAINS(text.out, "heap allocations after the first frame: not measured (--repeat 1)");
+  const Json two = stereonav_json({"process", "--pcd", synth_pcd_, "--camera-height", "0.8", "--camera-pitch", "12",
+                                   "--repeat", "2", "--json"});
+  EXPECT_EQ(u64(two, "heap_allocations"), 0u);
 }
 
 TEST_F(ProcessCommand, FullCapacityFrameIsNotDegraded) {
@@ -164,7 +204,7 @@ TEST_F(ProcessCommandClouds, RobotFrameFloorIsZEqualsZero) {
     for (float b = 0.0f; b <= 0.4f; b += 0.01f) pts.emplace_back(1.3f + a, 0.1f + b, 0.5f);  // top
   }
   const std::string pcd = write_cloud("robot.pcd", stereonav::test::cloud_of(pts));
-  const Json j = stereonav_json({"process", "--pcd", pcd, "--frame", "robot", "--json"});
+  const Json j = stereonav_json({"process", "--pcd", pcd, "--frame", "robot", "--repeat", "2", "--json"});
   EXPECT_EQ(at(j, "frame").text, "robot");
   EXPECT_EQ(u64(j, "points_in"), pts.size());
   ASSERT_TRUE(boolean(j, "floor.found"));
@@ -173,6 +213,43 @@ TEST_F(ProcessCommandClouds, RobotFrameFloorIsZEqualsZero) {
   EXPECT_NEAR(num(j, "floor.d"), 0.0, 0.01);
   EXPECT_GT(u64(j, "obstacle_points"), 0u);
   EXPECT_EQ(u64(j, "heap_allocations"), 0u);
+}
+
+TEST_F(ProcessCommandClouds, UniformNoiseHasNoFloor) {
+  // 20k points uniform in front of the camera: the best plane holds ~1 % of the voxels.
+  stereonav::test::TestRng rng(21);
+  std::vector<Eigen::Vector3f> pts;
+  for (int i = 0; i < 20000; ++i) pts.emplace_back(rng.uniform(-2, 2), rng.uniform(-2, 2), rng.uniform(0.5f, 4));
+  const std::string pcd = write_cloud("noise.pcd", stereonav::test::cloud_of(pts));
+  for (const std::vector<std::string>& extra :
+       {std::vector<std::string>{}, {"--camera-height", "1.0"}, {"--camera-height", "0.5", "--camera-pitch", "20"}}) {
+    std::vector<std::string> args = {"process", "--pcd", pcd, "--json"};
+    args.insert(args.end(), extra.begin(), extra.end());
+    const Json j = stereonav_json(args);
+    EXPECT_FALSE(boolean(j, "floor.found")) << "inliers " << u64(j, "floor.candidate_inliers") << " of " << u64(j, "voxels");
+    EXPECT_EQ(u64(j, "floor.inliers"), 0u);
+    EXPECT_GT(u64(j, "floor.candidate_inliers"), 0u);
+    EXPECT_LT(u64(j, "floor.candidate_inliers"), u64(j, "voxels") / 20);
+    EXPECT_EQ(at(j, "floor.rejected").text, "inlier_fraction");
+    EXPECT_EQ(at(j, "status").text, "no_floor");
+  }
+}
+
+TEST_F(ProcessCommandClouds, FloorAtAHeightTheExtrinsicsRuleOutIsRejected) {
+  // A clean plane 0.5 m above where the robot frame puts the floor: a table top, not the floor.
+  std::vector<Eigen::Vector3f> pts;
+  for (float x = 0.3f; x <= 3.0f; x += 0.02f) {
+    for (float y = -1.5f; y <= 1.5f; y += 0.02f) pts.emplace_back(x, y, 0.5f);
+  }
+  const std::string pcd = write_cloud("table.pcd", stereonav::test::cloud_of(pts));
+  const Json j = stereonav_json({"process", "--pcd", pcd, "--frame", "robot", "--json"});
+  EXPECT_FALSE(boolean(j, "floor.found"));
+  EXPECT_EQ(at(j, "floor.rejected").text, "height");
+  // The bound is an option: 0.6 m lets it through.
+  const Json wide = stereonav_json({"process", "--pcd", pcd, "--frame", "robot", "--max-floor-offset", "0.6", "--json"});
+  ASSERT_TRUE(boolean(wide, "floor.found"));
+  EXPECT_NEAR(num(wide, "floor.d"), -0.5, 0.01);
+  EXPECT_EQ(at(wide, "floor.rejected").text, "none");
 }
 
 TEST_F(ProcessCommandClouds, AllNanCloudHasNoFloor) {
@@ -378,7 +455,8 @@ class ProcessCommandRealClouds : public StereonavRun {
     const std::string pcd = std::string(STEREONAV_SHARED_DATA) + "/pcl/" + c.file;
     if (!fs::exists(pcd)) GTEST_SKIP() << pcd << " is not available";
     const Json j = stereonav_json(
-        {"process", "--pcd", pcd, "--camera-pitch", c.pitch_deg, "--max-floor-tilt", "20", "--voxel", "0.01", "--json"});
+        {"process", "--pcd", pcd, "--camera-pitch", c.pitch_deg, "--max-floor-tilt", "20", "--voxel", "0.01", "--repeat",
+         "2", "--json"});
     ASSERT_TRUE(boolean(j, "floor.found")) << c.file;
     const auto n = vec3(j, "floor.normal");
     const double d = num(j, "floor.d");

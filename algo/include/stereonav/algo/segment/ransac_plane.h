@@ -1,5 +1,8 @@
 // Hand-written RANSAC for the floor plane (paper eq. 7–8), constrained to normals within
-// max_tilt of the up axis so a wall is never taken for the floor.
+// max_tilt of the up axis so a wall is never taken for the floor, and to planes that are
+// plausible against the extrinsics: the cloud is in the robot frame, where the camera's height and
+// pitch put the floor at z = 0, so its height there must be within max_floor_offset_m, and it must
+// hold min_inlier_fraction of the points (pure noise fits a plane with ~2 % of them).
 //  - deterministic: a seeded PCG32 generator (same seed, same result on every platform);
 //  - preview scoring: each hypothesis is first scored on a fixed random subset, the best few
 //    are then scored on every point (the classic cost of RANSAC is scoring losers fully);
@@ -24,6 +27,13 @@ struct RansacConfig {
   std::uint32_t max_iterations = 500;       // hypotheses that pass the tilt test
   float confidence = 0.999f;                // of having drawn an all-inlier sample
   std::uint32_t min_inliers = 50;           // fewer: "no floor"
+  // Fewer than this fraction of the points: "no floor". A real floor in view is 20–90 % of the
+  // voxels (PCL's table scenes 24 % and 91 %), uniform noise fits 1–4 %.
+  float min_inlier_fraction = 0.05f;
+  // |height of the plane at the robot origin| (along `up`) above this: "no floor". With the cloud
+  // in the robot frame the extrinsics put the floor at 0; a plane 0.15 m off is a table, a step or
+  // extrinsics that are wrong. Infinity when the height is unknown (a cloud without extrinsics).
+  float max_floor_offset_m = 0.15f;
   std::uint32_t preview_points = 512;       // subset each hypothesis is first scored on
   std::uint32_t finalists = 4;              // hypotheses scored on all points
   std::uint32_t refine_iterations = 3;      // least-squares + re-select rounds, >= 1
@@ -32,10 +42,31 @@ struct RansacConfig {
 
 const char* validate(const RansacConfig& c);
 
+// Why a fit found no floor (kNone when it found one).
+enum class FloorRejection : std::uint8_t {
+  kNone = 0,
+  kNoPlane,          // too few points, or no sample gave a plane within the tilt limit
+  kMinInliers,       // the best plane has fewer than min_inliers
+  kInlierFraction,   // ... or fewer than min_inlier_fraction of the points
+  kHeight,           // every candidate was off the expected floor height by more than max_floor_offset_m
+};
+constexpr const char* to_string(FloorRejection r) {
+  switch (r) {
+    case FloorRejection::kNone: return "none";
+    case FloorRejection::kNoPlane: return "no_plane";
+    case FloorRejection::kMinInliers: return "min_inliers";
+    case FloorRejection::kInlierFraction: return "inlier_fraction";
+    case FloorRejection::kHeight: return "height";
+  }
+  return "unknown";
+}
+
 struct FloorFit {
   bool found = false;
+  FloorRejection rejected = FloorRejection::kNone;  // why not, when !found
   Plane plane;                    // n·p + d = 0, unit n with n·up > 0
-  std::uint32_t inliers = 0;      // of the points given
+  std::uint32_t inliers = 0;      // of the points given; 0 when !found
+  std::uint32_t candidate_inliers = 0;  // the best plane's inliers, also when it was rejected for too few
   std::uint32_t hypotheses = 0;   // samples that passed the degeneracy and tilt tests
   std::uint32_t samples = 0;      // samples drawn
 };
@@ -74,7 +105,8 @@ class RansacPlane {
 
   const RansacConfig& config() const { return config_; }
 
-  // Fits the floor. kNoFloor when no plane within the tilt limit has min_inliers;
+  // Fits the floor. kNoFloor when no plane within the tilt and height limits has min_inliers and
+  // min_inlier_fraction (FloorFit::rejected says which);
   // kCapacityExceeded when the cloud is larger than max_points (nothing is fitted).
   Status fit(CloudView pts, FloorFit& out);
 
@@ -86,6 +118,8 @@ class RansacPlane {
 
   std::uint32_t count_inliers(CloudView pts, const Plane& p) const;
   bool refine(CloudView pts, Plane& plane) const;
+  // The plane's height at the origin along `up` is within max_floor_offset_m (n oriented up).
+  bool plausible_height(const Plane& p) const;
   void select_inliers(CloudView pts, const Plane& p);
   std::uint32_t local_index(std::uint32_t i0, std::uint32_t n) {
     const std::uint32_t lo = i0 > kLocalSpan ? i0 - kLocalSpan : 0;
