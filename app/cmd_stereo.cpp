@@ -40,6 +40,8 @@ constexpr const char* kHelp =
     "      within 3 % of the rendered depth.\n"
     "  Timings are medians over --repeat frames; --stereobm-alone also times OpenCV StereoBM alone\n"
     "  on the same raw pair with the same settings, interleaved with the pipeline's frames.\n"
+    "  Heap allocations are counted per frame over frames 2..N (all threads); with --repeat 1\n"
+    "      they are not measured (null in JSON).\n"
     "  --pcd: the cloud (organized, left rectified optical frame: x right, y down, z forward,\n"
     "      metres; NaN where there is no depth), binary_compressed.\n";
 
@@ -174,8 +176,10 @@ int cmd_stereo(int argc, char** argv) {
     }
     within_3pct = static_cast<double>(good) / static_cast<double>(points);
   }
+  // Counted over frames 2..N only (the first may warm up): with one frame nothing was measured.
+  const bool allocations_measured = repeat > 1;
   const double per_frame_allocations =
-      repeat > 1 ? static_cast<double>(allocations_after_first) / static_cast<double>(repeat - 1) : 0.0;
+      allocations_measured ? static_cast<double>(allocations_after_first) / static_cast<double>(repeat - 1) : 0.0;
   if (!json) {
     std::printf("%dx%d, matcher %s: %zu points (%.1f %% of pixels)\n", left.cols, left.rows, matcher.c_str(), points,
                 100.0 * valid_fraction);
@@ -185,6 +189,11 @@ int cmd_stereo(int argc, char** argv) {
     if (bm_alone) {
       std::printf("OpenCV StereoBM alone: %.3f ms (total / StereoBM alone = %.3f)\n", median_ms(bm_ns),
                   median_ms(total_ns) / median_ms(bm_ns));
+    }
+    if (allocations_measured) {
+      std::printf("heap allocations per frame after the first: %g\n", per_frame_allocations);
+    } else {
+      std::printf("heap allocations per frame after the first: not measured (--repeat 1)\n");
     }
     return 0;
   }
@@ -216,7 +225,11 @@ int cmd_stereo(int argc, char** argv) {
   }
   // Heap allocations per frame after the first, all threads (OpenCV's matchers allocate inside
   // compute(): docs/stereo.md).
-  w.value("heap_allocations_per_frame", per_frame_allocations);
+  if (allocations_measured) {
+    w.value("heap_allocations_per_frame", per_frame_allocations);
+  } else {
+    w.null("heap_allocations_per_frame");
+  }
   w.value("repeat", static_cast<std::uint64_t>(repeat));
   w.end_object();
   std::printf("%s\n", w.str().c_str());

@@ -64,7 +64,30 @@ TEST_F(StereoCommand, PrintsPointsAndStageTimings) {
   EXPECT_NEAR(num(j, "total_over_stereobm"), num(j, "timings_ms.total") / num(j, "stereobm_alone_ms"), 1e-6);
   EXPECT_NEAR(num(j, "rectified.f_px"), 700.0, 1e-6);
   EXPECT_NEAR(num(j, "rectified.baseline_m"), 0.12, 1e-6);
-  EXPECT_GE(num(j, "heap_allocations_per_frame"), 0.0);
+  // OpenCV's StereoBM allocates inside compute() on every frame (docs/stereo.md): the count says so.
+  EXPECT_GT(num(j, "heap_allocations_per_frame"), 0.0);
+}
+
+TEST_F(StereoCommand, OpenCvMatchersAllocateEveryFrameAndTheFixedMatcherDoesNot) {
+  // Measured over frames 2..N (the first may warm up): OpenCV's bm and sgbm allocate per frame
+  // (~11-19 and ~36 here), our fixed-bm never.
+  for (const char* matcher : {"bm", "sgbm"}) {
+    const Json j = stereonav_json({"stereo", "--synthetic", "--matcher", matcher, "--repeat", "2", "--json"});
+    EXPECT_GE(num(j, "heap_allocations_per_frame"), 1.0) << matcher;
+  }
+  const Json fixed = stereonav_json({"stereo", "--synthetic", "--matcher", "fixed-bm", "--repeat", "2", "--json"});
+  EXPECT_EQ(num(fixed, "heap_allocations_per_frame"), 0.0);
+}
+
+TEST_F(StereoCommand, OneFrameReportsAllocationsAsNotMeasured) {
+  // Only frames after the first are counted: one frame measures nothing, which is not "0".
+  const Json j = stereonav_json({"stereo", "--synthetic", "--matcher", "bm", "--json"});
+  EXPECT_EQ(at(j, "heap_allocations_per_frame").type, Json::Type::kNull);
+  const RunResult r = stereonav({"stereo", "--synthetic", "--matcher", "bm"});
+  EXPECT_EQ(r.exit_code, 0) << r;
+  EXPECT_CONTAINS(r.out, "heap allocations per frame after the first: not measured (--repeat 1)");
+  const RunResult two = stereonav({"stereo", "--synthetic", "--matcher", "fixed-bm", "--repeat", "2"});
+  EXPECT_CONTAINS(two.out, "heap allocations per frame after the first: 0\n");
 }
 
 TEST_F(StereoCommand, WritesTheCloudInMetresInTheLeftRectifiedFrame) {

@@ -48,7 +48,8 @@ TEST_F(StereoOnReplay, FirstSavedPairWithTheRecordingsCalibrationGivesTheScenesD
   ASSERT_EQ(calib, rec + "/calibration.yaml");
 
   const Json s = stereonav_json({"stereo", "--left", saved + "/left_000000.png", "--right", saved + "/right_000000.png",
-                                 "--calib", calib, "--matcher", "fixed-bm", "--json", "--pcd", path("cloud.pcd")});
+                                 "--calib", calib, "--matcher", "fixed-bm", "--repeat", "2", "--json", "--pcd",
+                                 path("cloud.pcd")});
   EXPECT_EQ(u64(s, "width"), kCamera.width);
   EXPECT_EQ(u64(s, "height"), kCamera.height);
   EXPECT_NEAR(num(s, "rectified.baseline_m"), 0.24, 1e-6);
