@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "shared_data.h"
 #include "cli_harness.h"
 #include "grid_builders.h"
 #include "reference_planner.h"
@@ -20,7 +21,7 @@ namespace {
 using namespace stereonav;
 using namespace stereonav::test;
 
-const std::string kNav2Map = std::string(STEREONAV_SHARED_DATA) + "/maps/tb3_sandbox.yaml";
+const std::string kNav2Map = shared_data("maps/tb3_sandbox.yaml");
 
 std::string xy(double x, double y) { return std::to_string(x) + "," + std::to_string(y); }
 
@@ -51,7 +52,7 @@ class PlanCommand : public StereonavRun {};
 class PlanCommandNav2 : public StereonavRun {
  protected:
   void SetUp() override {
-    if (!fs::exists(kNav2Map)) GTEST_SKIP() << "shared map not found: " << kNav2Map;
+    STEREONAV_REQUIRE_SHARED_DATA(kNav2Map);
     StereonavRun::SetUp();
     io::load_ros_map(kNav2Map, &nav2_);
   }
@@ -74,7 +75,8 @@ TEST_F(PlanCommandNav2, JsonHasTheContractFieldsAndWaypointsRunFromStartToGoal) 
   for (std::size_t k = 1; k < w.size(); ++k) len += std::hypot(w[k].x_m - w[k - 1].x_m, w[k].y_m - w[k - 1].y_m);
   EXPECT_NEAR(num(j, "path_length_m"), len, 1e-4);
   EXPECT_GE(num(j, "min_clearance_m"), 0.35 - 1e-3);
-  for (const char* t : {"timings_ms.inflate", "timings_ms.global", "timings_ms.local"}) EXPECT_GE(num(j, t), 0.0) << t;
+  // Each stage did work on a 384x384 map: none can take no time at all.
+  for (const char* t : {"timings_ms.inflate", "timings_ms.global", "timings_ms.local"}) EXPECT_GT(num(j, t), 0.0) << t;
   EXPECT_EQ(at(j, "outcome").text, "reached_goal");
 }
 

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "shared_data.h"
 #include "cli_harness.h"
 #include "cloud_builders.h"
 #include "stereonav/algo/cloud/point_cloud.h"
@@ -452,8 +453,8 @@ struct RealCloud {
 class ProcessCommandRealClouds : public StereonavRun {
  protected:
   void check(const RealCloud& c) {
-    const std::string pcd = std::string(STEREONAV_SHARED_DATA) + "/pcl/" + c.file;
-    if (!fs::exists(pcd)) GTEST_SKIP() << pcd << " is not available";
+    const std::string pcd = shared_data(std::string("pcl/") + c.file);
+    STEREONAV_REQUIRE_SHARED_DATA(pcd);
     const Json j = stereonav_json(
         {"process", "--pcd", pcd, "--camera-pitch", c.pitch_deg, "--max-floor-tilt", "20", "--voxel", "0.01", "--repeat",
          "2", "--json"});

@@ -4,3 +4,18 @@ foreach(_src IN LISTS _io_tests)
   get_filename_component(_name ${_src} NAME_WE)
   stereonav_unit_test(${_name} SOURCES ${_src} LIBS stereonav_io)
 endforeach()
+
+# The shared-data rule (tests/support/shared_data.h), checked on one binary that needs the data:
+# with the data missing, the tests skip on a developer's machine and FAIL when CI is set.
+if(NOT CMAKE_CROSSCOMPILING)
+  set(_missing "${CMAKE_CURRENT_BINARY_DIR}/no-shared-data-here")
+  add_test(NAME SharedData.MissingFailsUnderCi
+           COMMAND ${CMAKE_COMMAND} -E env CI=true STEREONAV_SHARED_DATA=${_missing}
+                   $<TARGET_FILE:test_pcd> --gtest_filter=PcdSharedFiles.*)
+  set_tests_properties(SharedData.MissingFailsUnderCi PROPERTIES LABELS unit WILL_FAIL TRUE)
+  add_test(NAME SharedData.MissingSkipsOutsideCi
+           COMMAND ${CMAKE_COMMAND} -E env --unset=CI STEREONAV_SHARED_DATA=${_missing}
+                   $<TARGET_FILE:test_pcd> --gtest_filter=PcdSharedFiles.*)
+  set_tests_properties(SharedData.MissingSkipsOutsideCi PROPERTIES LABELS unit
+                       PASS_REGULAR_EXPRESSION "SKIPPED.*shared data not found")
+endif()

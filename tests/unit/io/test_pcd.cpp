@@ -1,4 +1,5 @@
 // Tests for the PCD reader/writer: round trips, PCL's field layouts, the shared real files, errors.
+#include "shared_data.h"
 #include "stereonav/io/pcd.h"
 
 #include <gtest/gtest.h>
@@ -452,14 +453,10 @@ TEST(PcdRead, ReadingReplacesPreviousContentsOfTheCloud) {
 
 // ---- real PCL files ------------------------------------------------------------------------------
 
-std::string shared_pcl(const char* name) { return std::string(STEREONAV_SHARED_DATA) + "/pcl/" + name; }
+std::string shared_pcl(const char* name) { return stereonav::test::shared_data(std::string("pcl/") + name); }
 
-#define SKIP_WITHOUT_SHARED_DATA()                                                   \
-  do {                                                                               \
-    if (!fs::is_directory(std::string(STEREONAV_SHARED_DATA) + "/pcl")) {            \
-      GTEST_SKIP() << "shared data not found at " << STEREONAV_SHARED_DATA;          \
-    }                                                                                \
-  } while (0)
+// Skipped without ../shared/data, failed under CI (tests/support/shared_data.h).
+#define SKIP_WITHOUT_SHARED_DATA() STEREONAV_REQUIRE_SHARED_DATA(stereonav::test::shared_data("pcl"))
 
 TEST(PcdSharedFiles, StereoTableSceneHasExpectedShapeAndValidPointCount) {
   SKIP_WITHOUT_SHARED_DATA();

@@ -1,5 +1,6 @@
 // Tests for ROS map_server maps: the real nav2 map, row order, save -> load round trips, negate,
 // scale and raw modes, PNG map images, the PGM reader, and every refusal with its message.
+#include "shared_data.h"
 #include "stereonav/io/ros_map.h"
 
 #include <gtest/gtest.h>
@@ -146,14 +147,10 @@ void expect_same_grid(const StateGrid& a, const StateGrid& b) {
 
 // ---- the real nav2 map ---------------------------------------------------------------------------
 
-std::string shared_map(const char* name) { return std::string(STEREONAV_SHARED_DATA) + "/maps/" + name; }
+std::string shared_map(const char* name) { return stereonav::test::shared_data(std::string("maps/") + name); }
 
-#define SKIP_WITHOUT_SHARED_MAP()                                                        \
-  do {                                                                                   \
-    if (!fs::exists(shared_map("tb3_sandbox.yaml"))) {                                   \
-      GTEST_SKIP() << "shared map not found under " << STEREONAV_SHARED_DATA << "/maps"; \
-    }                                                                                    \
-  } while (0)
+// Skipped without ../shared/data, failed under CI (tests/support/shared_data.h).
+#define SKIP_WITHOUT_SHARED_MAP() STEREONAV_REQUIRE_SHARED_DATA(shared_map("tb3_sandbox.yaml"))
 
 // The tb3 image's pixels read straight from the file: an 8-bit P5 ends with its raster.
 std::vector<std::uint8_t> tb3_pixels() {

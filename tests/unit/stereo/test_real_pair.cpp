@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "shared_data.h"
 #include "stereonav/io/lzf.h"
 #include "stereonav/stereo/stereo_pipeline.h"
 
@@ -85,8 +86,8 @@ StereoCalibration assumed_calibration(int w, int h) {
 }
 
 TEST(RealStereoPair, EveryMatcherProducesAConsistentCloud) {
-  const std::string dir = std::string(STEREONAV_SHARED_DATA) + "/pcl/";
-  if (!std::ifstream(dir + "stereo_left.pcd").good()) GTEST_SKIP() << "no " << dir << "stereo_left.pcd";
+  const std::string dir = stereonav::test::shared_data("pcl/");
+  STEREONAV_REQUIRE_SHARED_DATA(dir + "stereo_left.pcd");
   GreyImage left = read_rgba_pcd(dir + "stereo_left.pcd");
   GreyImage right = read_rgba_pcd(dir + "stereo_right.pcd");
   ASSERT_EQ(left.width, 640);
