@@ -1,5 +1,8 @@
 // stereonav's core stages side by side with PCL 1.x on the same input, in one process:
 // times (medians), heap allocations per frame, voxel counts and floor planes, with ratios.
+// RANSAC is also compared at an equal budget of point tests (point-to-plane distance tests): ours
+// scores hypotheses on a 512-point preview, PCL every hypothesis on every point, so the plain time
+// ratio mixes the algorithm's budget with the speed of each test (docs/performance.md).
 //   bench_vs_pcl [--repeat N] [--pcd FILE [--camera-height M] --camera-pitch DEG] [--max-floor-tilt DEG]
 //                [--voxel M] [--max-voxels N]
 // Default input: the 1280×720 synthetic stereo room (board/sim), camera 0.8 m up, 12° down.
@@ -18,6 +21,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <functional>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -56,6 +60,24 @@ Timing time_it(int repeat, const std::function<void()>& fn) {
 double angle_deg(Eigen::Vector3f a, Eigen::Vector3f b) {
   return std::acos(std::min(1.0f, std::fabs(a.normalized().dot(b.normalized())))) * 57.29578;
 }
+
+// PCL keeps the iteration count of the last computeModel() protected; read it through a
+// pointer to the member taken in a derived class (legal access to a protected member).
+struct SacIterations : pcl::SampleConsensus<pcl::PointXYZ> {
+  static int of(const pcl::SampleConsensus<pcl::PointXYZ>& sac) { return sac.*(&SacIterations::iterations_); }
+};
+
+// Point tests of one RansacPlane::fit, an upper bound: every hypothesis on the preview, every
+// finalist on all points, and each refinement round's passes (mean, covariance, recount) plus the
+// final inlier selection on all points.
+std::uint64_t ours_point_tests(const RansacConfig& rc, const FloorFit& fit, std::size_t n) {
+  const std::uint64_t np = std::min<std::uint64_t>(n, rc.preview_points);
+  return std::uint64_t{fit.hypotheses} * np + (std::uint64_t{rc.finalists} + 3u * rc.refine_iterations + 1u) * n;
+}
+
+// Point tests of one SACSegmentation::segment: every iteration on all points, plus the inlier
+// selection and the optimisation's selection (one pass each).
+std::uint64_t pcl_point_tests(int iterations, std::size_t n) { return (static_cast<std::uint64_t>(iterations) + 2u) * n; }
 
 pcl::PointCloud<pcl::PointXYZ>::Ptr to_pcl(CloudView v) {
   pcl::PointCloud<pcl::PointXYZ>::Ptr c(new pcl::PointCloud<pcl::PointXYZ>);
@@ -189,13 +211,17 @@ int main(int argc, char** argv) {
   for (const auto& p : *pcl_vox) seg_in.push_back(p.x, p.y, p.z);
   RansacConfig rc;
   rc.max_tilt_rad = deg_to_rad(tilt_deg);
+  // As `stereonav process`: the floor height is only checked where the extrinsics give it.
+  if (!passthrough) rc.max_floor_offset_m = std::numeric_limits<float>::infinity();
   RansacPlane ransac(seg_in.size(), rc);
   FloorFit fit;
   const Timing ours_ransac = time_it(repeat, [&] { ransac.fit(seg_in.view(), fit); });
 
   pcl::ModelCoefficients coeff;
   pcl::PointIndices inliers;
-  const Timing pcl_ransac = time_it(repeat, [&] {
+  int pcl_iterations = 0;
+  // max_iterations 0: SACSegmentation's default (50).
+  auto pcl_segment = [&](int max_iterations, pcl::ModelCoefficients& c, pcl::PointIndices& in, int& iterations) {
     pcl::SACSegmentation<pcl::PointXYZ> seg;
     seg.setOptimizeCoefficients(true);
     seg.setModelType(pcl::SACMODEL_PERPENDICULAR_PLANE);
@@ -203,9 +229,36 @@ int main(int argc, char** argv) {
     seg.setDistanceThreshold(rc.distance_threshold_m);
     seg.setAxis(Eigen::Vector3f::UnitZ());
     seg.setEpsAngle(rc.max_tilt_rad);
+    if (max_iterations > 0) seg.setMaxIterations(max_iterations);
     seg.setInputCloud(pcl_vox);
-    seg.segment(inliers, coeff);
-  });
+    seg.segment(in, c);
+    iterations = seg.getMethod() ? SacIterations::of(*seg.getMethod()) : 0;
+  };
+  const Timing pcl_ransac = time_it(repeat, [&] { pcl_segment(0, coeff, inliers, pcl_iterations); });
+
+  // ---- RANSAC at an equal budget of point tests ----
+  const std::size_t nseg = seg_in.size();
+  const std::uint64_t ours_tests = ours_point_tests(rc, fit, nseg);
+  const std::uint64_t pcl_tests = pcl_point_tests(pcl_iterations, nseg);
+  // (a) PCL given as many point tests as ours used: its iterations capped at ours / n.
+  const int budget_iterations =
+      std::max(1, static_cast<int>(ours_tests / std::max<std::size_t>(nseg, 1)) - 2);
+  pcl::ModelCoefficients coeff_budget;
+  pcl::PointIndices inliers_budget;
+  int pcl_budget_iterations = 0;
+  const Timing pcl_budget = time_it(
+      repeat, [&] { pcl_segment(budget_iterations, coeff_budget, inliers_budget, pcl_budget_iterations); });
+  const std::uint64_t pcl_budget_tests = pcl_point_tests(pcl_budget_iterations, nseg);
+  // (b) ours scoring every hypothesis on every point (the preview as large as the cloud).
+  RansacConfig rc_full = rc;
+  rc_full.preview_points = static_cast<std::uint32_t>(std::max<std::size_t>(nseg, 16));
+  RansacPlane ransac_full(nseg, rc_full);
+  FloorFit fit_full;
+  const Timing ours_full = time_it(repeat, [&] { ransac_full.fit(seg_in.view(), fit_full); });
+  const std::uint64_t ours_full_tests = ours_point_tests(rc_full, fit_full, nseg);
+  auto ns_per_test = [](const Timing& t, std::uint64_t tests) {
+    return tests == 0 ? 0.0 : t.median_ms * 1e6 / static_cast<double>(tests);
+  };
   Eigen::Vector3f pcl_n(0, 0, 1);
   float pcl_d = 0;
   if (coeff.values.size() == 4) {
@@ -245,7 +298,29 @@ int main(int argc, char** argv) {
   std::printf("ransac        PCL SACSegmentation (perp. plane) %7.3f ms  allocs/frame %llu  inliers %zu\n",
               pcl_ransac.median_ms, static_cast<unsigned long long>(pcl_ransac.allocations_per_run),
               inliers.indices.size());
-  std::printf("ratio PCL/stereonav: filter+voxel %.1fx, ransac %.1fx\n", filter_ratio, ransac_ratio);
+  std::printf("ratio PCL/stereonav: filter+voxel %.1fx, ransac %.1fx (unequal budgets, below)\n", filter_ratio,
+              ransac_ratio);
+  std::printf("ransac point tests per fit (one point-to-plane test each), %zu points:\n", nseg);
+  std::printf("  stereonav, 512-point preview    %8.3f ms  %10llu tests (upper bound)  %6.2f ns/test  "
+              "hypotheses %u  found %d\n",
+              ours_ransac.median_ms, static_cast<unsigned long long>(ours_tests), ns_per_test(ours_ransac, ours_tests),
+              fit.hypotheses, fit.found ? 1 : 0);
+  std::printf("  PCL, default (max 50 iter.)     %8.3f ms  %10llu tests              %6.2f ns/test  iterations %d\n",
+              pcl_ransac.median_ms, static_cast<unsigned long long>(pcl_tests), ns_per_test(pcl_ransac, pcl_tests),
+              pcl_iterations);
+  std::printf("  PCL, budget of stereonav's      %8.3f ms  %10llu tests              %6.2f ns/test  iterations %d "
+              "(max %d)  inliers %zu\n",
+              pcl_budget.median_ms, static_cast<unsigned long long>(pcl_budget_tests),
+              ns_per_test(pcl_budget, pcl_budget_tests), pcl_budget_iterations, budget_iterations,
+              inliers_budget.indices.size());
+  std::printf("  stereonav, every point scored   %8.3f ms  %10llu tests (upper bound)  %6.2f ns/test  "
+              "hypotheses %u  inliers %u\n",
+              ours_full.median_ms, static_cast<unsigned long long>(ours_full_tests),
+              ns_per_test(ours_full, ours_full_tests), fit_full.hypotheses, fit_full.inliers);
+  std::printf("ratio at equal budget: PCL(budget of ours)/stereonav %.1fx; PCL default/stereonav every point %.1fx "
+              "(tests %.2f : 1)\n",
+              pcl_budget.median_ms / ours_ransac.median_ms, pcl_ransac.median_ms / ours_full.median_ms,
+              static_cast<double>(pcl_tests) / static_cast<double>(std::max<std::uint64_t>(ours_full_tests, 1)));
   std::printf("voxel count vs PCL: robot input %+.3f%%, optical input + extrinsics %+.3f%%\n", count_dev_robot,
               count_dev_opt);
   std::printf("floor (file frame): stereonav n=(%.4f %.4f %.4f) d=%.4f | PCL n=(%.4f %.4f %.4f) d=%.4f | "
@@ -255,11 +330,16 @@ int main(int argc, char** argv) {
   std::printf("{\"input\":\"%s\",\"ours_filter_voxel_ms\":%.4f,\"pcl_filter_voxel_ms\":%.4f,\"filter_ratio\":%.2f,"
               "\"ours_ransac_ms\":%.4f,\"pcl_ransac_ms\":%.4f,\"ransac_ratio\":%.2f,\"ours_voxels_robot\":%u,"
               "\"ours_voxels_optical\":%u,\"pcl_voxels\":%zu,\"plane_angle_deg\":%.4f,\"plane_d_diff_m\":%.5f,"
-              "\"ours_allocs_per_frame\":%llu,\"pcl_allocs_per_frame\":%llu}\n",
+              "\"ours_allocs_per_frame\":%llu,\"pcl_allocs_per_frame\":%llu,\"ours_ransac_tests\":%llu,"
+              "\"pcl_ransac_tests\":%llu,\"pcl_budget_ransac_ms\":%.4f,\"pcl_budget_ransac_tests\":%llu,"
+              "\"ours_full_ransac_ms\":%.4f,\"ours_full_ransac_tests\":%llu}\n",
               pcd.c_str(), ours_opt.median_ms, pcl_filter.median_ms, filter_ratio, ours_ransac.median_ms,
               pcl_ransac.median_ms, ransac_ratio, ours_voxels_robot, ours_voxels_optical, pcl_vox->size(),
               angle_deg(ours_file.n, pcl_file.n), std::fabs(ours_file.d - pcl_file.d),
               static_cast<unsigned long long>(ours_opt.allocations_per_run + ours_ransac.allocations_per_run),
-              static_cast<unsigned long long>(pcl_filter.allocations_per_run + pcl_ransac.allocations_per_run));
+              static_cast<unsigned long long>(pcl_filter.allocations_per_run + pcl_ransac.allocations_per_run),
+              static_cast<unsigned long long>(ours_tests), static_cast<unsigned long long>(pcl_tests),
+              pcl_budget.median_ms, static_cast<unsigned long long>(pcl_budget_tests), ours_full.median_ms,
+              static_cast<unsigned long long>(ours_full_tests));
   return 0;
 }
