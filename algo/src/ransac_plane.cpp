@@ -61,11 +61,21 @@ RansacPlane::RansacPlane(std::size_t max_points, const RansacConfig& c)
   mask_.reserve_at_init(max_points);
 }
 
-bool RansacPlane::plausible_height(const Plane& p) const {
-  if (std::isinf(config_.max_floor_offset_m)) return true;
-  const float c = p.n.dot(config_.up);  // >= cos(max tilt) > 0 for an oriented candidate
-  return std::fabs(p.d) <= config_.max_floor_offset_m * c;  // |-d / c| <= offset
+bool floor_height_plausible(const Plane& p, const RansacConfig& c) {
+  if (std::isinf(c.max_floor_offset_m)) return true;
+  const float up = p.n.dot(c.up);  // >= cos(max tilt) > 0 for an oriented candidate
+  return std::fabs(p.d) <= c.max_floor_offset_m * up;  // |-d / up| <= offset
 }
+
+FloorRejection floor_count_rejection(std::uint32_t inliers, std::size_t points, const RansacConfig& c) {
+  if (inliers < c.min_inliers) return FloorRejection::kMinInliers;
+  if (static_cast<double>(inliers) < static_cast<double>(c.min_inlier_fraction) * static_cast<double>(points)) {
+    return FloorRejection::kInlierFraction;
+  }
+  return FloorRejection::kNone;
+}
+
+bool RansacPlane::plausible_height(const Plane& p) const { return floor_height_plausible(p, config_); }
 
 std::uint32_t RansacPlane::count_inliers(CloudView pts, const Plane& p) const {
   return count_within(pts.x, pts.y, pts.z, pts.size, p, config_.distance_threshold_m);
@@ -268,14 +278,8 @@ Status RansacPlane::fit(CloudView pts, FloorFit& out) {
   }
   // Counts are checked last, on the refined plane; the count is reported even when too few.
   out.candidate_inliers = best_count;
-  if (best_count < config_.min_inliers) {
-    out.rejected = FloorRejection::kMinInliers;
-    return Status::kNoFloor;
-  }
-  if (static_cast<double>(best_count) < static_cast<double>(config_.min_inlier_fraction) * static_cast<double>(n)) {
-    out.rejected = FloorRejection::kInlierFraction;
-    return Status::kNoFloor;
-  }
+  out.rejected = floor_count_rejection(best_count, n, config_);
+  if (out.rejected != FloorRejection::kNone) return Status::kNoFloor;
   select_inliers(pts, plane);
   out.found = true;
   out.plane = plane;

@@ -228,7 +228,10 @@ cudaError_t GpuPipeline::Impl::fit_floor(std::uint32_t n, Status& status) {
   status = Status::kNoFloor;
   std::memset(h_mask, 0, n);
   const RansacConfig& rc = cfg.ransac;
-  if (n < rc.min_inliers || n < 3) return cudaSuccess;
+  if (n < rc.min_inliers || n < 3) {
+    out.rejected = FloorRejection::kNoPlane;
+    return cudaSuccess;
+  }
   const std::uint32_t samples = std::min<std::uint32_t>(kMaxSamples, std::max<std::uint32_t>(2 * rc.max_iterations, 64));
   detail::HypothesisConfig hc{};
   hc.seed = rc.seed;
@@ -267,7 +270,9 @@ cudaError_t GpuPipeline::Impl::fit_floor(std::uint32_t n, Status& status) {
   Plane plane;
   PlaneStats st;
   std::uint32_t best_count = 0;
-  bool have_plane = false;
+  bool have_plane = false, height_rejected = false;
+  // The hypotheses are not height-filtered on the GPU (unlike RansacPlane's samples), so a larger
+  // plane off the floor height can take every finalist: then no floor, the safe side.
   for (std::uint32_t r = 0; r < npick && !have_plane; ++r) {
     const float* p = h_planes + 4 * pick[r];
     Plane cand;
@@ -275,18 +280,23 @@ cudaError_t GpuPipeline::Impl::fit_floor(std::uint32_t n, Status& status) {
     cand.d = p[3];
     SN_TRY(plane_stats(n, cand, st));
     have_plane = plane_from_stats(st, rc.up, cos_max_tilt, plane);
+    if (have_plane && !floor_height_plausible(plane, rc)) {
+      have_plane = false;
+      height_rejected = true;
+    }
     if (have_plane) {
       SN_TRY(plane_stats(n, plane, st));
       best_count = static_cast<std::uint32_t>(st.n);
     }
   }
   if (!have_plane) {
+    out.rejected = height_rejected ? FloorRejection::kHeight : FloorRejection::kNoPlane;
     cudaEventRecord(ev[3], stream);
     return cudaSuccess;
   }
   for (std::uint32_t it = 1; it < rc.refine_iterations; ++it) {
     Plane refined;
-    if (!plane_from_stats(st, rc.up, cos_max_tilt, refined)) break;
+    if (!plane_from_stats(st, rc.up, cos_max_tilt, refined) || !floor_height_plausible(refined, rc)) break;
     PlaneStats rs;
     SN_TRY(plane_stats(n, refined, rs));
     const auto c = static_cast<std::uint32_t>(rs.n);
@@ -297,7 +307,9 @@ cudaError_t GpuPipeline::Impl::fit_floor(std::uint32_t n, Status& status) {
     best_count = c;
     if (converged) break;
   }
-  if (best_count < rc.min_inliers) {
+  out.candidate_inliers = best_count;
+  out.rejected = floor_count_rejection(best_count, n, rc);
+  if (out.rejected != FloorRejection::kNone) {
     cudaEventRecord(ev[3], stream);
     return cudaSuccess;
   }

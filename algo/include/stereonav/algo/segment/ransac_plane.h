@@ -40,8 +40,6 @@ struct RansacConfig {
   std::uint64_t seed = 0x5EEDu;
 };
 
-const char* validate(const RansacConfig& c);
-
 // Why a fit found no floor (kNone when it found one).
 enum class FloorRejection : std::uint8_t {
   kNone = 0,
@@ -60,6 +58,14 @@ constexpr const char* to_string(FloorRejection r) {
   }
   return "unknown";
 }
+
+const char* validate(const RansacConfig& c);
+
+// The plausibility tests of a fit, shared by RansacPlane and the GPU pipeline's fit.
+// The plane's height at the origin along c.up is within c.max_floor_offset_m (n oriented up).
+bool floor_height_plausible(const Plane& p, const RansacConfig& c);
+// `inliers` of `points` is at least c.min_inliers and c.min_inlier_fraction; else why not.
+FloorRejection floor_count_rejection(std::uint32_t inliers, std::size_t points, const RansacConfig& c);
 
 struct FloorFit {
   bool found = false;
