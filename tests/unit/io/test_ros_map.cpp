@@ -1,5 +1,6 @@
 // Tests for ROS map_server maps: the real nav2 map, row order, save -> load round trips, negate,
 // scale and raw modes, PNG map images, the PGM reader, and every refusal with its message.
+#include "shared_data.h"
 #include "stereonav/io/ros_map.h"
 
 #include <gtest/gtest.h>
@@ -146,14 +147,10 @@ void expect_same_grid(const StateGrid& a, const StateGrid& b) {
 
 // ---- the real nav2 map ---------------------------------------------------------------------------
 
-std::string shared_map(const char* name) { return std::string(STEREONAV_SHARED_DATA) + "/maps/" + name; }
+std::string shared_map(const char* name) { return stereonav::test::shared_data(std::string("maps/") + name); }
 
-#define SKIP_WITHOUT_SHARED_MAP()                                                        \
-  do {                                                                                   \
-    if (!fs::exists(shared_map("tb3_sandbox.yaml"))) {                                   \
-      GTEST_SKIP() << "shared map not found under " << STEREONAV_SHARED_DATA << "/maps"; \
-    }                                                                                    \
-  } while (0)
+// Skipped without ../shared/data, failed under CI (tests/support/shared_data.h).
+#define SKIP_WITHOUT_SHARED_MAP() STEREONAV_REQUIRE_SHARED_DATA(shared_map("tb3_sandbox.yaml"))
 
 // The tb3 image's pixels read straight from the file: an 8-bit P5 ends with its raster.
 std::vector<std::uint8_t> tb3_pixels() {
@@ -631,6 +628,37 @@ TEST(RosMapErrors, OriginMustBeThreeFiniteNumbers) {
     write_file(dir.file("m.yaml"), map_yaml("m.pgm", std::string("origin: ") + c.first + "\n"));
     EXPECT_LOAD_ERROR(dir.file("m.yaml"), c.second);
   }
+}
+
+TEST(RosMapErrors, ResolutionOutsideItsBoundsIsRefused) {
+  // 1e-30 m per cell (or 1e30) loaded and planned nonsense: every cell a point, or the map a galaxy.
+  TempDir dir;
+  write_file(dir.file("m.pgm"), p5(1, 1, {0}));
+  for (const char* r : {"1e-30", "0.000999", "100.001", "1e30"}) {
+    write_file(dir.file("m.yaml"), map_yaml("m.pgm", std::string("resolution: ") + r + "\n"));
+    EXPECT_LOAD_ERROR(dir.file("m.yaml"), std::string("'resolution': must be within [0.001, 100] m per cell, found ") + r);
+  }
+  for (const char* r : {"0.001", "100"}) {
+    write_file(dir.file("m.yaml"), map_yaml("m.pgm", std::string("resolution: ") + r + "\n"));
+    EXPECT_NO_THROW(stereonav::io::read_ros_map_yaml(dir.file("m.yaml"))) << r;
+  }
+}
+
+TEST(RosMapErrors, OriginOutsideItsBoundsIsRefused) {
+  TempDir dir;
+  write_file(dir.file("m.pgm"), p5(1, 1, {0}));
+  const std::pair<const char*, const char*> cases[] = {
+      {"[1e30, 0, 0]", "'origin[0]': must be within [-1e+06, 1e+06] m, found 1e30"},
+      {"[0, -1000000.5, 0]", "'origin[1]': must be within [-1e+06, 1e+06] m, found -1000000.5"},
+  };
+  for (const auto& c : cases) {
+    write_file(dir.file("m.yaml"), map_yaml("m.pgm", std::string("origin: ") + c.first + "\n"));
+    EXPECT_LOAD_ERROR(dir.file("m.yaml"), c.second);
+  }
+  write_file(dir.file("m.yaml"), map_yaml("m.pgm", "origin: [-1000000, 1000000, 0]\n"));
+  const auto meta = stereonav::io::read_ros_map_yaml(dir.file("m.yaml"));
+  EXPECT_EQ(meta.origin_x_m, -1e6);
+  EXPECT_EQ(meta.origin_y_m, 1e6);
 }
 
 TEST(RosMapErrors, ThresholdsMustBeInUnitRangeAndOrdered) {
