@@ -60,6 +60,7 @@ if(STEREONAV_BUILD_TESTS)
   set_tests_properties(deploy_dry_run PROPERTIES LABELS unit)
   # The service unit: FAULT (exit 3) not restarted, the state directory for the e-stop latch.
   add_test(NAME systemd_unit_fault_is_terminal COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test-unit-file.sh
-                                                       ${CMAKE_CURRENT_SOURCE_DIR}/systemd/stereonav.service)
+                                                       ${CMAKE_CURRENT_SOURCE_DIR}/systemd/stereonav.service
+                                                       ${CMAKE_CURRENT_SOURCE_DIR}/stereonav.yaml)
   set_tests_properties(systemd_unit_fault_is_terminal PROPERTIES LABELS unit)
 endif()

@@ -6,3 +6,8 @@ control:
   rate_hz: 10
 run:
   progress: false
+# Goals and `rearm` (after an e-stop, or a start latched by an unclean exit) arrive here: without a
+# goal input a latched robot could not be re-armed. /run/stereonav is the unit's RuntimeDirectory.
+#   echo rearm | socat - UNIX-SENDTO:/run/stereonav/goal.sock
+goal:
+  socket: /run/stereonav/goal.sock

@@ -12,6 +12,11 @@ has() { grep -qx "$1" <<< "$service" || fail "[Service] has no line '$1'"; }
 has 'Restart=on-failure'
 has 'RestartPreventExitStatus=3'
 has 'StateDirectory=stereonav'
+# The shipped config's goal socket (the only way to `rearm` a latched start) lives in /run/stereonav.
+has 'RuntimeDirectory=stereonav'
+if [[ -n "${2:-}" ]]; then
+  grep -qE '^[[:space:]]+socket:[[:space:]]+/run/stereonav/' "$2" || fail "$2 configures no goal.socket in /run/stereonav"
+fi
 # Stop signals end the run the controlled way (zero, idle, outputs, exit 0): keep systemd's SIGTERM.
 if grep -q '^KillSignal=' <<< "$service"; then
   grep -qx 'KillSignal=SIGTERM' <<< "$service" || fail "KillSignal other than SIGTERM"
