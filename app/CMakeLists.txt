@@ -41,13 +41,6 @@ target_link_libraries(stereonav_run PUBLIC stereonav_io stereonav_stereo stereon
 file(GLOB _app_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 list(REMOVE_ITEM _app_sources ${_run_sources})
 add_executable(stereonav ${_app_sources})
-target_link_libraries(stereonav PRIVATE stereonav_run stereonav_io stereonav_stereo stereonav_sim stereonav_algo
-                      $<TARGET_NAME_IF_EXISTS:stereonav_camera>
-                      $<TARGET_NAME_IF_EXISTS:stereonav_hal_motor>
-                      $<TARGET_NAME_IF_EXISTS:stereonav_hal_socketcan>
-                      $<TARGET_NAME_IF_EXISTS:stereonav_hal_gpiod>
-                      $<TARGET_NAME_IF_EXISTS:stereonav_hal_fake>
-                      $<TARGET_NAME_IF_EXISTS:stereonav_cuda>
-                      $<TARGET_NAME_IF_EXISTS:stereonav_hal_systemd>
-                      stereonav_hal stereonav_alloc_guard stereonav_warnings)
+# Everything else comes with stereonav_run (its dependencies are PUBLIC).
+target_link_libraries(stereonav PRIVATE stereonav_run stereonav_warnings)
 install(TARGETS stereonav RUNTIME DESTINATION bin)

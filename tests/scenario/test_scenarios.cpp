@@ -37,6 +37,24 @@ class Scenario : public StereonavRun {
     return j;
   }
 
+  // `stereonav run` in a child on a scenario without a goal (it would not end by itself), stdout to
+  // `out_path`, with `cfg` as its --config and `dir` as --out. Returns once the loop holds for want of
+  // a goal (a synchronisation on its log, not a timing), or -1 when the child could not start.
+  pid_t start_idle_run(const std::string& cfg, const std::string& dir, const std::string& out_path) {
+    write_file(path("idle.yaml"), "name: idle\nworld:\n  room: [0, -2, 6, 2]\nrobot:\n  start: [1, 0, 0]\n");
+    const std::string scenario = path("idle.yaml");
+    const pid_t pid = fork();
+    if (pid == 0) {
+      const int out = open(out_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0600);
+      if (out < 0 || dup2(out, 1) < 0) _exit(126);
+      execl(STEREONAV_BIN, STEREONAV_BIN, "run", "--board", "sim", "--scenario", scenario.c_str(), "--config",
+            cfg.c_str(), "--out", dir.c_str(), static_cast<char*>(nullptr));
+      _exit(127);
+    }
+    for (int k = 0; pid > 0 && k < 6000 && read_file(out_path).find("no goal") == std::string::npos; ++k) usleep(10000);
+    return pid;
+  }
+
   // What every scenario must satisfy.
   void expect_safe(const Json& s) {
     EXPECT_EQ(u64(s, "collisions"), 0u) << last_.out;
@@ -176,56 +194,15 @@ TEST_F(Scenario, SecondRunUsesTheRecordedMapOfTheFirst) {
   EXPECT_LT(u64(second, "replans"), u64(first, "replans"));
 }
 
-TEST_F(Scenario, SigtermStopsTheRobotSavesTheMapAndExitsZero) {
-  // A run that would not end by itself (no goal, time limit far away) stopped by SIGTERM.
-  write_file(path("long.yaml"), "run:\n  time_limit_s: 100000\n");
-  write_file(path("idle.yaml"), "name: idle\nworld:\n  room: [0, -2, 6, 2]\nrobot:\n  start: [1, 0, 0]\n");
-  const std::string out_path = path("sig.out");
-  const pid_t pid = fork();
-  ASSERT_GE(pid, 0);
-  if (pid == 0) {
-    const int out = open(out_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0600);
-    if (out < 0 || dup2(out, 1) < 0) _exit(126);
-    const std::string dir = path("sig");
-    const std::string cfg = path("long.yaml"), scenario = path("idle.yaml");
-    execl(STEREONAV_BIN, STEREONAV_BIN, "run", "--board", "sim", "--scenario", scenario.c_str(), "--config",
-          cfg.c_str(), "--out", dir.c_str(), static_cast<char*>(nullptr));
-    _exit(127);
-  }
-  // Wait (synchronisation, not timing) until the loop runs, then signal it.
-  for (int k = 0; k < 6000 && read_file(out_path).find("no goal") == std::string::npos; ++k) usleep(10000);
-  ASSERT_EQ(kill(pid, SIGTERM), 0);
-  int status = 0;
-  ASSERT_EQ(waitpid(pid, &status, 0), pid);
-  ASSERT_TRUE(WIFEXITED(status)) << read_file(out_path);
-  EXPECT_EQ(WEXITSTATUS(status), 0) << read_file(out_path);
-  EXPECT_CONTAINS(read_file(out_path), "stopped by signal 15");
-  EXPECT_TRUE(fs::exists(path("sig/map.yaml")));
-  const Json s = parse_json(read_file(path("sig/summary.json")));
-  EXPECT_CONTAINS(at(s, "reason").text, "signal 15");
-  EXPECT_EQ(u64(s, "heap_allocations_after_init"), 0u);
-}
-
 // SIGHUP (a dropped ssh session), SIGINT, SIGQUIT, SIGTERM: the same controlled stop, each.
 class StopSignal : public Scenario, public ::testing::WithParamInterface<int> {};
 
 TEST_P(StopSignal, ZeroVelocityIdleOutputsWrittenExitZero) {
   const int sig = GetParam();
   write_file(path("long.yaml"), "run:\n  time_limit_s: 100000\n");
-  write_file(path("idle.yaml"), "name: idle\nworld:\n  room: [0, -2, 6, 2]\nrobot:\n  start: [1, 0, 0]\n");
   const std::string out_path = path("sig.out");
-  const pid_t pid = fork();
-  ASSERT_GE(pid, 0);
-  if (pid == 0) {
-    const int out = open(out_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0600);
-    if (out < 0 || dup2(out, 1) < 0) _exit(126);
-    const std::string dir = path("sig"), cfg = path("long.yaml"), scenario = path("idle.yaml");
-    execl(STEREONAV_BIN, STEREONAV_BIN, "run", "--board", "sim", "--scenario", scenario.c_str(), "--config",
-          cfg.c_str(), "--out", dir.c_str(), static_cast<char*>(nullptr));
-    _exit(127);
-  }
-  // Wait (synchronisation, not timing) until the loop holds with the controllers up, then signal.
-  for (int k = 0; k < 6000 && read_file(out_path).find("no goal") == std::string::npos; ++k) usleep(10000);
+  const pid_t pid = start_idle_run(path("long.yaml"), path("sig"), out_path);
+  ASSERT_GT(pid, 0);
   ASSERT_EQ(kill(pid, sig), 0);
   int status = 0;
   ASSERT_EQ(waitpid(pid, &status, 0), pid);
@@ -254,20 +231,9 @@ TEST_F(Scenario, AGoalWrittenToTheGoalFileAtRunTimeIsDrivenTo) {
   // No goal at start: the robot holds ("no goal") until the watched file names one.
   const std::string goal_file = path("goal");
   write_file(path("goal.yaml"), "run:\n  time_limit_s: 600\ngoal:\n  file: " + goal_file + "\n");
-  write_file(path("idle.yaml"), "name: idle\nworld:\n  room: [0, -2, 6, 2]\nrobot:\n  start: [1, 0, 0]\n");
   const std::string out_path = path("goal.out");
-  const pid_t pid = fork();
-  ASSERT_GE(pid, 0);
-  if (pid == 0) {
-    const int out = open(out_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0600);
-    if (out < 0 || dup2(out, 1) < 0) _exit(126);
-    const std::string dir = path("g"), cfg = path("goal.yaml"), scenario = path("idle.yaml");
-    execl(STEREONAV_BIN, STEREONAV_BIN, "run", "--board", "sim", "--scenario", scenario.c_str(), "--config",
-          cfg.c_str(), "--out", dir.c_str(), static_cast<char*>(nullptr));
-    _exit(127);
-  }
-  // Wait (synchronisation, not timing) until the loop holds for want of a goal, then write one.
-  for (int k = 0; k < 6000 && read_file(out_path).find("no goal") == std::string::npos; ++k) usleep(10000);
+  const pid_t pid = start_idle_run(path("goal.yaml"), path("g"), out_path);
+  ASSERT_GT(pid, 0);
   write_file(path("goal.tmp"), "4.5 0.5\n");
   ASSERT_EQ(rename(path("goal.tmp").c_str(), goal_file.c_str()), 0);
   int status = 0;

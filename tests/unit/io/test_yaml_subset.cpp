@@ -15,6 +15,8 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include "in_child.h"
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -433,11 +435,7 @@ struct ChildParse {
 };
 
 ChildParse parse_in_child(const std::string& text) {
-  int fds[2];
-  if (::pipe(fds) != 0) return {};
-  const pid_t pid = ::fork();
-  if (pid == 0) {
-    ::close(fds[0]);
+  const stereonav::test::ChildOutcome c = stereonav::test::in_child([&text] {
     rusage before{}, after{};
     ::getrusage(RUSAGE_SELF, &before);
     std::string outcome = "ok";
@@ -447,23 +445,14 @@ ChildParse parse_in_child(const std::string& text) {
       outcome = e.what();
     }
     ::getrusage(RUSAGE_SELF, &after);
-    const std::string msg = std::to_string(after.ru_maxrss - before.ru_maxrss) + "\n" + outcome;
-    const ssize_t n = ::write(fds[1], msg.data(), msg.size());
-    ::_exit(n == static_cast<ssize_t>(msg.size()) ? 0 : 1);
-  }
-  ::close(fds[1]);
-  std::string got;
-  char buf[4096];
-  for (ssize_t n; (n = ::read(fds[0], buf, sizeof buf)) > 0;) got.append(buf, static_cast<std::size_t>(n));
-  ::close(fds[0]);
-  int status = 0;
-  ::waitpid(pid, &status, 0);
+    return std::to_string(after.ru_maxrss - before.ru_maxrss) + "\n" + outcome;
+  });
   ChildParse r;
-  r.exited = WIFEXITED(status) && WEXITSTATUS(status) == 0;
-  const std::size_t nl = got.find('\n');
+  r.exited = c.exited;
+  const std::size_t nl = c.text.find('\n');
   if (r.exited && nl != std::string::npos) {
-    r.peak_growth_kib = std::stol(got.substr(0, nl));
-    r.outcome = got.substr(nl + 1);
+    r.peak_growth_kib = std::stol(c.text.substr(0, nl));
+    r.outcome = c.text.substr(nl + 1);
   }
   return r;
 }

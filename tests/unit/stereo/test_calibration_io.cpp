@@ -14,6 +14,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include "in_child.h"
 #include "stereonav/stereo/calibration.h"
 
 namespace {
@@ -363,11 +364,7 @@ TEST_F(CalibrationIo, StereoCalibPairErrorsNameFileAndKey) {
 // load_calibration(path) in a child process: "ok", the CalibrationError message, or "crashed"
 // (OpenCV's FileStorage recurses per nesting level and overflows the stack on a deep file).
 std::string load_in_child(const std::string& path) {
-  int fds[2];
-  if (::pipe(fds) != 0) return "pipe failed";
-  const pid_t pid = ::fork();
-  if (pid == 0) {
-    ::close(fds[0]);
+  const stereonav::test::ChildOutcome c = stereonav::test::in_child([&path] {
     std::string outcome = "ok";
     try {
       (void)load_calibration(path);
@@ -376,17 +373,9 @@ std::string load_in_child(const std::string& path) {
     } catch (const std::exception& e) {
       outcome = std::string("other exception: ") + e.what();
     }
-    const ssize_t n = ::write(fds[1], outcome.data(), outcome.size());
-    ::_exit(n == static_cast<ssize_t>(outcome.size()) ? 0 : 1);
-  }
-  ::close(fds[1]);
-  std::string got;
-  char buf[4096];
-  for (ssize_t n; (n = ::read(fds[0], buf, sizeof buf)) > 0;) got.append(buf, static_cast<std::size_t>(n));
-  ::close(fds[0]);
-  int status = 0;
-  ::waitpid(pid, &status, 0);
-  return WIFEXITED(status) && WEXITSTATUS(status) == 0 ? got : "crashed";
+    return outcome;
+  });
+  return c.exited ? c.text : "crashed";
 }
 
 TEST_F(CalibrationIo, DeeplyNestedFilesAreRefusedBeforeOpenCvReadsThem) {
