@@ -232,7 +232,12 @@ int cmd_plan(int argc, char** argv) {
   w.value("height", static_cast<std::int64_t>(geo.height));
   w.value("resolution_m", static_cast<double>(geo.resolution_m));
   w.end_object();
-  w.value("heap_allocations", allocations_after_first);
+  // Runs after the first are counted: with --repeat 1 nothing was measured (null, not 0).
+  if (repeat > 1) {
+    w.value("heap_allocations", allocations_after_first);
+  } else {
+    w.null("heap_allocations");
+  }
   w.value("repeat", static_cast<std::uint64_t>(repeat));
   w.end_object();
   std::printf("%s\n", w.str().c_str());

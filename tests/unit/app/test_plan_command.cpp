@@ -220,6 +220,15 @@ TEST_F(PlanCommand, RepeatedPlanningAllocatesNothing) {
   EXPECT_EQ(u64(j, "repeat"), 4u);
 }
 
+TEST_F(PlanCommand, OneRunReportsAllocationsAsNotMeasured) {
+  // Only runs after the first are counted: with one run nothing was measured, and 0 would claim it.
+  const std::string yaml = path("floor.yaml");
+  ASSERT_EQ(stereonav({"synth-map", "--out", yaml, "--width", "300", "--height", "300"}).exit_code, 0);
+  const Json j = stereonav_json({"plan", "--map", yaml, "--start", "1.5,1.5", "--goal", "13.5,13.5", "--json"});
+  EXPECT_EQ(at(j, "heap_allocations").type, Json::Type::kNull);
+  EXPECT_EQ(u64(j, "repeat"), 1u);
+}
+
 TEST_F(PlanCommandNav2, PngShowsTheMapAtTheChosenScale) {
   const std::string png = path("plan.png");
   stereonav_json({"plan", "--map", kNav2Map, "--start", "-2,-0.5", "--goal", "1.5,0.5", "--json", "--png", png,
