@@ -1,0 +1,125 @@
+// stereonav's semi-global matcher (Hirschmüller 2008, with census costs as in libSGM), allocation-
+// free after init: census transform (5x5, 24 bits; or libSGM's centre-symmetric 9x7), Hamming cost, path aggregation
+// over 4 (or 8) directions with penalties P1 / P2 (P2 lowered where the left image has an intensity
+// step along the path), winner-takes-all with a uniqueness ratio, parabolic sub-pixel fit, left-right
+// check from the same aggregated costs (the right view's disparity is the minimum along the
+// diagonal xr = x - d), and a 3x3 median. Speckles are removed by DisparityMatcher
+// (cv::filterSpeckles on a buffer sized at init), as for fixed-bm. docs/stereo.md has the details.
+//
+// Every buffer is sized in init() from width, height and disparity count; compute() never
+// allocates. Work is shared by a fixed pool of threads started at init; each image column (vertical
+// paths) and each row (horizontal paths, selection) is computed by exactly one thread in a fixed
+// order, so the result does not depend on the thread count. The aggregation step has a scalar
+// reference and SIMD versions (SSE2 / AVX2 on x86-64, NEON on aarch64) that give identical integers.
+#pragma once
+
+#include <condition_variable>
+#include <cstddef>
+#include <cstdint>
+#include <mutex>
+#include <thread>
+#include <vector>
+
+namespace stereonav::stereo {
+
+enum class SgmSimd { kAuto, kScalar, kSse2, kAvx2, kNeon };
+// The census window: k5x5 = the 24 neighbours compared with the centre (Zabih & Woodfill 1994);
+// kCs9x7 = the 31 centre-symmetric pairs of a 9x7 window (libSGM's default). 5x5 fattens
+// foreground edges less (docs/stereo.md has both measured on the Middlebury pair).
+enum class SgmCensus { k5x5, kCs9x7 };
+const char* to_string(SgmSimd simd);
+// Whether this build and CPU can run `simd` (kAuto and kScalar always can).
+bool sgm_simd_available(SgmSimd simd);
+
+struct SgmConfig {
+  int num_disparities = 64;  // searched from 0, pixels; any value in [2, 512]
+  int paths = 4;             // 4 (left, right, up, down) or 8 (plus the diagonals)
+  SgmCensus census = SgmCensus::k5x5;
+  // Smoothness penalties in Hamming-cost units (a census cost is 0..24, or 0..31 for 9x7): P1 for a 1 px disparity
+  // change between neighbours along a path, P2 for a larger one. libSGM's defaults.
+  int p1 = 10, p2 = 120;
+  // P2 adapted to the left image's intensity step |dI| (grey levels) between a pixel and its path
+  // predecessor: P2' = max(P1 + 1, P2 * k / (k + |dI|)); 0 = off (P2' = P2).
+  int p2_gradient_k = 16;
+  int uniqueness_ratio = 5;  // percent: a rival d (|d - best| > 1) with S*(100-u) < best*100 -> no match
+  int disp12_max_diff = 1;   // left-right check, pixels; < 0 = off
+  bool median = true;        // 3x3 median of the result
+  int threads = 0;           // worker threads including the caller; 0 = std::thread::hardware_concurrency()
+  SgmSimd simd = SgmSimd::kAuto;
+  // The largest working memory init() accepts (bytes); larger images/disparity counts are refused.
+  std::size_t max_bytes = std::size_t{1} << 30;
+};
+
+class SgmMatcher {
+ public:
+  SgmMatcher() = default;
+  SgmMatcher(const SgmMatcher&) = delete;
+  SgmMatcher& operator=(const SgmMatcher&) = delete;
+  ~SgmMatcher();  // stops the workers
+
+  static constexpr std::int16_t kNoMatch = -16;  // as OpenCV with min disparity 0, and fixed-bm
+
+  // Working memory in bytes for this configuration and image size (what init() allocates, roughly).
+  static std::size_t memory_bytes(const SgmConfig& config, int width, int height);
+  // Init-time: validates (std::invalid_argument naming the rule and the numbers), allocates and
+  // starts the workers.
+  void init(const SgmConfig& config, int width, int height);
+  // Rectified Mono8 views of the init size (strides in bytes) -> disparity in 1/16 pixel (left x
+  // matches right x - d), kNoMatch where there is none; `out_stride` in elements. Never allocates.
+  void compute(const std::uint8_t* left, std::size_t left_stride, const std::uint8_t* right, std::size_t right_stride,
+               std::int16_t* out, std::size_t out_stride);
+
+  const SgmConfig& config() const { return config_; }
+  int threads() const { return threads_; }
+  SgmSimd simd() const { return simd_; }  // the kernels in use (kAuto resolved)
+
+ private:
+  enum class Job { kNone, kCensus, kUp, kDown, kRows, kMedian };
+  void run(Job job);
+  void do_job(Job job, int part);
+  void census_rows(int part);
+  void vertical_pass(int part, bool down);
+  void row_pass(int part);
+  void median_rows(int part);
+  void barrier();
+  void worker_loop(int part);
+  void stop_workers();
+  void cost_row(int y, int x0, int x1, std::int16_t* cost) const;
+
+  SgmConfig config_;
+  SgmSimd simd_ = SgmSimd::kScalar;
+  int width_ = 0, height_ = 0, nd_ = 0, dstride_ = 0;  // dstride_: int16 per pixel in path buffers
+  int threads_ = 1;
+  std::vector<std::uint32_t> census_l_, census_r_;  // width * height
+  std::vector<std::uint8_t> pad_;                   // per thread: two padded source rows
+  std::vector<std::int16_t> volume_;                // width * height * nd: sum of the paths so far
+  std::vector<std::int16_t> vbuf_;                  // vertical passes: [2 rows][3 dirs][width][dstride]
+  std::vector<std::int16_t> vmin_;                  // [2 rows][3 dirs][width]: min over d of vbuf
+  std::vector<std::int16_t> zero_path_;             // dstride zeros with sentinels: a path's start
+  std::vector<std::int16_t> cost_;                  // per thread: width * nd
+  std::vector<std::int16_t> hbuf_;                  // per thread: 4 * dstride (two ping-pong pairs)
+  std::vector<std::int16_t> right_cost_, right_disp_;  // per thread: width (left-right check)
+  std::vector<std::int16_t> raw_;                   // width * height: result before the median
+  std::vector<std::int16_t> p2_lut_;                // 256: P2' by |dI|
+
+  // The frame being computed (valid during compute()).
+  const std::uint8_t* left_ = nullptr;
+  const std::uint8_t* right_ = nullptr;
+  std::size_t left_stride_ = 0, right_stride_ = 0;
+  std::int16_t* out_ = nullptr;
+  std::size_t out_stride_ = 0;
+
+  std::vector<std::thread> workers_;
+  std::mutex mutex_;
+  std::condition_variable changed_;
+  Job job_ = Job::kNone;
+  std::uint64_t job_serial_ = 0;
+  int running_ = 0;  // workers still on the current job
+  int started_ = 0;
+  bool quit_ = false;
+  // Barrier (8 paths: the diagonals read neighbour columns of the previous row).
+  int barrier_count_ = 0;
+  std::uint64_t barrier_gen_ = 0;
+};
+
+}  // namespace stereonav::stereo

@@ -1,0 +1,44 @@
+// The semi-global matcher's inner loops, behind a table of function pointers so that the scalar
+// reference and each SIMD version (SSE2 / AVX2 on x86-64, NEON on aarch64) can be chosen at init and
+// compared in tests. All integer arithmetic: every version computes exactly the same values.
+#pragma once
+
+#include <cstdint>
+
+#include "stereonav/stereo/sgm_matcher.h"
+
+namespace stereonav::stereo::sgm {
+
+// A path buffer's entries just outside [0, nd): never the minimum, and x + P1 saturates at it.
+constexpr std::int16_t kSentinel = 32767;
+// The cost of a disparity whose right pixel lies left of the image (d > x): above any Hamming cost.
+constexpr std::int16_t kBorderCost = 32;
+
+// One step along a path (Hirschmüller 2008, eq. 13), for d in [0, nd):
+//   L[d] = C[d] + min(Lp[d], Lp[d-1] + P1, Lp[d+1] + P1, min_prev + P2) - min_prev
+// where Lp[-1] and Lp[nd] are kSentinel and min_prev = min over d of Lp. Then acc[d] = L[d]
+// (add false) or acc[d] += L[d]. Returns min over d of L. Saturating int16 for Lp + P1.
+using StepFn = int (*)(const std::int16_t* lp, const std::int16_t* c, std::int16_t* l, std::int16_t* acc, int nd,
+                       int p1, int p2, int min_prev, bool add);
+// Hamming costs of one row's left pixels [x0, x1): cost[(x - x0) * nd + d] = popcount(l[x] ^ r[x - d])
+// for d <= x, kBorderCost for d > x.
+using CostRowFn = void (*)(const std::uint32_t* l, const std::uint32_t* r, int x0, int x1, int nd,
+                           std::int16_t* cost);
+
+struct Kernels {
+  StepFn step;
+  CostRowFn cost_row;
+};
+
+const Kernels& scalar_kernels();
+// Null where this build has no such version (the CPU check is sgm_simd_available()).
+const Kernels* sse2_kernels();
+const Kernels* avx2_kernels();
+const Kernels* neon_kernels();
+
+// The census transform of one row (the windows: SgmCensus). rows[0..6]: the source rows y-3..y+3
+// (clamped at the image edge), each padded by 4 replicated pixels on both sides (rows[k][-4..width+3]
+// readable). Loops over x innermost so the compiler vectorizes them; integer compares only.
+void census_row(const std::uint8_t* const rows[7], int width, SgmCensus window, std::uint32_t* out);
+
+}  // namespace stereonav::stereo::sgm

@@ -1,0 +1,76 @@
+// The scalar reference of the matcher's inner loops (sgm_kernels.h), and the census transform.
+#include <algorithm>
+
+#include "sgm_kernels.h"
+
+namespace stereonav::stereo::sgm {
+namespace {
+
+int step_scalar(const std::int16_t* lp, const std::int16_t* c, std::int16_t* l, std::int16_t* acc, int nd, int p1,
+                int p2, int min_prev, bool add) {
+  const int base = min_prev + p2;
+  int mn = kSentinel;
+  for (int d = 0; d < nd; ++d) {
+    const int a = lp[d];
+    const int b = std::min(lp[d - 1] + p1, 32767);
+    const int e = std::min(lp[d + 1] + p1, 32767);
+    const int v = c[d] + std::min(std::min(a, b), std::min(e, base)) - min_prev;
+    l[d] = static_cast<std::int16_t>(v);
+    acc[d] = static_cast<std::int16_t>(add ? acc[d] + v : v);
+    mn = std::min(mn, v);
+  }
+  return mn;
+}
+
+void cost_row_scalar(const std::uint32_t* l, const std::uint32_t* r, int x0, int x1, int nd, std::int16_t* cost) {
+  for (int x = x0; x < x1; ++x) {
+    std::int16_t* c = cost + static_cast<std::ptrdiff_t>(x - x0) * nd;
+    const int dmax = std::min(nd - 1, x);
+    for (int d = 0; d <= dmax; ++d) c[d] = static_cast<std::int16_t>(__builtin_popcount(l[x] ^ r[x - d]));
+    for (int d = dmax + 1; d < nd; ++d) c[d] = kBorderCost;
+  }
+}
+
+}  // namespace
+
+const Kernels& scalar_kernels() {
+  static const Kernels k{step_scalar, cost_row_scalar};
+  return k;
+}
+
+void census_row(const std::uint8_t* const rows[7], int width, SgmCensus window, std::uint32_t* out) {
+  for (int x = 0; x < width; ++x) out[x] = 0;
+  int bit = 0;
+  if (window == SgmCensus::k5x5) {
+    // The 24 neighbours of the 5x5 window against the centre: bit set where I(p + o) < I(p).
+    const std::uint8_t* centre = rows[3];
+    for (int dy = -2; dy <= 2; ++dy) {
+      for (int dx = -2; dx <= 2; ++dx) {
+        if (dy == 0 && dx == 0) continue;
+        const std::uint8_t* a = rows[3 + dy] + dx;
+        for (int x = 0; x < width; ++x) out[x] |= static_cast<std::uint32_t>(a[x] < centre[x]) << bit;
+        ++bit;
+      }
+    }
+    return;
+  }
+  // Centre-symmetric 9x7: o = (dy, dx) over the upper half of the window: dy = 0 with dx = 1..4,
+  // then dy = 1..3 with dx = -4..4 (31 pairs); bit set where I(p - o) < I(p + o).
+  for (int dy = 0; dy <= 3; ++dy) {
+    for (int dx = dy == 0 ? 1 : -4; dx <= 4; ++dx, ++bit) {
+      const std::uint8_t* a = rows[3 - dy] - dx;
+      const std::uint8_t* b = rows[3 + dy] + dx;
+      for (int x = 0; x < width; ++x) out[x] |= static_cast<std::uint32_t>(a[x] < b[x]) << bit;
+    }
+  }
+}
+
+#if !defined(__x86_64__) || !defined(__GNUC__)
+const Kernels* sse2_kernels() { return nullptr; }
+const Kernels* avx2_kernels() { return nullptr; }
+#endif
+#if !defined(__aarch64__)
+const Kernels* neon_kernels() { return nullptr; }
+#endif
+
+}  // namespace stereonav::stereo::sgm
