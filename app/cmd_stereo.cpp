@@ -26,7 +26,7 @@ namespace {
 
 constexpr const char* kHelp =
     "usage: stereonav stereo (--left L.png --right R.png --calib FILE | --synthetic)\n"
-    "         [--matcher bm|sgbm|fixed-bm]\n"
+    "         [--matcher bm|sgbm|fixed-bm|sgm] [--sgm-paths 4|8] [--threads N]\n"
     "         [--num-disparities N] [--block-size N] [--uniqueness PCT] [--texture-threshold N]\n"
     "         [--speckle-window PX] [--speckle-range PX] [--min-depth M] [--max-depth M]\n"
     "         [--alpha A] [--repeat N] [--stereobm-alone] [--json] [--pcd OUT.pcd]\n"
@@ -34,7 +34,10 @@ constexpr const char* kHelp =
     "      calibration's image size. FILE: OpenCV FileStorage YAML (image_width, image_height,\n"
     "      K1, D1, K2, D2, R, T; T in metres).\n"
     "  --matcher: OpenCV StereoBM (bm, default), OpenCV StereoSGBM 3-way (sgbm), or stereonav's\n"
-    "      allocation-free block matcher (fixed-bm: the StereoBM algorithm, left-right check as bm).\n"
+    "      allocation-free block matcher (fixed-bm: the StereoBM algorithm, left-right check as bm),\n"
+    "      or stereonav's allocation-free semi-global matcher (sgm: 5x5 census, --sgm-paths paths,\n"
+    "      default 4, P1 10 / P2 120, --threads worker threads, default the cores; --block-size and\n"
+    "      --uniqueness do not apply to it).\n"
     "  --synthetic: instead of files, the 1280x720 demo room rendered by sim::StereoRenderer (an\n"
     "      exactly rectified pair, ideal calibration); adds within_3pct, the share of points\n"
     "      within 3 % of the rendered depth.\n"
@@ -60,7 +63,8 @@ int cmd_stereo(int argc, char** argv) {
       {"matcher", true},         {"num-disparities", true}, {"block-size", true},   {"uniqueness", true},
       {"texture-threshold", true}, {"speckle-window", true}, {"speckle-range", true}, {"min-depth", true},
       {"max-depth", true},       {"alpha", true},          {"repeat", true},        {"stereobm-alone", false},
-      {"json", false},           {"pcd", true},            {"synthetic", false}};
+      {"json", false},           {"pcd", true},            {"synthetic", false},    {"sgm-paths", true},
+      {"threads", true}};
   const CliArgs args(argc, argv, 2, specs);
   if (args.has("help")) {
     std::fputs(kHelp, stdout);
@@ -74,8 +78,10 @@ int cmd_stereo(int argc, char** argv) {
   stereo::StereoPipelineConfig cfg;
   const std::string matcher = args.str_or("matcher", "bm");
   if (!stereo::parse_matcher(matcher, &cfg.matcher.kind)) {
-    throw UsageError("--matcher must be 'bm', 'sgbm' or 'fixed-bm', not '" + matcher + "'");
+    throw UsageError("--matcher must be 'bm', 'sgbm', 'fixed-bm' or 'sgm', not '" + matcher + "'");
   }
+  cfg.matcher.sgm_paths = static_cast<int>(args.integer_or("sgm-paths", cfg.matcher.sgm_paths, 4, 8));
+  cfg.matcher.threads = static_cast<int>(args.integer_or("threads", cfg.matcher.threads, 0, 64));
   cfg.matcher.num_disparities = static_cast<int>(args.integer_or("num-disparities", 64, 16, 1024));
   cfg.matcher.block_size = static_cast<int>(args.integer_or("block-size", 0, 0, 255));
   cfg.matcher.uniqueness_ratio = static_cast<int>(args.integer_or("uniqueness", cfg.matcher.uniqueness_ratio, 0, 100));
@@ -205,6 +211,22 @@ int cmd_stereo(int argc, char** argv) {
   w.value("matcher", std::string(to_string(cfg.matcher.kind)));
   w.value("num_disparities", static_cast<std::int64_t>(cfg.matcher.num_disparities));
   w.value("block_size", static_cast<std::int64_t>(cfg.matcher.effective_block_size()));
+  if (cfg.matcher.kind == stereo::MatcherKind::kSgm) {
+    const stereo::SgmMatcher& sgm = pipeline.matcher().sgm();
+    w.begin_object("sgm");
+    w.value("census", std::string(sgm.config().census == stereo::SgmCensus::k5x5 ? "5x5" : "cs9x7"));
+    w.value("paths", static_cast<std::int64_t>(sgm.config().paths));
+    w.value("p1", static_cast<std::int64_t>(sgm.config().p1));
+    w.value("p2", static_cast<std::int64_t>(sgm.config().p2));
+    w.value("p2_gradient_k", static_cast<std::int64_t>(sgm.config().p2_gradient_k));
+    w.value("uniqueness_ratio", static_cast<std::int64_t>(sgm.config().uniqueness_ratio));
+    w.value("disp12_max_diff", static_cast<std::int64_t>(sgm.config().disp12_max_diff));
+    w.value("threads", static_cast<std::int64_t>(sgm.threads()));
+    w.value("simd", std::string(stereo::to_string(sgm.simd())));
+    w.value("memory_bytes", static_cast<std::uint64_t>(
+                                stereo::SgmMatcher::memory_bytes(sgm.config(), left.cols, left.rows)));
+    w.end_object();
+  }
   w.value("valid_fraction", valid_fraction);
   if (synthetic) w.value("within_3pct", within_3pct);
   w.begin_object("rectified");

@@ -11,6 +11,7 @@ const char* to_string(MatcherKind kind) {
     case MatcherKind::kBm: return "bm";
     case MatcherKind::kSgbm3Way: return "sgbm";
     case MatcherKind::kFixedBm: return "fixed-bm";
+    case MatcherKind::kSgm: return "sgm";
   }
   return "unknown";
 }
@@ -22,6 +23,8 @@ bool parse_matcher(const std::string& text, MatcherKind* kind) {
     *kind = MatcherKind::kSgbm3Way;
   } else if (text == "fixed-bm") {
     *kind = MatcherKind::kFixedBm;
+  } else if (text == "sgm") {
+    *kind = MatcherKind::kSgm;
   } else {
     return false;
   }
@@ -47,8 +50,33 @@ std::string validate(const MatcherConfig& c) {
     if (c.fixed_bm_threads != 1 && c.fixed_bm_threads != 2) return "fixed_bm_threads must be 1 or 2";
     if (b * b * 2 * c.prefilter_cap > 32767) return "fixed-bm needs block_size^2 * 2 * prefilter_cap <= 32767";
   }
+  if (c.kind == MatcherKind::kSgm) {
+    if (c.min_disparity != 0) return "sgm searches from min_disparity 0";
+    if (c.num_disparities > 512) return "sgm searches num_disparities <= 512";
+    if (c.sgm_paths != 4 && c.sgm_paths != 8) return "sgm_paths must be 4 or 8";
+    if (c.threads < 0 || c.threads > 64) return "threads must be in [0, 64] (0 = the cores)";
+    if (c.sgm_p2_gradient_k < 0 || c.sgm_p2_gradient_k > 255) return "sgm_p2_gradient_k must be in [0, 255]";
+    if (c.sgm_uniqueness_ratio < 0 || c.sgm_uniqueness_ratio > 99) return "sgm_uniqueness_ratio must be in [0, 99] percent";
+    const SgmConfig s = c.sgm_config();
+    if (s.p2 <= s.p1 || s.p2 > 2000) return "sgm needs p1 < p2 <= 2000";
+  }
   if (c.p1 < 0 || c.p2 < 0 || (c.p2 != 0 && c.p2 <= c.p1)) return "p2 must exceed p1 (both >= 0; 0 = default)";
   return "";
+}
+
+SgmConfig MatcherConfig::sgm_config() const {
+  SgmConfig s;
+  s.num_disparities = num_disparities;
+  s.paths = sgm_paths;
+  s.census = sgm_census;
+  if (p1 > 0) s.p1 = p1;
+  if (p2 > 0) s.p2 = p2;
+  s.p2_gradient_k = sgm_p2_gradient_k;
+  s.uniqueness_ratio = sgm_uniqueness_ratio;
+  s.disp12_max_diff = disp12_max_diff;
+  s.threads = threads;
+  s.simd = sgm_simd;
+  return s;
 }
 
 void DisparityMatcher::init(const MatcherConfig& config, int width, int height) {
@@ -61,6 +89,9 @@ void DisparityMatcher::init(const MatcherConfig& config, int width, int height) 
                                    config.uniqueness_ratio, config.fixed_bm_threads, config.disp12_max_diff},
                 width, height);
     // cv::filterSpeckles' scratch: per pixel a point of two shorts, an int label and a byte (its own sizing).
+    speckle_buffer_.create(1, width * height * static_cast<int>(2 * sizeof(short) + sizeof(int) + 1), CV_8U);
+  } else if (config.kind == MatcherKind::kSgm) {
+    sgm_.init(config.sgm_config(), width, height);
     speckle_buffer_.create(1, width * height * static_cast<int>(2 * sizeof(short) + sizeof(int) + 1), CV_8U);
   } else if (config.kind == MatcherKind::kBm) {
     auto bm = cv::StereoBM::create(config.num_disparities, b);
@@ -88,12 +119,16 @@ void DisparityMatcher::init(const MatcherConfig& config, int width, int height) 
 }
 
 void DisparityMatcher::compute(const cv::Mat& left, const cv::Mat& right) {
-  if (config_.kind != MatcherKind::kFixedBm) {
+  if (config_.kind == MatcherKind::kSgm) {
+    sgm_.compute(left.data, left.step[0], right.data, right.step[0], disparity_.ptr<std::int16_t>(0),
+                 disparity_.step[0] / sizeof(std::int16_t));
+  } else if (config_.kind == MatcherKind::kFixedBm) {
+    fixed_.compute(left.data, left.step[0], right.data, right.step[0], disparity_.ptr<std::int16_t>(0),
+                   disparity_.step[0] / sizeof(std::int16_t));
+  } else {
     matcher_->compute(left, right, disparity_);
     return;
   }
-  fixed_.compute(left.data, left.step[0], right.data, right.step[0], disparity_.ptr<std::int16_t>(0),
-                 disparity_.step[0] / sizeof(std::int16_t));
   if (config_.speckle_window > 0) {
     cv::filterSpeckles(disparity_, BlockMatcher::kNoMatch, config_.speckle_window,
                        std::lround(config_.speckle_range_px * kScale), speckle_buffer_);

@@ -79,6 +79,23 @@ TEST_F(StereoCommand, OpenCvMatchersAllocateEveryFrameAndTheFixedMatcherDoesNot)
   EXPECT_EQ(num(fixed, "heap_allocations_per_frame"), 0.0);
 }
 
+TEST_F(StereoCommand, TheSemiGlobalMatcherReportsItsSettingsAndNeverAllocates) {
+  const Json j = stereonav_json({"stereo", "--synthetic", "--matcher", "sgm", "--sgm-paths", "8", "--threads", "2",
+                                 "--repeat", "2", "--json"});
+  EXPECT_EQ(at(j, "matcher").text, "sgm");
+  EXPECT_EQ(num(j, "sgm.paths"), 8.0);
+  EXPECT_EQ(num(j, "sgm.threads"), 2.0);
+  EXPECT_EQ(at(j, "sgm.census").text, "5x5");
+  EXPECT_GT(num(j, "sgm.memory_bytes"), 1280.0 * 720 * 64 * 2);  // the int16 volume at least
+  EXPECT_GT(num(j, "timings_ms.disparity"), 0.0);
+  EXPECT_EQ(num(j, "heap_allocations_per_frame"), 0.0);
+  EXPECT_GT(num(j, "valid_fraction"), 0.6);
+  EXPECT_GT(num(j, "within_3pct"), 0.95);
+  const RunResult bad = stereonav({"stereo", "--synthetic", "--matcher", "sgm", "--sgm-paths", "6"});
+  EXPECT_NE(bad.exit_code, 0) << bad;
+  EXPECT_CONTAINS(bad.err, "sgm_paths must be 4 or 8");
+}
+
 TEST_F(StereoCommand, OneFrameReportsAllocationsAsNotMeasured) {
   // Only frames after the first are counted: one frame measures nothing, which is not "0".
   const Json j = stereonav_json({"stereo", "--synthetic", "--matcher", "bm", "--json"});

@@ -71,6 +71,7 @@ void expect_acceptance(MatcherKind kind, const test::RenderedPair& pair) {
 TEST_F(SyntheticPair, BlockMatchingMeetsTheAcceptanceNumbers) { expect_acceptance(MatcherKind::kBm, *pair_); }
 TEST_F(SyntheticPair, Sgbm3WayMeetsTheAcceptanceNumbers) { expect_acceptance(MatcherKind::kSgbm3Way, *pair_); }
 TEST_F(SyntheticPair, FixedBlockMatcherMeetsTheAcceptanceNumbers) { expect_acceptance(MatcherKind::kFixedBm, *pair_); }
+TEST_F(SyntheticPair, SemiGlobalMatcherMeetsTheAcceptanceNumbers) { expect_acceptance(MatcherKind::kSgm, *pair_); }
 
 }  // namespace
 }  // namespace stereonav::stereo
@@ -110,6 +111,21 @@ TEST_F(SyntheticPair, AWholeFrameWithTheFixedBlockMatcherNeverAllocates) {
   PointCloud cloud(p.points_capacity());
   hal::alloc_guard::ProcessScope guard;  // the first frame too: everything was sized at init
   for (int frame = 0; frame < 3; ++frame) {
+    ASSERT_EQ(p.process(pair_->left.view(), pair_->right.view(), cloud), Status::kOk);
+  }
+  EXPECT_EQ(guard.allocations(), 0u);
+  EXPECT_GT(p.last_stats().valid_points, cloud.size() / 2);
+}
+
+TEST_F(SyntheticPair, AWholeFrameWithTheSemiGlobalMatcherNeverAllocates) {
+  StereoPipelineConfig cfg;
+  cfg.matcher.kind = MatcherKind::kSgm;
+  cfg.matcher.threads = 2;  // the workers are started at init
+  StereoPipeline p;
+  p.init(distorted_for(sim::PinholeCamera{}), cfg);
+  PointCloud cloud(p.points_capacity());
+  hal::alloc_guard::ProcessScope guard;  // the first frame too: everything was sized at init
+  for (int frame = 0; frame < 2; ++frame) {
     ASSERT_EQ(p.process(pair_->left.view(), pair_->right.view(), cloud), Status::kOk);
   }
   EXPECT_EQ(guard.allocations(), 0u);

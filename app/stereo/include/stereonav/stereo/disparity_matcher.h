@@ -1,8 +1,9 @@
-// Disparity of a rectified Mono8 pair, selectable: OpenCV StereoBM, OpenCV StereoSGBM (3-way), or
-// stereonav's allocation-free block matcher (block_matcher.h, the StereoBM algorithm). The matcher
+// Disparity of a rectified Mono8 pair, selectable: OpenCV StereoBM, OpenCV StereoSGBM (3-way),
+// stereonav's allocation-free block matcher (block_matcher.h, the StereoBM algorithm), or
+// stereonav's allocation-free semi-global matcher (sgm_matcher.h, census + 4/8 paths). The matcher
 // object and its CV_16S output are created at init and reused for every frame. OpenCV's matchers
 // allocate inside compute() on every call (counts in docs/stereo.md), which this wrapper cannot
-// prevent; kFixedBm never allocates (its speckle filter uses a buffer sized at init).
+// prevent; kFixedBm and kSgm never allocate (their speckle filter uses a buffer sized at init).
 #pragma once
 
 #include <string>
@@ -11,13 +12,14 @@
 #include <opencv2/core.hpp>
 
 #include "stereonav/stereo/block_matcher.h"
+#include "stereonav/stereo/sgm_matcher.h"
 
 namespace stereonav::stereo {
 
-enum class MatcherKind { kBm, kSgbm3Way, kFixedBm };
+enum class MatcherKind { kBm, kSgbm3Way, kFixedBm, kSgm };
 
 const char* to_string(MatcherKind kind);
-// "bm", "sgbm" or "fixed-bm"; false for anything else.
+// "bm", "sgbm", "fixed-bm" or "sgm"; false for anything else.
 bool parse_matcher(const std::string& text, MatcherKind* kind);
 
 struct MatcherConfig {
@@ -30,11 +32,26 @@ struct MatcherConfig {
   int prefilter_cap = 31;      // clip of the prefiltered image (BM: 1..63; SGBM: derivative clip)
   int speckle_window = 100;    // largest blob (pixels) treated as a speckle; 0 = no speckle filter
   float speckle_range_px = 2.f;  // disparity step that splits blobs, pixels
-  int p1 = 0, p2 = 0;          // SGBM smoothness penalties; 0 = 8 * 1 * block^2 and 32 * 1 * block^2
+  int p1 = 0, p2 = 0;          // smoothness penalties; 0 = the matcher's default: SGBM 8 * 1 * block^2 and
+                               // 32 * 1 * block^2 (grey levels); sgm 10 and 120 (census Hamming units, libSGM's)
   int fixed_bm_threads = 2;    // kFixedBm: 1 or 2 threads (the second started at init)
-  int disp12_max_diff = 1;     // left-right consistency check, pixels; < 0 = off (all three matchers)
+  int disp12_max_diff = 1;     // left-right consistency check, pixels; < 0 = off (all matchers)
+  // kSgm: paths aggregated (4 or 8), worker threads including the caller (0 = the cores), the P2
+  // gradient constant (SgmConfig::p2_gradient_k) and its own uniqueness ratio (percent; the
+  // aggregated census costs are flatter than SAD, 15 % would reject good matches).
+  int sgm_paths = 4;
+  SgmCensus sgm_census = SgmCensus::k5x5;
+  int threads = 0;
+  int sgm_p2_gradient_k = 16;
+  int sgm_uniqueness_ratio = 5;
+  SgmSimd sgm_simd = SgmSimd::kAuto;
 
-  int effective_block_size() const { return block_size > 0 ? block_size : (kind == MatcherKind::kSgbm3Way ? 5 : 15); }
+  // kSgm has no block: its census window is 9x7 (reported as 9).
+  int effective_block_size() const {
+    if (kind == MatcherKind::kSgm) return 9;
+    return block_size > 0 ? block_size : (kind == MatcherKind::kSgbm3Way ? 5 : 15);
+  }
+  SgmConfig sgm_config() const;  // kSgm: the SgmMatcher settings these fields give
 };
 
 // Empty string when valid; otherwise which field and which rule, for error messages.
@@ -51,12 +68,14 @@ class DisparityMatcher {
   void compute(const cv::Mat& left, const cv::Mat& right);
   const cv::Mat& disparity() const { return disparity_; }
   const MatcherConfig& config() const { return config_; }
+  const SgmMatcher& sgm() const { return sgm_; }  // kSgm: its settings, threads and kernels in use
 
  private:
   MatcherConfig config_;
   cv::Ptr<cv::StereoMatcher> matcher_;  // kBm, kSgbm3Way
   BlockMatcher fixed_;                  // kFixedBm
-  cv::Mat speckle_buffer_;              // kFixedBm: cv::filterSpeckles' scratch, sized at init
+  SgmMatcher sgm_;                      // kSgm
+  cv::Mat speckle_buffer_;              // kFixedBm, kSgm: cv::filterSpeckles' scratch, sized at init
   cv::Mat disparity_;
 };
 
