@@ -16,18 +16,34 @@ constexpr std::int16_t kBorderCost = 32;
 
 // One step along a path (Hirschmüller 2008, eq. 13), for d in [0, nd):
 //   L[d] = C[d] + min(Lp[d], Lp[d-1] + P1, Lp[d+1] + P1, min_prev + P2) - min_prev
-// where Lp[-1] and Lp[nd] are kSentinel and min_prev = min over d of Lp. Then acc[d] = L[d]
-// (add false) or acc[d] += L[d]. Returns min over d of L. Saturating int16 for Lp + P1.
-using StepFn = int (*)(const std::int16_t* lp, const std::int16_t* c, std::int16_t* l, std::int16_t* acc, int nd,
-                       int p1, int p2, int min_prev, bool add);
+// where Lp[-1] and Lp[nd] are kSentinel and min_prev = min over d of Lp. Then
+// acc_out[d] = acc_in[d] + L[d] (acc_in may be acc_out). Returns min over d of L. Saturating int16
+// for Lp + P1 only (nothing else comes near 32767: 8 paths x (32 + P2 <= 2000)).
+using StepFn = int (*)(const std::int16_t* lp, const std::int16_t* c, std::int16_t* l, const std::int16_t* acc_in,
+                       std::int16_t* acc_out, int nd, int p1, int p2, int min_prev);
 // Hamming costs of one row's left pixels [x0, x1): cost[(x - x0) * nd + d] = popcount(l[x] ^ r[x - d])
 // for d <= x, kBorderCost for d > x.
 using CostRowFn = void (*)(const std::uint32_t* l, const std::uint32_t* r, int x0, int x1, int nd,
                            std::int16_t* cost);
 
+// The selection at one pixel over its sums s[0..n): best = min s, bd = the first d with s[d] = best,
+// rivals = how many d have s[d] <= rival_max(best) (the caller discounts bd and its neighbours);
+// and the left-right offers: for each d, rc[d] = s[d], rd[d] = d where s[d] < rc[d].
+struct Pick {
+  int best, bd, rivals;
+};
+using PickFn = Pick (*)(const std::int16_t* s, int n, int uniqueness, std::int16_t* rc, std::int16_t* rd);
+
+// s is a rival of the best when s * (100 - u) < best * 100, i.e. s <= (best * 100 - 1) / (100 - u)
+// (s >= 0); -1 (nothing) for best = 0 or u = 0.
+inline int rival_max(int best, int uniqueness) {
+  return uniqueness > 0 && best > 0 ? (best * 100 - 1) / (100 - uniqueness) : -1;
+}
+
 struct Kernels {
   StepFn step;
   CostRowFn cost_row;
+  PickFn pick;
 };
 
 const Kernels& scalar_kernels();

@@ -6,8 +6,8 @@
 namespace stereonav::stereo::sgm {
 namespace {
 
-int step_scalar(const std::int16_t* lp, const std::int16_t* c, std::int16_t* l, std::int16_t* acc, int nd, int p1,
-                int p2, int min_prev, bool add) {
+int step_scalar(const std::int16_t* lp, const std::int16_t* c, std::int16_t* l, const std::int16_t* acc_in, std::int16_t* acc_out, int nd, int p1,
+                int p2, int min_prev) {
   const int base = min_prev + p2;
   int mn = kSentinel;
   for (int d = 0; d < nd; ++d) {
@@ -16,7 +16,7 @@ int step_scalar(const std::int16_t* lp, const std::int16_t* c, std::int16_t* l, 
     const int e = std::min(lp[d + 1] + p1, 32767);
     const int v = c[d] + std::min(std::min(a, b), std::min(e, base)) - min_prev;
     l[d] = static_cast<std::int16_t>(v);
-    acc[d] = static_cast<std::int16_t>(add ? acc[d] + v : v);
+    acc_out[d] = static_cast<std::int16_t>(acc_in[d] + v);
     mn = std::min(mn, v);
   }
   return mn;
@@ -31,10 +31,27 @@ void cost_row_scalar(const std::uint32_t* l, const std::uint32_t* r, int x0, int
   }
 }
 
+Pick pick_scalar(const std::int16_t* s, int n, int uniqueness, std::int16_t* rc, std::int16_t* rd) {
+  Pick p{32767, 0, 0};
+  for (int d = 0; d < n; ++d) {
+    if (s[d] < p.best) {
+      p.best = s[d];
+      p.bd = d;
+    }
+    if (s[d] < rc[d]) {
+      rc[d] = s[d];
+      rd[d] = static_cast<std::int16_t>(d);
+    }
+  }
+  const int thr = rival_max(p.best, uniqueness);
+  for (int d = 0; d < n; ++d) p.rivals += s[d] <= thr ? 1 : 0;
+  return p;
+}
+
 }  // namespace
 
 const Kernels& scalar_kernels() {
-  static const Kernels k{step_scalar, cost_row_scalar};
+  static const Kernels k{step_scalar, cost_row_scalar, pick_scalar};
   return k;
 }
 

@@ -13,13 +13,13 @@ namespace stereonav::stereo::sgm {
 namespace {
 
 // The scalar tail for d in [d0, nd), after the vector part.
-inline int step_tail(const std::int16_t* lp, const std::int16_t* c, std::int16_t* l, std::int16_t* acc, int d0,
-                     int nd, int p1, int base, int min_prev, bool add, int mn) {
+inline int step_tail(const std::int16_t* lp, const std::int16_t* c, std::int16_t* l, const std::int16_t* acc_in,
+                     std::int16_t* acc_out, int d0, int nd, int p1, int base, int min_prev, int mn) {
   for (int d = d0; d < nd; ++d) {
     const int b = std::min(lp[d - 1] + p1, 32767), e = std::min(lp[d + 1] + p1, 32767);
     const int v = c[d] + std::min(std::min(static_cast<int>(lp[d]), b), std::min(e, base)) - min_prev;
     l[d] = static_cast<std::int16_t>(v);
-    acc[d] = static_cast<std::int16_t>(add ? acc[d] + v : v);
+    acc_out[d] = static_cast<std::int16_t>(acc_in[d] + v);
     mn = std::min(mn, v);
   }
   return mn;
@@ -32,8 +32,8 @@ inline int hmin_sse2(__m128i v) {
   return static_cast<std::int16_t>(_mm_cvtsi128_si32(v) & 0xFFFF);
 }
 
-int step_sse2(const std::int16_t* lp, const std::int16_t* c, std::int16_t* l, std::int16_t* acc, int nd, int p1, int p2,
-              int min_prev, bool add) {
+int step_sse2(const std::int16_t* lp, const std::int16_t* c, std::int16_t* l, const std::int16_t* acc_in,
+              std::int16_t* acc_out, int nd, int p1, int p2, int min_prev) {
   const int base = min_prev + p2;
   const __m128i vp1 = _mm_set1_epi16(static_cast<short>(p1));
   const __m128i vbase = _mm_set1_epi16(static_cast<short>(base));
@@ -47,11 +47,11 @@ int step_sse2(const std::int16_t* lp, const std::int16_t* c, std::int16_t* l, st
     const __m128i m = _mm_min_epi16(_mm_min_epi16(a, b), _mm_min_epi16(e, vbase));
     const __m128i v = _mm_sub_epi16(_mm_add_epi16(_mm_loadu_si128(reinterpret_cast<const __m128i*>(c + d)), m), vprev);
     _mm_storeu_si128(reinterpret_cast<__m128i*>(l + d), v);
-    __m128i* ap = reinterpret_cast<__m128i*>(acc + d);
-    _mm_storeu_si128(ap, add ? _mm_add_epi16(_mm_loadu_si128(ap), v) : v);
+    const __m128i in = _mm_loadu_si128(reinterpret_cast<const __m128i*>(acc_in + d));
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(acc_out + d), _mm_add_epi16(in, v));
     vmn = _mm_min_epi16(vmn, v);
   }
-  return step_tail(lp, c, l, acc, d, nd, p1, base, min_prev, add, hmin_sse2(vmn));
+  return step_tail(lp, c, l, acc_in, acc_out, d, nd, p1, base, min_prev, hmin_sse2(vmn));
 }
 
 void cost_row_generic(const std::uint32_t* l, const std::uint32_t* r, int x0, int x1, int nd, std::int16_t* cost) {
@@ -64,7 +64,7 @@ void cost_row_generic(const std::uint32_t* l, const std::uint32_t* r, int x0, in
 }
 
 __attribute__((target("avx2"))) int step_avx2(const std::int16_t* lp, const std::int16_t* c, std::int16_t* l,
-                                              std::int16_t* acc, int nd, int p1, int p2, int min_prev, bool add) {
+                                              const std::int16_t* acc_in, std::int16_t* acc_out, int nd, int p1, int p2, int min_prev) {
   const int base = min_prev + p2;
   const __m256i vp1 = _mm256_set1_epi16(static_cast<short>(p1));
   const __m256i vbase = _mm256_set1_epi16(static_cast<short>(base));
@@ -79,8 +79,8 @@ __attribute__((target("avx2"))) int step_avx2(const std::int16_t* lp, const std:
     const __m256i v =
         _mm256_sub_epi16(_mm256_add_epi16(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(c + d)), m), vprev);
     _mm256_storeu_si256(reinterpret_cast<__m256i*>(l + d), v);
-    __m256i* ap = reinterpret_cast<__m256i*>(acc + d);
-    _mm256_storeu_si256(ap, add ? _mm256_add_epi16(_mm256_loadu_si256(ap), v) : v);
+    const __m256i in = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(acc_in + d));
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(acc_out + d), _mm256_add_epi16(in, v));
     vmn = _mm256_min_epi16(vmn, v);
   }
   __m128i m128 = _mm_min_epi16(_mm256_castsi256_si128(vmn), _mm256_extracti128_si256(vmn, 1));
@@ -88,30 +88,150 @@ __attribute__((target("avx2"))) int step_avx2(const std::int16_t* lp, const std:
   m128 = _mm_min_epi16(m128, _mm_shuffle_epi32(m128, _MM_SHUFFLE(2, 3, 0, 1)));
   m128 = _mm_min_epi16(m128, _mm_srli_epi32(m128, 16));
   const int mn = static_cast<std::int16_t>(_mm_cvtsi128_si32(m128) & 0xFFFF);
-  return step_tail(lp, c, l, acc, d, nd, p1, base, min_prev, add, mn);
+  return step_tail(lp, c, l, acc_in, acc_out, d, nd, p1, base, min_prev, mn);
 }
 
-// Hamming costs with the POPCNT instruction (every AVX2 CPU has it); 8 disparities at a time with
-// AVX2 would need a nibble-table popcount, which is not faster for 32-bit words.
+// Popcount of eight 32-bit lanes: a nibble table per byte (pshufb), then bytes summed per lane.
+__attribute__((target("avx2"))) inline __m256i popcount32_avx2(__m256i v) {
+  const __m256i lut = _mm256_setr_epi8(0, 1, 1, 2, 1, 2, 2, 3, 1, 2, 2, 3, 2, 3, 3, 4, 0, 1, 1, 2, 1, 2, 2, 3, 1, 2, 2, 3,
+                                       2, 3, 3, 4);
+  const __m256i low = _mm256_set1_epi8(0x0F);
+  const __m256i bytes = _mm256_add_epi8(_mm256_shuffle_epi8(lut, _mm256_and_si256(v, low)),
+                                        _mm256_shuffle_epi8(lut, _mm256_and_si256(_mm256_srli_epi16(v, 4), low)));
+  return _mm256_madd_epi16(_mm256_maddubs_epi16(bytes, _mm256_set1_epi8(1)), _mm256_set1_epi16(1));
+}
+
+// Hamming costs: 16 disparities at a time where every right pixel exists (x >= nd - 1), the right
+// census read backwards (eight words, reversed in the register); POPCNT elsewhere.
 __attribute__((target("avx2,popcnt"))) void cost_row_avx2(const std::uint32_t* l, const std::uint32_t* r, int x0,
                                                           int x1, int nd, std::int16_t* cost) {
+  const __m256i reverse = _mm256_setr_epi32(7, 6, 5, 4, 3, 2, 1, 0);
   for (int x = x0; x < x1; ++x) {
     std::int16_t* c = cost + static_cast<std::ptrdiff_t>(x - x0) * nd;
     const int dmax = std::min(nd - 1, x);
     const std::uint32_t lx = l[x];
-    for (int d = 0; d <= dmax; ++d) c[d] = static_cast<std::int16_t>(__builtin_popcount(lx ^ r[x - d]));
-    for (int d = dmax + 1; d < nd; ++d) c[d] = kBorderCost;
+    int d = 0;
+    if (dmax == nd - 1) {
+      const __m256i vl = _mm256_set1_epi32(static_cast<int>(lx));
+      for (; d + 16 <= nd; d += 16) {
+        // r[x - d - 7 .. x - d] reversed = r[x - d], r[x - d - 1], ...
+        const __m256i a = _mm256_permutevar8x32_epi32(
+            _mm256_loadu_si256(reinterpret_cast<const __m256i*>(r + x - d - 7)), reverse);
+        const __m256i b = _mm256_permutevar8x32_epi32(
+            _mm256_loadu_si256(reinterpret_cast<const __m256i*>(r + x - d - 15)), reverse);
+        const __m256i pa = popcount32_avx2(_mm256_xor_si256(vl, a));
+        const __m256i pb = popcount32_avx2(_mm256_xor_si256(vl, b));
+        // packs interleaves the 128-bit halves: a0-3 b0-3 a4-7 b4-7 -> a0-7 b0-7
+        const __m256i packed = _mm256_permute4x64_epi64(_mm256_packs_epi32(pa, pb), 0xD8);
+        _mm256_storeu_si256(reinterpret_cast<__m256i*>(c + d), packed);
+      }
+    }
+    for (; d <= dmax; ++d) c[d] = static_cast<std::int16_t>(__builtin_popcount(lx ^ r[x - d]));
+    for (; d < nd; ++d) c[d] = kBorderCost;
   }
+}
+
+// The scalar pick (sgm_kernels_scalar.cpp's) continued from d0 with the state so far.
+inline void pick_tail(const std::int16_t* s, int d0, int n, std::int16_t* rc, std::int16_t* rd, Pick& p) {
+  for (int d = d0; d < n; ++d) {
+    if (s[d] < p.best) {
+      p.best = s[d];
+      p.bd = d;
+    }
+    if (s[d] < rc[d]) {
+      rc[d] = s[d];
+      rd[d] = static_cast<std::int16_t>(d);
+    }
+  }
+}
+
+Pick pick_sse2(const std::int16_t* s, int n, int uniqueness, std::int16_t* rc, std::int16_t* rd) {
+  const __m128i step8 = _mm_set1_epi16(8);
+  __m128i dv = _mm_setr_epi16(0, 1, 2, 3, 4, 5, 6, 7);
+  __m128i vmin = _mm_set1_epi16(kSentinel);
+  int d = 0;
+  for (; d + 8 <= n; d += 8) {
+    const __m128i v = _mm_loadu_si128(reinterpret_cast<const __m128i*>(s + d));
+    const __m128i c = _mm_loadu_si128(reinterpret_cast<const __m128i*>(rc + d));
+    const __m128i r = _mm_loadu_si128(reinterpret_cast<const __m128i*>(rd + d));
+    const __m128i better = _mm_cmplt_epi16(v, c);
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(rc + d), _mm_min_epi16(v, c));
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(rd + d), _mm_or_si128(_mm_and_si128(better, dv), _mm_andnot_si128(better, r)));
+    vmin = _mm_min_epi16(vmin, v);
+    dv = _mm_add_epi16(dv, step8);
+  }
+  Pick p{hmin_sse2(vmin), n, 0};
+  // The first d at the minimum among the vector part, then the tail (which only takes a smaller one).
+  const __m128i vb = _mm_set1_epi16(static_cast<short>(p.best));
+  for (int e = 0; e < d; e += 8) {
+    const int m = _mm_movemask_epi8(_mm_cmpeq_epi16(_mm_loadu_si128(reinterpret_cast<const __m128i*>(s + e)), vb));
+    if (m != 0) {
+      p.bd = e + __builtin_ctz(static_cast<unsigned>(m)) / 2;
+      break;
+    }
+  }
+  if (d == 0) p = Pick{32767, 0, 0};
+  pick_tail(s, d, n, rc, rd, p);
+  const int thr = rival_max(p.best, uniqueness);
+  const __m128i vt = _mm_set1_epi16(static_cast<short>(thr + 1));  // s <= thr  <=>  s < thr + 1
+  int e = 0;
+  for (; e + 8 <= n; e += 8) {
+    const int m = _mm_movemask_epi8(_mm_cmplt_epi16(_mm_loadu_si128(reinterpret_cast<const __m128i*>(s + e)), vt));
+    p.rivals += __builtin_popcount(static_cast<unsigned>(m)) / 2;
+  }
+  for (; e < n; ++e) p.rivals += s[e] <= thr ? 1 : 0;
+  return p;
+}
+
+__attribute__((target("avx2,popcnt,bmi"))) Pick pick_avx2(const std::int16_t* s, int n, int uniqueness,
+                                                          std::int16_t* rc, std::int16_t* rd) {
+  const __m256i step16 = _mm256_set1_epi16(16);
+  __m256i dv = _mm256_setr_epi16(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
+  __m256i vmin = _mm256_set1_epi16(kSentinel);
+  int d = 0;
+  for (; d + 16 <= n; d += 16) {
+    const __m256i v = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(s + d));
+    const __m256i c = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(rc + d));
+    const __m256i r = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(rd + d));
+    const __m256i better = _mm256_cmpgt_epi16(c, v);
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(rc + d), _mm256_min_epi16(v, c));
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(rd + d), _mm256_blendv_epi8(r, dv, better));
+    vmin = _mm256_min_epi16(vmin, v);
+    dv = _mm256_add_epi16(dv, step16);
+  }
+  __m128i m128 = _mm_min_epi16(_mm256_castsi256_si128(vmin), _mm256_extracti128_si256(vmin, 1));
+  Pick p{hmin_sse2(m128), n, 0};
+  const __m256i vb = _mm256_set1_epi16(static_cast<short>(p.best));
+  for (int e = 0; e < d; e += 16) {
+    const unsigned m = static_cast<unsigned>(
+        _mm256_movemask_epi8(_mm256_cmpeq_epi16(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(s + e)), vb)));
+    if (m != 0) {
+      p.bd = e + static_cast<int>(__builtin_ctz(m)) / 2;
+      break;
+    }
+  }
+  if (d == 0) p = Pick{32767, 0, 0};
+  pick_tail(s, d, n, rc, rd, p);
+  const int thr = rival_max(p.best, uniqueness);
+  const __m256i vt = _mm256_set1_epi16(static_cast<short>(thr + 1));
+  int e = 0;
+  for (; e + 16 <= n; e += 16) {
+    const unsigned m = static_cast<unsigned>(
+        _mm256_movemask_epi8(_mm256_cmpgt_epi16(vt, _mm256_loadu_si256(reinterpret_cast<const __m256i*>(s + e)))));
+    p.rivals += __builtin_popcount(m) / 2;
+  }
+  for (; e < n; ++e) p.rivals += s[e] <= thr ? 1 : 0;
+  return p;
 }
 
 }  // namespace
 
 const Kernels* sse2_kernels() {
-  static const Kernels k{step_sse2, cost_row_generic};
+  static const Kernels k{step_sse2, cost_row_generic, pick_sse2};
   return &k;
 }
 const Kernels* avx2_kernels() {
-  static const Kernels k{step_avx2, cost_row_avx2};
+  static const Kernels k{step_avx2, cost_row_avx2, pick_avx2};
   return &k;
 }
 

@@ -6,13 +6,17 @@
 //      census of every pixel;
 //   2. upward pass (columns split): paths arriving from below (and the two lower diagonals with
 //      8 paths), their sum stored in the volume (width x height x disparities, int16);
-//   3. downward pass (columns split): paths from above added to the volume;
-//   4. row pass (rows split): the left-to-right and right-to-left paths added, then per pixel the
-//      winner, uniqueness, sub-pixel fit, and the left-right check over the same sums;
-//   5. 3x3 median (rows split).
-// Each column in 2-3 and each row in 1, 4, 5 is computed by one thread, in a fixed order, so the
-// result is the same for any number of threads. With 8 paths the diagonals read the neighbouring
-// columns of the previous row: the threads meet at a barrier after every row.
+//   3. row pass (blocks of 8 rows interleaved over the threads, top to bottom): the paths from
+//      above (a block waits until the previous block's are done: a pipeline, the rest of a block
+//      overlaps the next block's),
+//      plus the volume, plus the left-to-right and right-to-left paths give every path's sum for
+//      the row in a per-thread buffer; then per pixel the winner, uniqueness, sub-pixel fit, and
+//      the left-right check over the same sums;
+//   4. 3x3 median (rows split).
+// Each column in 2 and each row in 1, 3, 4 is computed by one thread, in a fixed order, so the
+// result is the same for any number of threads. With 8 paths the diagonals of the upward pass read
+// the neighbouring columns of the previous row: the threads meet at a barrier after every row.
+// The volume is written once and read once per frame (memory traffic is what limits this).
 #include "stereonav/stereo/sgm_matcher.h"
 
 #include <algorithm>
@@ -27,6 +31,9 @@ namespace {
 
 constexpr int kPad = 4;      // census half-width
 constexpr int kSlotOff = 8;  // a path buffer slot: [sentinel at 7][nd values from 8][sentinel at 8 + nd]
+// Row pass: rows handed to the threads in blocks of this many (one hand-off per block: the paths
+// from above of block k + 1 wait for block k's last row).
+constexpr int kRowBlock = 8;
 
 const sgm::Kernels& kernels_for(SgmSimd simd) {
   switch (simd) {
@@ -89,7 +96,7 @@ std::size_t SgmMatcher::memory_bytes(const SgmConfig& c, int width, int height) 
   bytes += 2 * 3 * w * ds * 2 + 2 * 3 * w * 2;             // vertical path rows and their minima
   bytes += 2 * w * h * 4 + 2 * (w + 2 * kPad) * h;         // census images, padded views
   bytes += w * h * 2;                                      // result before the median
-  bytes += threads * (w * nd * 2 + 4 * ds * 2 + 2 * w * 2);  // per thread: costs, horizontal paths, LR
+  bytes += threads * (2 * kRowBlock * w * nd * 2 + 4 * ds * 2 + 2 * w * 2);  // per thread: costs, sums, paths, LR
   return bytes;
 }
 
@@ -170,7 +177,9 @@ void SgmMatcher::init(const SgmConfig& c, int width, int height) {
   vmin_.assign(2 * 3 * w, 0);
   init_slots(zero_path_, 1);
   init_slots(hbuf_, 4 * t);
-  cost_.assign(t * w * static_cast<std::size_t>(nd), 0);
+  zeros_.assign(static_cast<std::size_t>(nd), 0);
+  cost_.assign(t * kRowBlock * w * static_cast<std::size_t>(nd), 0);
+  sums_.assign(t * kRowBlock * w * static_cast<std::size_t>(nd), 0);
   right_cost_.assign(t * w, 0);
   right_disp_.assign(t * w, 0);
   raw_.assign(w * h, 0);
@@ -246,8 +255,7 @@ void SgmMatcher::barrier() {
 void SgmMatcher::do_job(Job job, int part) {
   switch (job) {
     case Job::kCensus: census_rows(part); break;
-    case Job::kUp: vertical_pass(part, false); break;
-    case Job::kDown: vertical_pass(part, true); break;
+    case Job::kUp: up_pass(part); break;
     case Job::kRows: row_pass(part); break;
     case Job::kMedian: median_rows(part); break;
     case Job::kNone: break;
@@ -264,7 +272,7 @@ void SgmMatcher::compute(const std::uint8_t* left, std::size_t left_stride, cons
   out_stride_ = out_stride;
   run(Job::kCensus);
   run(Job::kUp);
-  run(Job::kDown);
+  rows_down_ = 0;  // no worker runs between jobs
   run(Job::kRows);
   if (config_.median) run(Job::kMedian);
 }
@@ -296,16 +304,17 @@ void SgmMatcher::census_rows(int part) {
   }
 }
 
-// Paths along columns: `down` from row 0 to the last (predecessor above), else upwards. Direction k
-// reads its predecessor at column x + kOff[k] of the previous row (k = 1, 2: diagonals, 8 paths).
-void SgmMatcher::vertical_pass(int part, bool down) {
-  static constexpr int kOff[3] = {0, -1, 1};
+// Paths from below, their sum into the volume. Direction k reads its predecessor at column
+// x + kOff[k] of the row below (k = 1, 2: diagonals, 8 paths).
+static constexpr int kOff[3] = {0, -1, 1};
+
+void SgmMatcher::up_pass(int part) {
   const int w = width_, h = height_, nd = nd_, ds = dstride_;
   const int dirs = config_.paths == 8 ? 3 : 1;
   const int x0 = static_cast<int>(static_cast<long long>(w) * part / threads_);
   const int x1 = static_cast<int>(static_cast<long long>(w) * (part + 1) / threads_);
   const sgm::Kernels& k = kernels_for(simd_);
-  std::int16_t* cost = cost_.data() + static_cast<std::size_t>(part) * w * nd;
+  std::int16_t* cost = cost_.data() + static_cast<std::size_t>(part) * kRowBlock * w * nd;
   const std::int16_t* zero = zero_path_.data() + kSlotOff;
   auto slot = [&](int parity, int dir, int x) {
     return vbuf_.data() + ((static_cast<std::size_t>(parity) * 3 + dir) * w + x) * ds + kSlotOff;
@@ -314,10 +323,12 @@ void SgmMatcher::vertical_pass(int part, bool down) {
     return vmin_[(static_cast<std::size_t>(parity) * 3 + dir) * w + x];
   };
   for (int i = 0; i < h; ++i) {
-    const int y = down ? i : h - 1 - i, yp = down ? y - 1 : y + 1;
+    const int y = h - 1 - i, yp = y + 1;
     const int cur = i & 1, prev = cur ^ 1;
-    if (x0 < x1) k.cost_row(census_l_.data() + static_cast<std::size_t>(y) * w, census_r_.data() + static_cast<std::size_t>(y) * w,
-                            x0, x1, nd, cost);
+    if (x0 < x1) {
+      k.cost_row(census_l_.data() + static_cast<std::size_t>(y) * w, census_r_.data() + static_cast<std::size_t>(y) * w,
+                 x0, x1, nd, cost);
+    }
     const std::uint8_t* row = left_ + static_cast<std::size_t>(y) * left_stride_;
     const std::uint8_t* prow = i > 0 ? left_ + static_cast<std::size_t>(yp) * left_stride_ : row;
     for (int x = x0; x < x1; ++x) {
@@ -330,7 +341,7 @@ void SgmMatcher::vertical_pass(int part, bool down) {
         const int min_prev = start ? 0 : vmin(prev, dir, xp);
         const int p2 = start ? config_.p2 : p2_lut_[static_cast<std::size_t>(std::abs(row[x] - prow[xp]))];
         vmin(cur, dir, x) = static_cast<std::int16_t>(
-            k.step(lp, c, slot(cur, dir, x), acc, nd, config_.p1, p2, min_prev, down || dir > 0));
+            k.step(lp, c, slot(cur, dir, x), dir == 0 ? zeros_.data() : acc, acc, nd, config_.p1, p2, min_prev));
       }
     }
     if (dirs > 1) barrier();  // the diagonals of the next row read this row's neighbour columns
@@ -338,88 +349,132 @@ void SgmMatcher::vertical_pass(int part, bool down) {
 }
 
 void SgmMatcher::row_pass(int part) {
-  const int w = width_, nd = nd_, ds = dstride_;
+  const int w = width_, h = height_, nd = nd_, ds = dstride_;
+  const int dirs = config_.paths == 8 ? 3 : 1;
   const sgm::Kernels& k = kernels_for(simd_);
-  std::int16_t* cost = cost_.data() + static_cast<std::size_t>(part) * w * nd;
+  const std::size_t block = static_cast<std::size_t>(kRowBlock) * w * nd;
+  std::int16_t* costs = cost_.data() + static_cast<std::size_t>(part) * block;
+  std::int16_t* sums_block = sums_.data() + static_cast<std::size_t>(part) * block;
   std::int16_t* hb = hbuf_.data() + static_cast<std::size_t>(part) * 4 * ds + kSlotOff;
   std::int16_t* rc = right_cost_.data() + static_cast<std::size_t>(part) * w;
   std::int16_t* rd = right_disp_.data() + static_cast<std::size_t>(part) * w;
   const std::int16_t* zero = zero_path_.data() + kSlotOff;
-  const int u = config_.uniqueness_ratio;
-  const int lr = config_.disp12_max_diff;
   std::int16_t* dst_base = config_.median ? raw_.data() : out_;
   const std::size_t dst_stride = config_.median ? static_cast<std::size_t>(w) : out_stride_;
-  for (int y = part; y < height_; y += threads_) {
-    const std::uint32_t* cl = census_l_.data() + static_cast<std::size_t>(y) * w;
-    k.cost_row(cl, census_r_.data() + static_cast<std::size_t>(y) * w, 0, w, nd, cost);
-    const std::uint8_t* row = left_ + static_cast<std::size_t>(y) * left_stride_;
-    std::int16_t* vol = volume_.data() + static_cast<std::size_t>(y) * w * nd;
-    // Left to right, added to the volume.
-    int min_prev = 0;
-    for (int x = 0; x < w; ++x) {
-      const std::int16_t* lp = x == 0 ? zero : hb + static_cast<std::size_t>((x - 1) & 1) * ds;
-      const int p2 = x == 0 ? config_.p2 : p2_lut_[static_cast<std::size_t>(std::abs(row[x] - row[x - 1]))];
-      min_prev = k.step(lp, cost + static_cast<std::size_t>(x) * nd, hb + static_cast<std::size_t>(x & 1) * ds,
-                        vol + static_cast<std::size_t>(x) * nd, nd, config_.p1, p2, x == 0 ? 0 : min_prev, true);
+  auto slot = [&](int parity, int dir, int x) {
+    return vbuf_.data() + ((static_cast<std::size_t>(parity) * 3 + dir) * w + x) * ds + kSlotOff;
+  };
+  auto vmin = [&](int parity, int dir, int x) -> std::int16_t& {
+    return vmin_[(static_cast<std::size_t>(parity) * 3 + dir) * w + x];
+  };
+  const std::size_t row_elems = static_cast<std::size_t>(w) * nd;
+  for (int y0 = part * kRowBlock; y0 < h; y0 += threads_ * kRowBlock) {
+    const int y1 = std::min(y0 + kRowBlock, h);
+    // Paths from above: the previous block's last row must be complete (two row slots: row y + 1
+    // overwrites y - 1's only after the block holding y has published, i.e. finished reading them).
+    if (threads_ > 1 && y0 > 0) {
+      std::unique_lock<std::mutex> lock(mutex_);
+      changed_.wait(lock, [&] { return rows_down_ >= y0; });
     }
-    // Right to left: the volume then holds every path's sum S; pick the winner per pixel.
-    std::fill(rc, rc + w, std::int16_t{32767});
-    std::fill(rd, rd + w, std::int16_t{-1});
-    std::int16_t* dst = dst_base + static_cast<std::size_t>(y) * dst_stride;
-    std::int16_t* rl = hb + 2 * static_cast<std::size_t>(ds);
-    for (int x = w - 1; x >= 0; --x) {
-      const bool start = x == w - 1;
-      const std::int16_t* lp = start ? zero : rl + static_cast<std::size_t>((x + 1) & 1) * ds;
-      const int p2 = start ? config_.p2 : p2_lut_[static_cast<std::size_t>(std::abs(row[x] - row[x + 1]))];
-      std::int16_t* s = vol + static_cast<std::size_t>(x) * nd;
-      min_prev = k.step(lp, cost + static_cast<std::size_t>(x) * nd, rl + static_cast<std::size_t>(x & 1) * ds, s, nd,
-                        config_.p1, p2, start ? 0 : min_prev, true);
-      const int dmax = std::min(nd - 1, x);
-      int best = s[0], bd = 0;
-      for (int d = 1; d <= dmax; ++d) {
-        if (s[d] < best) {
-          best = s[d];
-          bd = d;
-        }
-      }
-      // The right pixel x - d keeps the lowest sum any left pixel offers it along its diagonal.
-      std::int16_t* rcx = rc + x;
-      std::int16_t* rdx = rd + x;
-      for (int d = 0; d <= dmax; ++d) {
-        if (s[d] < rcx[-d]) {
-          rcx[-d] = s[d];
-          rdx[-d] = static_cast<std::int16_t>(d);
-        }
-      }
-      bool ok = bd < dmax;  // at the end of the range the true disparity may lie beyond it
-      if (ok && u > 0) {
-        const int thresh = best * 100;
-        for (int d = 0; d <= dmax; ++d) {
-          if (s[d] * (100 - u) < thresh && (d < bd - 1 || d > bd + 1)) {
-            ok = false;
-            break;
-          }
-        }
-      }
-      if (!ok) {
-        dst[x] = kNoMatch;
-        continue;
-      }
-      int sub16 = 0;
-      if (bd > 0) {  // parabola through the best and its neighbours
-        const int cm = s[bd - 1], cp = s[bd + 1];
-        const int denom = cm + cp - 2 * best;
-        if (denom > 0) sub16 = (8 * (cm - cp) + (cm > cp ? denom / 2 : -denom / 2)) / denom;
-      }
-      dst[x] = static_cast<std::int16_t>(bd * 16 + sub16);
-    }
-    if (lr >= 0) {
+    for (int y = y0; y < y1; ++y) {
+      std::int16_t* cost = costs + static_cast<std::size_t>(y - y0) * row_elems;
+      std::int16_t* sums = sums_block + static_cast<std::size_t>(y - y0) * row_elems;
+      k.cost_row(census_l_.data() + static_cast<std::size_t>(y) * w, census_r_.data() + static_cast<std::size_t>(y) * w,
+                 0, w, nd, cost);
+      const std::uint8_t* row = left_ + static_cast<std::size_t>(y) * left_stride_;
+      const std::uint8_t* prow = y > 0 ? left_ + static_cast<std::size_t>(y - 1) * left_stride_ : row;
+      const std::int16_t* vol = volume_.data() + static_cast<std::size_t>(y) * row_elems;
+      const int cur = y & 1, prev = cur ^ 1;
       for (int x = 0; x < w; ++x) {
-        if (dst[x] == kNoMatch) continue;
-        const int d = (dst[x] + 8) >> 4;
-        const int back = x - d >= 0 ? rd[x - d] : -1;
-        if (back < 0 || std::abs(back - d) > lr) dst[x] = kNoMatch;
+        std::int16_t* s = sums + static_cast<std::size_t>(x) * nd;
+        const std::int16_t* c = cost + static_cast<std::size_t>(x) * nd;
+        for (int dir = 0; dir < dirs; ++dir) {
+          const int xp = x + kOff[dir];
+          const bool start = y == 0 || xp < 0 || xp >= w;
+          const std::int16_t* lp = start ? zero : slot(prev, dir, xp);
+          const int min_prev = start ? 0 : vmin(prev, dir, xp);
+          const int p2 = start ? config_.p2 : p2_lut_[static_cast<std::size_t>(std::abs(row[x] - prow[xp]))];
+          vmin(cur, dir, x) = static_cast<std::int16_t>(k.step(lp, c, slot(cur, dir, x),
+                                                               dir == 0 ? vol + static_cast<std::size_t>(x) * nd : s,
+                                                               s, nd, config_.p1, p2, min_prev));
+        }
       }
+    }
+    if (threads_ > 1) {
+      {
+        std::lock_guard<std::mutex> lock(mutex_);
+        rows_down_ = y1;
+      }
+      changed_.notify_all();
+    }
+    for (int y = y0; y < y1; ++y) {
+      const std::int16_t* cost = costs + static_cast<std::size_t>(y - y0) * row_elems;
+      std::int16_t* sums = sums_block + static_cast<std::size_t>(y - y0) * row_elems;
+      const std::uint8_t* row = left_ + static_cast<std::size_t>(y) * left_stride_;
+      // Left to right, then right to left: the sums are complete.
+      int min_prev = 0;
+      for (int x = 0; x < w; ++x) {
+        const std::int16_t* lp = x == 0 ? zero : hb + static_cast<std::size_t>((x - 1) & 1) * ds;
+        const int p2 = x == 0 ? config_.p2 : p2_lut_[static_cast<std::size_t>(std::abs(row[x] - row[x - 1]))];
+        std::int16_t* s = sums + static_cast<std::size_t>(x) * nd;
+        min_prev = k.step(lp, cost + static_cast<std::size_t>(x) * nd, hb + static_cast<std::size_t>(x & 1) * ds, s, s,
+                          nd, config_.p1, p2, x == 0 ? 0 : min_prev);
+      }
+      std::int16_t* rl = hb + 2 * static_cast<std::size_t>(ds);
+      for (int x = w - 1; x >= 0; --x) {
+        const bool start = x == w - 1;
+        const std::int16_t* lp = start ? zero : rl + static_cast<std::size_t>((x + 1) & 1) * ds;
+        const int p2 = start ? config_.p2 : p2_lut_[static_cast<std::size_t>(std::abs(row[x] - row[x + 1]))];
+        std::int16_t* s = sums + static_cast<std::size_t>(x) * nd;
+        min_prev = k.step(lp, cost + static_cast<std::size_t>(x) * nd, rl + static_cast<std::size_t>(x & 1) * ds, s, s,
+                          nd, config_.p1, p2, start ? 0 : min_prev);
+      }
+      pick_row(sums, rc, rd, dst_base + static_cast<std::size_t>(y) * dst_stride);
+    }
+  }
+}
+
+// Per pixel of a row: the winner over d <= min(nd - 1, x), the uniqueness test, the parabola, then
+// the left-right check.
+void SgmMatcher::pick_row(const std::int16_t* sums, std::int16_t* rc, std::int16_t* rd,
+                          std::int16_t* dst) const {
+  const int w = width_, nd = nd_, u = config_.uniqueness_ratio, lr = config_.disp12_max_diff;
+  const sgm::Kernels& k = kernels_for(simd_);
+  std::fill(rc, rc + w, std::int16_t{32767});
+  std::fill(rd, rd + w, std::int16_t{-1});
+  for (int x = 0; x < w; ++x) {
+    const std::int16_t* s = sums + static_cast<std::size_t>(x) * nd;
+    const int dmax = std::min(nd - 1, x);
+    // The right pixel x - d keeps the lowest sum offered along its diagonal (reversed index
+    // w - 1 - (x - d), so d runs forward); ties keep the first offer (the leftmost left pixel).
+    const sgm::Pick p = k.pick(s, dmax + 1, u, rc + (w - 1 - x), rd + (w - 1 - x));
+    const int best = p.best, bd = p.bd;
+    bool ok = bd < dmax;  // at the end of the range the true disparity may lie beyond it
+    if (ok && u > 0) {
+      // Rivals: d with S(d) * (100 - u) < best * 100, other than the best and its two neighbours.
+      const int thr = sgm::rival_max(best, u);
+      int rivals = p.rivals;
+      for (int d = std::max(bd - 1, 0); d <= bd + 1; ++d) rivals -= s[d] <= thr ? 1 : 0;  // bd + 1 <= dmax
+      ok = rivals == 0;
+    }
+    if (!ok) {
+      dst[x] = kNoMatch;
+      continue;
+    }
+    int sub16 = 0;
+    if (bd > 0) {  // parabola through the best and its neighbours
+      const int cm = s[bd - 1], cp = s[bd + 1];
+      const int denom = cm + cp - 2 * best;
+      if (denom > 0) sub16 = (8 * (cm - cp) + (cm > cp ? denom / 2 : -denom / 2)) / denom;
+    }
+    dst[x] = static_cast<std::int16_t>(bd * 16 + sub16);
+  }
+  if (lr >= 0) {
+    for (int x = 0; x < w; ++x) {
+      if (dst[x] == kNoMatch) continue;
+      const int d = (dst[x] + 8) >> 4;
+      const int back = x - d >= 0 ? rd[w - 1 - (x - d)] : -1;
+      if (back < 0 || std::abs(back - d) > lr) dst[x] = kNoMatch;
     }
   }
 }
@@ -430,9 +485,15 @@ void SgmMatcher::median_rows(int part) {
     const std::int16_t* r[3];
     for (int k = 0; k < 3; ++k) r[k] = raw_.data() + static_cast<std::size_t>(std::clamp(y + k - 1, 0, h - 1)) * w;
     std::int16_t* o = out_ + static_cast<std::size_t>(y) * out_stride_;
-    for (int x = 0; x < w; ++x) {
+    for (int x : {0, w - 1}) {  // the edge columns repeat their pixel
       const int xl = std::max(x - 1, 0), xr = std::min(x + 1, w - 1);
       std::int16_t p[9] = {r[0][xl], r[0][x], r[0][xr], r[1][xl], r[1][x], r[1][xr], r[2][xl], r[2][x], r[2][xr]};
+      o[x] = median9(p);
+    }
+    // Interior: the same network, written so the compiler runs it on vectors of pixels.
+    const std::int16_t *a = r[0], *b = r[1], *c = r[2];
+    for (int x = 1; x < w - 1; ++x) {
+      std::int16_t p[9] = {a[x - 1], a[x], a[x + 1], b[x - 1], b[x], b[x + 1], c[x - 1], c[x], c[x + 1]};
       o[x] = median9(p);
     }
   }

@@ -50,6 +50,9 @@ if(OPENCV_PC_FOUND)
   target_link_libraries(bench_vs_opencv PRIVATE stereonav_algo stereonav_sim stereonav_io PkgConfig::OPENCV_PC
                         stereonav_warnings)
   target_compile_definitions(bench_vs_opencv PRIVATE STEREONAV_SHARED_DATA="${STEREONAV_SHARED_DATA}")
+  # The semi-global matcher beside OpenCV StereoSGBM 3-way (make bench, or build the target).
+  add_executable(bench_sgm_vs_sgbm EXCLUDE_FROM_ALL bench_sgm_vs_sgbm.cpp)
+  target_link_libraries(bench_sgm_vs_sgbm PRIVATE stereonav_stereo stereonav_sim stereonav_alloc_guard stereonav_warnings)
 else()
   message(STATUS "OpenCV not found: bench_vs_opencv is not built (apt-get install libopencv-dev)")
 endif()

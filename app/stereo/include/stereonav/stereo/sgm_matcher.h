@@ -74,12 +74,13 @@ class SgmMatcher {
   SgmSimd simd() const { return simd_; }  // the kernels in use (kAuto resolved)
 
  private:
-  enum class Job { kNone, kCensus, kUp, kDown, kRows, kMedian };
+  enum class Job { kNone, kCensus, kUp, kRows, kMedian };
   void run(Job job);
   void do_job(Job job, int part);
   void census_rows(int part);
-  void vertical_pass(int part, bool down);
+  void up_pass(int part);
   void row_pass(int part);
+  void pick_row(const std::int16_t* sums, std::int16_t* rc, std::int16_t* rd, std::int16_t* dst) const;
   void median_rows(int part);
   void barrier();
   void worker_loop(int part);
@@ -92,13 +93,17 @@ class SgmMatcher {
   int threads_ = 1;
   std::vector<std::uint32_t> census_l_, census_r_;  // width * height
   std::vector<std::uint8_t> pad_;                   // per thread: two padded source rows
-  std::vector<std::int16_t> volume_;                // width * height * nd: sum of the paths so far
-  std::vector<std::int16_t> vbuf_;                  // vertical passes: [2 rows][3 dirs][width][dstride]
+  std::vector<std::int16_t> volume_;                // width * height * nd: sum of the upward paths
+  std::vector<std::int16_t> vbuf_;                  // vertical paths: [2 rows][3 dirs][width][dstride]
   std::vector<std::int16_t> vmin_;                  // [2 rows][3 dirs][width]: min over d of vbuf
   std::vector<std::int16_t> zero_path_;             // dstride zeros with sentinels: a path's start
+  std::vector<std::int16_t> zeros_;                 // nd zeros (a path sum's start)
   std::vector<std::int16_t> cost_;                  // per thread: width * nd
+  std::vector<std::int16_t> sums_;                  // per thread: width * nd, every path's sum for a row
   std::vector<std::int16_t> hbuf_;                  // per thread: 4 * dstride (two ping-pong pairs)
-  std::vector<std::int16_t> right_cost_, right_disp_;  // per thread: width (left-right check)
+  // Per thread, per right column of the current row (reversed: index width - 1 - x_right): the
+  // lowest sum any left pixel offered it along its diagonal, and at which disparity.
+  std::vector<std::int16_t> right_cost_, right_disp_;
   std::vector<std::int16_t> raw_;                   // width * height: result before the median
   std::vector<std::int16_t> p2_lut_;                // 256: P2' by |dI|
 
@@ -120,6 +125,8 @@ class SgmMatcher {
   // Barrier (8 paths: the diagonals read neighbour columns of the previous row).
   int barrier_count_ = 0;
   std::uint64_t barrier_gen_ = 0;
+  // Row pass: rows whose downward paths are complete (row y waits for y - 1).
+  int rows_down_ = 0;
 };
 
 }  // namespace stereonav::stereo

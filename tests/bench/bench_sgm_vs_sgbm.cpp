@@ -1,0 +1,123 @@
+// The disparity stage of stereonav's semi-global matcher beside OpenCV StereoSGBM MODE_SGBM_3WAY
+// (block 5, P1 200, P2 800: the `sgbm` matcher) on the same rectified pair, interleaved frame by
+// frame in one process (issue 17's speed criterion: sgm <= 0.7 x SGBM at 1280x720, 128 disparities).
+// The pair is the synthetic room rendered by sim::StereoRenderer at the size asked for; OpenCV uses
+// its default threads, sgm its `threads` (default: the cores). Prints medians, the ratio, and the
+// heap allocations per frame of each (all threads). A timing binary, not a test: nothing asserts.
+//   bench_sgm_vs_sgbm [--width 1280] [--height 720] [--disparities 128] [--frames 10] [--paths 4]
+//                     [--threads 0] [--simd auto|scalar|sse2|avx2|neon]
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "stereonav/hal/alloc_guard.h"
+#include "stereonav/sim/stereo_renderer.h"
+#include "stereonav/stereo/disparity_matcher.h"
+#include "stereonav/stereo/rectifier.h"
+
+namespace {
+
+using namespace stereonav;
+using Clock = std::chrono::steady_clock;
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v.empty() ? 0.0 : v[v.size() / 2];
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  int width = 1280, height = 720, nd = 128, frames = 10, paths = 4, threads = 0;
+  stereo::SgmSimd simd = stereo::SgmSimd::kAuto;
+  for (int i = 1; i + 1 < argc; i += 2) {
+    const std::string k = argv[i];
+    const char* v = argv[i + 1];
+    if (k == "--width") width = std::atoi(v);
+    else if (k == "--height") height = std::atoi(v);
+    else if (k == "--disparities") nd = std::atoi(v);
+    else if (k == "--frames") frames = std::max(1, std::atoi(v));
+    else if (k == "--paths") paths = std::atoi(v);
+    else if (k == "--threads") threads = std::atoi(v);
+    else if (k == "--simd") {
+      for (stereo::SgmSimd s : {stereo::SgmSimd::kAuto, stereo::SgmSimd::kScalar, stereo::SgmSimd::kSse2,
+                                stereo::SgmSimd::kAvx2, stereo::SgmSimd::kNeon}) {
+        if (std::strcmp(v, stereo::to_string(s)) == 0) simd = s;
+      }
+    } else {
+      std::fprintf(stderr, "unknown option %s\n", argv[i]);
+      return 2;
+    }
+  }
+  sim::PinholeCamera cam;  // the 1280x720 rig's field of view, scaled to the size asked for
+  const float scale = static_cast<float>(width) / static_cast<float>(cam.width);
+  cam.width = static_cast<std::uint32_t>(width);
+  cam.height = static_cast<std::uint32_t>(height);
+  cam.fx *= scale;
+  cam.fy *= scale;
+  cam.cx = (width - 1) / 2.f;
+  cam.cy = (height - 1) / 2.f;
+  sim::StereoRenderer renderer;
+  renderer.init(cam);
+  cv::Mat left(height, width, CV_8U), right(height, width, CV_8U);
+  renderer.render_pair(sim::stereo_demo_room(), sim::stereo_demo_pose(), stereo::as_view(left), stereo::as_view(right));
+
+  stereo::MatcherConfig sgm_cfg;
+  sgm_cfg.kind = stereo::MatcherKind::kSgm;
+  sgm_cfg.num_disparities = nd;
+  sgm_cfg.sgm_paths = paths;
+  sgm_cfg.threads = threads;
+  sgm_cfg.sgm_simd = simd;
+  stereo::MatcherConfig sgbm_cfg;
+  sgbm_cfg.kind = stereo::MatcherKind::kSgbm3Way;
+  sgbm_cfg.num_disparities = nd;
+  stereo::DisparityMatcher sgm, sgbm;
+  sgm.init(sgm_cfg, width, height);
+  sgbm.init(sgbm_cfg, width, height);
+  // Heap allocations of sgm alone over its first frames (OpenCV's pool threads, once SGBM has run,
+  // may still allocate after its compute() returned and would be counted in sgm's frames below).
+  std::uint64_t a_sgm_alone = 0;
+  {
+    stereonav::hal::alloc_guard::ProcessScope guard;
+    for (int f = 0; f < 3; ++f) sgm.compute(left, right);  // also the warm-up (page faults of the volume)
+    a_sgm_alone = guard.allocations();
+  }
+  sgbm.compute(left, right);
+
+  std::vector<double> t_sgm, t_sgbm;
+  std::uint64_t a_sgm = 0, a_sgbm = 0;
+  for (int f = 0; f < frames; ++f) {
+    {
+      stereonav::hal::alloc_guard::ProcessScope guard;
+      const auto t0 = Clock::now();
+      sgm.compute(left, right);
+      t_sgm.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+      a_sgm += guard.allocations();
+    }
+    {
+      stereonav::hal::alloc_guard::ProcessScope guard;
+      const auto t0 = Clock::now();
+      sgbm.compute(left, right);
+      t_sgbm.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+      a_sgbm += guard.allocations();
+    }
+  }
+  const double ms_sgm = median(t_sgm), ms_sgbm = median(t_sgbm);
+  const stereo::SgmMatcher& m = sgm.sgm();
+  std::printf("%dx%d, %d disparities, %d frames; sgm: %d paths, %d threads, %s kernels, %.1f MiB\n", width, height, nd,
+              frames, m.config().paths, m.threads(), stereo::to_string(m.simd()),
+              static_cast<double>(stereo::SgmMatcher::memory_bytes(m.config(), width, height)) / (1 << 20));
+  std::printf("sgm  (incl. speckle filter): median %.1f ms; heap allocations in its first 3 frames alone: %llu "
+              "(per frame when interleaved with SGBM, OpenCV's threads included: %.1f)\n",
+              ms_sgm, static_cast<unsigned long long>(a_sgm_alone), static_cast<double>(a_sgm) / frames);
+  std::printf("OpenCV SGBM 3-way, block 5:  median %.1f ms, heap allocations per frame %.1f\n", ms_sgbm,
+              static_cast<double>(a_sgbm) / frames);
+  std::printf("ratio sgm / sgbm: %.3f\n", ms_sgm / ms_sgbm);
+  return 0;
+}
