@@ -99,8 +99,6 @@ const Kernels* neon_kernels() {
   static const Kernels k{step_neon, cost_row_neon, pick_neon};
   return &k;
 }
-const Kernels* sse2_kernels() { return nullptr; }
-const Kernels* avx2_kernels() { return nullptr; }
 
 }  // namespace stereonav::stereo::sgm
 
