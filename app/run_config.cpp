@@ -181,6 +181,13 @@ RunConfig parse_run_config(const io::yaml::Node& root, const std::string& base_d
     c.finish();
   }
   {
+    Section c = top.sub("stereo");
+    if (c.has("matcher")) r.stereo_matcher = c.choice("matcher", "", {"bm", "sgbm", "fixed-bm", "sgm"});
+    r.stereo_threads = c.integer("threads", r.stereo_threads, 0, 64);
+    r.stereo_sgm_paths = std::stoi(c.choice("sgm_paths", "4", {"4", "8"}));
+    c.finish();
+  }
+  {
     Section c = top.sub("control");
     r.rate_hz = c.number("rate_hz", r.rate_hz, 1.0, 200.0);
     r.v_max_mps = c.number("v_max_mps", 0.0, 0.01, 5.0);

@@ -50,6 +50,11 @@ struct RunConfig {
   double camera_hfov_deg = 90.0;
   int max_frame_age_ms = 200;
   int resume_frames = 3;
+  // stereo (stereo-pair cameras): the matcher, "" = the composition's (fixed-bm); sgm's threads
+  // (0 = the cores) and paths (4 or 8)
+  std::string stereo_matcher;
+  int stereo_threads = 0;
+  int stereo_sgm_paths = 4;
   // control
   double rate_hz = 10.0;
   double v_max_mps = 0.0, omega_max_radps = 0.0, acc_lin_mps2 = 0.0, acc_ang_radps2 = 0.0;  // 0: board's

@@ -305,7 +305,13 @@ void RunLoop::Impl::init() {
     right.allocate(info.width, info.height, hal::PixelFormat::kMono8);
     frame.left = left.view();
     frame.right = right.view();
-    const stereo::StereoPipelineConfig& sc = ports.stereo;
+    // The composition's settings, with the run config's matcher choice on top.
+    stereo::StereoPipelineConfig sc = ports.stereo;
+    if (!cfg.stereo_matcher.empty()) stereo::parse_matcher(cfg.stereo_matcher, &sc.matcher.kind);
+    sc.matcher.threads = cfg.stereo_threads;
+    sc.matcher.sgm_paths = cfg.stereo_sgm_paths;
+    const std::string bad_matcher = stereo::validate(sc.matcher);
+    if (!bad_matcher.empty()) throw ConfigError("stereo: " + bad_matcher);
     stereo_front = std::make_unique<stereo::StereoPipeline>();
     stereo_front->init(ports.calibration, sc, nullptr);
     cloud.reserve_at_init(stereo_front->points_capacity());

@@ -362,6 +362,10 @@ TEST_F(BadConfig, UnknownSectionIsNamed) { expect_refused("motors:\n  x: 1\n", "
 TEST_F(BadConfig, WrongTypeIsNamed) { expect_refused("control:\n  rate_hz: fast\n", "'control.rate_hz': must be a number"); }
 TEST_F(BadConfig, OutOfRangeIsNamed) { expect_refused("control:\n  rate_hz: 5000\n", "'control.rate_hz': must be in [1, 200]"); }
 TEST_F(BadConfig, BadChoiceIsNamed) { expect_refused("camera:\n  mode: mono\n", "'camera.mode': must be one of"); }
+TEST_F(BadConfig, BadStereoMatcherIsNamed) {
+  expect_refused("stereo:\n  matcher: census\n", "'stereo.matcher': must be one of bm, sgbm, fixed-bm, sgm");
+  expect_refused("stereo:\n  sgm_paths: 6\n", "'stereo.sgm_paths': must be one of 4, 8");
+}
 TEST_F(BadConfig, MissingMapFileIsNamed) { expect_refused("map:\n  load: nowhere.yaml\n", "'map.load': file not found"); }
 TEST_F(BadConfig, BooleanTypeIsNamed) { expect_refused("map:\n  save: maybe\n", "'map.save': must be true or false"); }
 TEST_F(BadConfig, YamlSyntaxErrorHasTheLine) { expect_refused("control:\n\trate_hz: 10\n", "bad.yaml:2"); }
