@@ -98,9 +98,9 @@ TEST(RealStereoPair, EveryMatcherProducesAConsistentCloud) {
                           hal::PixelFormat::kMono8};
   const hal::ImageView rv{right.pixels.data(), right.width, right.height, static_cast<std::size_t>(right.width),
                           hal::PixelFormat::kMono8};
-  PointCloud clouds[3];
-  const MatcherKind kinds[3] = {MatcherKind::kBm, MatcherKind::kSgbm3Way, MatcherKind::kFixedBm};
-  for (int k = 0; k < 3; ++k) {
+  PointCloud clouds[4];
+  const MatcherKind kinds[4] = {MatcherKind::kBm, MatcherKind::kSgbm3Way, MatcherKind::kFixedBm, MatcherKind::kSgm};
+  for (int k = 0; k < 4; ++k) {
     StereoPipelineConfig cfg;
     cfg.matcher.kind = kinds[k];
     cfg.matcher.num_disparities = 64;
@@ -110,8 +110,9 @@ TEST(RealStereoPair, EveryMatcherProducesAConsistentCloud) {
     ASSERT_EQ(p.process(lv, rv, clouds[k]), Status::kOk);
     const double fraction = static_cast<double>(p.last_stats().valid_points) / clouds[k].size();
     std::printf("%s: %.3f of pixels have a point\n", to_string(kinds[k]), fraction);
-    // Measured: bm 0.24, sgbm 0.47 (plain surfaces; the BM texture threshold drops them).
-    EXPECT_GT(fraction, kinds[k] == MatcherKind::kSgbm3Way ? 0.35 : 0.15) << to_string(kinds[k]);
+    // Measured: bm 0.24, sgbm 0.47, sgm 0.43 (plain surfaces; the BM texture threshold drops them).
+    const bool semi_global = kinds[k] == MatcherKind::kSgbm3Way || kinds[k] == MatcherKind::kSgm;
+    EXPECT_GT(fraction, semi_global ? 0.35 : 0.15) << to_string(kinds[k]);
   }
   // Where both match, most depths agree within 5 % (measured 0.85).
   std::size_t both = 0, agree = 0;
@@ -134,6 +135,17 @@ TEST(RealStereoPair, EveryMatcherProducesAConsistentCloud) {
   std::printf("bm and fixed-bm both matched %zu pixels, %.3f agree within 5%%\n", both_bm,
               static_cast<double>(agree_bm) / both_bm);
   EXPECT_GT(static_cast<double>(agree_bm), 0.9 * static_cast<double>(both_bm));
+  // sgm against SGBM (both semi-global; different costs and windows): where both match, most agree.
+  std::size_t both_sg = 0, agree_sg = 0;
+  for (std::size_t i = 0; i < clouds[1].size(); ++i) {
+    const float a = clouds[1].z()[i], b = clouds[3].z()[i];
+    if (!std::isfinite(a) || !std::isfinite(b)) continue;
+    ++both_sg;
+    agree_sg += std::fabs(a - b) <= 0.05f * a;
+  }
+  std::printf("sgbm and sgm both matched %zu pixels, %.3f agree within 5%%\n", both_sg,
+              static_cast<double>(agree_sg) / both_sg);
+  EXPECT_GT(static_cast<double>(agree_sg), 0.8 * static_cast<double>(both_sg));
 }
 
 }  // namespace
