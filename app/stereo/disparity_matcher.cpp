@@ -58,7 +58,7 @@ std::string validate(const MatcherConfig& c) {
     if (c.sgm_p2_gradient_k < 0 || c.sgm_p2_gradient_k > 255) return "sgm_p2_gradient_k must be in [0, 255]";
     if (c.sgm_uniqueness_ratio < 0 || c.sgm_uniqueness_ratio > 99) return "sgm_uniqueness_ratio must be in [0, 99] percent";
     const SgmConfig s = c.sgm_config();
-    if (s.p2 <= s.p1 || s.p2 > 2000) return "sgm needs p1 < p2 <= 2000";
+    if (s.p2 <= s.p1 || s.p2 > 223) return "sgm needs p1 < p2 <= 223 (its path costs are bytes)";
   }
   if (c.p1 < 0 || c.p2 < 0 || (c.p2 != 0 && c.p2 <= c.p1)) return "p2 must exceed p1 (both >= 0; 0 = default)";
   return "";

@@ -9,22 +9,25 @@
 
 namespace stereonav::stereo::sgm {
 
-// A path buffer's entries just outside [0, nd): never the minimum, and x + P1 saturates at it.
-constexpr std::int16_t kSentinel = 32767;
+// Path costs and matching costs are bytes: a path value is at most C + P2 <= 32 + 223 = 255 (P2 <=
+// 223 is enforced), so 8-bit lanes hold them exactly (32 per AVX2 register); the sums are int16.
+// A path buffer's entries just outside [0, nd): never below a real value, and x + P1 saturates at it.
+constexpr std::uint8_t kSentinel = 255;
 // The cost of a disparity whose right pixel lies left of the image (d > x): above any Hamming cost.
-constexpr std::int16_t kBorderCost = 32;
+constexpr std::uint8_t kBorderCost = 32;
+constexpr int kMaxP2 = 255 - kBorderCost;
 
 // One step along a path (Hirschmüller 2008, eq. 13), for d in [0, nd):
 //   L[d] = C[d] + min(Lp[d], Lp[d-1] + P1, Lp[d+1] + P1, min_prev + P2) - min_prev
 // where Lp[-1] and Lp[nd] are kSentinel and min_prev = min over d of Lp. Then
-// acc_out[d] = acc_in[d] + L[d] (acc_in may be acc_out). Returns min over d of L. Saturating int16
-// for Lp + P1 only (nothing else comes near 32767: 8 paths x (32 + P2 <= 2000)).
-using StepFn = int (*)(const std::int16_t* lp, const std::int16_t* c, std::int16_t* l, const std::int16_t* acc_in,
+// acc_out[d] = acc_in[d] + L[d] (int16; acc_in may be acc_out). Returns min over d of L. The terms
+// Lp + P1 and min_prev + P2 saturate at 255, which never changes the minimum (Lp[d] <= 255 is in it).
+using StepFn = int (*)(const std::uint8_t* lp, const std::uint8_t* c, std::uint8_t* l, const std::int16_t* acc_in,
                        std::int16_t* acc_out, int nd, int p1, int p2, int min_prev);
 // Hamming costs of one row's left pixels [x0, x1): cost[(x - x0) * nd + d] = popcount(l[x] ^ r[x - d])
 // for d <= x, kBorderCost for d > x.
 using CostRowFn = void (*)(const std::uint32_t* l, const std::uint32_t* r, int x0, int x1, int nd,
-                           std::int16_t* cost);
+                           std::uint8_t* cost);
 
 // The selection at one pixel over its sums s[0..n): best = min s, bd = the first d with s[d] = best,
 // rivals = how many d have s[d] <= rival_max(best) (the caller discounts bd and its neighbours);

@@ -10,29 +10,33 @@
 namespace stereonav::stereo::sgm {
 namespace {
 
-int step_neon(const std::int16_t* lp, const std::int16_t* c, std::int16_t* l, const std::int16_t* acc_in,
+int step_neon(const std::uint8_t* lp, const std::uint8_t* c, std::uint8_t* l, const std::int16_t* acc_in,
               std::int16_t* acc_out, int nd, int p1, int p2, int min_prev) {
-  const int base = min_prev + p2;
-  const int16x8_t vp1 = vdupq_n_s16(static_cast<std::int16_t>(p1));
-  const int16x8_t vbase = vdupq_n_s16(static_cast<std::int16_t>(base));
-  const int16x8_t vprev = vdupq_n_s16(static_cast<std::int16_t>(min_prev));
-  int16x8_t vmn = vdupq_n_s16(kSentinel);
+  const int base = std::min(min_prev + p2, 255);
+  const uint8x16_t vp1 = vdupq_n_u8(static_cast<std::uint8_t>(p1));
+  const uint8x16_t vbase = vdupq_n_u8(static_cast<std::uint8_t>(base));
+  const uint8x16_t vprev = vdupq_n_u8(static_cast<std::uint8_t>(min_prev));
+  uint8x16_t vmn = vdupq_n_u8(255);
   int d = 0;
-  for (; d + 8 <= nd; d += 8) {
-    const int16x8_t a = vld1q_s16(lp + d);
-    const int16x8_t b = vqaddq_s16(vld1q_s16(lp + d - 1), vp1);
-    const int16x8_t e = vqaddq_s16(vld1q_s16(lp + d + 1), vp1);
-    const int16x8_t m = vminq_s16(vminq_s16(a, b), vminq_s16(e, vbase));
-    const int16x8_t v = vsubq_s16(vaddq_s16(vld1q_s16(c + d), m), vprev);
-    vst1q_s16(l + d, v);
-    vst1q_s16(acc_out + d, vaddq_s16(vld1q_s16(acc_in + d), v));
-    vmn = vminq_s16(vmn, v);
+  for (; d + 16 <= nd; d += 16) {
+    const uint8x16_t a = vld1q_u8(lp + d);
+    const uint8x16_t b = vqaddq_u8(vld1q_u8(lp + d - 1), vp1);
+    const uint8x16_t e = vqaddq_u8(vld1q_u8(lp + d + 1), vp1);
+    const uint8x16_t m = vminq_u8(vminq_u8(a, b), vminq_u8(e, vbase));
+    const uint8x16_t v = vaddq_u8(vsubq_u8(m, vprev), vld1q_u8(c + d));
+    vst1q_u8(l + d, v);
+    // int16 + widened byte: the same bits as unsigned 16-bit arithmetic.
+    const uint16x8_t in0 = vreinterpretq_u16_s16(vld1q_s16(acc_in + d));
+    const uint16x8_t in1 = vreinterpretq_u16_s16(vld1q_s16(acc_in + d + 8));
+    vst1q_s16(acc_out + d, vreinterpretq_s16_u16(vaddw_u8(in0, vget_low_u8(v))));
+    vst1q_s16(acc_out + d + 8, vreinterpretq_s16_u16(vaddw_u8(in1, vget_high_u8(v))));
+    vmn = vminq_u8(vmn, v);
   }
-  int mn = vminvq_s16(vmn);
+  int mn = vminvq_u8(vmn);
   for (; d < nd; ++d) {
-    const int b = std::min(lp[d - 1] + p1, 32767), e = std::min(lp[d + 1] + p1, 32767);
-    const int v = c[d] + std::min(std::min(static_cast<int>(lp[d]), b), std::min(e, base)) - min_prev;
-    l[d] = static_cast<std::int16_t>(v);
+    const int b = std::min(lp[d - 1] + p1, 255), e = std::min(lp[d + 1] + p1, 255);
+    const int v = c[d] + (std::min(std::min(static_cast<int>(lp[d]), b), std::min(e, base)) - min_prev);
+    l[d] = static_cast<std::uint8_t>(v);
     acc_out[d] = static_cast<std::int16_t>(acc_in[d] + v);
     mn = std::min(mn, v);
   }
@@ -40,12 +44,12 @@ int step_neon(const std::int16_t* lp, const std::int16_t* c, std::int16_t* l, co
 }
 
 // Hamming costs: GCC turns __builtin_popcount into NEON's cnt + addv on aarch64.
-void cost_row_neon(const std::uint32_t* l, const std::uint32_t* r, int x0, int x1, int nd, std::int16_t* cost) {
+void cost_row_neon(const std::uint32_t* l, const std::uint32_t* r, int x0, int x1, int nd, std::uint8_t* cost) {
   for (int x = x0; x < x1; ++x) {
-    std::int16_t* c = cost + static_cast<std::ptrdiff_t>(x - x0) * nd;
+    std::uint8_t* c = cost + static_cast<std::ptrdiff_t>(x - x0) * nd;
     const int dmax = std::min(nd - 1, x);
     const std::uint32_t lx = l[x];
-    for (int d = 0; d <= dmax; ++d) c[d] = static_cast<std::int16_t>(__builtin_popcount(lx ^ r[x - d]));
+    for (int d = 0; d <= dmax; ++d) c[d] = static_cast<std::uint8_t>(__builtin_popcount(lx ^ r[x - d]));
     for (int d = dmax + 1; d < nd; ++d) c[d] = kBorderCost;
   }
 }
@@ -54,7 +58,7 @@ Pick pick_neon(const std::int16_t* s, int n, int uniqueness, std::int16_t* rc, s
   static const std::int16_t kLanes[8] = {0, 1, 2, 3, 4, 5, 6, 7};
   int16x8_t dv = vld1q_s16(kLanes);
   const int16x8_t step8 = vdupq_n_s16(8);
-  int16x8_t vmin = vdupq_n_s16(kSentinel);
+  int16x8_t vmin = vdupq_n_s16(32767);
   int d = 0;
   for (; d + 8 <= n; d += 8) {
     const int16x8_t v = vld1q_s16(s + d), c = vld1q_s16(rc + d), r = vld1q_s16(rd + d);

@@ -6,27 +6,27 @@
 namespace stereonav::stereo::sgm {
 namespace {
 
-int step_scalar(const std::int16_t* lp, const std::int16_t* c, std::int16_t* l, const std::int16_t* acc_in, std::int16_t* acc_out, int nd, int p1,
-                int p2, int min_prev) {
-  const int base = min_prev + p2;
-  int mn = kSentinel;
+int step_scalar(const std::uint8_t* lp, const std::uint8_t* c, std::uint8_t* l, const std::int16_t* acc_in,
+                std::int16_t* acc_out, int nd, int p1, int p2, int min_prev) {
+  const int base = std::min(min_prev + p2, 255);
+  int mn = 255;
   for (int d = 0; d < nd; ++d) {
     const int a = lp[d];
-    const int b = std::min(lp[d - 1] + p1, 32767);
-    const int e = std::min(lp[d + 1] + p1, 32767);
-    const int v = c[d] + std::min(std::min(a, b), std::min(e, base)) - min_prev;
-    l[d] = static_cast<std::int16_t>(v);
+    const int b = std::min(lp[d - 1] + p1, 255);
+    const int e = std::min(lp[d + 1] + p1, 255);
+    const int v = c[d] + (std::min(std::min(a, b), std::min(e, base)) - min_prev);
+    l[d] = static_cast<std::uint8_t>(v);
     acc_out[d] = static_cast<std::int16_t>(acc_in[d] + v);
     mn = std::min(mn, v);
   }
   return mn;
 }
 
-void cost_row_scalar(const std::uint32_t* l, const std::uint32_t* r, int x0, int x1, int nd, std::int16_t* cost) {
+void cost_row_scalar(const std::uint32_t* l, const std::uint32_t* r, int x0, int x1, int nd, std::uint8_t* cost) {
   for (int x = x0; x < x1; ++x) {
-    std::int16_t* c = cost + static_cast<std::ptrdiff_t>(x - x0) * nd;
+    std::uint8_t* c = cost + static_cast<std::ptrdiff_t>(x - x0) * nd;
     const int dmax = std::min(nd - 1, x);
-    for (int d = 0; d <= dmax; ++d) c[d] = static_cast<std::int16_t>(__builtin_popcount(l[x] ^ r[x - d]));
+    for (int d = 0; d <= dmax; ++d) c[d] = static_cast<std::uint8_t>(__builtin_popcount(l[x] ^ r[x - d]));
     for (int d = dmax + 1; d < nd; ++d) c[d] = kBorderCost;
   }
 }

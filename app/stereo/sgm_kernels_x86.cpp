@@ -13,16 +13,24 @@ namespace stereonav::stereo::sgm {
 namespace {
 
 // The scalar tail for d in [d0, nd), after the vector part.
-inline int step_tail(const std::int16_t* lp, const std::int16_t* c, std::int16_t* l, const std::int16_t* acc_in,
+inline int step_tail(const std::uint8_t* lp, const std::uint8_t* c, std::uint8_t* l, const std::int16_t* acc_in,
                      std::int16_t* acc_out, int d0, int nd, int p1, int base, int min_prev, int mn) {
   for (int d = d0; d < nd; ++d) {
-    const int b = std::min(lp[d - 1] + p1, 32767), e = std::min(lp[d + 1] + p1, 32767);
-    const int v = c[d] + std::min(std::min(static_cast<int>(lp[d]), b), std::min(e, base)) - min_prev;
-    l[d] = static_cast<std::int16_t>(v);
+    const int b = std::min(lp[d - 1] + p1, 255), e = std::min(lp[d + 1] + p1, 255);
+    const int v = c[d] + (std::min(std::min(static_cast<int>(lp[d]), b), std::min(e, base)) - min_prev);
+    l[d] = static_cast<std::uint8_t>(v);
     acc_out[d] = static_cast<std::int16_t>(acc_in[d] + v);
     mn = std::min(mn, v);
   }
   return mn;
+}
+
+inline int hmin_epu8(__m128i v) {
+  v = _mm_min_epu8(v, _mm_srli_si128(v, 8));
+  v = _mm_min_epu8(v, _mm_srli_si128(v, 4));
+  v = _mm_min_epu8(v, _mm_srli_si128(v, 2));
+  v = _mm_min_epu8(v, _mm_srli_si128(v, 1));
+  return _mm_cvtsi128_si32(v) & 0xFF;
 }
 
 inline int hmin_sse2(__m128i v) {
@@ -32,62 +40,66 @@ inline int hmin_sse2(__m128i v) {
   return static_cast<std::int16_t>(_mm_cvtsi128_si32(v) & 0xFFFF);
 }
 
-int step_sse2(const std::int16_t* lp, const std::int16_t* c, std::int16_t* l, const std::int16_t* acc_in,
+int step_sse2(const std::uint8_t* lp, const std::uint8_t* c, std::uint8_t* l, const std::int16_t* acc_in,
               std::int16_t* acc_out, int nd, int p1, int p2, int min_prev) {
-  const int base = min_prev + p2;
-  const __m128i vp1 = _mm_set1_epi16(static_cast<short>(p1));
-  const __m128i vbase = _mm_set1_epi16(static_cast<short>(base));
-  const __m128i vprev = _mm_set1_epi16(static_cast<short>(min_prev));
-  __m128i vmn = _mm_set1_epi16(kSentinel);
+  const int base = std::min(min_prev + p2, 255);
+  const __m128i vp1 = _mm_set1_epi8(static_cast<char>(p1));
+  const __m128i vbase = _mm_set1_epi8(static_cast<char>(base));
+  const __m128i vprev = _mm_set1_epi8(static_cast<char>(min_prev));
+  const __m128i zero = _mm_setzero_si128();
+  __m128i vmn = _mm_set1_epi8(static_cast<char>(255));
   int d = 0;
-  for (; d + 8 <= nd; d += 8) {
+  for (; d + 16 <= nd; d += 16) {
     const __m128i a = _mm_loadu_si128(reinterpret_cast<const __m128i*>(lp + d));
-    const __m128i b = _mm_adds_epi16(_mm_loadu_si128(reinterpret_cast<const __m128i*>(lp + d - 1)), vp1);
-    const __m128i e = _mm_adds_epi16(_mm_loadu_si128(reinterpret_cast<const __m128i*>(lp + d + 1)), vp1);
-    const __m128i m = _mm_min_epi16(_mm_min_epi16(a, b), _mm_min_epi16(e, vbase));
-    const __m128i v = _mm_sub_epi16(_mm_add_epi16(_mm_loadu_si128(reinterpret_cast<const __m128i*>(c + d)), m), vprev);
+    const __m128i b = _mm_adds_epu8(_mm_loadu_si128(reinterpret_cast<const __m128i*>(lp + d - 1)), vp1);
+    const __m128i e = _mm_adds_epu8(_mm_loadu_si128(reinterpret_cast<const __m128i*>(lp + d + 1)), vp1);
+    const __m128i m = _mm_min_epu8(_mm_min_epu8(a, b), _mm_min_epu8(e, vbase));
+    const __m128i v = _mm_add_epi8(_mm_subs_epu8(m, vprev), _mm_loadu_si128(reinterpret_cast<const __m128i*>(c + d)));
     _mm_storeu_si128(reinterpret_cast<__m128i*>(l + d), v);
-    const __m128i in = _mm_loadu_si128(reinterpret_cast<const __m128i*>(acc_in + d));
-    _mm_storeu_si128(reinterpret_cast<__m128i*>(acc_out + d), _mm_add_epi16(in, v));
-    vmn = _mm_min_epi16(vmn, v);
+    const __m128i in0 = _mm_loadu_si128(reinterpret_cast<const __m128i*>(acc_in + d));
+    const __m128i in1 = _mm_loadu_si128(reinterpret_cast<const __m128i*>(acc_in + d + 8));
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(acc_out + d), _mm_add_epi16(in0, _mm_unpacklo_epi8(v, zero)));
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(acc_out + d + 8), _mm_add_epi16(in1, _mm_unpackhi_epi8(v, zero)));
+    vmn = _mm_min_epu8(vmn, v);
   }
-  return step_tail(lp, c, l, acc_in, acc_out, d, nd, p1, base, min_prev, hmin_sse2(vmn));
+  return step_tail(lp, c, l, acc_in, acc_out, d, nd, p1, base, min_prev, hmin_epu8(vmn));
 }
 
-void cost_row_generic(const std::uint32_t* l, const std::uint32_t* r, int x0, int x1, int nd, std::int16_t* cost) {
+void cost_row_generic(const std::uint32_t* l, const std::uint32_t* r, int x0, int x1, int nd, std::uint8_t* cost) {
   for (int x = x0; x < x1; ++x) {
-    std::int16_t* c = cost + static_cast<std::ptrdiff_t>(x - x0) * nd;
+    std::uint8_t* c = cost + static_cast<std::ptrdiff_t>(x - x0) * nd;
     const int dmax = std::min(nd - 1, x);
-    for (int d = 0; d <= dmax; ++d) c[d] = static_cast<std::int16_t>(__builtin_popcount(l[x] ^ r[x - d]));
+    for (int d = 0; d <= dmax; ++d) c[d] = static_cast<std::uint8_t>(__builtin_popcount(l[x] ^ r[x - d]));
     for (int d = dmax + 1; d < nd; ++d) c[d] = kBorderCost;
   }
 }
 
-__attribute__((target("avx2"))) int step_avx2(const std::int16_t* lp, const std::int16_t* c, std::int16_t* l,
-                                              const std::int16_t* acc_in, std::int16_t* acc_out, int nd, int p1, int p2, int min_prev) {
-  const int base = min_prev + p2;
-  const __m256i vp1 = _mm256_set1_epi16(static_cast<short>(p1));
-  const __m256i vbase = _mm256_set1_epi16(static_cast<short>(base));
-  const __m256i vprev = _mm256_set1_epi16(static_cast<short>(min_prev));
-  __m256i vmn = _mm256_set1_epi16(kSentinel);
+__attribute__((target("avx2"))) int step_avx2(const std::uint8_t* lp, const std::uint8_t* c, std::uint8_t* l,
+                                              const std::int16_t* acc_in, std::int16_t* acc_out, int nd, int p1,
+                                              int p2, int min_prev) {
+  const int base = std::min(min_prev + p2, 255);
+  const __m256i vp1 = _mm256_set1_epi8(static_cast<char>(p1));
+  const __m256i vbase = _mm256_set1_epi8(static_cast<char>(base));
+  const __m256i vprev = _mm256_set1_epi8(static_cast<char>(min_prev));
+  __m256i vmn = _mm256_set1_epi8(static_cast<char>(255));
   int d = 0;
-  for (; d + 16 <= nd; d += 16) {
+  for (; d + 32 <= nd; d += 32) {
     const __m256i a = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(lp + d));
-    const __m256i b = _mm256_adds_epi16(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(lp + d - 1)), vp1);
-    const __m256i e = _mm256_adds_epi16(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(lp + d + 1)), vp1);
-    const __m256i m = _mm256_min_epi16(_mm256_min_epi16(a, b), _mm256_min_epi16(e, vbase));
+    const __m256i b = _mm256_adds_epu8(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(lp + d - 1)), vp1);
+    const __m256i e = _mm256_adds_epu8(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(lp + d + 1)), vp1);
+    const __m256i m = _mm256_min_epu8(_mm256_min_epu8(a, b), _mm256_min_epu8(e, vbase));
     const __m256i v =
-        _mm256_sub_epi16(_mm256_add_epi16(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(c + d)), m), vprev);
+        _mm256_add_epi8(_mm256_subs_epu8(m, vprev), _mm256_loadu_si256(reinterpret_cast<const __m256i*>(c + d)));
     _mm256_storeu_si256(reinterpret_cast<__m256i*>(l + d), v);
-    const __m256i in = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(acc_in + d));
-    _mm256_storeu_si256(reinterpret_cast<__m256i*>(acc_out + d), _mm256_add_epi16(in, v));
-    vmn = _mm256_min_epi16(vmn, v);
+    const __m256i in0 = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(acc_in + d));
+    const __m256i in1 = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(acc_in + d + 16));
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(acc_out + d),
+                        _mm256_add_epi16(in0, _mm256_cvtepu8_epi16(_mm256_castsi256_si128(v))));
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(acc_out + d + 16),
+                        _mm256_add_epi16(in1, _mm256_cvtepu8_epi16(_mm256_extracti128_si256(v, 1))));
+    vmn = _mm256_min_epu8(vmn, v);
   }
-  __m128i m128 = _mm_min_epi16(_mm256_castsi256_si128(vmn), _mm256_extracti128_si256(vmn, 1));
-  m128 = _mm_min_epi16(m128, _mm_shuffle_epi32(m128, _MM_SHUFFLE(1, 0, 3, 2)));
-  m128 = _mm_min_epi16(m128, _mm_shuffle_epi32(m128, _MM_SHUFFLE(2, 3, 0, 1)));
-  m128 = _mm_min_epi16(m128, _mm_srli_epi32(m128, 16));
-  const int mn = static_cast<std::int16_t>(_mm_cvtsi128_si32(m128) & 0xFFFF);
+  const int mn = hmin_epu8(_mm_min_epu8(_mm256_castsi256_si128(vmn), _mm256_extracti128_si256(vmn, 1)));
   return step_tail(lp, c, l, acc_in, acc_out, d, nd, p1, base, min_prev, mn);
 }
 
@@ -104,10 +116,10 @@ __attribute__((target("avx2"))) inline __m256i popcount32_avx2(__m256i v) {
 // Hamming costs: 16 disparities at a time where every right pixel exists (x >= nd - 1), the right
 // census read backwards (eight words, reversed in the register); POPCNT elsewhere.
 __attribute__((target("avx2,popcnt"))) void cost_row_avx2(const std::uint32_t* l, const std::uint32_t* r, int x0,
-                                                          int x1, int nd, std::int16_t* cost) {
+                                                          int x1, int nd, std::uint8_t* cost) {
   const __m256i reverse = _mm256_setr_epi32(7, 6, 5, 4, 3, 2, 1, 0);
   for (int x = x0; x < x1; ++x) {
-    std::int16_t* c = cost + static_cast<std::ptrdiff_t>(x - x0) * nd;
+    std::uint8_t* c = cost + static_cast<std::ptrdiff_t>(x - x0) * nd;
     const int dmax = std::min(nd - 1, x);
     const std::uint32_t lx = l[x];
     int d = 0;
@@ -121,12 +133,14 @@ __attribute__((target("avx2,popcnt"))) void cost_row_avx2(const std::uint32_t* l
             _mm256_loadu_si256(reinterpret_cast<const __m256i*>(r + x - d - 15)), reverse);
         const __m256i pa = popcount32_avx2(_mm256_xor_si256(vl, a));
         const __m256i pb = popcount32_avx2(_mm256_xor_si256(vl, b));
-        // packs interleaves the 128-bit halves: a0-3 b0-3 a4-7 b4-7 -> a0-7 b0-7
+        // packs interleaves the 128-bit halves: a0-3 b0-3 a4-7 b4-7 -> a0-7 b0-7; then to bytes
+        // (packus doubles each half: quads 0 and 2 hold the 16 values).
         const __m256i packed = _mm256_permute4x64_epi64(_mm256_packs_epi32(pa, pb), 0xD8);
-        _mm256_storeu_si256(reinterpret_cast<__m256i*>(c + d), packed);
+        const __m256i bytes = _mm256_permute4x64_epi64(_mm256_packus_epi16(packed, packed), 0x08);
+        _mm_storeu_si128(reinterpret_cast<__m128i*>(c + d), _mm256_castsi256_si128(bytes));
       }
     }
-    for (; d <= dmax; ++d) c[d] = static_cast<std::int16_t>(__builtin_popcount(lx ^ r[x - d]));
+    for (; d <= dmax; ++d) c[d] = static_cast<std::uint8_t>(__builtin_popcount(lx ^ r[x - d]));
     for (; d < nd; ++d) c[d] = kBorderCost;
   }
 }
@@ -148,7 +162,7 @@ inline void pick_tail(const std::int16_t* s, int d0, int n, std::int16_t* rc, st
 Pick pick_sse2(const std::int16_t* s, int n, int uniqueness, std::int16_t* rc, std::int16_t* rd) {
   const __m128i step8 = _mm_set1_epi16(8);
   __m128i dv = _mm_setr_epi16(0, 1, 2, 3, 4, 5, 6, 7);
-  __m128i vmin = _mm_set1_epi16(kSentinel);
+  __m128i vmin = _mm_set1_epi16(32767);
   int d = 0;
   for (; d + 8 <= n; d += 8) {
     const __m128i v = _mm_loadu_si128(reinterpret_cast<const __m128i*>(s + d));
@@ -187,7 +201,7 @@ __attribute__((target("avx2,popcnt,bmi"))) Pick pick_avx2(const std::int16_t* s,
                                                           std::int16_t* rc, std::int16_t* rd) {
   const __m256i step16 = _mm256_set1_epi16(16);
   __m256i dv = _mm256_setr_epi16(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
-  __m256i vmin = _mm256_set1_epi16(kSentinel);
+  __m256i vmin = _mm256_set1_epi16(32767);
   int d = 0;
   for (; d + 16 <= n; d += 16) {
     const __m256i v = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(s + d));

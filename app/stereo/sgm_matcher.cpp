@@ -93,10 +93,10 @@ std::size_t SgmMatcher::memory_bytes(const SgmConfig& c, int width, int height) 
   const std::size_t ds = (nd + 15) / 16 * 16 + 16;
   const std::size_t threads = static_cast<std::size_t>(c.threads > 0 ? c.threads : 1);
   std::size_t bytes = w * h * nd * 2;                      // volume
-  bytes += 2 * 3 * w * ds * 2 + 2 * 3 * w * 2;             // vertical path rows and their minima
+  bytes += 2 * 3 * w * ds + 2 * 3 * w * 2;                 // vertical path rows (bytes) and their minima
   bytes += 2 * w * h * 4 + 2 * (w + 2 * kPad) * h;         // census images, padded views
   bytes += w * h * 2;                                      // result before the median
-  bytes += threads * (2 * kRowBlock * w * nd * 2 + 4 * ds * 2 + 2 * w * 2);  // per thread: costs, sums, paths, LR
+  bytes += threads * (kRowBlock * w * nd * 3 + 4 * ds + 2 * w * 2);  // per thread: costs (bytes), sums, paths, LR
   return bytes;
 }
 
@@ -126,9 +126,9 @@ void SgmMatcher::init(const SgmConfig& c, int width, int height) {
   }
   if (width > 32767 || height > 32767) throw std::invalid_argument("sgm: image sides must be < 32768 pixels");
   if (c.paths != 4 && c.paths != 8) throw std::invalid_argument("sgm: paths must be 4 or 8, got " + std::to_string(c.paths));
-  // 8 paths of at most 32 + P2 each must fit int16.
-  if (c.p1 < 0 || c.p2 <= c.p1 || c.p2 > 2000) {
-    throw std::invalid_argument("sgm: penalties must satisfy 0 <= p1 < p2 <= 2000, got p1 " + std::to_string(c.p1) +
+  // A path value (at most the border cost 32 + P2) must fit a byte.
+  if (c.p1 < 0 || c.p2 <= c.p1 || c.p2 > sgm::kMaxP2) {
+    throw std::invalid_argument("sgm: penalties must satisfy 0 <= p1 < p2 <= " + std::to_string(sgm::kMaxP2) + ", got p1 " + std::to_string(c.p1) +
                                 ", p2 " + std::to_string(c.p2));
   }
   if (c.p2_gradient_k < 0 || c.p2_gradient_k > 255) throw std::invalid_argument("sgm: p2_gradient_k must be in [0, 255]");
@@ -166,7 +166,7 @@ void SgmMatcher::init(const SgmConfig& c, int width, int height) {
   pad_.assign(2 * (w + 2 * kPad) * h, 0);
   volume_.assign(w * h * static_cast<std::size_t>(nd), 0);
   // Path slots: sentinels around the values, set once (the kernels never write them).
-  auto init_slots = [&](std::vector<std::int16_t>& v, std::size_t slots) {
+  auto init_slots = [&](std::vector<std::uint8_t>& v, std::size_t slots) {
     v.assign(slots * ds, 0);
     for (std::size_t s = 0; s < slots; ++s) {
       v[s * ds + kSlotOff - 1] = sgm::kSentinel;
@@ -314,8 +314,8 @@ void SgmMatcher::up_pass(int part) {
   const int x0 = static_cast<int>(static_cast<long long>(w) * part / threads_);
   const int x1 = static_cast<int>(static_cast<long long>(w) * (part + 1) / threads_);
   const sgm::Kernels& k = kernels_for(simd_);
-  std::int16_t* cost = cost_.data() + static_cast<std::size_t>(part) * kRowBlock * w * nd;
-  const std::int16_t* zero = zero_path_.data() + kSlotOff;
+  std::uint8_t* cost = cost_.data() + static_cast<std::size_t>(part) * kRowBlock * w * nd;
+  const std::uint8_t* zero = zero_path_.data() + kSlotOff;
   auto slot = [&](int parity, int dir, int x) {
     return vbuf_.data() + ((static_cast<std::size_t>(parity) * 3 + dir) * w + x) * ds + kSlotOff;
   };
@@ -333,11 +333,11 @@ void SgmMatcher::up_pass(int part) {
     const std::uint8_t* prow = i > 0 ? left_ + static_cast<std::size_t>(yp) * left_stride_ : row;
     for (int x = x0; x < x1; ++x) {
       std::int16_t* acc = volume_.data() + (static_cast<std::size_t>(y) * w + x) * nd;
-      const std::int16_t* c = cost + static_cast<std::size_t>(x - x0) * nd;
+      const std::uint8_t* c = cost + static_cast<std::size_t>(x - x0) * nd;
       for (int dir = 0; dir < dirs; ++dir) {
         const int xp = x + kOff[dir];
         const bool start = i == 0 || xp < 0 || xp >= w;
-        const std::int16_t* lp = start ? zero : slot(prev, dir, xp);
+        const std::uint8_t* lp = start ? zero : slot(prev, dir, xp);
         const int min_prev = start ? 0 : vmin(prev, dir, xp);
         const int p2 = start ? config_.p2 : p2_lut_[static_cast<std::size_t>(std::abs(row[x] - prow[xp]))];
         vmin(cur, dir, x) = static_cast<std::int16_t>(
@@ -353,12 +353,12 @@ void SgmMatcher::row_pass(int part) {
   const int dirs = config_.paths == 8 ? 3 : 1;
   const sgm::Kernels& k = kernels_for(simd_);
   const std::size_t block = static_cast<std::size_t>(kRowBlock) * w * nd;
-  std::int16_t* costs = cost_.data() + static_cast<std::size_t>(part) * block;
+  std::uint8_t* costs = cost_.data() + static_cast<std::size_t>(part) * block;
   std::int16_t* sums_block = sums_.data() + static_cast<std::size_t>(part) * block;
-  std::int16_t* hb = hbuf_.data() + static_cast<std::size_t>(part) * 4 * ds + kSlotOff;
+  std::uint8_t* hb = hbuf_.data() + static_cast<std::size_t>(part) * 4 * ds + kSlotOff;
   std::int16_t* rc = right_cost_.data() + static_cast<std::size_t>(part) * w;
   std::int16_t* rd = right_disp_.data() + static_cast<std::size_t>(part) * w;
-  const std::int16_t* zero = zero_path_.data() + kSlotOff;
+  const std::uint8_t* zero = zero_path_.data() + kSlotOff;
   std::int16_t* dst_base = config_.median ? raw_.data() : out_;
   const std::size_t dst_stride = config_.median ? static_cast<std::size_t>(w) : out_stride_;
   auto slot = [&](int parity, int dir, int x) {
@@ -377,7 +377,7 @@ void SgmMatcher::row_pass(int part) {
       changed_.wait(lock, [&] { return rows_down_ >= y0; });
     }
     for (int y = y0; y < y1; ++y) {
-      std::int16_t* cost = costs + static_cast<std::size_t>(y - y0) * row_elems;
+      std::uint8_t* cost = costs + static_cast<std::size_t>(y - y0) * row_elems;
       std::int16_t* sums = sums_block + static_cast<std::size_t>(y - y0) * row_elems;
       k.cost_row(census_l_.data() + static_cast<std::size_t>(y) * w, census_r_.data() + static_cast<std::size_t>(y) * w,
                  0, w, nd, cost);
@@ -387,11 +387,11 @@ void SgmMatcher::row_pass(int part) {
       const int cur = y & 1, prev = cur ^ 1;
       for (int x = 0; x < w; ++x) {
         std::int16_t* s = sums + static_cast<std::size_t>(x) * nd;
-        const std::int16_t* c = cost + static_cast<std::size_t>(x) * nd;
+        const std::uint8_t* c = cost + static_cast<std::size_t>(x) * nd;
         for (int dir = 0; dir < dirs; ++dir) {
           const int xp = x + kOff[dir];
           const bool start = y == 0 || xp < 0 || xp >= w;
-          const std::int16_t* lp = start ? zero : slot(prev, dir, xp);
+          const std::uint8_t* lp = start ? zero : slot(prev, dir, xp);
           const int min_prev = start ? 0 : vmin(prev, dir, xp);
           const int p2 = start ? config_.p2 : p2_lut_[static_cast<std::size_t>(std::abs(row[x] - prow[xp]))];
           vmin(cur, dir, x) = static_cast<std::int16_t>(k.step(lp, c, slot(cur, dir, x),
@@ -408,22 +408,22 @@ void SgmMatcher::row_pass(int part) {
       changed_.notify_all();
     }
     for (int y = y0; y < y1; ++y) {
-      const std::int16_t* cost = costs + static_cast<std::size_t>(y - y0) * row_elems;
+      const std::uint8_t* cost = costs + static_cast<std::size_t>(y - y0) * row_elems;
       std::int16_t* sums = sums_block + static_cast<std::size_t>(y - y0) * row_elems;
       const std::uint8_t* row = left_ + static_cast<std::size_t>(y) * left_stride_;
       // Left to right, then right to left: the sums are complete.
       int min_prev = 0;
       for (int x = 0; x < w; ++x) {
-        const std::int16_t* lp = x == 0 ? zero : hb + static_cast<std::size_t>((x - 1) & 1) * ds;
+        const std::uint8_t* lp = x == 0 ? zero : hb + static_cast<std::size_t>((x - 1) & 1) * ds;
         const int p2 = x == 0 ? config_.p2 : p2_lut_[static_cast<std::size_t>(std::abs(row[x] - row[x - 1]))];
         std::int16_t* s = sums + static_cast<std::size_t>(x) * nd;
         min_prev = k.step(lp, cost + static_cast<std::size_t>(x) * nd, hb + static_cast<std::size_t>(x & 1) * ds, s, s,
                           nd, config_.p1, p2, x == 0 ? 0 : min_prev);
       }
-      std::int16_t* rl = hb + 2 * static_cast<std::size_t>(ds);
+      std::uint8_t* rl = hb + 2 * static_cast<std::size_t>(ds);
       for (int x = w - 1; x >= 0; --x) {
         const bool start = x == w - 1;
-        const std::int16_t* lp = start ? zero : rl + static_cast<std::size_t>((x + 1) & 1) * ds;
+        const std::uint8_t* lp = start ? zero : rl + static_cast<std::size_t>((x + 1) & 1) * ds;
         const int p2 = start ? config_.p2 : p2_lut_[static_cast<std::size_t>(std::abs(row[x] - row[x + 1]))];
         std::int16_t* s = sums + static_cast<std::size_t>(x) * nd;
         min_prev = k.step(lp, cost + static_cast<std::size_t>(x) * nd, rl + static_cast<std::size_t>(x & 1) * ds, s, s,

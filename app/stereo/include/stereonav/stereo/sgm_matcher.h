@@ -37,7 +37,7 @@ struct SgmConfig {
   SgmCensus census = SgmCensus::k5x5;
   // Smoothness penalties in Hamming-cost units (a census cost is 0..24, or 0..31 for 9x7): P1 for a 1 px disparity
   // change between neighbours along a path, P2 for a larger one. libSGM's defaults.
-  int p1 = 10, p2 = 120;
+  int p1 = 10, p2 = 120;  // p2 <= 223: a path value (<= 32 + P2) is a byte
   // P2 adapted to the left image's intensity step |dI| (grey levels) between a pixel and its path
   // predecessor: P2' = max(P1 + 1, P2 * k / (k + |dI|)); 0 = off (P2' = P2).
   int p2_gradient_k = 16;
@@ -94,13 +94,13 @@ class SgmMatcher {
   std::vector<std::uint32_t> census_l_, census_r_;  // width * height
   std::vector<std::uint8_t> pad_;                   // per thread: two padded source rows
   std::vector<std::int16_t> volume_;                // width * height * nd: sum of the upward paths
-  std::vector<std::int16_t> vbuf_;                  // vertical paths: [2 rows][3 dirs][width][dstride]
+  std::vector<std::uint8_t> vbuf_;                  // vertical paths: [2 rows][3 dirs][width][dstride]
   std::vector<std::int16_t> vmin_;                  // [2 rows][3 dirs][width]: min over d of vbuf
-  std::vector<std::int16_t> zero_path_;             // dstride zeros with sentinels: a path's start
+  std::vector<std::uint8_t> zero_path_;             // dstride zeros with sentinels: a path's start
   std::vector<std::int16_t> zeros_;                 // nd zeros (a path sum's start)
-  std::vector<std::int16_t> cost_;                  // per thread: width * nd
-  std::vector<std::int16_t> sums_;                  // per thread: width * nd, every path's sum for a row
-  std::vector<std::int16_t> hbuf_;                  // per thread: 4 * dstride (two ping-pong pairs)
+  std::vector<std::uint8_t> cost_;                  // per thread: 8 rows * width * nd Hamming costs
+  std::vector<std::int16_t> sums_;                  // per thread: 8 rows * width * nd, every path's sum
+  std::vector<std::uint8_t> hbuf_;                  // per thread: 4 * dstride (two ping-pong pairs)
   // Per thread, per right column of the current row (reversed: index width - 1 - x_right): the
   // lowest sum any left pixel offered it along its diagonal, and at which disparity.
   std::vector<std::int16_t> right_cost_, right_disp_;
