@@ -10,8 +10,9 @@
 //      above (a block waits until the previous block's are done: a pipeline, the rest of a block
 //      overlaps the next block's),
 //      plus the volume, plus the left-to-right and right-to-left paths give every path's sum for
-//      the row in a per-thread buffer; then per pixel the winner, uniqueness, sub-pixel fit, and
-//      the left-right check over the same sums;
+//      the row in a per-thread buffer (the last path's step writes each pixel's complete sums to
+//      a scratch in L1, where they are picked); then per pixel the winner, uniqueness, sub-pixel
+//      fit, and the left-right check over the same sums;
 //   4. 3x3 median (rows split).
 // Each column in 2 and each row in 1, 3, 4 is computed by one thread, in a fixed order, so the
 // result is the same for any number of threads. With 8 paths the diagonals of the upward pass read
@@ -96,7 +97,7 @@ std::size_t SgmMatcher::memory_bytes(const SgmConfig& c, int width, int height) 
   bytes += 2 * 3 * w * ds + 2 * 3 * w * 2;                 // vertical path rows (bytes) and their minima
   bytes += 2 * w * h * 4 + 2 * (w + 2 * kPad) * h;         // census images, padded views
   bytes += w * h * 2;                                      // result before the median
-  bytes += threads * (kRowBlock * w * nd * 3 + 4 * ds + 2 * w * 2);  // per thread: costs (bytes), sums, paths, LR
+  bytes += threads * (kRowBlock * w * nd * 3 + nd * 2 + 4 * ds + 2 * w * 2);  // per thread: costs, sums, paths, LR
   return bytes;
 }
 
@@ -180,6 +181,7 @@ void SgmMatcher::init(const SgmConfig& c, int width, int height) {
   zeros_.assign(static_cast<std::size_t>(nd), 0);
   cost_.assign(t * kRowBlock * w * static_cast<std::size_t>(nd), 0);
   sums_.assign(t * kRowBlock * w * static_cast<std::size_t>(nd), 0);
+  pick_.assign(t * static_cast<std::size_t>(nd), 0);
   right_cost_.assign(t * w, 0);
   right_disp_.assign(t * w, 0);
   raw_.assign(w * h, 0);
@@ -420,62 +422,63 @@ void SgmMatcher::row_pass(int part) {
         min_prev = k.step(lp, cost + static_cast<std::size_t>(x) * nd, hb + static_cast<std::size_t>(x & 1) * ds, s, s,
                           nd, config_.p1, p2, x == 0 ? 0 : min_prev);
       }
+      // Right to left, each pixel's complete sums into a small scratch (stays in L1) and picked there.
       std::uint8_t* rl = hb + 2 * static_cast<std::size_t>(ds);
+      std::int16_t* final_sums = pick_.data() + static_cast<std::size_t>(part) * nd;
+      std::int16_t* dst = dst_base + static_cast<std::size_t>(y) * dst_stride;
+      std::fill(rc, rc + w, std::int16_t{32767});
+      std::fill(rd, rd + w, std::int16_t{-1});
       for (int x = w - 1; x >= 0; --x) {
         const bool start = x == w - 1;
         const std::uint8_t* lp = start ? zero : rl + static_cast<std::size_t>((x + 1) & 1) * ds;
         const int p2 = start ? config_.p2 : p2_lut_[static_cast<std::size_t>(std::abs(row[x] - row[x + 1]))];
-        std::int16_t* s = sums + static_cast<std::size_t>(x) * nd;
-        min_prev = k.step(lp, cost + static_cast<std::size_t>(x) * nd, rl + static_cast<std::size_t>(x & 1) * ds, s, s,
-                          nd, config_.p1, p2, start ? 0 : min_prev);
+        min_prev = k.step(lp, cost + static_cast<std::size_t>(x) * nd, rl + static_cast<std::size_t>(x & 1) * ds,
+                          sums + static_cast<std::size_t>(x) * nd, final_sums, nd, config_.p1, p2, start ? 0 : min_prev);
+        dst[x] = pick_pixel(k, x, final_sums, rc, rd);
       }
-      pick_row(sums, rc, rd, dst_base + static_cast<std::size_t>(y) * dst_stride);
+      check_left_right(rd, dst);
     }
   }
 }
 
-// Per pixel of a row: the winner over d <= min(nd - 1, x), the uniqueness test, the parabola, then
-// the left-right check.
-void SgmMatcher::pick_row(const std::int16_t* sums, std::int16_t* rc, std::int16_t* rd,
-                          std::int16_t* dst) const {
-  const int w = width_, nd = nd_, u = config_.uniqueness_ratio, lr = config_.disp12_max_diff;
-  const sgm::Kernels& k = kernels_for(simd_);
-  std::fill(rc, rc + w, std::int16_t{32767});
-  std::fill(rd, rd + w, std::int16_t{-1});
-  for (int x = 0; x < w; ++x) {
-    const std::int16_t* s = sums + static_cast<std::size_t>(x) * nd;
-    const int dmax = std::min(nd - 1, x);
-    // The right pixel x - d keeps the lowest sum offered along its diagonal (reversed index
-    // w - 1 - (x - d), so d runs forward); ties keep the first offer (the leftmost left pixel).
-    const sgm::Pick p = k.pick(s, dmax + 1, u, rc + (w - 1 - x), rd + (w - 1 - x));
-    const int best = p.best, bd = p.bd;
-    bool ok = bd < dmax;  // at the end of the range the true disparity may lie beyond it
-    if (ok && u > 0) {
-      // Rivals: d with S(d) * (100 - u) < best * 100, other than the best and its two neighbours.
-      const int thr = sgm::rival_max(best, u);
-      int rivals = p.rivals;
-      for (int d = std::max(bd - 1, 0); d <= bd + 1; ++d) rivals -= s[d] <= thr ? 1 : 0;  // bd + 1 <= dmax
-      ok = rivals == 0;
-    }
-    if (!ok) {
-      dst[x] = kNoMatch;
-      continue;
-    }
-    int sub16 = 0;
-    if (bd > 0) {  // parabola through the best and its neighbours
-      const int cm = s[bd - 1], cp = s[bd + 1];
-      const int denom = cm + cp - 2 * best;
-      if (denom > 0) sub16 = (8 * (cm - cp) + (cm > cp ? denom / 2 : -denom / 2)) / denom;
-    }
-    dst[x] = static_cast<std::int16_t>(bd * 16 + sub16);
+// One pixel: the winner over d <= min(nd - 1, x), the uniqueness test, the parabola; and its
+// offers to the right pixels x - d for the left-right check.
+std::int16_t SgmMatcher::pick_pixel(const sgm::Kernels& k, int x, const std::int16_t* s, std::int16_t* rc,
+                                    std::int16_t* rd) const {
+  const int w = width_, nd = nd_, u = config_.uniqueness_ratio;
+  const int dmax = std::min(nd - 1, x);
+  // The right pixel x - d keeps the lowest sum offered along its diagonal (reversed index
+  // w - 1 - (x - d), so d runs forward); ties keep the first offer (the rightmost left pixel).
+  const sgm::Pick p = k.pick(s, dmax + 1, u, rc + (w - 1 - x), rd + (w - 1 - x));
+  const int best = p.best, bd = p.bd;
+  bool ok = bd < dmax;  // at the end of the range the true disparity may lie beyond it
+  if (ok && u > 0) {
+    // Rivals: d with S(d) * (100 - u) < best * 100, other than the best and its two neighbours.
+    const int thr = sgm::rival_max(best, u);
+    int rivals = p.rivals;
+    for (int d = std::max(bd - 1, 0); d <= bd + 1; ++d) rivals -= s[d] <= thr ? 1 : 0;  // bd + 1 <= dmax
+    ok = rivals == 0;
   }
-  if (lr >= 0) {
-    for (int x = 0; x < w; ++x) {
-      if (dst[x] == kNoMatch) continue;
-      const int d = (dst[x] + 8) >> 4;
-      const int back = x - d >= 0 ? rd[w - 1 - (x - d)] : -1;
-      if (back < 0 || std::abs(back - d) > lr) dst[x] = kNoMatch;
-    }
+  if (!ok) return kNoMatch;
+  int sub16 = 0;
+  if (bd > 0) {  // parabola through the best and its neighbours
+    const int cm = s[bd - 1], cp = s[bd + 1];
+    const int denom = cm + cp - 2 * best;
+    if (denom > 0) sub16 = (8 * (cm - cp) + (cm > cp ? denom / 2 : -denom / 2)) / denom;
+  }
+  return static_cast<std::int16_t>(bd * 16 + sub16);
+}
+
+// A left match at d survives only if right pixel x - d, matched the other way, points back within
+// disp12_max_diff.
+void SgmMatcher::check_left_right(const std::int16_t* rd, std::int16_t* dst) const {
+  const int w = width_, lr = config_.disp12_max_diff;
+  if (lr < 0) return;
+  for (int x = 0; x < w; ++x) {
+    if (dst[x] == kNoMatch) continue;
+    const int d = (dst[x] + 8) >> 4;
+    const int back = x - d >= 0 ? rd[w - 1 - (x - d)] : -1;
+    if (back < 0 || std::abs(back - d) > lr) dst[x] = kNoMatch;
   }
 }
 

@@ -22,6 +22,10 @@
 
 namespace stereonav::stereo {
 
+namespace sgm {
+struct Kernels;
+}
+
 enum class SgmSimd { kAuto, kScalar, kSse2, kAvx2, kNeon };
 // The census window: k5x5 = the 24 neighbours compared with the centre (Zabih & Woodfill 1994);
 // kCs9x7 = the 31 centre-symmetric pairs of a 9x7 window (libSGM's default). 5x5 fattens
@@ -80,7 +84,9 @@ class SgmMatcher {
   void census_rows(int part);
   void up_pass(int part);
   void row_pass(int part);
-  void pick_row(const std::int16_t* sums, std::int16_t* rc, std::int16_t* rd, std::int16_t* dst) const;
+  std::int16_t pick_pixel(const sgm::Kernels& k, int x, const std::int16_t* sums, std::int16_t* rc,
+                          std::int16_t* rd) const;
+  void check_left_right(const std::int16_t* rd, std::int16_t* dst) const;
   void median_rows(int part);
   void barrier();
   void worker_loop(int part);
@@ -99,7 +105,8 @@ class SgmMatcher {
   std::vector<std::uint8_t> zero_path_;             // dstride zeros with sentinels: a path's start
   std::vector<std::int16_t> zeros_;                 // nd zeros (a path sum's start)
   std::vector<std::uint8_t> cost_;                  // per thread: 8 rows * width * nd Hamming costs
-  std::vector<std::int16_t> sums_;                  // per thread: 8 rows * width * nd, every path's sum
+  std::vector<std::int16_t> sums_;                  // per thread: 8 rows * width * nd, the paths' sums
+  std::vector<std::int16_t> pick_;                  // per thread: nd, one pixel's complete sums
   std::vector<std::uint8_t> hbuf_;                  // per thread: 4 * dstride (two ping-pong pairs)
   // Per thread, per right column of the current row (reversed: index width - 1 - x_right): the
   // lowest sum any left pixel offered it along its diagonal, and at which disparity.
