@@ -1,0 +1,63 @@
+// The semi-global matcher's inner loops, behind a table of function pointers so that the scalar
+// reference and each SIMD version (SSE2 / AVX2 on x86-64, NEON on aarch64) can be chosen at init and
+// compared in tests. All integer arithmetic: every version computes exactly the same values.
+#pragma once
+
+#include <cstdint>
+
+#include "stereonav/stereo/sgm_matcher.h"
+
+namespace stereonav::stereo::sgm {
+
+// Path costs and matching costs are bytes: a path value is at most C + P2 <= 32 + 223 = 255 (P2 <=
+// 223 is enforced), so 8-bit lanes hold them exactly (32 per AVX2 register); the sums are int16.
+// A path buffer's entries just outside [0, nd): never below a real value, and x + P1 saturates at it.
+constexpr std::uint8_t kSentinel = 255;
+// The cost of a disparity whose right pixel lies left of the image (d > x): above any Hamming cost.
+constexpr std::uint8_t kBorderCost = 32;
+constexpr int kMaxP2 = 255 - kBorderCost;
+
+// One step along a path (Hirschmüller 2008, eq. 13), for d in [0, nd):
+//   L[d] = C[d] + min(Lp[d], Lp[d-1] + P1, Lp[d+1] + P1, min_prev + P2) - min_prev
+// where Lp[-1] and Lp[nd] are kSentinel and min_prev = min over d of Lp. Then
+// acc_out[d] = acc_in[d] + L[d] (int16; acc_in may be acc_out). Returns min over d of L. The terms
+// Lp + P1 and min_prev + P2 saturate at 255, which never changes the minimum (Lp[d] <= 255 is in it).
+using StepFn = int (*)(const std::uint8_t* lp, const std::uint8_t* c, std::uint8_t* l, const std::int16_t* acc_in,
+                       std::int16_t* acc_out, int nd, int p1, int p2, int min_prev);
+// Hamming costs of one row's left pixels [x0, x1): cost[(x - x0) * nd + d] = popcount(l[x] ^ r[x - d])
+// for d <= x, kBorderCost for d > x.
+using CostRowFn = void (*)(const std::uint32_t* l, const std::uint32_t* r, int x0, int x1, int nd,
+                           std::uint8_t* cost);
+
+// The selection at one pixel over its sums s[0..n): best = min s, bd = the first d with s[d] = best,
+// rivals = how many d have s[d] <= rival_max(best) (the caller discounts bd and its neighbours);
+// and the left-right offers: for each d, rc[d] = s[d], rd[d] = d where s[d] < rc[d].
+struct Pick {
+  int best, bd, rivals;
+};
+using PickFn = Pick (*)(const std::int16_t* s, int n, int uniqueness, std::int16_t* rc, std::int16_t* rd);
+
+// s is a rival of the best when s * (100 - u) < best * 100, i.e. s <= (best * 100 - 1) / (100 - u)
+// (s >= 0); -1 (nothing) for best = 0 or u = 0.
+inline int rival_max(int best, int uniqueness) {
+  return uniqueness > 0 && best > 0 ? (best * 100 - 1) / (100 - uniqueness) : -1;
+}
+
+struct Kernels {
+  StepFn step;
+  CostRowFn cost_row;
+  PickFn pick;
+};
+
+const Kernels& scalar_kernels();
+// Null where this build has no such version (the CPU check is sgm_simd_available()).
+const Kernels* sse2_kernels();
+const Kernels* avx2_kernels();
+const Kernels* neon_kernels();
+
+// The census transform of one row (the windows: SgmCensus). rows[0..6]: the source rows y-3..y+3
+// (clamped at the image edge), each padded by 4 replicated pixels on both sides (rows[k][-4..width+3]
+// readable). Loops over x innermost so the compiler vectorizes them; integer compares only.
+void census_row(const std::uint8_t* const rows[7], int width, SgmCensus window, std::uint32_t* out);
+
+}  // namespace stereonav::stereo::sgm

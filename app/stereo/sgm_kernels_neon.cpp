@@ -1,0 +1,109 @@
+// NEON version of the matcher's inner loops (sgm_kernels.h), aarch64 only (NEON is part of the
+// base architecture there). Same integers as the scalar reference.
+#include "sgm_kernels.h"
+
+#if defined(__aarch64__)
+#include <arm_neon.h>
+
+#include <algorithm>
+
+namespace stereonav::stereo::sgm {
+namespace {
+
+int step_neon(const std::uint8_t* lp, const std::uint8_t* c, std::uint8_t* l, const std::int16_t* acc_in,
+              std::int16_t* acc_out, int nd, int p1, int p2, int min_prev) {
+  const int base = std::min(min_prev + p2, 255);
+  const uint8x16_t vp1 = vdupq_n_u8(static_cast<std::uint8_t>(p1));
+  const uint8x16_t vbase = vdupq_n_u8(static_cast<std::uint8_t>(base));
+  const uint8x16_t vprev = vdupq_n_u8(static_cast<std::uint8_t>(min_prev));
+  uint8x16_t vmn = vdupq_n_u8(255);
+  int d = 0;
+  for (; d + 16 <= nd; d += 16) {
+    const uint8x16_t a = vld1q_u8(lp + d);
+    const uint8x16_t b = vqaddq_u8(vld1q_u8(lp + d - 1), vp1);
+    const uint8x16_t e = vqaddq_u8(vld1q_u8(lp + d + 1), vp1);
+    const uint8x16_t m = vminq_u8(vminq_u8(a, b), vminq_u8(e, vbase));
+    const uint8x16_t v = vaddq_u8(vsubq_u8(m, vprev), vld1q_u8(c + d));
+    vst1q_u8(l + d, v);
+    // int16 + widened byte: the same bits as unsigned 16-bit arithmetic.
+    const uint16x8_t in0 = vreinterpretq_u16_s16(vld1q_s16(acc_in + d));
+    const uint16x8_t in1 = vreinterpretq_u16_s16(vld1q_s16(acc_in + d + 8));
+    vst1q_s16(acc_out + d, vreinterpretq_s16_u16(vaddw_u8(in0, vget_low_u8(v))));
+    vst1q_s16(acc_out + d + 8, vreinterpretq_s16_u16(vaddw_u8(in1, vget_high_u8(v))));
+    vmn = vminq_u8(vmn, v);
+  }
+  int mn = vminvq_u8(vmn);
+  for (; d < nd; ++d) {
+    const int b = std::min(lp[d - 1] + p1, 255), e = std::min(lp[d + 1] + p1, 255);
+    const int v = c[d] + (std::min(std::min(static_cast<int>(lp[d]), b), std::min(e, base)) - min_prev);
+    l[d] = static_cast<std::uint8_t>(v);
+    acc_out[d] = static_cast<std::int16_t>(acc_in[d] + v);
+    mn = std::min(mn, v);
+  }
+  return mn;
+}
+
+// Hamming costs: GCC turns __builtin_popcount into NEON's cnt + addv on aarch64.
+void cost_row_neon(const std::uint32_t* l, const std::uint32_t* r, int x0, int x1, int nd, std::uint8_t* cost) {
+  for (int x = x0; x < x1; ++x) {
+    std::uint8_t* c = cost + static_cast<std::ptrdiff_t>(x - x0) * nd;
+    const int dmax = std::min(nd - 1, x);
+    const std::uint32_t lx = l[x];
+    for (int d = 0; d <= dmax; ++d) c[d] = static_cast<std::uint8_t>(__builtin_popcount(lx ^ r[x - d]));
+    for (int d = dmax + 1; d < nd; ++d) c[d] = kBorderCost;
+  }
+}
+
+Pick pick_neon(const std::int16_t* s, int n, int uniqueness, std::int16_t* rc, std::int16_t* rd) {
+  static const std::int16_t kLanes[8] = {0, 1, 2, 3, 4, 5, 6, 7};
+  int16x8_t dv = vld1q_s16(kLanes);
+  const int16x8_t step8 = vdupq_n_s16(8);
+  int16x8_t vmin = vdupq_n_s16(32767);
+  int d = 0;
+  for (; d + 8 <= n; d += 8) {
+    const int16x8_t v = vld1q_s16(s + d), c = vld1q_s16(rc + d), r = vld1q_s16(rd + d);
+    const uint16x8_t better = vcltq_s16(v, c);
+    vst1q_s16(rc + d, vminq_s16(v, c));
+    vst1q_s16(rd + d, vbslq_s16(better, dv, r));
+    vmin = vminq_s16(vmin, v);
+    dv = vaddq_s16(dv, step8);
+  }
+  Pick p{d > 0 ? vminvq_s16(vmin) : 32767, 0, 0};
+  if (d > 0) {
+    for (int e = 0; e < d; ++e) {
+      if (s[e] == p.best) {
+        p.bd = e;
+        break;
+      }
+    }
+  }
+  for (; d < n; ++d) {
+    if (s[d] < p.best) {
+      p.best = s[d];
+      p.bd = d;
+    }
+    if (s[d] < rc[d]) {
+      rc[d] = s[d];
+      rd[d] = static_cast<std::int16_t>(d);
+    }
+  }
+  const int thr = rival_max(p.best, uniqueness);
+  const int16x8_t vt = vdupq_n_s16(static_cast<std::int16_t>(thr));
+  uint16x8_t count = vdupq_n_u16(0);
+  int e = 0;
+  for (; e + 8 <= n; e += 8) count = vsubq_u16(count, vcleq_s16(vld1q_s16(s + e), vt));  // all-ones = -1
+  p.rivals = static_cast<int>(vaddvq_u16(count));
+  for (; e < n; ++e) p.rivals += s[e] <= thr ? 1 : 0;
+  return p;
+}
+
+}  // namespace
+
+const Kernels* neon_kernels() {
+  static const Kernels k{step_neon, cost_row_neon, pick_neon};
+  return &k;
+}
+
+}  // namespace stereonav::stereo::sgm
+
+#endif
