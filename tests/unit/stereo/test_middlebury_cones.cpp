@@ -13,6 +13,7 @@
 
 #include <opencv2/imgcodecs.hpp>
 
+#include "ideal_calibration.h"
 #include "shared_data.h"
 #include "stereonav/stereo/stereo_pipeline.h"
 
@@ -23,25 +24,13 @@ struct Score {
   double density = 0.0, bad = 0.0;
 };
 
-StereoCalibration ideal_calibration(int w, int h) {
-  StereoCalibration c;
-  c.image_width = w;
-  c.image_height = h;
-  c.K1 = {1000, 0, (w - 1) / 2.0, 0, 1000, (h - 1) / 2.0, 0, 0, 1};
-  c.K2 = c.K1;
-  c.D1 = {0, 0, 0, 0, 0};
-  c.D2 = c.D1;
-  c.R = {1, 0, 0, 0, 1, 0, 0, 0, 1};
-  c.T = {-0.1, 0, 0};
-  return c;
-}
 
 Score score(MatcherKind kind, const cv::Mat& left, const cv::Mat& right, const cv::Mat& truth) {
   StereoPipelineConfig cfg;
   cfg.matcher.kind = kind;
   cfg.matcher.num_disparities = 64;
   StereoPipeline p;
-  p.init(ideal_calibration(left.cols, left.rows), cfg);
+  p.init(stereonav::test::ideal_calibration(left.cols, left.rows, 1000), cfg);
   PointCloud cloud(p.points_capacity());
   cv::Mat l = left.clone(), r = right.clone();
   EXPECT_EQ(p.process(as_view(l), as_view(r), cloud), Status::kOk);

@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "ideal_calibration.h"
 #include "shared_data.h"
 #include "stereonav/io/lzf.h"
 #include "stereonav/stereo/stereo_pipeline.h"
@@ -72,18 +73,6 @@ GreyImage read_rgba_pcd(const std::string& path) {
   return im;
 }
 
-StereoCalibration assumed_calibration(int w, int h) {
-  StereoCalibration c;
-  c.image_width = w;
-  c.image_height = h;
-  c.K1 = {500, 0, (w - 1) / 2.0, 0, 500, (h - 1) / 2.0, 0, 0, 1};
-  c.K2 = c.K1;
-  c.D1 = {0, 0, 0, 0, 0};
-  c.D2 = c.D1;
-  c.R = {1, 0, 0, 0, 1, 0, 0, 0, 1};
-  c.T = {-0.1, 0, 0};
-  return c;
-}
 
 TEST(RealStereoPair, EveryMatcherProducesAConsistentCloud) {
   const std::string dir = stereonav::test::shared_data("pcl/");
@@ -105,7 +94,7 @@ TEST(RealStereoPair, EveryMatcherProducesAConsistentCloud) {
     cfg.matcher.kind = kinds[k];
     cfg.matcher.num_disparities = 64;
     StereoPipeline p;
-    p.init(assumed_calibration(left.width, left.height), cfg);
+    p.init(stereonav::test::ideal_calibration(left.width, left.height, 500), cfg);
     clouds[k].reserve_at_init(p.points_capacity());
     ASSERT_EQ(p.process(lv, rv, clouds[k]), Status::kOk);
     const double fraction = static_cast<double>(p.last_stats().valid_points) / clouds[k].size();
