@@ -15,9 +15,9 @@ can:
   interface: vcan0
   protocol: odrive
   node_ids: [0, 1]
-  # The controllers' watchdog the app arms (RxSdo): under TCG the start (SDO read-back, closed
-  # loop, first costmap/plan/TEB) takes 250-430 ms from the closed-loop request to the first
-  # setpoint, more than the 300 ms default (docs/hil.md).
+  # The controllers' watchdog the app arms (RxSdo): under TCG one cycle of the app (the first
+  # costmap/plan/TEB above all) took 250-430 ms, more than the 300 ms default (docs/hil.md); the
+  # loop now sends a zero every cycle from the closed-loop request on, but a cycle is still long.
   watchdog_timeout_ms: 500
 robot:
   radius_m: 0.25
