@@ -1,8 +1,12 @@
+# app/: one room per kind. io/ and stereo/ are libraries with public headers under
+# <room>/include/stereonav/<room>/; the app-internal rooms (out/, run/, cli/, cmd/) are included from
+# app/ as "<room>/<file>.h".
+
 # File formats users touch (PCD, ...): may allocate; used at load/save time, never in the loop.
 file(GLOB _io_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/io/*.cpp)
 add_library(stereonav_io STATIC ${_io_sources})
 add_library(stereonav::io ALIAS stereonav_io)
-target_include_directories(stereonav_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_include_directories(stereonav_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/io/include)
 target_link_libraries(stereonav_io PUBLIC stereonav_algo PRIVATE stereonav_warnings)
 # PNG pictures and PNG map images (deflate).
 find_package(ZLIB REQUIRED)
@@ -20,14 +24,18 @@ target_include_directories(stereonav_stereo PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/s
 target_include_directories(stereonav_stereo SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(stereonav_stereo PUBLIC stereonav_algo stereonav_hal ${OpenCV_LIBS} Threads::Threads PRIVATE stereonav_warnings)
 
-# The run job (app/run_*.cpp: the loop, its config, the board compositions, the outputs) as a
-# library, so tests/unit/app/run/ drives RunLoop in-process on fakes and an injected clock.
-file(GLOB _run_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/run_*.cpp)
-# json_writer.cpp: summary.json; the commands use it from here too.
-list(APPEND _run_sources ${CMAKE_CURRENT_SOURCE_DIR}/json_writer.cpp)
+# What commands and the run job write for people: summary JSON, plan pictures, stage timings.
+file(GLOB _out_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/out/*.cpp)
+add_library(stereonav_out STATIC ${_out_sources})
+target_include_directories(stereonav_out PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(stereonav_out PUBLIC stereonav_io stereonav_algo PRIVATE stereonav_warnings)
+
+# The run job (app/run/: the loop, its config, the board compositions, the outputs) as a library,
+# so tests/unit/app/run/ drives RunLoop in-process on fakes and an injected clock.
+file(GLOB _run_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/run/*.cpp)
 add_library(stereonav_run STATIC ${_run_sources})
 target_include_directories(stereonav_run PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(stereonav_run PUBLIC stereonav_io stereonav_stereo stereonav_sim stereonav_algo
+target_link_libraries(stereonav_run PUBLIC stereonav_out stereonav_io stereonav_stereo stereonav_sim stereonav_algo
                       $<TARGET_NAME_IF_EXISTS:stereonav_camera>
                       $<TARGET_NAME_IF_EXISTS:stereonav_hal_motor>
                       $<TARGET_NAME_IF_EXISTS:stereonav_hal_socketcan>
@@ -37,10 +45,11 @@ target_link_libraries(stereonav_run PUBLIC stereonav_io stereonav_stereo stereon
                       $<TARGET_NAME_IF_EXISTS:stereonav_hal_systemd>
                       stereonav_hal stereonav_alloc_guard PRIVATE stereonav_warnings)
 
-# The binary: every other app/*.cpp; each cmd_*.cpp registers its subcommand (command_registry.h).
-file(GLOB _app_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
-list(REMOVE_ITEM _app_sources ${_run_sources})
+# The binary: cli/ (entry, options, the command registry) and cmd/ (each file registers one
+# subcommand through cli/command_registry.h, so they are linked as objects, never from an archive).
+file(GLOB _app_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/cmd/*.cpp)
 add_executable(stereonav ${_app_sources})
+target_include_directories(stereonav PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 # Everything else comes with stereonav_run (its dependencies are PUBLIC).
 target_link_libraries(stereonav PRIVATE stereonav_run stereonav_warnings)
 install(TARGETS stereonav RUNTIME DESTINATION bin)

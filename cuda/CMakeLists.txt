@@ -43,6 +43,7 @@ target_compile_definitions(stereonav_cuda PUBLIC STEREONAV_HAVE_CUDA=$<BOOL:${ST
 add_executable(stereonav_gpu_bench bench/gpu_bench.cpp)
 target_link_libraries(stereonav_gpu_bench PRIVATE stereonav_cuda stereonav_algo stereonav_sim stereonav_io
                       stereonav_hal stereonav_alloc_guard stereonav_warnings)
+target_include_directories(stereonav_gpu_bench PRIVATE ${PROJECT_SOURCE_DIR}/app)  # out/stage_timing.h
 
 if(STEREONAV_BUILD_TESTS)
   # Host tests of the shared per-element code (label unit) and GPU tests (label gpu: they skip

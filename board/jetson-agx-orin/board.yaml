@@ -1,5 +1,5 @@
 # Jetson AGX Orin developer kit (P3701 module on the P3737 carrier). Schema: board/sim/board.yaml,
-# app/run_config.cpp (parse_board). CUDA arch: sm_87 (not a schema key yet: cuda/ builds for it).
+# app/run/config.cpp (parse_board). CUDA arch: sm_87 (not a schema key yet: cuda/ builds for it).
 # GPIO lines are offsets inside the chip labelled tegra234-gpio (libgpiod opens chips by label), from
 # NVIDIA's Jetson.GPIO pin table (lib/python/Jetson/GPIO/gpio_pin_data.py, JETSON_ORIN_PIN_DEFS):
 # 40-pin header pin 7 = MCLK05 = PQ.06 = line 106, pin 22 = GPIO17 = PP.04 = line 96. Checked against

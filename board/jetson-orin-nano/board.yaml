@@ -1,5 +1,5 @@
 # Jetson Orin Nano developer kit (P3767 module on the P3768 carrier). Schema: board/sim/board.yaml,
-# app/run_config.cpp (parse_board). CUDA arch: sm_87 (not a schema key yet: cuda/ builds for it).
+# app/run/config.cpp (parse_board). CUDA arch: sm_87 (not a schema key yet: cuda/ builds for it).
 # GPIO lines are offsets inside the chip labelled tegra234-gpio (libgpiod opens chips by label), from
 # NVIDIA's Jetson.GPIO pin table (lib/python/Jetson/GPIO/gpio_pin_data.py, JETSON_ORIN_NX_PIN_DEFS,
 # which serves the Orin Nano devkit too): 40-pin header pin 29 = GPIO01 = PQ.05 = line 105,

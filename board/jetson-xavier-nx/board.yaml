@@ -1,5 +1,5 @@
 # Jetson Xavier NX developer kit (P3668 module on the P3509 carrier). Schema: board/sim/board.yaml,
-# app/run_config.cpp (parse_board). CUDA arch: sm_72, which needs JetPack 5's CUDA 11.4 (CUDA 13
+# app/run/config.cpp (parse_board). CUDA arch: sm_72, which needs JetPack 5's CUDA 11.4 (CUDA 13
 # dropped it: ../shared/facts); not a schema key yet.
 # GPIO lines are offsets inside the chip labelled tegra194-gpio (libgpiod opens chips by label), from
 # NVIDIA's Jetson.GPIO pin table (lib/python/Jetson/GPIO/gpio_pin_data.py, JETSON_NX_PIN_DEFS):

@@ -16,7 +16,7 @@
 #include <vector>
 
 #include "stereonav/algo/pipeline/core_pipeline.h"
-#include "stereonav/app/stage_timing.h"
+#include "out/stage_timing.h"
 #include "stereonav/cuda/cuda.h"
 #include "stereonav/cuda/gpu_pipeline.h"
 #include "stereonav/hal/alloc_guard.h"

@@ -1,4 +1,4 @@
-# The hardware composition (app/run_compose_hw.cpp, the code path of the real boards) in HIL: a
+# The hardware composition (app/run/compose_hw.cpp, the code path of the real boards) in HIL: a
 # board file that is not the simulator's — a `replay:` camera (hil-replay-floor's recording of an
 # empty floor, 64x48 disparity, with its calibration.yaml), SocketCAN on vcan0, protocol odrive,
 # no e-stop line (neither the host nor Debian's VM kernel has a GPIO simulator, docs/hil.md) —

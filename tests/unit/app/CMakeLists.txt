@@ -1,8 +1,8 @@
 # Tests for app/: the JSON writer, the option parser, and the stereonav binary run end to end.
-stereonav_unit_test(test_json_writer SOURCES test_json_writer.cpp ${PROJECT_SOURCE_DIR}/app/json_writer.cpp)
+stereonav_unit_test(test_json_writer SOURCES test_json_writer.cpp ${PROJECT_SOURCE_DIR}/app/out/json_writer.cpp)
 target_include_directories(test_json_writer PRIVATE ${PROJECT_SOURCE_DIR}/app)
 
-stereonav_unit_test(test_cli_args SOURCES test_cli_args.cpp ${PROJECT_SOURCE_DIR}/app/cli_args.cpp)
+stereonav_unit_test(test_cli_args SOURCES test_cli_args.cpp ${PROJECT_SOURCE_DIR}/app/cli/cli_args.cpp)
 target_include_directories(test_cli_args PRIVATE ${PROJECT_SOURCE_DIR}/app)
 
 # test_<command>_command.cpp run the real executable as a child process: it must be built first.

@@ -1,5 +1,5 @@
 // Tests for CliArgs: option forms, and every malformed command line giving a UsageError that names the option.
-#include "cli_args.h"
+#include "cli/cli_args.h"
 
 #include <gtest/gtest.h>
 

@@ -1,5 +1,5 @@
 // Tests for the app's JsonWriter: nesting and commas, string escaping, non-finite numbers, exact integers.
-#include "json_writer.h"
+#include "out/json_writer.h"
 
 #include <gtest/gtest.h>
 

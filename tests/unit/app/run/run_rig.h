@@ -13,10 +13,10 @@
 #include <string>
 #include <vector>
 
-#include "run_compose_sim.h"
-#include "run_config.h"
-#include "run_loop.h"
-#include "run_scenario_file.h"
+#include "run/compose_sim.h"
+#include "run/config.h"
+#include "run/loop.h"
+#include "run/scenario_file.h"
 #include "stereonav/algo/pipeline/core_pipeline.h"
 #include "stereonav/hal/fake/fake_gpio.h"
 

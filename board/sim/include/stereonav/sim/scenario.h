@@ -1,6 +1,6 @@
 // A simulator scenario: the world (floor, ceiling, walls and boxes, moving obstacles), the robot's
 // start and goal, and the scripted events (obstacles appearing, pushes, camera dropouts, e-stops,
-// new goals). Plain data filled at init (by app/run_scenario_file.cpp from YAML); the simulator only
+// new goals). Plain data filled at init (by app/run/scenario_file.cpp from YAML); the simulator only
 // reads it. World frame: x, y on the floor, z up, metres; yaw counter-clockwise from +x, radians.
 #pragma once
 

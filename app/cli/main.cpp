@@ -4,8 +4,8 @@
 #include <cstring>
 #include <exception>
 
-#include "cli_args.h"
-#include "command_registry.h"
+#include "cli/cli_args.h"
+#include "cli/command_registry.h"
 
 namespace {
 

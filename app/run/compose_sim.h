@@ -13,8 +13,8 @@
 
 #include <memory>
 
-#include "run_config.h"
-#include "run_loop.h"
+#include "run/config.h"
+#include "run/loop.h"
 #include "stereonav/sim/scenario.h"
 
 namespace stereonav::app {

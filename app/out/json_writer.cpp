@@ -1,4 +1,4 @@
-#include "json_writer.h"
+#include "out/json_writer.h"
 
 #include <cmath>
 #include <cstdio>

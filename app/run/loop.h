@@ -12,7 +12,7 @@
 #include <string>
 #include <vector>
 
-#include "run_config.h"
+#include "run/config.h"
 #include "stereonav/algo/cloud/extrinsics.h"
 #include "stereonav/algo/cloud/point_cloud.h"
 #include "stereonav/algo/cloud/reproject.h"

@@ -6,8 +6,8 @@
 
 #include <memory>
 
-#include "run_config.h"
-#include "run_loop.h"
+#include "run/config.h"
+#include "run/loop.h"
 
 namespace stereonav::app {
 

@@ -1,12 +1,12 @@
 // Real-hardware composition root. The CAN and GPIO backends are separate libraries that a build
 // may lack (no libgpiod on a host): their headers are on the include path exactly when their
 // library is linked into the binary, so __has_include tells which ones this build has.
-#include "run_compose_hw.h"
+#include "run/compose_hw.h"
 
 #include <cmath>
 #include <string>
 
-#include "run_drive_config.h"
+#include "run/drive_config.h"
 #include "stereonav/hal/motor/canopen_drive.h"
 #include "stereonav/hal/motor/odrive_drive.h"
 #if __has_include("stereonav/hal/socketcan/socketcan_bus.h")

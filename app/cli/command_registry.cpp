@@ -1,5 +1,5 @@
 // Fixed table of registered subcommands (filled before main runs).
-#include "command_registry.h"
+#include "cli/command_registry.h"
 
 #include <algorithm>
 #include <cstdio>

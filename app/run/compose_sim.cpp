@@ -1,5 +1,5 @@
 // The simulator board's composition root and its physics stepping.
-#include "run_compose_sim.h"
+#include "run/compose_sim.h"
 
 #include <time.h>
 
@@ -13,7 +13,7 @@
 
 #include "stereonav/hal/fake/fake_can_bus.h"
 #include "stereonav/hal/fake/fake_gpio.h"
-#include "run_drive_config.h"
+#include "run/drive_config.h"
 #include "stereonav/hal/motor/odrive_drive.h"
 #include "stereonav/sim/sim_camera.h"
 #include "stereonav/sim/sim_odrive.h"

@@ -1,5 +1,5 @@
 // Board files and the run config: strict parsing against the schema of docs/config.md.
-#include "run_config.h"
+#include "run/config.h"
 
 #include <unistd.h>
 

@@ -15,9 +15,9 @@
 #include <string>
 #include <vector>
 
-#include "cli_args.h"
-#include "command_registry.h"
-#include "json_writer.h"
+#include "cli/cli_args.h"
+#include "cli/command_registry.h"
+#include "out/json_writer.h"
 #include "stereonav/stereo/calibration.h"
 
 namespace stereonav::app {

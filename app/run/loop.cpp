@@ -2,7 +2,7 @@
 // other: controllers polled, camera grabbed, frame -> cloud -> core pipeline -> occupancy grid,
 // goals taken, navigator stepped, the safety gate applied, setpoints sent; the state machine and
 // its log; progress and counters; outputs at the end. docs/app.md describes it for users.
-#include "run_loop.h"
+#include "run/loop.h"
 
 #include <fcntl.h>
 #include <sys/socket.h>
@@ -20,7 +20,7 @@
 #include <cstring>
 #include <filesystem>
 
-#include "run_outputs.h"
+#include "run/outputs.h"
 #include "stereonav/cuda/cuda.h"
 #include "stereonav/cuda/gpu_pipeline.h"
 #include "stereonav/hal/alloc_guard.h"

@@ -8,11 +8,11 @@
 #include <string>
 #include <vector>
 
-#include "cli_args.h"
-#include "command_registry.h"
-#include "json_writer.h"
+#include "cli/cli_args.h"
+#include "cli/command_registry.h"
+#include "out/json_writer.h"
 #include "stereonav/algo/pipeline/core_pipeline.h"
-#include "stereonav/app/stage_timing.h"
+#include "out/stage_timing.h"
 #include "stereonav/hal/alloc_guard.h"
 #include "stereonav/hal/clock.h"
 #include "stereonav/io/pcd.h"

@@ -1,12 +1,12 @@
 // Plan pictures: cells as scale x scale pixel blocks (row 0 at the top = the map's largest y),
 // then lines and markers drawn in pixel coordinates.
-#include "plan_picture.h"
+#include "out/plan_picture.h"
 
 #include <cmath>
 #include <cstdint>
 #include <vector>
 
-#include "picture_canvas.h"
+#include "out/picture_canvas.h"
 #include "stereonav/io/png.h"
 
 namespace stereonav::app {

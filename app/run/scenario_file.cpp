@@ -1,13 +1,13 @@
 // Scenario YAML -> sim::Scenario.
-#include "run_scenario_file.h"
+#include "run/scenario_file.h"
 
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 
-#include "run_config.h"
-#include "run_schema.h"
+#include "run/config.h"
+#include "run/schema.h"
 #include "stereonav/sim/sim_world.h"
 
 namespace stereonav::app {

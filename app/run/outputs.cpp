@@ -1,14 +1,14 @@
 // summary.json and the run picture.
-#include "run_outputs.h"
+#include "run/outputs.h"
 
 #include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <stdexcept>
 
-#include "json_writer.h"
-#include "run_loop.h"
-#include "picture_canvas.h"
+#include "out/json_writer.h"
+#include "run/loop.h"
+#include "out/picture_canvas.h"
 #include "stereonav/io/png.h"
 
 namespace stereonav::app {

@@ -8,13 +8,13 @@
 #include <string>
 #include <vector>
 
-#include "cli_args.h"
-#include "command_registry.h"
-#include "run_compose_hw.h"
-#include "run_compose_sim.h"
-#include "run_config.h"
-#include "run_loop.h"
-#include "run_scenario_file.h"
+#include "cli/cli_args.h"
+#include "cli/command_registry.h"
+#include "run/compose_hw.h"
+#include "run/compose_sim.h"
+#include "run/config.h"
+#include "run/loop.h"
+#include "run/scenario_file.h"
 
 namespace stereonav::app {
 namespace {

@@ -7,9 +7,9 @@
 #include <string>
 #include <vector>
 
-#include "cli_args.h"
-#include "command_registry.h"
-#include "json_writer.h"
+#include "cli/cli_args.h"
+#include "cli/command_registry.h"
+#include "out/json_writer.h"
 #include "stereonav/hal/alloc_guard.h"
 #include "stereonav/hal/camera.h"
 #include "stereonav/hal/clock.h"

@@ -1,5 +1,5 @@
 // Strict schema reads over yaml_subset nodes.
-#include "run_schema.h"
+#include "run/schema.h"
 
 #include <cmath>
 #include <sstream>

@@ -4,9 +4,9 @@
 #include <string>
 #include <vector>
 
-#include "cli_args.h"
-#include "command_registry.h"
-#include "json_writer.h"
+#include "cli/cli_args.h"
+#include "cli/command_registry.h"
+#include "out/json_writer.h"
 #include "stereonav/io/pcd.h"
 #include "stereonav/sim/synthetic_room.h"
 

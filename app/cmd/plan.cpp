@@ -9,10 +9,10 @@
 
 #include <Eigen/Core>
 
-#include "cli_args.h"
-#include "command_registry.h"
-#include "json_writer.h"
-#include "plan_picture.h"
+#include "cli/cli_args.h"
+#include "cli/command_registry.h"
+#include "out/json_writer.h"
+#include "out/plan_picture.h"
 #include "stereonav/algo/plan/costmap.h"
 #include "stereonav/algo/plan/global_planner.h"
 #include "stereonav/algo/plan/teb_planner.h"

@@ -6,7 +6,7 @@
 #include <cstdio>
 #include <string>
 
-#include "run_config.h"
+#include "run/config.h"
 #include "stereonav/hal/motor/canopen_drive.h"
 #include "stereonav/hal/motor/odrive_drive.h"
 

@@ -3,8 +3,8 @@
 #include <cstdio>
 #include <string>
 
-#include "cli_args.h"
-#include "command_registry.h"
+#include "cli/cli_args.h"
+#include "cli/command_registry.h"
 #include "stereonav/io/ros_map.h"
 #include "stereonav/sim/synthetic_floorplan.h"
 

@@ -11,10 +11,10 @@
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgcodecs.hpp>
 
-#include "cli_args.h"
-#include "command_registry.h"
-#include "json_writer.h"
-#include "stereonav/app/stage_timing.h"
+#include "cli/cli_args.h"
+#include "cli/command_registry.h"
+#include "out/json_writer.h"
+#include "out/stage_timing.h"
 #include "stereonav/hal/alloc_guard.h"
 #include "stereonav/hal/clock.h"
 #include "stereonav/io/pcd.h"

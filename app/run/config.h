@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "run_schema.h"
+#include "run/schema.h"
 
 namespace stereonav::app {
 
