@@ -242,6 +242,7 @@ class SimBoard final : public SimHooks, public PoseSource {
   }
 
   hal::FakeClock& clock() { return clock_; }
+  hal::Waiter& waiter() { return waiter_; }
   hal::StereoCamera& camera() { return *logging_camera_; }
   hal::OdriveDrive& drive() { return *drive_; }
   hal::CanBus& bus() { return *bus_; }
@@ -270,11 +271,7 @@ class SimBoard final : public SimHooks, public PoseSource {
       worst_lag_ns_ = std::max(worst_lag_ns_, lag);
       return;
     }
-    timespec ts{};
-    ts.tv_sec = static_cast<time_t>(deadline / 1000000000);
-    ts.tv_nsec = static_cast<long>(deadline % 1000000000);
-    while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
-    }
+    sleeper_.wait_until_ns(deadline);
   }
   // Real bus: scripted events with their CLOCK_REALTIME, for the candump checks.
   void log_event(const char* what, double t) {
@@ -324,12 +321,14 @@ class SimBoard final : public SimHooks, public PoseSource {
   BoardConfig board_;
   sim::Scenario scenario_;
   hal::FakeClock clock_;
+  hal::FakeClockWaiter waiter_{clock_};
   sim::World world_;
   sim::SimRobot robot_;
   hal::FakeCanNetwork net_;
   hal::FakeCanEndpoint& app_bus_;
   hal::FakeCanEndpoint& odrive_bus_;
   hal::SteadyClock steady_;
+  hal::SleepWaiter sleeper_;  // pacing to steady_ (CLOCK_MONOTONIC)
   bool real_bus_ = false;  // board can.interface names a SocketCAN interface (HIL)
 #ifdef STEREONAV_SIM_HAVE_SOCKETCAN
   std::unique_ptr<hal::SocketCanBus> socketcan_;
@@ -363,7 +362,7 @@ std::shared_ptr<SimBoard> compose_sim_board(const BoardConfig& board, const RunC
   auto b = std::make_shared<SimBoard>(board, config, scenario);
   ports->clock = &b->clock();
   ports->simulated_time = true;
-  ports->sim_clock = &b->clock();
+  ports->waiter = &b->waiter();
   ports->camera = &b->camera();
   ports->drive = &b->drive();
   ports->bus = &b->bus();

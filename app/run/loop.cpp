@@ -133,6 +133,8 @@ struct RunLoop::Impl {
   std::int64_t period_ns = 100000000;
   double period_s = 0.1;
   hal::SteadyClock wall;
+  hal::SleepWaiter sleeper{&g_stop_signal};  // the cycle's wait when the ports bring none
+  hal::Waiter* waiter = &sleeper;
 
   // Camera and perception buffers.
   hal::ImageBuffer left, right, disparity;
@@ -998,6 +1000,7 @@ RunLoop::RunLoop(const BoardConfig& board, const RunConfig& config, const RunPor
   impl_->board = board;
   impl_->cfg = config;
   impl_->ports = ports;
+  if (ports.waiter != nullptr) impl_->waiter = ports.waiter;
   impl_->out_dir = out_dir;
   // journald reads whole lines: line-buffered even into a pipe; the buffer is allocated here.
   std::setvbuf(stdout, nullptr, _IOLBF, 0);
@@ -1112,19 +1115,11 @@ bool RunLoop::step() {
   ++m.k;
   hal::Clock& clock = *m.ports.clock;
   const std::int64_t next = m.t0_ns + m.k * m.period_ns;
-  if (m.ports.simulated_time) {
-    m.ports.sim_clock->set_ns(next);
+  // Late cycles are not waited for (the loop catches up) but counted.
+  if (clock.now_ns() > next) {
+    ++m.overruns;
   } else {
-    const std::int64_t late = clock.now_ns() - next;
-    if (late > 0) {
-      ++m.overruns;
-    } else {
-      struct timespec ts;
-      ts.tv_sec = static_cast<time_t>(next / 1000000000);
-      ts.tv_nsec = static_cast<long>(next % 1000000000);
-      while (::clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR && g_stop_signal == 0) {
-      }
-    }
+    m.waiter->wait_until_ns(next);
   }
   m.now = clock.now_ns();
   return true;

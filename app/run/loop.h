@@ -90,8 +90,10 @@ inline stereo::StereoPipelineConfig default_stereo_config() {
 
 struct RunPorts {
   hal::Clock* clock = nullptr;
-  bool simulated_time = false;        // true: the loop advances `sim_clock` itself, no sleeping
-  hal::FakeClock* sim_clock = nullptr;
+  bool simulated_time = false;        // true: `clock` is the simulator's, moved only by `waiter`
+  // How the cycle waits for its next deadline on `clock`. Null: sleep on CLOCK_MONOTONIC (a stop
+  // signal ends the sleep); the sim board passes a FakeClockWaiter on its simulated clock.
+  hal::Waiter* waiter = nullptr;
   hal::StereoCamera* camera = nullptr;
   hal::WheelDrive* drive = nullptr;
   hal::CanBus* bus = nullptr;         // for its state and counters; may be null

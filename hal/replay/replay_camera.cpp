@@ -65,14 +65,6 @@ long read_file(const char* path, std::uint8_t* buf, std::size_t cap) {
 
 }  // namespace
 
-void SleepWaiter::wait_until_ns(std::int64_t deadline_ns) {
-  timespec ts{};
-  ts.tv_sec = static_cast<time_t>(deadline_ns / 1000000000);
-  ts.tv_nsec = static_cast<long>(deadline_ns % 1000000000);
-  while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
-  }
-}
-
 bool parse_replay_spec(const std::string& spec, ReplaySpec* out, std::string* error) {
   ReplaySpec r;
   const std::size_t q = spec.find('?');

@@ -1,6 +1,12 @@
 // Clocks: the steady clock never goes back; the fake one moves only when told.
 #include <gtest/gtest.h>
 
+#include <pthread.h>
+
+#include <atomic>
+#include <csignal>
+#include <thread>
+
 #include "stereonav/hal/clock.h"
 
 namespace stereonav::hal {
@@ -25,6 +31,55 @@ TEST(FakeClock, MovesOnlyWhenAdvanced) {
   c.set_ns(42);
   const Clock& as_interface = c;
   EXPECT_EQ(as_interface.now_ns(), 42);
+}
+
+TEST(SleepWaiter, ReturnsNoEarlierThanItsAbsoluteDeadline) {
+  SteadyClock c;
+  SleepWaiter w;
+  const std::int64_t deadline = c.now_ns() + 2000000;
+  w.wait_until_ns(deadline);
+  EXPECT_GE(c.now_ns(), deadline);
+  const std::int64_t past = c.now_ns() - 1000000000;
+  w.wait_until_ns(past);  // a deadline already passed returns at once (no wrap to a long sleep)
+  EXPECT_LT(c.now_ns() - deadline, 1000000000);
+}
+
+volatile std::sig_atomic_t g_flag = 0;
+extern "C" void set_flag(int) { g_flag = 1; }
+
+TEST(SleepWaiter, AStopFlagSetBySignalEndsTheSleep) {
+  struct sigaction sa{};
+  sa.sa_handler = set_flag;
+  struct sigaction old{};
+  ASSERT_EQ(sigaction(SIGUSR1, &sa, &old), 0);
+  g_flag = 0;
+  SteadyClock c;
+  SleepWaiter w(&g_flag);
+  const pthread_t self = pthread_self();
+  std::atomic<bool> done{false};
+  // Signal the sleeping thread until it has returned: a one-hour wait that ends only by the flag.
+  std::thread t([&] {
+    while (!done.load()) {
+      pthread_kill(self, SIGUSR1);
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+  });
+  const std::int64_t deadline = c.now_ns() + 3600LL * 1000000000LL;
+  w.wait_until_ns(deadline);
+  done = true;
+  t.join();
+  sigaction(SIGUSR1, &old, nullptr);
+  EXPECT_EQ(g_flag, 1);
+  EXPECT_LT(c.now_ns(), deadline);
+}
+
+TEST(FakeClockWaiter, MovesItsClockToTheDeadlineAndNeverBack) {
+  FakeClock c(100);
+  FakeClockWaiter w(c);
+  w.wait_until_ns(250);
+  EXPECT_EQ(c.now_ns(), 250);
+  w.wait_until_ns(200);
+  EXPECT_EQ(c.now_ns(), 250);
 }
 
 }  // namespace

@@ -18,31 +18,6 @@
 
 namespace stereonav::hal::replay {
 
-// How the replay waits for a frame's due time. The real one sleeps; tests advance a FakeClock.
-class Waiter {
- public:
-  virtual ~Waiter() = default;
-  virtual void wait_until_ns(std::int64_t deadline_ns) = 0;  // on the clock the camera was given
-};
-
-// Sleeps on CLOCK_MONOTONIC, the clock SteadyClock reads.
-class SleepWaiter final : public Waiter {
- public:
-  void wait_until_ns(std::int64_t deadline_ns) override;
-};
-
-// Advances a FakeClock to the deadline: time passes instantly.
-class FakeClockWaiter final : public Waiter {
- public:
-  explicit FakeClockWaiter(FakeClock& clock) : clock_(clock) {}
-  void wait_until_ns(std::int64_t deadline_ns) override {
-    if (deadline_ns > clock_.now_ns()) clock_.set_ns(deadline_ns);
-  }
-
- private:
-  FakeClock& clock_;
-};
-
 // What follows `replay:`: `<dir>[?scale=S&rectified=0|1]`.
 struct ReplaySpec {
   std::string dir;
