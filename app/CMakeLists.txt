@@ -35,7 +35,7 @@ target_link_libraries(stereonav_out PUBLIC stereonav_io stereonav_algo PRIVATE s
 file(GLOB _run_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/run/*.cpp)
 add_library(stereonav_run STATIC ${_run_sources})
 target_include_directories(stereonav_run PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(stereonav_run PUBLIC stereonav_out stereonav_io stereonav_stereo stereonav_sim stereonav_algo
+target_link_libraries(stereonav_run PUBLIC stereonav_out stereonav_io stereonav_stereo stereonav_boards stereonav_sim stereonav_algo
                       $<TARGET_NAME_IF_EXISTS:stereonav_camera>
                       $<TARGET_NAME_IF_EXISTS:stereonav_hal_motor>
                       $<TARGET_NAME_IF_EXISTS:stereonav_hal_socketcan>

@@ -7,6 +7,7 @@
 #include <climits>
 #include <filesystem>
 
+#include "stereonav/board/board_files.h"
 #include "stereonav/sim/embedded_files.h"
 
 namespace stereonav::app {
@@ -140,7 +141,7 @@ BoardConfig load_board(const std::string& name_or_path) {
   const bool looks_like_path = name_or_path.find('/') != std::string::npos ||
                                (name_or_path.size() > 5 && name_or_path.substr(name_or_path.size() - 5) == ".yaml");
   if (!looks_like_path) {
-    if (const char* text = embedded_file("board/" + name_or_path + "/board.yaml")) {
+    if (const char* text = board::board_file(name_or_path)) {
       // Relative files of a compiled-in board resolve against the installed share dir.
       return parse_board(io::yaml::parse(text, "board/" + name_or_path + "/board.yaml"),
                          exe_dir() + "/../share/stereonav/board/" + name_or_path);
@@ -148,14 +149,7 @@ BoardConfig load_board(const std::string& name_or_path) {
     const std::string installed = exe_dir() + "/../share/stereonav/board/" + name_or_path + "/board.yaml";
     if (fs::exists(installed)) return parse_board(io::yaml::read_file(installed), fs::path(installed).parent_path().string());
     std::string known;
-    std::size_t n = 0;
-    const sim::EmbeddedFile* files = sim::embedded_files(&n);
-    for (std::size_t k = 0; k < n; ++k) {
-      const std::string p = files[k].path;
-      if (p.rfind("board/", 0) == 0 && p.size() > 11 && p.substr(p.size() - 11) == "/board.yaml") {
-        known += (known.empty() ? "" : ", ") + p.substr(6, p.size() - 17);
-      }
-    }
+    for (const std::string& n : board::board_names()) known += (known.empty() ? "" : ", ") + n;
     throw ConfigError("--board: no board named '" + name_or_path + "' (known: " + known + ")");
   }
   if (!fs::exists(name_or_path)) throw ConfigError("--board: file not found: " + name_or_path);

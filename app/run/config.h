@@ -97,8 +97,8 @@ RunConfig parse_run_config(const io::yaml::Node& root, const std::string& base_d
 BoardConfig load_board(const std::string& name_or_path);
 BoardConfig parse_board(const io::yaml::Node& root, const std::string& base_dir);
 
-// Text of a file compiled into the binary ("board/sim/board.yaml", "board/sim/scenarios/x.yaml");
-// nullptr when there is none by that name.
+// Text of a scenario compiled into the binary ("board/sim/scenarios/x.yaml"); nullptr when there
+// is none by that name. The board files: stereonav/board/board_files.h.
 const char* embedded_file(const std::string& repo_path);
 // The bundled scenario names, sorted.
 std::vector<std::string> embedded_scenarios();
