@@ -1,13 +1,14 @@
-// The composition root of the simulator board (board/sim): the scenario's world, the simulated
-// body, a SimCamera on simulated time, and the drive side exactly as on a robot — the real
-// OdriveDrive driver on a CAN bus (the in-process FakeCanNetwork) talking to a SimOdrive, the
-// simulated controller, whose axis speeds turn the simulated wheels. The e-stop is a fake GPIO line
-// that the scenario's events assert. Init time: allocates.
+// The composition root of the simulator board (board/sim): a thin adapter from the board file,
+// the run config and the scenario to board/sim's SimRig (the world, the simulated body, a SimCamera
+// on simulated time, the scripted events, and on a real bus the pacing to CLOCK_MONOTONIC), plus
+// the drive side exactly as on a robot — the real OdriveDrive driver on a CAN bus (the rig's
+// in-process FakeCanNetwork, answered by its SimOdrive). The e-stop is the rig's fake GPIO line that
+// the scenario's events assert. Init time: allocates.
 //
 // With the board's `can.interface` naming a SocketCAN interface (e.g. vcan0, for the HIL VM) the
 // driver talks on that bus instead, no simulated controller is created (stereonav-sim-odrive runs
 // as its own process on the bus), the wheels turn as the encoder estimates heard on the bus say,
-// and the simulated time is paced to CLOCK_MONOTONIC; the board logs its t=0, the scripted e-stop
+// and the simulated time is paced to CLOCK_MONOTONIC; the rig logs its t=0, the scripted e-stop
 // and the camera's last frame before a dropout with CLOCK_REALTIME (docs/simulator.md, docs/hil.md).
 #pragma once
 

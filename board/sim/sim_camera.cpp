@@ -2,13 +2,16 @@
 #include "stereonav/sim/sim_camera.h"
 
 #include <cmath>
+#include <cstdio>
 
 #include <Eigen/Geometry>
+
+#include "stereonav/sim/realtime_mark.h"
 
 namespace stereonav::sim {
 
 SimCamera::SimCamera(const SimCameraConfig& c, const World& world, const SimRobot& robot, const hal::Clock& clock)
-    : config_(c), world_(world), robot_(robot), clock_(clock), scene_(new Scene) {
+    : config_(c), world_(world), robot_(robot), clock_(clock), scene_(new Scene), dropout_logged_(c.dropouts_s.size(), 0) {
   robot_from_optical_ = optical_to_robot(c.extrinsics);
 }
 
@@ -69,6 +72,31 @@ void SimCamera::fill_scene() {
 }
 
 hal::FrameStatus SimCamera::grab(hal::StereoFrame& frame, std::int64_t /*timeout_ns*/) {
+  const hal::FrameStatus s = grab_frame(frame);
+  if (config_.log_dropouts) log_dropout(s, frame);
+  return s;
+}
+
+void SimCamera::log_dropout(hal::FrameStatus s, const hal::StereoFrame& frame) {
+  if (s == hal::FrameStatus::kOk) {
+    last_t_s_ = static_cast<double>(frame.timestamp_ns) * 1e-9;
+    last_rt_s_ = realtime_s();
+    last_seq_ = frame.sequence;
+    have_frame_ = true;
+    return;
+  }
+  const double t = static_cast<double>(clock_.now_ns()) * 1e-9;
+  for (std::size_t k = 0; k < config_.dropouts_s.size(); ++k) {
+    const auto& w = config_.dropouts_s[k];
+    if (dropout_logged_[k] == 0 && t >= w.first && t < w.second && have_frame_) {
+      dropout_logged_[k] = 1;
+      std::printf("sim camera: dropout at t=%.3fs; last frame seq %llu at t=%.3fs realtime=%.6f\n", t,
+                  static_cast<unsigned long long>(last_seq_), last_t_s_, last_rt_s_);
+    }
+  }
+}
+
+hal::FrameStatus SimCamera::grab_frame(hal::StereoFrame& frame) {
   const std::int64_t now = clock_.now_ns();
   if (!streaming_ || now < next_frame_ns_) return hal::FrameStatus::kTimeout;  // no frame due yet
   const std::int64_t period_ns = static_cast<std::int64_t>(std::llround(1e9 / config_.fps));

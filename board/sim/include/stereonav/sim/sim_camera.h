@@ -29,6 +29,9 @@ struct SimCameraConfig {
   float disparity_scale = 16.f;
   // Windows [from, to) in clock seconds in which nothing is delivered (scripted dropouts).
   std::vector<std::pair<double, double>> dropouts_s;
+  // On a real bus (HIL): print, once per dropout window, the last frame delivered before it with
+  // the CLOCK_REALTIME of that grab (into the line buffer stdout got at init: no allocation).
+  bool log_dropouts = false;
 };
 
 class SimCamera final : public hal::StereoCamera {
@@ -46,6 +49,8 @@ class SimCamera final : public hal::StereoCamera {
   const map::Pose2& last_pose() const { return last_pose_; }
 
  private:
+  hal::FrameStatus grab_frame(hal::StereoFrame& frame);
+  void log_dropout(hal::FrameStatus s, const hal::StereoFrame& frame);
   void fill_scene();
   bool in_dropout(double t_s) const;
 
@@ -62,6 +67,11 @@ class SimCamera final : public hal::StereoCamera {
   std::uint64_t sequence_ = 0;
   hal::CameraCounters counters_;
   map::Pose2 last_pose_;
+  // log_dropouts: which windows were logged, and the last frame delivered.
+  std::vector<std::uint8_t> dropout_logged_;
+  bool have_frame_ = false;
+  double last_t_s_ = 0.0, last_rt_s_ = 0.0;
+  std::uint64_t last_seq_ = 0;
 };
 
 }  // namespace stereonav::sim
