@@ -1,5 +1,5 @@
-# hal/: interfaces to the platform (include/stereonav/hal/: clock, camera, can_bus, gpio, the
-# allocation guard) and their backends, one folder and one library each. hal/ never includes algo/.
+# hal/: interfaces to the platform (include/stereonav/hal/: clock, camera, can_bus, gpio,
+# wheel_drive, the allocation guard) and their backends, one folder and one library each. hal/ never includes algo/.
 add_library(stereonav_hal STATIC
   clock/steady_clock.cpp
   image/image_buffer.cpp

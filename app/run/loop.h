@@ -26,7 +26,7 @@
 #include "stereonav/hal/can_bus.h"
 #include "stereonav/hal/clock.h"
 #include "stereonav/hal/gpio.h"
-#include "stereonav/hal/motor/wheel_drive.h"
+#include "stereonav/hal/wheel_drive.h"
 #include "stereonav/stereo/calibration.h"
 #include "stereonav/stereo/stereo_pipeline.h"
 

@@ -24,7 +24,7 @@
 
 #include "stereonav/hal/can_bus.h"
 #include "stereonav/hal/motor/canopen_protocol.h"
-#include "stereonav/hal/motor/wheel_drive.h"
+#include "stereonav/hal/wheel_drive.h"
 
 namespace stereonav::hal {
 

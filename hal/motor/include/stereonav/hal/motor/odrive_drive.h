@@ -26,7 +26,7 @@
 
 #include "stereonav/hal/can_bus.h"
 #include "stereonav/hal/motor/odrive_protocol.h"
-#include "stereonav/hal/motor/wheel_drive.h"
+#include "stereonav/hal/wheel_drive.h"
 
 namespace stereonav::hal {
 
