@@ -3,6 +3,7 @@
 add_library(stereonav_hal STATIC
   clock/steady_clock.cpp
   image/image_buffer.cpp
+  camera/uri_query.cpp  # the ?key=value query of every camera URI: here, below the backends that parse it
 )
 add_library(stereonav::hal ALIAS stereonav_hal)
 target_include_directories(stereonav_hal PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

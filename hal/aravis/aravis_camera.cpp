@@ -7,8 +7,9 @@
 #include <time.h>
 
 #include <atomic>
-#include <cstdlib>
 #include <cstring>
+
+#include "stereonav/hal/uri_query.h"
 
 namespace stereonav::hal::aravis {
 namespace {
@@ -43,32 +44,20 @@ std::string take_error(GError** err, const std::string& what) {
   return m;
 }
 
-bool parse_int(const std::string& v, long lo, long hi, long* out) {
-  char* end = nullptr;
-  const long x = std::strtol(v.c_str(), &end, 10);
-  if (v.empty() || *end != '\0' || x < lo || x > hi) return false;
-  *out = x;
-  return true;
-}
-
 }  // namespace
 
 bool parse_gige_spec(const std::string& spec, GigeSpec* out, std::string* error) {
   GigeSpec g;
-  const std::size_t q = spec.find('?');
-  g.left = spec.substr(0, q);
+  const UriQuery query = split_uri_query(spec);
+  g.left = query.target;
   if (g.left.empty()) {
     *error = "gige: needs a camera name or address: gige:<name-or-address>[?right=..&layout=..]";
     return false;
   }
   bool layout_given = false;
-  std::string rest = q == std::string::npos ? "" : spec.substr(q + 1);
-  while (!rest.empty()) {
-    const std::size_t amp = rest.find('&');
-    const std::string kv = rest.substr(0, amp);
-    rest = amp == std::string::npos ? "" : rest.substr(amp + 1);
-    const std::size_t eq = kv.find('=');
-    const std::string k = kv.substr(0, eq), v = eq == std::string::npos ? "" : kv.substr(eq + 1);
+  for (const UriParam& p : query.params) {
+    const std::string& k = p.key;
+    const std::string& v = p.value;
     long n = 0;
     auto bad = [&](const char* rule) {
       *error = "gige: " + k + " " + rule + ", not '" + v + "'";
@@ -88,20 +77,18 @@ bool parse_gige_spec(const std::string& spec, GigeSpec* out, std::string* error)
       if (v.empty()) return bad("must name a PixelFormat");
       g.pixel = v;
     } else if (k == "packet_size") {
-      if (!parse_int(v, 576, 16384, &n)) return bad("must be 576..16384 bytes");
+      if (!parse_uri_int(v, 576, 16384, &n)) return bad("must be 576..16384 bytes");
       g.packet_size = static_cast<int>(n);
     } else if (k == "timeout_ms") {
-      if (!parse_int(v, 1, 60000, &n)) return bad("must be 1..60000 ms");
+      if (!parse_uri_int(v, 1, 60000, &n)) return bad("must be 1..60000 ms");
       g.frame_retention_ms = static_cast<int>(n);
     } else if (k == "width" || k == "height") {
-      if (!parse_int(v, 1, 65535, &n)) return bad("must be 1..65535 pixels");
+      if (!parse_uri_int(v, 1, 65535, &n)) return bad("must be 1..65535 pixels");
       (k == "width" ? g.width : g.height) = static_cast<int>(n);
     } else if (k == "fps") {
-      char* end = nullptr;
-      g.fps = std::strtod(v.c_str(), &end);
-      if (v.empty() || *end != '\0' || !(g.fps > 0.0 && g.fps <= 10000.0)) return bad("must be in (0, 10000]");
+      if (!parse_uri_number(v, &g.fps) || !(g.fps > 0.0 && g.fps <= 10000.0)) return bad("must be in (0, 10000]");
     } else if (k == "buffers") {
-      if (!parse_int(v, 2, 256, &n)) return bad("must be 2..256");
+      if (!parse_uri_int(v, 2, 256, &n)) return bad("must be 2..256");
       g.buffers = static_cast<int>(n);
     } else if (k == "resend") {
       if (v != "0" && v != "1") return bad("must be 0 or 1");
@@ -111,23 +98,21 @@ bool parse_gige_spec(const std::string& spec, GigeSpec* out, std::string* error)
       g.udp_socket = v == "udp";
     } else if (k == "socket_buffer") {
       if (v == "auto") g.socket_buffer = -1;
-      else if (!parse_int(v, 65536, 1L << 30, &n)) return bad("must be auto or 65536..1073741824 bytes");
+      else if (!parse_uri_int(v, 65536, 1L << 30, &n)) return bad("must be auto or 65536..1073741824 bytes");
       else g.socket_buffer = n;
     } else if (k == "scale") {
-      char* end = nullptr;
-      g.disparity_scale = std::strtod(v.c_str(), &end);
-      if (v.empty() || *end != '\0' || !(g.disparity_scale > 0.0)) return bad("must be a positive number");
+      if (!parse_uri_number(v, &g.disparity_scale) || !(g.disparity_scale > 0.0)) return bad("must be a positive number");
     } else if (k == "sync") {
       if (v == "frame_id") g.pair_by = PairBy::kFrameId;
       else if (v == "time") g.pair_by = PairBy::kTime;
       else return bad("must be frame_id or time");
     } else if (k == "sync_us") {
-      if (!parse_int(v, 1, 1000000, &n)) return bad("must be 1..1000000 us");
+      if (!parse_uri_int(v, 1, 1000000, &n)) return bad("must be 1..1000000 us");
       g.sync_us = static_cast<int>(n);
     } else {
-      *error = "gige: unknown parameter '" + k +
-               "' (known: right, layout, pixel, packet_size, timeout_ms, width, height, fps, buffers, resend, "
-               "socket, socket_buffer, scale, sync, sync_us)";
+      *error = unknown_uri_parameter("gige: ", k,
+                                     "right, layout, pixel, packet_size, timeout_ms, width, height, fps, buffers, "
+                                     "resend, socket, socket_buffer, scale, sync, sync_us");
       return false;
     }
   }

@@ -9,11 +9,11 @@
 
 #include <algorithm>
 #include <cerrno>
-#include <cstdlib>
 #include <filesystem>
 #include <map>
 
 #include "png_decoder.h"
+#include "stereonav/hal/uri_query.h"
 
 namespace stereonav::hal::replay {
 namespace fs = std::filesystem;
@@ -67,34 +67,26 @@ long read_file(const char* path, std::uint8_t* buf, std::size_t cap) {
 
 bool parse_replay_spec(const std::string& spec, ReplaySpec* out, std::string* error) {
   ReplaySpec r;
-  const std::size_t q = spec.find('?');
-  r.dir = spec.substr(0, q);
+  const UriQuery query = split_uri_query(spec);
+  r.dir = query.target;
   if (r.dir.empty()) {
     *error = "replay: needs a directory: replay:<dir>[?scale=S&rectified=0|1]";
     return false;
   }
-  std::string rest = q == std::string::npos ? "" : spec.substr(q + 1);
-  while (!rest.empty()) {
-    const std::size_t amp = rest.find('&');
-    const std::string kv = rest.substr(0, amp);
-    rest = amp == std::string::npos ? "" : rest.substr(amp + 1);
-    const std::size_t eq = kv.find('=');
-    const std::string key = kv.substr(0, eq), value = eq == std::string::npos ? "" : kv.substr(eq + 1);
-    char* end = nullptr;
-    if (key == "scale") {
-      r.disparity_scale = std::strtod(value.c_str(), &end);
-      if (value.empty() || *end != '\0' || !(r.disparity_scale > 0.0)) {
-        *error = "replay: scale must be a positive number, not '" + value + "'";
+  for (const UriParam& p : query.params) {
+    if (p.key == "scale") {
+      if (!parse_uri_number(p.value, &r.disparity_scale) || !(r.disparity_scale > 0.0)) {
+        *error = "replay: scale must be a positive number, not '" + p.value + "'";
         return false;
       }
-    } else if (key == "rectified") {
-      if (value != "0" && value != "1") {
-        *error = "replay: rectified must be 0 or 1, not '" + value + "'";
+    } else if (p.key == "rectified") {
+      if (p.value != "0" && p.value != "1") {
+        *error = "replay: rectified must be 0 or 1, not '" + p.value + "'";
         return false;
       }
-      r.rectified = value == "1";
+      r.rectified = p.value == "1";
     } else {
-      *error = "replay: unknown parameter '" + key + "' (known: scale, rectified)";
+      *error = unknown_uri_parameter("replay: ", p.key, "scale, rectified");
       return false;
     }
   }

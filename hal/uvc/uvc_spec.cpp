@@ -4,6 +4,8 @@
 #include <cstdio>
 #include <cstring>
 
+#include "stereonav/hal/uri_query.h"
+
 namespace stereonav::hal::uvc {
 namespace {
 
@@ -21,14 +23,6 @@ bool parse_hex16(const std::string& s, std::uint16_t* out) {
   return true;
 }
 
-bool parse_int(const std::string& s, int lo, int hi, int* out) {
-  if (s.empty() || s.size() > 6 || s.find_first_not_of("0123456789") != std::string::npos) return false;
-  const int v = std::stoi(s);
-  if (v < lo || v > hi) return false;
-  *out = v;
-  return true;
-}
-
 std::string hex4(std::uint16_t v) {
   char buf[8];
   std::snprintf(buf, sizeof buf, "%04x", static_cast<unsigned>(v));
@@ -43,8 +37,8 @@ bool parse_uvc_spec(const std::string& spec, UvcSpec* out, std::string* error) {
   std::string scratch;
   if (error == nullptr) error = &scratch;
   const std::string where = "uvc:" + spec + ": ";
-  const std::size_t q = spec.find('?');
-  const std::string device = spec.substr(0, q);
+  const UriQuery query = split_uri_query(spec);
+  const std::string& device = query.target;
   UvcSpec s;
   const std::size_t c1 = device.find(':');
   if (c1 == std::string::npos) {
@@ -68,41 +62,33 @@ bool parse_uvc_spec(const std::string& spec, UvcSpec* out, std::string* error) {
       return false;
     }
   }
-  if (q != std::string::npos) {
-    std::size_t at = q + 1;
-    while (at <= spec.size()) {
-      const std::size_t amp = spec.find('&', at);
-      const std::string kv = spec.substr(at, amp == std::string::npos ? std::string::npos : amp - at);
-      const std::size_t eq = kv.find('=');
-      const std::string key = kv.substr(0, eq);
-      const std::string value = eq == std::string::npos ? "" : kv.substr(eq + 1);
-      if (eq == std::string::npos || value.empty()) {
-        *error = where + "parameter '" + kv + "' needs a value (key=value)";
-        return false;
-      }
-      bool ok = true;
-      if (key == "width") ok = parse_int(value, 2, 16384, &s.width) && s.width % 4 == 0;
-      else if (key == "height") ok = parse_int(value, 1, 16384, &s.height);
-      else if (key == "fps") ok = parse_int(value, 1, 1000, &s.fps);
-      else if (key == "format") {
-        if (value == "yuyv") s.format = UvcFormat::kYuyv;
-        else if (value == "mjpeg") s.format = UvcFormat::kMjpeg;
-        else ok = false;
-      } else {
-        *error = where + "unknown parameter '" + key + "' (known: width, height, fps, format)";
-        return false;
-      }
-      if (!ok) {
-        *error = where + "bad " + key + " '" + value + "' (" +
-                 (key == "width"    ? "a multiple of 4 in 4..16384: the whole side-by-side image"
-                  : key == "height" ? "1..16384"
-                  : key == "fps"    ? "1..1000"
-                                    : "yuyv or mjpeg") +
-                 ")";
-        return false;
-      }
-      if (amp == std::string::npos) break;
-      at = amp + 1;
+  for (const UriParam& p : query.params) {
+    const std::string& key = p.key;
+    const std::string& value = p.value;
+    if (value.empty()) {
+      *error = where + "parameter '" + p.item + "' needs a value (key=value)";
+      return false;
+    }
+    bool ok = true;
+    if (key == "width") ok = parse_uri_int(value, 2, 16384, &s.width) && s.width % 4 == 0;
+    else if (key == "height") ok = parse_uri_int(value, 1, 16384, &s.height);
+    else if (key == "fps") ok = parse_uri_int(value, 1, 1000, &s.fps);
+    else if (key == "format") {
+      if (value == "yuyv") s.format = UvcFormat::kYuyv;
+      else if (value == "mjpeg") s.format = UvcFormat::kMjpeg;
+      else ok = false;
+    } else {
+      *error = unknown_uri_parameter(where, key, "width, height, fps, format");
+      return false;
+    }
+    if (!ok) {
+      *error = where + "bad " + key + " '" + value + "' (" +
+               (key == "width"    ? "a multiple of 4 in 4..16384: the whole side-by-side image"
+                : key == "height" ? "1..16384"
+                : key == "fps"    ? "1..1000"
+                                  : "yuyv or mjpeg") +
+               ")";
+      return false;
     }
   }
   *out = s;

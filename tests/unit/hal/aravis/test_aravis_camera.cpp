@@ -15,6 +15,7 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <utility>
 
 #include "gige_loopback.h"
 #include "stereonav/hal/alloc_guard.h"
@@ -133,6 +134,27 @@ TEST(GigeSpec, ParsesParametersAndRefusesBadOnes) {
   EXPECT_EQ(g.socket_buffer, 4194304);
   EXPECT_FALSE(parse_gige_spec("a?socket_buffer=100", &g, &err));
   EXPECT_NE(err.find("socket_buffer must be auto or 65536..1073741824 bytes"), std::string::npos) << err;
+}
+
+// The query rules every scheme shares (uri_query.h): empty items skipped, the last of a repeated
+// key wins, numbers whole and in range, an empty value refused by the key's own rule.
+TEST(GigeSpec, SharedQueryRules) {
+  GigeSpec g;
+  std::string err;
+  ASSERT_TRUE(parse_gige_spec("a?&fps=10&&fps=20&", &g, &err)) << err;
+  EXPECT_EQ(g.fps, 20.0);
+  const std::pair<const char*, const char*> refused[] = {
+      {"a?packet_size=+600", "gige: packet_size must be 576..16384 bytes, not '+600'"},
+      {"a?packet_size= 600", "gige: packet_size must be 576..16384 bytes, not ' 600'"},
+      {"a?packet_size=600x", "gige: packet_size must be 576..16384 bytes, not '600x'"},
+      {"a?scale=inf", "gige: scale must be a positive number, not 'inf'"},
+      {"a?right=", "gige: right must name the right camera, not ''"},
+      {"a?resend", "gige: resend must be 0 or 1, not ''"},
+  };
+  for (const auto& [spec, message] : refused) {
+    EXPECT_FALSE(parse_gige_spec(spec, &g, &err)) << spec;
+    EXPECT_EQ(err, message);
+  }
 }
 
 // The realtime -> monotonic conversion on injected clock readings (no camera needed).

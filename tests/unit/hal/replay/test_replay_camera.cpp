@@ -225,6 +225,15 @@ TEST(ReplayCamera, BadDirectoriesAreRefusedByName) {
   EXPECT_NE(err.find("unknown parameter 'fps'"), std::string::npos) << err;
   EXPECT_FALSE(parse_replay_spec("dir?scale=-1", &s, &err));
   EXPECT_FALSE(parse_replay_spec("", &s, &err));
+  // The query rules every scheme shares (uri_query.h).
+  ASSERT_TRUE(parse_replay_spec("dir?scale=16&&scale=32&", &s, &err)) << err;
+  EXPECT_EQ(s.disparity_scale, 32.0);  // the last of a repeated key wins
+  for (const char* spec : {"dir?scale=inf", "dir?scale=", "dir?scale= 16"}) {
+    EXPECT_FALSE(parse_replay_spec(spec, &s, &err)) << spec;
+    EXPECT_NE(err.find("replay: scale must be a positive number, not '"), std::string::npos) << err;
+  }
+  EXPECT_FALSE(parse_replay_spec("dir?rectified", &s, &err));
+  EXPECT_NE(err.find("replay: rectified must be 0 or 1, not ''"), std::string::npos) << err;
 }
 
 TEST(ReplayCamera, AFileDamagedAfterOpenIsIncompleteAndSkipped) {

@@ -48,6 +48,22 @@ TEST(UvcSpec, SerialAndParameters) {
   EXPECT_EQ(s.id(), "0001:0002");
 }
 
+// The query rules every scheme shares (uri_query.h): empty items skipped, the last of a repeated
+// key wins, integers whole decimals.
+TEST(UvcSpec, SharedQueryRules) {
+  UvcSpec s;
+  std::string error;
+  ASSERT_TRUE(parse_uvc_spec("1:2?&fps=10&&fps=15&", &s, &error)) << error;
+  EXPECT_EQ(s.fps, 15);
+  ASSERT_TRUE(parse_uvc_spec("1:2?", &s, &error)) << error;
+  for (const char* spec : {"1:2?fps=+15", "1:2?fps= 15", "1:2?fps=1e1"}) {
+    EXPECT_FALSE(parse_uvc_spec(spec, &s, &error)) << spec;
+    EXPECT_NE(error.find("bad fps '"), std::string::npos) << error;
+  }
+  EXPECT_FALSE(parse_uvc_spec("1:2?fps=", &s, &error));
+  EXPECT_NE(error.find("parameter 'fps=' needs a value (key=value)"), std::string::npos) << error;
+}
+
 TEST(UvcSpec, ErrorsNameTheProblem) {
   const std::pair<const char*, const char*> cases[] = {
       {"2b03", "expected <vid>:<pid>"},
