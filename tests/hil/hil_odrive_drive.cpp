@@ -4,8 +4,6 @@
 // can judge itself and the wheel limits the candump checker must apply ("limits: ...").
 //   hil-odrive-drive --can IFACE [--nodes 0,1] [--rate-hz 50] [--duration-s 5] [--expect-loss]
 // Policy of this program (not of the driver): a drive in kFault is started again after 1 s.
-#include <time.h>
-
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -87,6 +85,7 @@ int main(int argc, char** argv) {
   if (const char* bad = hal::validate(ocfg)) return usage(bad);
 
   hal::SteadyClock clock;
+  hal::SleepWaiter waiter;  // to absolute deadlines on the clock above
   hal::SocketCanBus bus(clock);
   if (!bus.open(iface)) {
     std::fprintf(stderr, "hil-odrive-drive: %s\n", bus.error());
@@ -168,8 +167,7 @@ int main(int argc, char** argv) {
 
     next += period_ns;
     if (next < now) next = now + period_ns;  // fell behind (TCG): no catch-up burst
-    timespec ts{static_cast<time_t>(next / 1000000000LL), static_cast<long>(next % 1000000000LL)};
-    clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr);
+    waiter.wait_until_ns(next);
   }
   drive.stop(clock.now_ns());
   const auto dc = drive.counters();

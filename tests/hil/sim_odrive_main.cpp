@@ -84,22 +84,15 @@ int main(int argc, char** argv) {
   stereonav::sim::SimOdrive sim(bus, cfg, t0);
   std::printf("sim-odrive: nodes %u,%u on %s, step %ld ms\n", cfg.node_id[0], cfg.node_id[1], iface, step_ms);
   std::fflush(stdout);
-  timespec next{};
-  clock_gettime(CLOCK_MONOTONIC, &next);
+  stereonav::hal::SleepWaiter waiter(&g_stop);  // a SIGTERM / SIGINT ends the wait, then the loop
+  std::int64_t next = t0;
   while (!g_stop) {
     const std::int64_t now = clock.now_ns();
     if (duration_s > 0.0 && now - t0 > static_cast<std::int64_t>(duration_s * 1e9)) break;
     sim.step(now);
-    if (now > next.tv_sec * 1000000000LL + next.tv_nsec + 50000000LL) {  // fell far behind: no catch-up burst
-      next.tv_sec = static_cast<time_t>(now / 1000000000LL);
-      next.tv_nsec = static_cast<long>(now % 1000000000LL);
-    }
-    next.tv_nsec += step_ms * 1000000L;
-    if (next.tv_nsec >= 1000000000) {
-      next.tv_nsec -= 1000000000;
-      ++next.tv_sec;
-    }
-    clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &next, nullptr);
+    if (now > next + 50000000LL) next = now;  // fell far behind: no catch-up burst
+    next += step_ms * 1000000LL;
+    waiter.wait_until_ns(next);
   }
   const auto c = bus.counters();
   for (int i = 0; i < 2; ++i) {

@@ -23,6 +23,7 @@ using stereonav::hal::CanBusState;
 using stereonav::hal::CanFrame;
 using stereonav::hal::CanStatus;
 using stereonav::hal::FakeClock;
+using stereonav::hal::SleepWaiter;
 using stereonav::hal::SocketCanBus;
 using stereonav::hal::SteadyClock;
 using stereonav::hal::to_string;
@@ -48,13 +49,20 @@ bool run(const std::string& cmd) {
   return rc == 0;
 }
 
+// 1 ms of real time between two polls of the real bus (the buses themselves run on a FakeClock).
+void poll_pause() {
+  static const SteadyClock steady;
+  static SleepWaiter waiter;
+  waiter.wait_until_ns(steady.now_ns() + 1'000'000);
+}
+
 // vcan delivers in the sender's softirq; a few short polls cover a scheduler hiccup under TCG.
 CanStatus receive_within(SocketCanBus& bus, CanFrame& f, int tries = 200) {
   CanStatus s = CanStatus::kWouldBlock;
   for (int i = 0; i < tries; ++i) {
     s = bus.receive(f);
     if (s != CanStatus::kWouldBlock) return s;
-    usleep(1000);
+    poll_pause();
   }
   return s;
 }
@@ -219,7 +227,7 @@ int main(int argc, char** argv) {
         idle = 0;
       } else {
         ++idle;
-        usleep(1000);
+        poll_pause();
       }
     }
     std::printf("note: garbage burst: %llu of 4500 frames received while generated (the rest overflowed "
