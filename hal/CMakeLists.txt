@@ -1,5 +1,6 @@
 # hal/: interfaces to the platform (include/stereonav/hal/: clock, camera, can_bus, gpio,
-# wheel_drive, the allocation guard) and their backends, one folder and one library each. hal/ never includes algo/.
+# wheel_drive, the allocation guard) and their backends, one folder and one library each. hal/
+# includes nothing of algo/, app/, cuda/ or board/ (the ctest hal_includes_nothing_above_it).
 add_library(stereonav_hal STATIC
   clock/steady_clock.cpp
   image/image_buffer.cpp
