@@ -47,8 +47,6 @@ CanFrame encode_clear_errors(std::uint8_t node_id) {
   return f;
 }
 
-CanFrame encode_estop(std::uint8_t node_id) { return frame(node_id, Cmd::kEstop, 0); }
-
 CanFrame encode_sdo_write_u32(std::uint8_t node_id, std::uint16_t endpoint_id, std::uint32_t value) {
   CanFrame f = frame(node_id, Cmd::kRxSdo, 8);
   f.data[0] = 1;  // opcode: write
@@ -76,13 +74,6 @@ bool decode_tx_sdo(const CanFrame& f, std::uint8_t* node_id, std::uint16_t* endp
   *endpoint_id = le::get_u16(f.data + 1);
   *value = le::get_u32(f.data + 4);
   return true;
-}
-
-CanFrame encode_tx_sdo(std::uint8_t node_id, std::uint16_t endpoint_id, std::uint32_t value) {
-  CanFrame f = frame(node_id, Cmd::kTxSdo, 8);
-  le::put_u16(f.data + 1, endpoint_id);
-  le::put_u32(f.data + 4, value);
-  return f;
 }
 
 bool decode_heartbeat(const CanFrame& f, FirmwareLine fw, std::uint8_t* node_id, Heartbeat* out) {

@@ -101,7 +101,6 @@ class PayloadAssembler {
   // Drops a frame in progress without counting it (stream restart).
   void reset();
   const AssemblerCounters& counters() const { return counters_; }
-  bool in_frame() const { return in_frame_; }
 
  private:
   DropReason end_frame(bool saw_eof);

@@ -66,9 +66,6 @@ class OdriveDrive final : public WheelDrive {
   const char* fault_reason() const override { return reason_; }
   DriveCounters counters() const override { return counters_; }
 
-  // The last heartbeat of an axis (for status output).
-  const odrive::Heartbeat& last_heartbeat(int axis) const { return axis_[axis & 1].hb; }
-
  private:
   struct Axis {
     odrive::Heartbeat hb{};

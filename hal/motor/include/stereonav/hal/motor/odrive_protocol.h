@@ -79,7 +79,6 @@ CanFrame encode_set_controller_mode(std::uint8_t node_id, ControlMode control, I
 CanFrame encode_set_input_vel(std::uint8_t node_id, float vel_turns_s, float torque_ff_nm);
 // One byte, 0: 0.6.x reads it as `identify` (0 = off); 0.5.x ignores the payload.
 CanFrame encode_clear_errors(std::uint8_t node_id);
-CanFrame encode_estop(std::uint8_t node_id);
 // 0.6.x RxSdo write: opcode 1, endpoint_id u16, reserved u8, value (4 bytes LE). Endpoint ids are
 // firmware-build specific (flat_endpoints.json of the exact firmware): they come from config.
 CanFrame encode_sdo_write_u32(std::uint8_t node_id, std::uint16_t endpoint_id, std::uint32_t value);
@@ -97,7 +96,6 @@ bool decode_set_input_vel(const CanFrame& f, std::uint8_t* node_id, float* vel_t
 // 0.6.x TxSdo (the ODrive's answer to an RxSdo read): reserved u8, endpoint_id u16 @1, reserved
 // u8 @3, value @4 (4 raw bytes, little-endian; a bool is byte 4). 8 bytes exactly.
 bool decode_tx_sdo(const CanFrame& f, std::uint8_t* node_id, std::uint16_t* endpoint_id, std::uint32_t* value);
-CanFrame encode_tx_sdo(std::uint8_t node_id, std::uint16_t endpoint_id, std::uint32_t value);  // for tests
 CanFrame encode_heartbeat(std::uint8_t node_id, FirmwareLine fw, const Heartbeat& hb);
 CanFrame encode_encoder_estimates(std::uint8_t node_id, const EncoderEstimates& e);
 

@@ -35,7 +35,6 @@ class SocketCanBus final : public CanBus {
   void close();
   bool is_open() const { return fd_ >= 0; }
   const char* error() const { return error_; }       // last open/re-open failure, "" when none
-  const char* interface_name() const { return ifname_; }
   std::uint64_t reopens() const { return reopens_; }  // successful re-opens after removal
 
   // For tests on a kernel without AF_CAN: takes ownership of a connected datagram socket that
