@@ -2,7 +2,8 @@
 # that boots a qemu VM with a real vcan0 (run_vm.sh) and runs the scenario inside. See docs/hil.md.
 find_program(STEREONAV_BASH bash REQUIRED)
 
-# Programs that run inside the VM (plain executables, PASS/FAIL lines) and the host-side checker.
+# Programs for the VM (socketcan_hil_test and hil-odrive-drive judge themselves with PASS/FAIL
+# lines; hil-replay-floor writes a replay: recording) and the host-side candump checker.
 add_executable(socketcan_hil_test socketcan_hil_test.cpp)
 target_link_libraries(socketcan_hil_test PRIVATE stereonav_hal_socketcan stereonav_warnings)
 
@@ -22,15 +23,12 @@ target_link_libraries(hil-replay-floor PRIVATE ZLIB::ZLIB stereonav_warnings)
 
 set(_hil_programs socketcan_hil_test stereonav-sim-odrive hil-odrive-drive hil-check-candump hil-replay-floor)
 
-# Every program is offered to every scenario; a scenario copies into its VM only the ones it names
-# in HIL_PROGRAMS. Scenarios with the real app can name `stereonav` once it exists.
-set(_hil_program_args)
+# Every program, the app included (app/ is added before tests/), is offered to every scenario; a
+# scenario copies into its VM only the ones it names in HIL_PROGRAMS (the run_* ones name stereonav).
+set(_hil_program_args --program stereonav=$<TARGET_FILE:stereonav>)
 foreach(_p IN LISTS _hil_programs)
   list(APPEND _hil_program_args --program ${_p}=$<TARGET_FILE:${_p}>)
 endforeach()
-if(TARGET stereonav)
-  list(APPEND _hil_program_args --program stereonav=$<TARGET_FILE:stereonav>)
-endif()
 
 file(GLOB _hil_scenarios CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/scenarios/*.sh)
 foreach(_scenario IN LISTS _hil_scenarios)
