@@ -1,8 +1,10 @@
-# hal/: interfaces to the platform (include/stereonav/hal/: clock, camera, can_bus, gpio, the
-# allocation guard) and their backends, one folder and one library each. hal/ never includes algo/.
+# hal/: interfaces to the platform (include/stereonav/hal/: clock, camera, can_bus, gpio,
+# wheel_drive, the allocation guard) and their backends, one folder and one library each. hal/
+# includes nothing of algo/, app/, cuda/ or board/ (the ctest hal_includes_nothing_above_it).
 add_library(stereonav_hal STATIC
   clock/steady_clock.cpp
   image/image_buffer.cpp
+  camera/uri_query.cpp  # the ?key=value query of every camera URI: here, below the backends that parse it
 )
 add_library(stereonav::hal ALIAS stereonav_hal)
 target_include_directories(stereonav_hal PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

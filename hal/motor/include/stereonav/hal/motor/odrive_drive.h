@@ -26,7 +26,7 @@
 
 #include "stereonav/hal/can_bus.h"
 #include "stereonav/hal/motor/odrive_protocol.h"
-#include "stereonav/hal/motor/wheel_drive.h"
+#include "stereonav/hal/wheel_drive.h"
 
 namespace stereonav::hal {
 
@@ -65,9 +65,6 @@ class OdriveDrive final : public WheelDrive {
   WheelFeedback feedback() const override { return feedback_; }
   const char* fault_reason() const override { return reason_; }
   DriveCounters counters() const override { return counters_; }
-
-  // The last heartbeat of an axis (for status output).
-  const odrive::Heartbeat& last_heartbeat(int axis) const { return axis_[axis & 1].hb; }
 
  private:
   struct Axis {
