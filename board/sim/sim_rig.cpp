@@ -4,7 +4,7 @@
 #include <algorithm>
 #include <cstdio>
 
-#include "stereonav/hal/motor/wheel_drive.h"
+#include "stereonav/hal/wheel_drive.h"
 #include "stereonav/sim/realtime_mark.h"
 
 namespace stereonav::sim {
