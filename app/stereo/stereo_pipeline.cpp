@@ -58,17 +58,20 @@ Status StereoPipeline::reproject(PointCloud& out) {
                              DisparityMatcher::kScale, reproject_, out, &stats_);
 }
 
+Status reproject_camera_disparity(const hal::ImageView& d, float scale, const ReprojectParams& params, PointCloud& out,
+                                  ReprojectStats* stats) {
+  if (d.format != hal::PixelFormat::kDisparity16 || d.stride % 2 != 0) return Status::kInvalidArgument;
+  return reproject_disparity(reinterpret_cast<const std::uint16_t*>(d.data), d.stride / 2,
+                             static_cast<std::uint32_t>(d.width), static_cast<std::uint32_t>(d.height), scale, params,
+                             out, stats);
+}
+
 Status StereoPipeline::process(const hal::StereoFrame& frame, PointCloud& out, StereoTimings* timings) {
   if (frame.disparity.data == nullptr) return process(frame.left, frame.right, out, timings);
   const hal::ImageView& d = frame.disparity;
-  if (d.format != hal::PixelFormat::kDisparity16 || d.width != geometry().width || d.height != geometry().height ||
-      d.stride % 2 != 0) {
-    return Status::kInvalidArgument;
-  }
+  if (d.width != geometry().width || d.height != geometry().height) return Status::kInvalidArgument;
   const std::int64_t t0 = now();
-  const Status s = reproject_disparity(reinterpret_cast<const std::uint16_t*>(d.data), d.stride / 2,
-                                       static_cast<std::uint32_t>(d.width), static_cast<std::uint32_t>(d.height),
-                                       config_.camera_disparity_scale, reproject_, out, &stats_);
+  const Status s = reproject_camera_disparity(d, config_.camera_disparity_scale, reproject_, out, &stats_);
   const std::int64_t t1 = now();
   if (timings != nullptr) *timings = StereoTimings{0, 0, t1 - t0, t1 - t0};
   return s;

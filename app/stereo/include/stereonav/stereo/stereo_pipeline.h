@@ -36,6 +36,12 @@ struct StereoTimings {
   std::int64_t total_ns = 0;
 };
 
+// A camera's Disparity16 image (unsigned, value / scale pixels, 0 = no match) -> `out`, organized:
+// the one path of a disparity camera's frame on the CPU (process(StereoFrame) and the run loop).
+// kInvalidArgument for another format or an odd stride; else as reproject_disparity.
+Status reproject_camera_disparity(const hal::ImageView& d, float scale, const ReprojectParams& params, PointCloud& out,
+                                  ReprojectStats* stats = nullptr);
+
 class StereoPipeline {
  public:
   // Init-time (allocates): rectification maps, rectified images, matcher, its output. The caller's
