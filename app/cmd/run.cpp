@@ -100,7 +100,7 @@ int cmd_run(int argc, char** argv) {
       if (config.map_save) std::printf("  map:     %s (+ map.pgm)\n", (d / "map.yaml").string().c_str());
     }
     return r.exit_code;
-  } catch (const ConfigError& e) {
+  } catch (const ConfigFileError& e) {
     std::fprintf(stderr, "stereonav run: %s\nnothing was driven.\n", e.what());
     return 1;
   } catch (const io::yaml::YamlError& e) {

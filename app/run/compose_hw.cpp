@@ -40,14 +40,14 @@ std::shared_ptr<HardwareBoard> compose_hardware_board(const BoardConfig& board, 
   // Order: everything that can be refused is checked before the controllers are touched.
   check_drive_safety(board, config);
   if (!board.estop_none && (board.estop_chip.empty() || board.estop_line < 0)) {
-    throw ConfigError(who + "a real board needs an e-stop (gpio.estop_chip / estop_line) or 'estop: none'");
+    throw ConfigFileError(who + "a real board needs an e-stop (gpio.estop_chip / estop_line) or 'estop: none'");
   }
   log_drive_safety(board, config, /*real_board=*/true);
-  if (board.camera_calibration.empty()) throw ConfigError(who + "'camera.calibration' is required for a real camera");
+  if (board.camera_calibration.empty()) throw ConfigFileError(who + "'camera.calibration' is required for a real camera");
   try {
     ports->calibration = stereo::load_calibration(board.camera_calibration);
   } catch (const stereo::CalibrationError& e) {
-    throw ConfigError(who + e.what());
+    throw ConfigFileError(who + e.what());
   }
   ports->has_calibration = true;
   const stereo::StereoCalibration& cal = ports->calibration;
@@ -60,23 +60,23 @@ std::shared_ptr<HardwareBoard> compose_hardware_board(const BoardConfig& board, 
 
   std::string error;
   hw->camera = hal::make_camera(board.camera_uri, hal::CameraOptions{}, &error);
-  if (!hw->camera) throw ConfigError(who + "camera: " + error);
+  if (!hw->camera) throw ConfigFileError(who + "camera: " + error);
 
   hal::CanBus* bus_ptr = nullptr;
 #ifdef STEREONAV_RUN_HAVE_SOCKETCAN
   hw->bus = std::make_unique<hal::SocketCanBus>(hw->clock);
-  if (!hw->bus->open(board.can_interface.c_str())) throw ConfigError(who + "CAN: " + hw->bus->error());
+  if (!hw->bus->open(board.can_interface.c_str())) throw ConfigFileError(who + "CAN: " + hw->bus->error());
   bus_ptr = hw->bus.get();
 #endif
-  if (bus_ptr == nullptr) throw ConfigError(who + "CAN: this build has no SocketCAN backend (hal/socketcan)");
+  if (bus_ptr == nullptr) throw ConfigFileError(who + "CAN: this build has no SocketCAN backend (hal/socketcan)");
   hal::CanBus& bus = *bus_ptr;
   if (board.can_protocol == "odrive") {
     const hal::OdriveConfig oc = odrive_drive_config(board, config);
-    if (const char* bad = hal::validate(oc)) throw ConfigError(who + "ODrive: " + bad);
+    if (const char* bad = hal::validate(oc)) throw ConfigFileError(who + "ODrive: " + bad);
     hw->drive = std::make_unique<hal::OdriveDrive>(bus, oc);
   } else {
     const hal::CanopenConfig cc = canopen_drive_config(board, config);
-    if (const char* bad = hal::validate(cc)) throw ConfigError(who + "CANopen: " + bad);
+    if (const char* bad = hal::validate(cc)) throw ConfigFileError(who + "CANopen: " + bad);
     hw->drive = std::make_unique<hal::CanopenDrive>(bus, cc);
   }
 
@@ -86,10 +86,10 @@ std::shared_ptr<HardwareBoard> compose_hardware_board(const BoardConfig& board, 
     gc.chip = board.estop_chip.c_str();
     gc.offset = static_cast<unsigned>(board.estop_line);
     gc.active_low = board.estop_active_low;
-    if (!hw->estop.open(gc)) throw ConfigError(who + "e-stop: " + hw->estop.error());
+    if (!hw->estop.open(gc)) throw ConfigFileError(who + "e-stop: " + hw->estop.error());
     ports->estop = &hw->estop;
 #else
-    throw ConfigError(who + "e-stop line configured but this build has no libgpiod backend (hal/gpiod)");
+    throw ConfigFileError(who + "e-stop line configured but this build has no libgpiod backend (hal/gpiod)");
 #endif
   }
 

@@ -13,7 +13,7 @@ namespace stereonav::app {
 
 class HardwareBoard;
 
-// Throws ConfigError naming what is missing or failed.
+// Throws ConfigFileError naming what is missing or failed.
 std::shared_ptr<HardwareBoard> compose_hardware_board(const BoardConfig& board, const RunConfig& config, RunPorts* ports);
 
 }  // namespace stereonav::app

@@ -95,17 +95,17 @@ class SimBoard final : public SimHooks, public PoseSource {
     real_bus_ = !board.can_interface.empty() && board.can_interface != "sim";
     if (real_bus_) {
       if (board.can_protocol != "odrive") {
-        throw ConfigError("board " + board.name + ": the sim board drives ODrive controllers (can.protocol odrive), not " +
+        throw ConfigFileError("board " + board.name + ": the sim board drives ODrive controllers (can.protocol odrive), not " +
                           board.can_protocol);
       }
 #ifdef STEREONAV_SIM_HAVE_SOCKETCAN
       socketcan_ = std::make_unique<hal::SocketCanBus>(steady_);
       if (!socketcan_->open(board.can_interface.c_str())) {
-        throw ConfigError("board " + board.name + ": CAN: " + socketcan_->error());
+        throw ConfigFileError("board " + board.name + ": CAN: " + socketcan_->error());
       }
       bus_ = socketcan_.get();
 #else
-      throw ConfigError("board " + board.name + ": can.interface " + board.can_interface +
+      throw ConfigFileError("board " + board.name + ": can.interface " + board.can_interface +
                         ": this build has no SocketCAN backend (hal/socketcan)");
 #endif
       // The controllers are another process on that bus (e.g. stereonav-sim-odrive): none here.

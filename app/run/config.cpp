@@ -100,13 +100,11 @@ BoardConfig parse_board(const io::yaml::Node& root, const std::string& base_dir)
     }
     // A real robot needs a way to stop it by hand; running without one must be written down.
     if (b.camera_uri != "sim:" && !has_line && !b.estop_none) {
-      throw ConfigError("board " + b.name +
-                        ": a real board needs an e-stop: set gpio.estop_chip and gpio.estop_line, or write "
-                        "'estop: none' in the gpio section to run without one (logged at every start)");
+      throw ConfigFileError("board " + b.name +
+                            ": a real board needs an e-stop: set gpio.estop_chip and gpio.estop_line, or write "
+                            "'estop: none' in the gpio section to run without one (logged at every start)");
     }
     b.estop_active_low = c.flag("estop_active_low", b.estop_active_low);
-    b.led_chip = c.text("led_chip", b.led_chip);
-    b.led_line = c.integer("led_line", b.led_line, -1, 1023);
     c.finish();
   }
   {
@@ -156,9 +154,9 @@ BoardConfig load_board(const std::string& name_or_path) {
         known += (known.empty() ? "" : ", ") + p.substr(6, p.size() - 17);
       }
     }
-    throw ConfigError("--board: no board named '" + name_or_path + "' (known: " + known + ")");
+    throw ConfigFileError("--board: no board named '" + name_or_path + "' (known: " + known + ")");
   }
-  if (!fs::exists(name_or_path)) throw ConfigError("--board: file not found: " + name_or_path);
+  if (!fs::exists(name_or_path)) throw ConfigFileError("--board: file not found: " + name_or_path);
   return parse_board(io::yaml::read_file(name_or_path), fs::path(name_or_path).parent_path().string());
 }
 
@@ -254,7 +252,7 @@ RunConfig parse_run_config(const io::yaml::Node& root, const std::string& base_d
 }
 
 RunConfig load_run_config(const std::string& path) {
-  if (!fs::exists(path)) throw ConfigError("--config: file not found: " + path);
+  if (!fs::exists(path)) throw ConfigFileError("--config: file not found: " + path);
   RunConfig r = parse_run_config(io::yaml::read_file(path), fs::path(path).parent_path().string());
   r.source = path;
   return r;

@@ -32,8 +32,6 @@ struct BoardConfig {
   int estop_line = -1;
   bool estop_none = false;  // gpio `estop: none`: a real board without e-stop, said explicitly
   bool estop_active_low = true;
-  std::string led_chip;
-  int led_line = -1;
   float robot_radius_m = 0.25f, robot_height_m = 0.6f, track_m = 0.40f, wheel_radius_m = 0.08f;
   float gear_ratio = 1.f;        // motor turns per wheel turn
   int direction_left = 1, direction_right = 1;  // +1 / -1: axis sign for forward motion
@@ -87,7 +85,7 @@ struct RunConfig {
   bool clear_errors = false;
 };
 
-// Reads and validates; throws ConfigError naming the key. Relative file names (map.load,
+// Reads and validates; throws ConfigFileError naming the key. Relative file names (map.load,
 // goal.file) are resolved against the config file's directory; a missing map file is an error.
 RunConfig load_run_config(const std::string& path);
 RunConfig parse_run_config(const io::yaml::Node& root, const std::string& base_dir);

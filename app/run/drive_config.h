@@ -43,7 +43,7 @@ inline void check_drive_safety(const BoardConfig& b, const RunConfig& r) {
     std::snprintf(text, sizeof text,
                   "board %s: can.watchdog_timeout_ms %d is not more than 2 control periods (%.0f ms at %.1f Hz)",
                   b.name.c_str(), b.watchdog_timeout_ms, 2.0 * period_ms, r.rate_hz);
-    throw ConfigError(text);
+    throw ConfigFileError(text);
   }
 }
 

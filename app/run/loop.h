@@ -1,4 +1,4 @@
-// `stereonav run`: the firmware's main loop, board-agnostic. A composition root (run_compose_*.cpp)
+// `stereonav run`: the firmware's main loop, board-agnostic. A composition root (compose_*.cpp)
 // builds the ports from the board data; RunLoop sizes every buffer in its constructor, then runs
 // the fixed-rate control loop on the injected clock through the explicit state machine
 //   INIT -> WAIT_CAMERA -> WAIT_CONTROLLERS -> RUNNING <-> HOLD -> FAULT
@@ -70,10 +70,25 @@ class SimHooks {
 
 // The core pipeline (filter, voxels, floor, obstacles) as the loop calls it: the GPU's behind this
 // interface (compute: cuda), or a test's. The CPU pipeline (algo's CorePipeline) is the fallback.
+// A disparity image in pixels (float, `stride` elements between row starts), the left rectified
+// optical frame: what the GPU's fused reprojection takes.
+struct DisparityView {
+  const float* pixels = nullptr;
+  std::size_t stride = 0;
+  std::uint32_t width = 0, height = 0;
+};
+
 class CoreCompute {
  public:
   virtual ~CoreCompute() = default;
   virtual Status process(CloudView in, const RigidTransform& sensor_to_robot) = 0;
+  // Optional: disparity straight in (reprojection fused on the device). When false the loop
+  // reprojects on the CPU and calls process().
+  virtual bool takes_disparity() const { return false; }
+  virtual Status process_disparity(const DisparityView& /*d*/, const ReprojectParams& /*params*/,
+                                   const RigidTransform& /*sensor_to_robot*/) {
+    return Status::kInvalidArgument;
+  }
   virtual const CoreFrame& frame() const = 0;
   // False once the device failed for good (a CUDA fault): the loop switches to the CPU pipeline.
   virtual bool usable() const = 0;
@@ -130,6 +145,15 @@ struct PerceptionCounters {
   std::uint64_t failed_integrate = 0;       // occupancy grid integrate / states
   std::uint64_t future_stamps = 0;          // stamped beyond the gate's future tolerance: ignored
   std::uint64_t compute_fallbacks = 0;      // the GPU pipeline died and the CPU took over
+  std::uint64_t disparity_on_device = 0;    // disparity frames given to the compute's disparity entry
+};
+
+// Results of the control path that were refused or limited, counted (none stops the loop).
+struct ControlCounters {
+  std::uint64_t odometry_rejected = 0;   // encoder samples the odometry refused (non-finite, jump, time)
+  std::uint64_t setpoints_refused = 0;   // a twist the kinematics could not convert: zero sent instead
+  std::uint64_t setpoints_scaled = 0;    // axis speeds scaled down to the axis limit
+  std::uint64_t goals_refused = 0;       // goal socket / file text that is no command
 };
 
 // What a test sees between cycles.
@@ -141,6 +165,7 @@ struct RunSnapshot {
   bool estop_latched = false;
   bool on_cpu_fallback = false;             // the configured compute failed; the CPU runs
   PerceptionCounters perception;
+  ControlCounters control;
   std::uint64_t cycles = 0, setpoints = 0;
 };
 
@@ -152,7 +177,7 @@ struct RunResult {
 
 class RunLoop {
  public:
-  // Init: validates the combined settings (ConfigError), sizes every buffer, loads a recorded map.
+  // Init: validates the combined settings (ConfigFileError), sizes every buffer, loads a recorded map.
   RunLoop(const BoardConfig& board, const RunConfig& config, const RunPorts& ports, const std::string& out_dir);
   ~RunLoop();
 
@@ -166,6 +191,8 @@ class RunLoop {
   bool step();  // one cycle and the end checks; false when the run is over (call end())
   RunResult end();
   RunSnapshot snapshot() const;
+  // The state transitions so far, in order (a copy: tests and tools, never the loop).
+  std::vector<StateChange> state_log() const;
 
   // Request a stop from a signal handler (async-signal-safe); 0 withdraws a request (tests).
   static void request_stop(int signal_number);

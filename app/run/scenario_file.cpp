@@ -40,20 +40,20 @@ std::vector<double> list_of(const io::yaml::Node& n, std::size_t min_n, std::siz
   try {
     v = n.as_doubles();
   } catch (const io::yaml::YamlError&) {
-    throw ConfigError(describe_key(n) + ": must be a list of numbers");
+    throw ConfigFileError(describe_key(n) + ": must be a list of numbers");
   }
   if (v.size() < min_n || v.size() > max_n) {
-    throw ConfigError(describe_key(n) + ": must hold " + std::to_string(min_n) +
-                      (max_n != min_n ? " to " + std::to_string(max_n) : std::string()) + " numbers");
+    throw ConfigFileError(describe_key(n) + ": must hold " + std::to_string(min_n) +
+                          (max_n != min_n ? " to " + std::to_string(max_n) : std::string()) + " numbers");
   }
   for (double x : v) {
-    if (!std::isfinite(x) || std::fabs(x) > kBig) throw ConfigError(describe_key(n) + ": numbers must be finite and within ±10 km");
+    if (!std::isfinite(x) || std::fabs(x) > kBig) throw ConfigFileError(describe_key(n) + ": numbers must be finite and within ±10 km");
   }
   return v;
 }
 
 const io::yaml::Node& require_sequence(const io::yaml::Node* n) {
-  if (!n->is_sequence()) throw ConfigError(describe_key(*n) + ": must be a list");
+  if (!n->is_sequence()) throw ConfigFileError(describe_key(*n) + ": must be a list");
   return *n;
 }
 
@@ -98,7 +98,7 @@ sim::Scenario parse_scenario(const std::string& text, const std::string& source)
       for (const io::yaml::Node& item : require_sequence(walls).children()) {
         const std::vector<double> v = list_of(item, 4, 4);
         const bool along_x = v[1] == v[3], along_y = v[0] == v[2];
-        if (along_x == along_y) throw ConfigError(describe_key(item) + ": a wall [x0, y0, x1, y1] must be axis-aligned and not a point");
+        if (along_x == along_y) throw ConfigFileError(describe_key(item) + ": a wall [x0, y0, x1, y1] must be axis-aligned and not a point");
         const double h = 0.5 * wall_t;
         sc.boxes.push_back(along_x ? make_box(v[0], v[1] - h, v[2], v[1] + h, sc.floor_z_m, sc.floor_z_m + wall_h, seed++)
                                    : make_box(v[0] - h, v[1], v[0] + h, v[3], sc.floor_z_m, sc.floor_z_m + wall_h, seed++));
@@ -107,9 +107,9 @@ sim::Scenario parse_scenario(const std::string& text, const std::string& source)
     if (const io::yaml::Node* boxes = w.child("boxes")) {
       for (const io::yaml::Node& item : require_sequence(boxes).children()) {
         const std::vector<double> v = list_of(item, 4, 5);
-        if (!(v[2] > v[0]) || !(v[3] > v[1])) throw ConfigError(describe_key(item) + ": needs x_max > x_min and y_max > y_min");
+        if (!(v[2] > v[0]) || !(v[3] > v[1])) throw ConfigFileError(describe_key(item) + ": needs x_max > x_min and y_max > y_min");
         const double hgt = v.size() == 5 ? v[4] : 1.0;
-        if (!(hgt > 0.0)) throw ConfigError(describe_key(item) + ": height_m must be > 0");
+        if (!(hgt > 0.0)) throw ConfigFileError(describe_key(item) + ": height_m must be > 0");
         sc.boxes.push_back(make_box(v[0], v[1], v[2], v[3], sc.floor_z_m, sc.floor_z_m + hgt, seed++));
       }
     }
@@ -208,7 +208,7 @@ sim::Scenario parse_scenario(const std::string& text, const std::string& source)
         sc.events.push_back(e);
       }
       if (kinds != 1) {
-        throw ConfigError(describe_key(item) + ": an event needs exactly one of add_box, push, camera_dropout_s, estop_s, goal");
+        throw ConfigFileError(describe_key(item) + ": an event needs exactly one of add_box, push, camera_dropout_s, estop_s, goal");
       }
       es.finish();
     }
@@ -225,10 +225,10 @@ sim::Scenario load_scenario(const std::string& name_or_path) {
     if (const char* text = embedded_file(repo_path)) return parse_scenario(text, repo_path);
     std::string known;
     for (const std::string& n : embedded_scenarios()) known += (known.empty() ? "" : ", ") + n;
-    throw ConfigError("--scenario: no bundled scenario named '" + name_or_path + "' (bundled: " + known + ")");
+    throw ConfigFileError("--scenario: no bundled scenario named '" + name_or_path + "' (bundled: " + known + ")");
   }
   std::ifstream in(name_or_path);
-  if (!in) throw ConfigError("--scenario: cannot read " + name_or_path);
+  if (!in) throw ConfigFileError("--scenario: cannot read " + name_or_path);
   std::ostringstream s;
   s << in.rdbuf();
   return parse_scenario(s.str(), name_or_path);

@@ -1,6 +1,6 @@
 // Scenario files (docs/simulator.md): YAML -> sim::Scenario, validated strictly (unknown keys,
 // types, ranges, walls not axis-aligned, a start inside a box...). Init time: allocates, throws
-// ConfigError naming the key.
+// ConfigFileError naming the key.
 #pragma once
 
 #include <string>

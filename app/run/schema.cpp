@@ -21,7 +21,7 @@ std::string num(double v) {
 Section::Section(const io::yaml::Node* node, const std::string& path) : node_(node), path_(path) {
   if (node_ != nullptr && node_->is_null()) node_ = nullptr;
   if (node_ != nullptr && !node_->is_mapping()) {
-    throw ConfigError(describe_key(*node_) + ": must be a mapping of keys (" + path_ + ")");
+    throw ConfigFileError(describe_key(*node_) + ": must be a mapping of keys (" + path_ + ")");
   }
 }
 
@@ -36,8 +36,8 @@ const io::yaml::Node* Section::child(const std::string& key) {
 
 void Section::fail(const std::string& key, const std::string& what) const {
   const io::yaml::Node* c = node_ != nullptr ? node_->find(key) : nullptr;
-  if (c != nullptr) throw ConfigError(describe_key(*c) + ": " + what);
-  throw ConfigError("'" + (path_.empty() ? key : path_ + "." + key) + "': " + what);
+  if (c != nullptr) throw ConfigFileError(describe_key(*c) + ": " + what);
+  throw ConfigFileError("'" + (path_.empty() ? key : path_ + "." + key) + "': " + what);
 }
 
 double Section::number(const std::string& key, double fallback, double min, double max) {
@@ -123,7 +123,7 @@ void Section::finish() {
     if (known_.count(c.key()) == 0) {
       std::string list;
       for (const std::string& k : known_) list += (list.empty() ? "" : ", ") + k;
-      throw ConfigError(describe_key(c) + ": unknown key (known here: " + list + ")");
+      throw ConfigFileError(describe_key(c) + ": unknown key (known here: " + list + ")");
     }
   }
 }

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <set>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -11,8 +12,10 @@
 
 namespace stereonav::app {
 
-// Thrown for every invalid config/board/scenario value; the message names the key.
-class ConfigError : public std::runtime_error {
+// The one shape of app/run's validation: every invalid config/board/scenario value, and every
+// combination the run's setup refuses, throws this; the message names the key or the section.
+// (Not algo's ConfigError, which validate(CoreConfig) returns as a value.)
+class ConfigFileError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 

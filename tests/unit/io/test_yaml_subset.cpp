@@ -16,6 +16,7 @@
 #include <unistd.h>
 
 #include "in_child.h"
+#include "thrown.h"
 
 namespace {
 
@@ -46,12 +47,7 @@ std::string parse_error(const std::string& text) {
 // The message a getter throws, or "" when it returns.
 template <typename F>
 std::string getter_error(F&& f) {
-  try {
-    f();
-  } catch (const YamlError& e) {
-    return e.what();
-  }
-  return "";
+  return stereonav::test::thrown_message<YamlError>(f);
 }
 
 // ---- tree ----------------------------------------------------------------------------------------

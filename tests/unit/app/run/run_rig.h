@@ -17,6 +17,7 @@
 #include "run/config.h"
 #include "run/loop.h"
 #include "run/scenario_file.h"
+#include "stereonav/algo/cloud/reproject.h"
 #include "stereonav/algo/pipeline/core_pipeline.h"
 #include "stereonav/hal/fake/fake_gpio.h"
 
@@ -64,21 +65,33 @@ class FaultyCamera final : public hal::StereoCamera {
 
 // The CPU pipeline behind the CoreCompute port, as the GPU would be: it can fail a frame
 // (kInvalidArgument, still usable) or die (a device fault: kInvalidArgument and unusable for good).
+// With `disparity_entry` it takes disparity frames itself, as the CUDA build's GPU pipeline does
+// (reprojecting here on the CPU into its own cloud).
 class FakeCompute final : public CoreCompute {
  public:
-  FakeCompute() : cpu_(config()) {}
+  FakeCompute() : cpu_(config()), cloud_(320 * 240) {}
   Status process(CloudView in, const RigidTransform& sensor_to_robot) override {
     ++calls;
     if (die) dead_ = true;
     if (dead_ || fail) return Status::kInvalidArgument;
     return cpu_.process(in, sensor_to_robot);
   }
+  bool takes_disparity() const override { return disparity_entry; }
+  Status process_disparity(const DisparityView& d, const ReprojectParams& params,
+                           const RigidTransform& sensor_to_robot) override {
+    ++disparity_calls;
+    if (die) dead_ = true;
+    if (dead_ || fail) return Status::kInvalidArgument;
+    const Status s = reproject_disparity(d.pixels, d.stride, d.width, d.height, params, cloud_);
+    if (s != Status::kOk) return s;
+    return cpu_.process(cloud_.view(), sensor_to_robot);
+  }
   const CoreFrame& frame() const override { return cpu_.frame(); }
   bool usable() const override { return !dead_; }
   const char* error() const override { return dead_ ? "fake device fault" : ""; }
 
-  bool fail = false, die = false;
-  std::uint64_t calls = 0;
+  bool fail = false, die = false, disparity_entry = false;
+  std::uint64_t calls = 0, disparity_calls = 0;
 
  private:
   static CoreConfig config() {
@@ -91,6 +104,7 @@ class FakeCompute final : public CoreCompute {
   }
   bool dead_ = false;
   CorePipeline cpu_;
+  PointCloud cloud_;
 };
 
 // What the loop asked of the drive, in order (capacity reserved: recording allocates nothing).

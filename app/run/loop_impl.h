@@ -1,0 +1,121 @@
+// RunLoop's state, shared by the loop (loop.cpp: init, the state machine, the cycle, the
+// fixed-rate schedule) and its report (report.cpp: progress and counters lines, the outputs).
+// Private to app/run: the seams it holds (Perception, GoalInputs, StateLog, LatchStore,
+// SystemdWatchdog) are the ones with their own headers and tests.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "run/goal_inputs.h"
+#include "run/latch_store.h"
+#include "run/loop.h"
+#include "run/perception.h"
+#include "run/run_state.h"
+#include "run/signals.h"
+
+namespace stereonav::app {
+
+struct RunLoop::Impl final : GoalSink {
+  BoardConfig board;
+  RunConfig cfg;
+  RunPorts ports;
+  std::string out_dir;
+
+  std::int64_t period_ns = 100000000;
+  double period_s = 0.1;
+  hal::SteadyClock wall;
+  hal::SleepWaiter sleeper{stop_signal_flag()};  // the cycle's wait when the ports bring none
+  hal::Waiter* waiter = &sleeper;
+
+  Perception perception;
+  std::unique_ptr<plan::Navigator> nav;
+  plan::NavigatorStatus nav_status;
+
+  // Control.
+  std::unique_ptr<control::DiffDriveKinematics> kin;
+  std::unique_ptr<control::SetpointGate> gate;
+  control::GateConfig gate_cfg;
+  std::unique_ptr<control::WheelOdometry> odom;
+  std::int64_t odom_stamp_ns = -1;
+  map::Twist2 last_cmd;
+  ControlCounters cc;
+
+  // Goal.
+  bool has_goal = false;
+  float goal_x = 0.f, goal_y = 0.f;
+  GoalInputs goal_inputs;
+  std::int64_t cycle_now_ns = 0;  // the cycle's time, for the goal sink's log lines
+
+  // State machine and log.
+  RunState state = RunState::kInit;
+  HoldCause cause = HoldCause::kStarting;
+  StateLog log;
+  std::int64_t state_since_ns = 0;
+  std::int64_t t0_ns = 0;
+  std::int64_t t0_wall_ns = 0;
+  std::int64_t max_frame_age_ns = 0;
+  control::GateInputs last_gi;
+  control::StopReason last_reason = control::StopReason::kStarting;
+
+  LatchStore latch;  // the e-stop latch across restarts (run.state_dir)
+  bool latch_write_warned = false;
+
+  // run() in pieces (begin / step / end).
+  SystemdWatchdog watchdog;
+  std::int64_t now = 0, k = 0;
+  double limit_s = 0.0;
+
+  // Counters.
+  std::uint64_t cycles = 0, frame_timeouts = 0, frames_incomplete = 0;
+  std::uint64_t overruns = 0, trajectory_dropped = 0, setpoints = 0;
+  std::uint32_t prior_cells = 0;
+  double driven_m = 0.0;
+  map::Pose2 prev_pose;
+  bool have_prev_pose = false;
+  std::vector<map::Pose2> trajectory;
+  std::int64_t next_progress_ns = 0, next_counters_ns = 0;
+  std::uint64_t alloc_at_loop_start = 0;
+  std::uint64_t heap_after_init = 0;
+  std::int64_t next_goal_retry_ns = 0;
+
+  // End.
+  bool reached = false;
+  char end_reason[256] = {};  // no std::string: it is set inside the allocation-free loop
+  int exit_code = 0;
+  char text[256] = {};
+
+  double seconds(std::int64_t now_ns) const { return static_cast<double>(now_ns - t0_ns) * 1e-9; }
+  void enter(RunState to, std::int64_t now_ns, const char* reason) {
+    log.record(seconds(now_ns), state, to, reason);
+    state = to;
+    state_since_ns = now_ns;
+  }
+  map::Pose2 pose() const;
+  map::Twist2 twist() const;
+  void set_goal(float x, float y, std::int64_t now_ns, const char* source);
+
+  // GoalSink: the goal socket's and file's commands.
+  void on_goal(float x_m, float y_m, const char* source) override { set_goal(x_m, y_m, cycle_now_ns, source); }
+  void on_rearm(const char* source) override;
+  void on_cancel(const char* source) override;
+  void on_refused(const char* text, const char* source) override;
+
+  void init();
+  void init_persistence();
+  void persist_latch(bool latched);
+  void poll_goal_inputs(std::int64_t now_ns);
+  void cycle(std::int64_t now_ns);
+  bool start_sequence(std::int64_t now_ns, hal::WheelDrive& drive);
+  void drive_setpoint(std::int64_t now_ns, const control::GateOutput& g, hal::WheelDrive& drive);
+  void update_state(std::int64_t now_ns, const control::GateOutput& g);
+  void describe_hold(HoldCause c, std::int64_t now_ns);
+  void print_progress(std::int64_t now_ns);
+  void print_counters(std::int64_t now_ns, const char* when);
+  void finish(std::int64_t now_ns);
+  void write_outputs(std::int64_t now_ns);
+};
+
+}  // namespace stereonav::app

@@ -1,0 +1,89 @@
+// RunLoop's init: the stage configs of setup.h into the loop's parts (perception, map, navigator,
+// kinematics, gate, odometry, goal inputs, state directory), every buffer sized here; and, at
+// begin(), the e-stop latch persisted across restarts.
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+
+#include "run/loop_impl.h"
+#include "run/setup.h"
+#include "stereonav/io/ros_map.h"
+
+namespace stereonav::app {
+
+namespace fs = std::filesystem;
+
+void RunLoop::Impl::init() {
+  period_s = 1.0 / cfg.rate_hz;
+  period_ns = app::period_ns(cfg);
+
+  // Camera: open it, then perception sizes its buffers from what it will deliver.
+  std::string error;
+  if (!ports.camera->open(&error)) throw ConfigFileError("camera: " + error);
+  perception.init(ports.camera->info(), ports, board, cfg);
+
+  // The map: a recorded one (its geometry), the config's extent, or the board's / scenario's.
+  map::StateGrid prior;
+  if (!cfg.map_load.empty()) io::load_ros_map(cfg.map_load, &prior);
+  const MapExtent extent{ports.map_min_x_m, ports.map_min_y_m, ports.map_max_x_m, ports.map_max_y_m};
+  const map::StateGrid* has_prior = cfg.map_load.empty() ? nullptr : &prior;
+  perception.init_map(occupancy_config(cfg, extent, has_prior), has_prior, &prior_cells);
+  const map::GridGeometry& geo = perception.grid().geometry();
+
+  // Navigation and control: kinematics, the safety gate, odometry.
+  const MotionLimits lim = motion_limits(board, cfg);
+  nav = std::make_unique<plan::Navigator>(geo.width, geo.height, navigator_config(board, cfg, lim, period_s, geo.cell_count()));
+  const control::DiffDriveConfig kin_cfg = kinematics_config(board);
+  kin = std::make_unique<control::DiffDriveKinematics>(kin_cfg);
+  gate_cfg = gate_config(cfg, lim, period_s);
+  gate = std::make_unique<control::SetpointGate>(gate_cfg);
+  max_frame_age_ns = static_cast<std::int64_t>(gate_cfg.max_frame_age_ms * 1e6);
+  perception.set_future_tolerance_ns(static_cast<std::int64_t>(gate_cfg.future_stamp_tolerance_ms * 1e6));
+  odom = std::make_unique<control::WheelOdometry>(kin_cfg);
+
+  // Trajectory: one pose per cycle for the run's length (real boards: an hour at most, then counted).
+  const double limit = cfg.time_limit_s > 0.0 ? cfg.time_limit_s : (ports.sim ? ports.sim->time_limit_s() : 3600.0);
+  trajectory.reserve(static_cast<std::size_t>(limit * cfg.rate_hz) + 16);
+
+  goal_inputs.open(cfg.goal_socket, cfg.goal_file);
+  if (!out_dir.empty()) fs::create_directories(out_dir);
+  latch.open(cfg.state_dir);
+}
+
+// At start: a persisted latch, or the marker of a run that never ended cleanly, starts latched
+// (the operator re-arms: `rearm` on the goal socket / file). Then this run's marker is written.
+void RunLoop::Impl::init_persistence() {
+  if (!latch.persisted()) {
+    log_line("e-stop latch: not persisted (no run.state_dir / $STATE_DIRECTORY): a restart forgets it");
+    return;
+  }
+  bool unclean = false;
+  if (latch.start_latched(&unclean)) {
+    gate->latch_estop();
+    std::snprintf(text, sizeof text, "e-stop latch: STARTING LATCHED: %s (%s): send `rearm` (goal socket / file) to drive",
+                  unclean ? "the previous run did not end cleanly" : "the e-stop was latched when the previous run ended",
+                  unclean ? latch.running_path().c_str() : latch.latch_path().c_str());
+    log_line(text);
+    if (!goal_inputs.any() && ports.sim == nullptr) {
+      log_line("warning: e-stop latch: no goal.socket or goal.file configured: `rearm` cannot arrive; configure one");
+    }
+    persist_latch(true);
+  } else {
+    std::snprintf(text, sizeof text, "e-stop latch: persisted in %s; the previous run ended cleanly, not latched",
+                  cfg.state_dir.c_str());
+    log_line(text);
+  }
+  latch.mark_running();
+}
+
+// The latch on disk follows the gate's (set on a press, cleared by a re-arm). No allocation.
+void RunLoop::Impl::persist_latch(bool latched) {
+  if (!latch.persist(latched) && !latch_write_warned) {
+    latch_write_warned = true;
+    std::snprintf(text, sizeof text, "warning: e-stop latch: cannot update %s: %s", latch.latch_path().c_str(), std::strerror(errno));
+    log_line(text);
+  }
+}
+
+}  // namespace stereonav::app

@@ -1,0 +1,112 @@
+// Setup of a run in-process: parse_board / parse_run_config put each value where the stage configs
+// (setup.h) take it from, a bad value is refused naming its key, and the stage configs carry the
+// board's or the config's numbers (the config's limits over the board's).
+#include <gtest/gtest.h>
+
+#include <string>
+
+#include "run/config.h"
+#include "run/setup.h"
+#include "stereonav/io/yaml_subset.h"
+#include "thrown.h"
+
+namespace stereonav::app::test {
+namespace {
+
+RunConfig run_config(const std::string& text) { return parse_run_config(io::yaml::parse(text, "run.yaml"), ""); }
+BoardConfig board(const std::string& text) { return parse_board(io::yaml::parse(text, "board.yaml"), ""); }
+
+// The message of the ConfigFileError that `f` throws ("" when it throws none).
+template <class F>
+std::string refusal(F f) {
+  return stereonav::test::thrown_message<ConfigFileError>(f);
+}
+
+TEST(RunSetup, RunConfigValuesLandInTheStageConfigs) {
+  const RunConfig cfg = run_config(
+      "control:\n  rate_hz: 20\n  acc_lin_mps2: 0.8\n  acc_ang_radps2: 2.5\ncamera:\n  max_frame_age_ms: 300\n"
+      "  resume_frames: 5\nplanner:\n  inflation_m: 0.25\n  allow_unknown: false\nmap:\n  resolution_m: 0.05\n"
+      "  size_m: [12, 8]\n  origin_m: [-6, -4]\ncompute: cuda\n");
+  EXPECT_EQ(cfg.compute, "cuda");
+  const BoardConfig b = load_board("sim");
+  const MotionLimits lim = motion_limits(b, cfg);
+  EXPECT_DOUBLE_EQ(lim.acc_lin_mps2, 0.8);                    // the config's
+  EXPECT_DOUBLE_EQ(lim.v_max_mps, b.v_max_mps);               // the board's: the config sets none
+  EXPECT_DOUBLE_EQ(lim.omega_max_radps, b.omega_max_radps);
+  EXPECT_DOUBLE_EQ(lim.acc_ang_radps2, 2.5);
+  EXPECT_EQ(period_ns(cfg), 50000000);
+
+  const control::GateConfig g = gate_config(cfg, lim, 0.05);
+  EXPECT_EQ(g.max_frame_age_ms, 300);
+  EXPECT_EQ(g.fresh_frames_to_resume, 5);
+  EXPECT_DOUBLE_EQ(g.a_max_mps2, 0.8);
+  EXPECT_DOUBLE_EQ(g.max_dt_ms, 100.0);  // two periods
+
+  const plan::NavigatorConfig nc = navigator_config(b, cfg, lim, 0.05, 1000);
+  EXPECT_FLOAT_EQ(nc.inflation.inflation_m, 0.25f);
+  EXPECT_FALSE(nc.inflation.allow_unknown);
+  EXPECT_FLOAT_EQ(nc.teb.acc_lin_mps2, 0.8f);
+  EXPECT_FLOAT_EQ(nc.teb.control_period_s, 0.05f);
+  EXPECT_EQ(nc.max_path_points, 16384u);  // at least that many, whatever the map
+
+  const map::OccupancyConfig occ = occupancy_config(cfg, MapExtent{}, nullptr);
+  EXPECT_FLOAT_EQ(occ.resolution_m, 0.05f);
+  EXPECT_FLOAT_EQ(occ.width_m, 12.f);
+  EXPECT_FLOAT_EQ(occ.height_m, 8.f);
+  EXPECT_FLOAT_EQ(occ.origin_x_m, -6.f);
+}
+
+TEST(RunSetup, WithoutAMapSizeTheExtentIsTheFallbackOnCellEdges) {
+  const RunConfig cfg = run_config("map:\n  resolution_m: 0.5\n");
+  const map::OccupancyConfig occ = occupancy_config(cfg, MapExtent{-1.2f, -0.2f, 3.1f, 2.0f}, nullptr);
+  EXPECT_FLOAT_EQ(occ.origin_x_m, -1.5f);
+  EXPECT_FLOAT_EQ(occ.origin_y_m, -0.5f);
+  EXPECT_FLOAT_EQ(occ.width_m, 5.0f);   // -1.5 .. 3.5
+  EXPECT_FLOAT_EQ(occ.height_m, 2.5f);  // -0.5 .. 2.0
+}
+
+TEST(RunSetup, BoardValuesLandInTheStageConfigs) {
+  const BoardConfig b = board(
+      "name: t\ncamera:\n  height_m: 0.7\n  pitch_deg: 0\nrobot:\n  radius_m: 0.3\n  height_m: 1.0\n  track_m: 0.5\n"
+      "  wheel_radius_m: 0.1\n");
+  EXPECT_EQ(b.name, "t");
+  const control::DiffDriveConfig k = kinematics_config(b);
+  EXPECT_DOUBLE_EQ(k.track_width_m, 0.5f);
+  EXPECT_DOUBLE_EQ(k.wheel_radius_m, 0.1f);
+  const CoreConfig core = core_config(b, 1000);
+  EXPECT_FLOAT_EQ(core.obstacle.ceiling_m, 1.2f);  // the robot's height and a margin
+  EXPECT_EQ(core.max_input_points, 1000u);
+  const RigidTransform t = camera_to_robot(b);
+  EXPECT_NEAR(t.t.z(), 0.7, 1e-6);
+  const plan::NavigatorConfig nc = navigator_config(b, RunConfig{}, motion_limits(b, RunConfig{}), 0.1, 100);
+  EXPECT_FLOAT_EQ(nc.inflation.robot_radius_m, 0.3f);
+}
+
+TEST(RunSetup, BadValuesAreRefusedNamingTheKey) {
+  EXPECT_NE(refusal([] { run_config("control:\n  rate_hz: 0.5\n"); }).find("control.rate_hz"), std::string::npos);
+  EXPECT_NE(refusal([] { run_config("compute: tpu\n"); }).find("compute"), std::string::npos);
+  EXPECT_NE(refusal([] { run_config("camera:\n  resume_frames: x\n"); }).find("camera.resume_frames"), std::string::npos);
+  EXPECT_NE(refusal([] { run_config("planner:\n  speed: 1\n"); }).find("speed"), std::string::npos);
+  EXPECT_NE(refusal([] { board("name: t\nrobot:\n  radius_m: 9\n"); }).find("robot.radius_m"), std::string::npos);
+  // The status LED keys are gone: a board that still has them is told so.
+  EXPECT_NE(refusal([] { board("name: t\ngpio:\n  led_line: 3\n"); }).find("led_line"), std::string::npos);
+  EXPECT_EQ(refusal([] { run_config("control:\n  rate_hz: 20\n"); }), "");
+}
+
+TEST(RunSetup, CombinationsTheStagesRefuseAreConfigFileErrors) {
+  BoardConfig b = load_board("sim");
+  b.wheel_radius_m = 0.f;
+  EXPECT_NE(refusal([&] { kinematics_config(b); }).find("board robot geometry"), std::string::npos);
+  RunConfig cfg;
+  cfg.resolution_m = 0.0;
+  EXPECT_NE(refusal([&] { occupancy_config(cfg, MapExtent{}, nullptr); }).find("map: invalid occupancy setting"),
+            std::string::npos);
+  // A slow robot's band cannot hold the planning horizon: the planner's setting is named.
+  MotionLimits slow = motion_limits(load_board("sim"), RunConfig{});
+  slow.v_max_mps = 0.05;
+  EXPECT_NE(refusal([&] { navigator_config(load_board("sim"), RunConfig{}, slow, 0.1, 100); }).find("planner: invalid setting capacity"),
+            std::string::npos);
+}
+
+}  // namespace
+}  // namespace stereonav::app::test
