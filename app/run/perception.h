@@ -19,9 +19,9 @@ class Perception {
  public:
   // Init (allocates, throws ConfigFileError): sizes the frame and cloud buffers from what the
   // opened camera will deliver, the stereo front end for stereo pairs, the core pipeline(s).
-  // `compute`: the test's, or null: cfg.compute decides (cuda: the GPU when usable).
+  // The compute: ports.compute (a test's), else cfg.compute decides (cuda: the GPU when usable).
   void init(const hal::CameraInfo& info, const RunPorts& ports, const BoardConfig& board, const RunConfig& cfg);
-  // The occupancy grid (after init(): its capacity depends on nothing here) and a recorded map.
+  // Init: the occupancy grid and its states, a recorded map (prior, may be null) loaded into it.
   void init_map(const map::OccupancyConfig& occ, const map::StateGrid* prior, std::uint32_t* prior_cells);
 
   // The frame the camera fills (its views point into this object's buffers).
