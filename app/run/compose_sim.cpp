@@ -64,17 +64,17 @@ class SimBoard final : public SimHooks, public PoseSource {
       : rig_(rig_config(board, config), scenario, steady_, sleeper_) {
     if (rig_.real_bus()) {
       if (board.can_protocol != "odrive") {
-        throw ConfigError("board " + board.name + ": the sim board drives ODrive controllers (can.protocol odrive), not " +
+        throw ConfigFileError("board " + board.name + ": the sim board drives ODrive controllers (can.protocol odrive), not " +
                           board.can_protocol);
       }
 #ifdef STEREONAV_SIM_HAVE_SOCKETCAN
       socketcan_ = std::make_unique<hal::SocketCanBus>(steady_);
       if (!socketcan_->open(board.can_interface.c_str())) {
-        throw ConfigError("board " + board.name + ": CAN: " + socketcan_->error());
+        throw ConfigFileError("board " + board.name + ": CAN: " + socketcan_->error());
       }
       bus_ = socketcan_.get();
 #else
-      throw ConfigError("board " + board.name + ": can.interface " + board.can_interface +
+      throw ConfigFileError("board " + board.name + ": can.interface " + board.can_interface +
                         ": this build has no SocketCAN backend (hal/socketcan)");
 #endif
     } else {
