@@ -63,9 +63,9 @@ gpu-test: deps
 	cmake --build $(CUDA_BUILD) -j $(JOBS)
 	ctest --test-dir $(CUDA_BUILD) -L gpu --output-on-failure
 	ctest --test-dir $(CUDA_BUILD) -R cuda_library --output-on-failure
-	$(CUDA_BUILD)/cuda/stereonav_gpu_bench --compute cuda --repeat 50
-	$(CUDA_BUILD)/cuda/stereonav_gpu_bench --compute cuda --repeat 50 --pinned
-	$(CUDA_BUILD)/cuda/stereonav_gpu_bench --compute cpu --repeat 20
+	$(CUDA_BUILD)/tests/bench/gpu/stereonav_gpu_bench --compute cuda --repeat 50
+	$(CUDA_BUILD)/tests/bench/gpu/stereonav_gpu_bench --compute cuda --repeat 50 --pinned
+	$(CUDA_BUILD)/tests/bench/gpu/stereonav_gpu_bench --compute cpu --repeat 20
 
 # Cross-compiled deployment to Jetson (docs/deploy.md): arm64 sysroot from Debian's packages (cached),
 # cross build, the unit tests under qemu-aarch64 (label cross), the .deb, and a deploy dry run.

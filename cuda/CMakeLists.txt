@@ -39,12 +39,6 @@ add_library(stereonav::cuda ALIAS stereonav_cuda)
 target_include_directories(stereonav_cuda PUBLIC ${_cuda_public} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_compile_definitions(stereonav_cuda PUBLIC STEREONAV_HAVE_CUDA=$<BOOL:${STEREONAV_CUDA_ENABLED}>)
 
-# The benchmark: `stereonav process`'s JSON, --compute cuda|cpu, on a 1280×720 synthetic room or a PCD.
-add_executable(stereonav_gpu_bench bench/gpu_bench.cpp)
-target_link_libraries(stereonav_gpu_bench PRIVATE stereonav_cuda stereonav_algo stereonav_sim stereonav_io
-                      stereonav_hal stereonav_alloc_guard stereonav_warnings)
-target_include_directories(stereonav_gpu_bench PRIVATE ${PROJECT_SOURCE_DIR}/app)  # out/stage_timing.h
-
 if(STEREONAV_BUILD_TESTS)
   # Host tests of the shared per-element code (label unit) and GPU tests (label gpu: they skip
   # cleanly without a device). Added from here so the tests folder needs no CUDA knowledge.
@@ -52,4 +46,7 @@ if(STEREONAV_BUILD_TESTS)
   include(GoogleTest)
   add_subdirectory(${PROJECT_SOURCE_DIR}/tests/unit/cuda ${CMAKE_CURRENT_BINARY_DIR}/tests_unit)
   add_subdirectory(${PROJECT_SOURCE_DIR}/tests/gpu ${CMAKE_CURRENT_BINARY_DIR}/tests_gpu)
+  # The benchmark (stereonav_gpu_bench) links app, sim and hal: it lives with the benchmarks, so
+  # that cuda/ itself depends on algo only (the cuda_includes_only_algo test).
+  add_subdirectory(${PROJECT_SOURCE_DIR}/tests/bench/gpu ${PROJECT_BINARY_DIR}/tests/bench/gpu)
 endif()

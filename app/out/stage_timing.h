@@ -1,5 +1,5 @@
 // Per-stage timings of the core pipeline on the injected clock, and the median the commands
-// report (`stereonav process`, `stereonav stereo`, cuda/bench's stereonav_gpu_bench).
+// report (`stereonav process`, `stereonav stereo`, tests/bench/gpu's stereonav_gpu_bench).
 #pragma once
 
 #include <algorithm>

@@ -13,3 +13,13 @@ if(STEREONAV_CUDA_ENABLED)
                    -DLIB=$<TARGET_FILE:stereonav_cuda> -DARCH=sm_87 -P ${CMAKE_CURRENT_SOURCE_DIR}/check_cuda_arch.cmake)
   set_tests_properties(cuda_library_has_sm_87 PROPERTIES LABELS unit)
 endif()
+
+# cuda/ may include only algo (and the C++, Eigen and CUDA libraries): nothing of app/, hal/, board/.
+add_test(NAME cuda_includes_only_algo
+         COMMAND ${CMAKE_COMMAND} -DDIR=${PROJECT_SOURCE_DIR}/cuda -P ${CMAKE_CURRENT_SOURCE_DIR}/check_cuda_includes.cmake)
+# ...and the check itself fails on a file that includes an app header.
+add_test(NAME cuda_includes_check_rejects_app
+         COMMAND ${CMAKE_COMMAND} -DDIR=${CMAKE_CURRENT_SOURCE_DIR}/include_check_bad
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/check_cuda_includes.cmake)
+set_tests_properties(cuda_includes_only_algo cuda_includes_check_rejects_app PROPERTIES LABELS unit)
+set_tests_properties(cuda_includes_check_rejects_app PROPERTIES WILL_FAIL TRUE)

@@ -1,0 +1,26 @@
+# Fails when a file under cuda/ includes a header of another room than algo (app, hal, board, sim,
+# io, stereo): cuda/ sits beside algo/, below the app that chooses it. Allowed: stereonav/algo/,
+# stereonav/cuda/, Eigen, the CUDA toolkit (cub/, thrust/, cuda/std/) and files named without a folder
+# (the C++ library, <cuda_runtime_api.h>, cuda/src's own "check.h").
+file(GLOB_RECURSE files "${DIR}/*.h" "${DIR}/*.cuh" "${DIR}/*.cpp" "${DIR}/*.cu")
+list(LENGTH files n_files)
+if(n_files EQUAL 0)
+  message(FATAL_ERROR "no sources found under ${DIR}")
+endif()
+set(bad "")
+foreach(f IN LISTS files)
+  file(STRINGS "${f}" lines REGEX "^[ \t]*#[ \t]*include")
+  foreach(l IN LISTS lines)
+    string(REGEX MATCH "[<\"]([^>\"]+)[>\"]" _m "${l}")
+    set(h "${CMAKE_MATCH_1}")
+    if(h MATCHES "^stereonav/(algo|cuda)/" OR h MATCHES "^(Eigen|cub|thrust|cuda/std)/" OR NOT h MATCHES "/")
+      continue()
+    endif()
+    list(APPEND bad "${f}: ${h}")
+  endforeach()
+endforeach()
+if(bad)
+  string(REPLACE ";" "\n" bad "${bad}")
+  message(FATAL_ERROR "cuda/ includes headers of rooms other than algo:\n${bad}")
+endif()
+message(STATUS "cuda/ includes: algo, cuda and the toolkits only (${n_files} files checked)")
