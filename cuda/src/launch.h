@@ -10,7 +10,6 @@
 #include <cstdint>
 
 #include "stereonav/algo/filter/point_filter_kernel.h"
-#include "stereonav/algo/map/grid_cell.h"
 
 namespace stereonav::cuda::detail {
 
@@ -85,47 +84,6 @@ cudaError_t launch_plane_sums(const float* x, const float* y, const float* z, st
                               const float plane[4], float threshold, double* sums, cudaStream_t s);
 cudaError_t launch_inlier_mask(const float* x, const float* y, const float* z, std::uint32_t n,
                                const float plane[4], float threshold, std::uint8_t* mask, cudaStream_t s);
-
-}  // namespace stereonav::cuda::detail
-
-namespace stereonav::cuda::detail {
-
-// occupancy.cu — per-frame constants of the rasterisation (the CPU's RayFrame, computed on the host
-// exactly as OccupancyGrid::integrate does).
-struct OccupancyFrame {
-  map::grid_cell::GridAffine m;  // robot frame → continuous grid coordinates
-  int width = 0, height = 0;
-  bool rays = false;            // false: the sensor is too far from the grid for any ray to reach it
-  int i0 = 0, j0 = 0;           // sensor cell
-  float cx = 0, cy = 0;         // its centre
-  float r2 = 0, r_cells = 0;    // ray length limit, cells
-};
-
-struct OccupancyCounters {
-  unsigned int points_outside, points_invalid, rays_cast, rays_clipped;
-  unsigned long long ray_cells;
-  unsigned int hit_cells, miss_cells, decayed_cells;
-  unsigned int changed_cells, newly_occupied, newly_free;
-  int min_i, min_j, max_i, max_j;
-};
-
-struct OccupancyLuts {
-  std::int8_t hit[256], miss[256];
-  std::uint8_t state[256];  // map::CellState values
-};
-
-// Marks hit cells (obstacle points inside the grid) in `hit`.
-cudaError_t launch_occupancy_hits(const float* x, const float* y, std::uint32_t n, const OccupancyFrame& f,
-                                  std::uint8_t* hit, OccupancyCounters* c, cudaStream_t s);
-// Marks every cell the rays cross (and their end cells) in `miss`; floor: points also count as
-// outside/invalid (the obstacle pass counted them already).
-cudaError_t launch_occupancy_rays(const float* x, const float* y, std::uint32_t n, const OccupancyFrame& f,
-                                  bool floor, std::uint8_t* miss, OccupancyCounters* c, cudaStream_t s);
-// Applies the frame to the evidence (a hit wins over every miss; cells neither hit nor missed decay
-// by decay_steps toward the prior) and clears the marks for the next frame.
-cudaError_t launch_occupancy_update(std::int8_t* evidence, const std::int8_t* prior, std::uint8_t* hit,
-                                    std::uint8_t* miss, std::uint32_t cells, int width, const OccupancyLuts* luts,
-                                    int decay_steps, OccupancyCounters* c, cudaStream_t s);
 
 }  // namespace stereonav::cuda::detail
 

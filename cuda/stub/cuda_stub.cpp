@@ -1,7 +1,6 @@
 // The no-CUDA build of stereonav_cuda: the same API, nothing runs. available() is false with
 // "built without CUDA", so the app falls back to the CPU pipeline with that message.
 #include "stereonav/cuda/cuda.h"
-#include "stereonav/cuda/gpu_occupancy.h"
 #include "stereonav/cuda/gpu_pipeline.h"
 
 namespace stereonav::cuda {
@@ -39,23 +38,5 @@ Status GpuPipeline::process_disparity(const float*, std::size_t, std::uint32_t, 
   return Status::kInvalidArgument;
 }
 bool GpuPipeline::reprojection_on_gpu() { return false; }
-
-struct GpuOccupancy::Impl {
-  map::OccupancyConfig cfg;
-  std::string error = kWhy;
-  map::ChangeSummary change;
-  map::GridGeometry geometry;
-};
-
-GpuOccupancy::GpuOccupancy(const map::OccupancyConfig& c, std::size_t) : impl_(new Impl) { impl_->cfg = c; }
-GpuOccupancy::~GpuOccupancy() = default;
-bool GpuOccupancy::ready() const { return false; }
-const std::string& GpuOccupancy::error() const { return impl_->error; }
-const map::GridGeometry& GpuOccupancy::geometry() const { return impl_->geometry; }
-const map::ChangeSummary& GpuOccupancy::last_change() const { return impl_->change; }
-Status GpuOccupancy::integrate(CloudView, CloudView, const map::Pose2&, float, float, float, map::UpdateStats*) {
-  return Status::kInvalidArgument;
-}
-Status GpuOccupancy::download(map::Grid<std::int8_t>*) const { return Status::kInvalidArgument; }
 
 }  // namespace stereonav::cuda

@@ -1,5 +1,5 @@
 // The CUDA pipeline against the CPU reference (algo/): filter counts and voxel counts exactly,
-// centroids and the floor plane within tolerance, occupancy evidence cell for cell, no allocation
+// centroids and the floor plane within tolerance, no allocation
 // per frame; on awkward sizes (1, 31, 257 points, a partial last block, tiny leaves, overflow).
 // Every test skips when no CUDA device is present.
 #include <gtest/gtest.h>
@@ -10,10 +10,8 @@
 #include <string>
 #include <vector>
 
-#include "stereonav/algo/map/occupancy_grid.h"
 #include "stereonav/algo/pipeline/core_pipeline.h"
 #include "stereonav/cuda/cuda.h"
-#include "stereonav/cuda/gpu_occupancy.h"
 #include "stereonav/cuda/gpu_pipeline.h"
 #include "stereonav/hal/alloc_guard.h"
 #include "stereonav/sim/synthetic_room.h"
@@ -178,46 +176,6 @@ TEST_F(Gpu, PinnedInputGivesTheSameFrame) {
   const CloudView v{pin.x, pin.y, pin.z, room().cloud.size(), 1280, 720};
   gpu.process(v, room().to_robot);
   EXPECT_EQ(gpu.frame().voxel.voxels, voxels);
-}
-
-TEST_F(Gpu, OccupancyEvidenceMatchesTheCpuCellForCell) {
-  CoreConfig cfg;
-  CorePipeline cpu(cfg);
-  ASSERT_NE(cpu.process(room().cloud.view(), room().to_robot), Status::kInvalidArgument);
-  const CoreFrame& f = cpu.frame();
-  for (int variant = 0; variant < 3; ++variant) {
-    map::OccupancyConfig oc;
-    oc.width_m = 12.3f;
-    oc.height_m = 9.1f;
-    oc.origin_x_m = variant == 1 ? 0.5f : -6.0f;  // 1: the sensor outside the grid (clipped walks)
-    oc.origin_y_m = -4.5f;
-    oc.decay_interval_s = 0.5f;
-    if (variant == 2) oc.max_ray_m = 3.0f;
-    map::OccupancyGrid ref(oc);
-    cuda::GpuOccupancy gpu(oc, f.voxels.size());
-    ASSERT_TRUE(gpu.ready()) << gpu.error();
-    map::Grid<std::int8_t> got(gpu.geometry());
-    for (int k = 0; k < 4; ++k) {
-      map::Pose2 pose;
-      pose.x_m = 0.3f * k - 2.0f;
-      pose.y_m = 0.1f * k;
-      pose.yaw_rad = 0.2f * k;
-      map::UpdateStats a, b;
-      ASSERT_EQ(ref.integrate(f.obstacle_points.view(), f.floor_points.view(), pose, 0.1f, 0.0f, 0.4f, &a), Status::kOk);
-      ASSERT_EQ(gpu.integrate(f.obstacle_points.view(), f.floor_points.view(), pose, 0.1f, 0.0f, 0.4f, &b), Status::kOk);
-      ASSERT_EQ(gpu.download(&got), Status::kOk);
-      std::size_t differ = 0;
-      for (std::size_t c = 0; c < got.size(); ++c) differ += got.data()[c] != ref.evidence().data()[c] ? 1 : 0;
-      EXPECT_EQ(differ, 0u) << "variant " << variant << " frame " << k;
-      EXPECT_EQ(b.hit_cells, a.hit_cells);
-      EXPECT_EQ(b.miss_cells, a.miss_cells);
-      EXPECT_EQ(b.rays_clipped, a.rays_clipped);
-      EXPECT_EQ(b.points_outside, a.points_outside);
-      EXPECT_EQ(b.decayed_cells, a.decayed_cells);
-      EXPECT_EQ(gpu.last_change().changed_cells, ref.last_change().changed_cells);
-      EXPECT_EQ(gpu.last_change().newly_occupied, ref.last_change().newly_occupied);
-    }
-  }
 }
 
 }  // namespace

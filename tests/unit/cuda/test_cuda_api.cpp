@@ -5,7 +5,6 @@
 #include <string>
 
 #include "stereonav/cuda/cuda.h"
-#include "stereonav/cuda/gpu_occupancy.h"
 #include "stereonav/cuda/gpu_pipeline.h"
 
 namespace stereonav {
@@ -36,14 +35,6 @@ TEST(CudaApi, PipelineWithoutDeviceRefusesFramesWithAReason) {
   EXPECT_EQ(p.process(v, RigidTransform{}), Status::kInvalidArgument);
   EXPECT_EQ(p.frame().voxels.size(), 0u);
   EXPECT_EQ(p.pinned_input().capacity, 0u);
-}
-
-TEST(CudaApi, OccupancyWithoutDeviceRefusesFrames) {
-  if (cuda::available()) GTEST_SKIP() << "a CUDA device is present (covered by the gpu tests)";
-  cuda::GpuOccupancy g(map::OccupancyConfig{}, 100);
-  EXPECT_FALSE(g.ready());
-  EXPECT_FALSE(g.error().empty());
-  EXPECT_EQ(g.integrate(CloudView{}, CloudView{}, map::Pose2{}, 0.0f, 0.0f, 0.0f), Status::kInvalidArgument);
 }
 
 }  // namespace
