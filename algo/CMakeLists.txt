@@ -1,7 +1,11 @@
 # algo/: the pipeline stages. Pure C++17 + Eigen: this target may link Eigen and nothing else
 # (no OpenCV, no OS headers, no hal/); the check below and the algo_purity test enforce it.
-# One library of every stage: src/<stage>.cpp, headers under include/stereonav/algo/<area>/.
-file(GLOB _algo_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+# One library of every stage: src/<area>/<stage>.cpp beside include/stereonav/algo/<area>/<stage>.h.
+file(GLOB _algo_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*/*.cpp)
+file(GLOB _algo_loose CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+if(_algo_loose)
+  message(FATAL_ERROR "algo/src mirrors the header areas: move ${_algo_loose} into src/<area>/")
+endif()
 add_library(stereonav_algo STATIC ${_algo_sources})
 add_library(stereonav::algo ALIAS stereonav_algo)
 target_include_directories(stereonav_algo PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
