@@ -141,7 +141,9 @@ int cmd_plan(int argc, char** argv) {
     const std::int64_t t2 = clock.now_ns();
     std::int64_t local_ns = 0;
     if (result.has_path) {
-      (void)tracker.set_path(planner.path(), result.reachable);
+      if (tracker.set_path(planner.path(), result.reachable) != Status::kOk) {
+        throw std::runtime_error("the path did not fit the waypoint tracker");  // sized for every cell
+      }
       // The local planner follows the resampled path from the start.
       std::size_t n = 0;
       for (std::size_t k = 0; k < tracker.size() && n < local_path.size(); ++k) {

@@ -321,7 +321,7 @@ void RunLoop::Impl::init() {
     disparity.allocate(info.width, info.height, hal::PixelFormat::kDisparity16);
     frame.disparity = disparity.view();
     cloud.reserve_at_init(static_cast<std::size_t>(info.width) * static_cast<std::size_t>(info.height));
-    if (validate(ports.reproject) != Status::kOk) throw ConfigError("camera: invalid rectified camera model");
+    if (validate(ports.reproject)) throw ConfigError("camera: invalid rectified camera model");
   } else {
     throw ConfigError("camera: " + info.description + " is a mono camera: the run needs stereo pairs or disparity");
   }
@@ -393,7 +393,7 @@ void RunLoop::Impl::init() {
     occ.height_m = std::ceil((ports.map_max_y_m - occ.origin_y_m) / r) * r;
   }
   occ.max_ray_m = 8.f;
-  if (const char* f = map::validate(occ)) throw ConfigError(std::string("map: invalid occupancy setting ") + f);
+  if (const char* f = map::validate(occ).field) throw ConfigError(std::string("map: invalid occupancy setting ") + f);
   grid = std::make_unique<map::OccupancyGrid>(occ);
   states.reserve_at_init(grid->geometry());
   if (!cfg.map_load.empty()) {
@@ -422,7 +422,7 @@ void RunLoop::Impl::init() {
   nc.teb.control_period_s = static_cast<float>(period_s);
   const int cells = static_cast<int>(grid->geometry().cell_count());
   nc.max_path_points = static_cast<std::uint32_t>(cells < 16384 ? 16384 : cells);
-  if (const char* f = nc.invalid_field()) throw ConfigError(std::string("planner: invalid setting ") + f);
+  if (const char* f = plan::validate(nc).field) throw ConfigError(std::string("planner: invalid setting ") + f);
   nav = std::make_unique<plan::Navigator>(grid->geometry().width, grid->geometry().height, nc);
 
   // Control: kinematics, the safety gate, odometry.
@@ -431,7 +431,7 @@ void RunLoop::Impl::init() {
   kin_cfg.gear_ratio = board.gear_ratio;
   kin_cfg.direction[0] = board.direction_left;
   kin_cfg.direction[1] = board.direction_right;
-  if (control::validate(kin_cfg) != Status::kOk) throw ConfigError("board robot geometry: invalid for the kinematics");
+  if (control::validate(kin_cfg)) throw ConfigError("board robot geometry: invalid for the kinematics");
   kin = std::make_unique<control::DiffDriveKinematics>(kin_cfg);
   gate_cfg.max_frame_age_ms = cfg.max_frame_age_ms;
   gate_cfg.fresh_frames_to_resume = cfg.resume_frames;
@@ -440,7 +440,7 @@ void RunLoop::Impl::init() {
   gate_cfg.a_max_mps2 = a_lin;
   gate_cfg.alpha_max_radps2 = a_ang;
   gate_cfg.max_dt_ms = 2000.0 * period_s;
-  if (control::validate(gate_cfg) != Status::kOk) throw ConfigError("control: invalid limits for the safety gate");
+  if (control::validate(gate_cfg)) throw ConfigError("control: invalid limits for the safety gate");
   gate = std::make_unique<control::SetpointGate>(gate_cfg);
   max_frame_age_ns = static_cast<std::int64_t>(gate_cfg.max_frame_age_ms * 1e6);
   future_tolerance_ns = static_cast<std::int64_t>(gate_cfg.future_stamp_tolerance_ms * 1e6);

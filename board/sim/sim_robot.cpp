@@ -9,7 +9,7 @@ namespace {
 constexpr double kTwoPi = 6.283185307179586;
 }
 
-map::Twist2 SimRobot::twist() const {
+Twist2 SimRobot::twist() const {
   const double vl = wheel_[0] * kTwoPi * g_.wheel_radius_m, vr = wheel_[1] * kTwoPi * g_.wheel_radius_m;
   return {static_cast<float>(0.5 * (vl + vr)), static_cast<float>((vr - vl) / g_.track_m)};
 }

@@ -397,8 +397,11 @@ cudaError_t GpuPipeline::Impl::run(const Input& src, const RigidTransform& T, St
   }
   {
     ScopedStage s(timer, Stage::kSplit);
-    split_obstacles(frame.voxels.view(), frame.floor, h_mask, cfg.obstacle, frame.floor_points, frame.obstacle_points,
-                    frame.split);
+    // Refused only when the outputs hold fewer points than the voxels (sized so at init): degraded.
+    if (split_obstacles(frame.voxels.view(), frame.floor, h_mask, cfg.obstacle, frame.floor_points,
+                        frame.obstacle_points, frame.split) != Status::kOk) {
+      frame.degraded = true;
+    }
   }
   float ms = 0.0f;
   if (cudaEventElapsedTime(&ms, ev[0], ev[1]) == cudaSuccess) gstats.device_ms_voxel = ms;
@@ -464,7 +467,7 @@ Status GpuPipeline::process_disparity(const float* disparity, std::size_t stride
   src.width = width;
   src.height = height;
   src.rk = make_reproject_constants(params);
-  const bool usable = disparity != nullptr && stride >= width && validate(params) == Status::kOk &&
+  const bool usable = disparity != nullptr && stride >= width && !validate(params) &&
                       detail::reprojection_on_gpu();
   if (!usable) src.cloud.size = impl_->max_in + 1;  // refused below, outputs cleared
   return impl_->process(src, sensor_to_robot, timer);
@@ -475,7 +478,7 @@ Status GpuPipeline::Impl::process(const Input& src, const RigidTransform& sensor
   m.frame.degraded = false;
   m.gstats = GpuFrameStats{};
   const std::size_t n_in = src.disparity != nullptr ? std::size_t{src.width} * src.height : src.cloud.size;
-  if (!m.ready || n_in > m.max_in || src.cloud.size > m.max_in || validate(m.cfg.filter) != nullptr) {
+  if (!m.ready || n_in > m.max_in || src.cloud.size > m.max_in || validate(m.cfg.filter)) {
     m.frame.filter = FilterStats{};
     m.frame.voxel = VoxelStats{};
     m.frame.voxels.clear();

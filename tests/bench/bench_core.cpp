@@ -50,7 +50,7 @@ void BM_FilterOnly(benchmark::State& state) {
   FilterStats st;
   FilterConfig c;
   for (auto _ : state) {
-    filter_points(s.cloud.view(), s.to_robot, c, out, st);
+    benchmark::DoNotOptimize(filter_points(s.cloud.view(), s.to_robot, c, out, st));
     benchmark::DoNotOptimize(out.x());
   }
   state.counters["kept"] = static_cast<double>(st.points_kept);
@@ -69,7 +69,7 @@ void BM_FilterVoxelFused(benchmark::State& state) {
   FilterStats fs;
   VoxelStats vs;
   for (auto _ : state) {
-    filter_and_voxelize(s.cloud.view(), s.to_robot, FilterConfig{}, grid, out, fs, vs);
+    benchmark::DoNotOptimize(filter_and_voxelize(s.cloud.view(), s.to_robot, FilterConfig{}, grid, out, fs, vs));
     benchmark::DoNotOptimize(out.x());
   }
   state.counters["voxels"] = vs.voxels;
@@ -80,11 +80,11 @@ void BM_Ransac(benchmark::State& state) {
   const Scene& s = scene();
   CoreConfig cc;
   CorePipeline p(cc);
-  p.process(s.cloud.view(), s.to_robot);
+  benchmark::DoNotOptimize(p.process(s.cloud.view(), s.to_robot));
   RansacPlane r(cc.voxel.max_voxels, cc.ransac);
   FloorFit fit;
   for (auto _ : state) {
-    r.fit(p.frame().voxels.view(), fit);
+    benchmark::DoNotOptimize(r.fit(p.frame().voxels.view(), fit));
     benchmark::DoNotOptimize(fit);
   }
   state.counters["voxels"] = static_cast<double>(p.frame().voxels.size());
@@ -96,7 +96,7 @@ void BM_CorePipeline(benchmark::State& state) {
   const Scene& s = scene();
   CorePipeline p(CoreConfig{});
   for (auto _ : state) {
-    p.process(s.cloud.view(), s.to_robot);
+    benchmark::DoNotOptimize(p.process(s.cloud.view(), s.to_robot));
     benchmark::DoNotOptimize(p.frame().floor);
   }
 }
@@ -124,7 +124,7 @@ void BM_CorePipelinePclTableScene(benchmark::State& state) {
   e.pitch_rad = deg_to_rad(33.0f);
   const RigidTransform T = optical_to_robot(e);
   for (auto _ : state) {
-    p.process(cloud.view(), T);
+    benchmark::DoNotOptimize(p.process(cloud.view(), T));
     benchmark::DoNotOptimize(p.frame().floor);
   }
   state.counters["voxels"] = p.frame().voxel.voxels;

@@ -73,7 +73,7 @@ void BM_Inflate(benchmark::State& st) {
 void BM_GlobalPlan(benchmark::State& st) {
   if (skip_missing(st)) return;
   Scene& s = scene(static_cast<int>(st.range(0)), static_cast<int>(st.range(1)));
-  s.costmap.build(s.grid, plan::InflationConfig{});
+  benchmark::DoNotOptimize(s.costmap.build(s.grid, plan::InflationConfig{}));
   plan::PlanResult r;
   for (auto _ : st) {
     benchmark::DoNotOptimize(s.planner.plan(s.costmap, s.start, s.goal, &r));
@@ -88,7 +88,7 @@ void BM_InflateAndPlan(benchmark::State& st) {
   Scene& s = scene(static_cast<int>(st.range(0)), static_cast<int>(st.range(1)));
   plan::PlanResult r;
   for (auto _ : st) {
-    s.costmap.build(s.grid, plan::InflationConfig{});
+    benchmark::DoNotOptimize(s.costmap.build(s.grid, plan::InflationConfig{}));
     benchmark::DoNotOptimize(s.planner.plan(s.costmap, s.start, s.goal, &r));
   }
   st.counters["reachable"] = r.reachable;

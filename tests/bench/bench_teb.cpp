@@ -80,9 +80,9 @@ const Scene& scene() {
 
 // The closed loop: robot state advanced by the planner's own commands (unicycle, one period).
 struct Robot {
-  map::Pose2 pose;
-  map::Twist2 vel;
-  void advance(const map::Twist2& c, float t) {
+  Pose2 pose;
+  Twist2 vel;
+  void advance(const Twist2& c, float t) {
     vel = c;
     pose.x_m += c.v_mps * std::cos(pose.yaw_rad) * t;
     pose.y_m += c.v_mps * std::sin(pose.yaw_rad) * t;

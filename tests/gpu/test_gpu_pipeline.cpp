@@ -145,8 +145,8 @@ TEST_F(Gpu, TinyLeafOutOfKeyRangeIsCounted) {
   CorePipeline cpu(cfg);
   cuda::GpuPipeline gpu(cfg, room().cloud.size());
   ASSERT_TRUE(gpu.ready()) << gpu.error();
-  cpu.process(room().cloud.view(), room().to_robot);
-  gpu.process(room().cloud.view(), room().to_robot);
+  EXPECT_NE(cpu.process(room().cloud.view(), room().to_robot), Status::kInvalidArgument);
+  EXPECT_NE(gpu.process(room().cloud.view(), room().to_robot), Status::kInvalidArgument);
   EXPECT_EQ(gpu.frame().voxel.out_of_range_points, cpu.frame().voxel.out_of_range_points);
   EXPECT_EQ(gpu.frame().voxel.voxels, cpu.frame().voxel.voxels);
   EXPECT_EQ(gpu.frame().degraded, cpu.frame().degraded);
@@ -156,17 +156,19 @@ TEST_F(Gpu, NoAllocationAfterTheFirstFrame) {
   CoreConfig cfg;
   cuda::GpuPipeline gpu(cfg, room().cloud.size());
   ASSERT_TRUE(gpu.ready()) << gpu.error();
-  gpu.process(room().cloud.view(), room().to_robot);
+  ASSERT_NE(gpu.process(room().cloud.view(), room().to_robot), Status::kInvalidArgument);
   hal::alloc_guard::Scope guard;
-  for (int i = 0; i < 5; ++i) gpu.process(room().cloud.view(), room().to_robot);
+  int refused = 0;
+  for (int i = 0; i < 5; ++i) refused += gpu.process(room().cloud.view(), room().to_robot) == Status::kInvalidArgument;
   EXPECT_EQ(guard.allocations(), 0u);
+  EXPECT_EQ(refused, 0);
 }
 
 TEST_F(Gpu, PinnedInputGivesTheSameFrame) {
   CoreConfig cfg;
   cuda::GpuPipeline gpu(cfg, room().cloud.size());
   ASSERT_TRUE(gpu.ready()) << gpu.error();
-  gpu.process(room().cloud.view(), room().to_robot);
+  ASSERT_NE(gpu.process(room().cloud.view(), room().to_robot), Status::kInvalidArgument);
   const std::uint32_t voxels = gpu.frame().voxel.voxels;
   const auto pin = gpu.pinned_input();
   ASSERT_GE(pin.capacity, room().cloud.size());
@@ -174,7 +176,7 @@ TEST_F(Gpu, PinnedInputGivesTheSameFrame) {
   std::copy_n(room().cloud.y(), room().cloud.size(), pin.y);
   std::copy_n(room().cloud.z(), room().cloud.size(), pin.z);
   const CloudView v{pin.x, pin.y, pin.z, room().cloud.size(), 1280, 720};
-  gpu.process(v, room().to_robot);
+  ASSERT_NE(gpu.process(v, room().to_robot), Status::kInvalidArgument);
   EXPECT_EQ(gpu.frame().voxel.voxels, voxels);
 }
 

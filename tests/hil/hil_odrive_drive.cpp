@@ -30,7 +30,7 @@ void check(bool ok, const char* name, const char* why = "") {
 }
 
 // The fixed profile, by seconds since start: straight, left arc, right arc, stop.
-ctl::BodyTwist profile(double t) {
+stereonav::Twist2d profile(double t) {
   if (t < 1.5) return {0.3, 0.0};
   if (t < 3.0) return {0.4, 0.6};
   if (t < 4.0) return {0.4, -0.6};
@@ -113,7 +113,7 @@ int main(int argc, char** argv) {
   bool was_ready = false, was_lost = false, invariant_ok = true, sent_while_lost = false;
   std::int64_t fault_since = -1;
   std::uint64_t seq = 0;
-  ctl::BodyTwist prev{};
+  stereonav::Twist2d prev{};
   std::int64_t prev_ns = t0;
   std::int64_t next = t0;
   while (true) {

@@ -27,6 +27,7 @@
 #include <unistd.h>
 
 #include "stereonav/algo/cloud/point_cloud.h"
+#include "stereonav/algo/common/angle.h"
 #include "stereonav/io/pcd.h"
 
 #ifndef STEREONAV_BIN
@@ -38,8 +39,6 @@ namespace stereonav::test {
 namespace fs = std::filesystem;
 using stereonav::PointCloud;
 using stereonav::io::PcdEncoding;
-
-constexpr double kPi = 3.14159265358979323846;
 
 // ---------------------------------------------------------------------------------------------
 // A small JSON reader: enough of RFC 8259 to check the tools' output strictly (one value, no

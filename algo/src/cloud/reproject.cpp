@@ -10,7 +10,7 @@ bool positive_finite(float v) { return std::isfinite(v) && v > 0.f; }
 
 Status check(const ReprojectParams& p, std::size_t stride, std::uint32_t width, std::uint32_t height,
              PointCloud& out) {
-  if (validate(p) != Status::kOk || width == 0 || height == 0 || stride < width) return Status::kInvalidArgument;
+  if (validate(p) || width == 0 || height == 0 || stride < width) return Status::kInvalidArgument;
   const std::size_t n = static_cast<std::size_t>(width) * height;
   return out.resize(n, width, height);
 }
@@ -49,12 +49,15 @@ Status reproject_any(const T* disparity, std::size_t stride, std::uint32_t width
 
 }  // namespace
 
-Status validate(const ReprojectParams& p) {
-  if (!positive_finite(p.f_px) || !positive_finite(p.baseline_m)) return Status::kInvalidArgument;
-  if (!std::isfinite(p.cx_px) || !std::isfinite(p.cy_px)) return Status::kInvalidArgument;
-  if (!(p.min_disparity_px >= 0.f) || !std::isfinite(p.min_disparity_px)) return Status::kInvalidArgument;
-  if (!(p.min_depth_m >= 0.f) || !(p.max_depth_m >= p.min_depth_m)) return Status::kInvalidArgument;
-  return Status::kOk;
+ConfigError validate(const ReprojectParams& p) {
+  if (!positive_finite(p.f_px)) return "f_px";
+  if (!positive_finite(p.baseline_m)) return "baseline_m";
+  if (!std::isfinite(p.cx_px)) return "cx_px";
+  if (!std::isfinite(p.cy_px)) return "cy_px";
+  if (!(p.min_disparity_px >= 0.f) || !std::isfinite(p.min_disparity_px)) return "min_disparity_px";
+  if (!(p.min_depth_m >= 0.f)) return "min_depth_m";
+  if (!(p.max_depth_m >= p.min_depth_m)) return "max_depth_m";
+  return nullptr;
 }
 
 Status reproject_disparity(const float* disparity, std::size_t stride, std::uint32_t width, std::uint32_t height,

@@ -9,18 +9,18 @@ constexpr double kTwoPi = 6.283185307179586;
 bool positive(double x) { return std::isfinite(x) && x > 0.0; }
 }  // namespace
 
-Status validate(const DiffDriveConfig& c) {
-  if (!positive(c.wheel_radius_m) || !positive(c.track_width_m) || !positive(c.gear_ratio) ||
-      !positive(c.max_axis_turns_s)) {
-    return Status::kInvalidArgument;
-  }
+ConfigError validate(const DiffDriveConfig& c) {
+  if (!positive(c.wheel_radius_m)) return "wheel_radius_m";
+  if (!positive(c.track_width_m)) return "track_width_m";
+  if (!positive(c.gear_ratio)) return "gear_ratio";
+  if (!positive(c.max_axis_turns_s)) return "max_axis_turns_s";
   for (double d : c.direction) {
-    if (d != 1.0 && d != -1.0) return Status::kInvalidArgument;
+    if (d != 1.0 && d != -1.0) return "direction";
   }
-  return Status::kOk;
+  return nullptr;
 }
 
-bool DiffDriveKinematics::to_axis(const BodyTwist& t, double axis_turns_s[2]) const {
+bool DiffDriveKinematics::to_axis(const Twist2d& t, double axis_turns_s[2]) const {
   if (!std::isfinite(t.v_mps) || !std::isfinite(t.omega_radps)) {
     axis_turns_s[0] = axis_turns_s[1] = 0.0;
     return true;
@@ -43,10 +43,10 @@ void DiffDriveKinematics::axis_to_wheel_m(const double axis_turns[2], double whe
   wheel_m[1] = axis_turns[1] * c_.direction[1] * k;
 }
 
-BodyTwist DiffDriveKinematics::from_axis(const double axis_turns_s[2]) const {
+Twist2d DiffDriveKinematics::from_axis(const double axis_turns_s[2]) const {
   double w[2];
   axis_to_wheel_m(axis_turns_s, w);
-  return BodyTwist{0.5 * (w[0] + w[1]), (w[1] - w[0]) / c_.track_width_m};
+  return Twist2d{0.5 * (w[0] + w[1]), (w[1] - w[0]) / c_.track_width_m};
 }
 
 }  // namespace stereonav::control

@@ -20,14 +20,18 @@ double clamped_dt_s(const GateConfig& c, double dt_s) {
 
 }  // namespace
 
-Status validate(const GateConfig& c) {
-  const bool tolerance_ok = std::isfinite(c.future_stamp_tolerance_ms) && c.future_stamp_tolerance_ms >= 0.0;
-  if (!positive(c.max_frame_age_ms) || !tolerance_ok || c.fresh_frames_to_resume < 1 || !positive(c.v_max_mps) ||
-      !positive(c.omega_max_radps) || !positive(c.a_max_mps2) || !positive(c.alpha_max_radps2) ||
-      !positive(c.max_dt_ms)) {
-    return Status::kInvalidArgument;
+ConfigError validate(const GateConfig& c) {
+  if (!positive(c.max_frame_age_ms)) return "max_frame_age_ms";
+  if (!std::isfinite(c.future_stamp_tolerance_ms) || c.future_stamp_tolerance_ms < 0.0) {
+    return "future_stamp_tolerance_ms";
   }
-  return Status::kOk;
+  if (c.fresh_frames_to_resume < 1) return "fresh_frames_to_resume";
+  if (!positive(c.v_max_mps)) return "v_max_mps";
+  if (!positive(c.omega_max_radps)) return "omega_max_radps";
+  if (!positive(c.a_max_mps2)) return "a_max_mps2";
+  if (!positive(c.alpha_max_radps2)) return "alpha_max_radps2";
+  if (!positive(c.max_dt_ms)) return "max_dt_ms";
+  return nullptr;
 }
 
 const char* to_string(StopReason r) {
@@ -116,7 +120,7 @@ GateOutput SetpointGate::update(const GateInputs& in) {
   GateOutput out;
   out.reason = reason;
   if (reason != StopReason::kNone) {
-    last_ = BodyTwist{};
+    last_ = Twist2d{};
     return out;
   }
   started_ = true;
@@ -137,9 +141,9 @@ bool SetpointGate::rearm() {
   return true;
 }
 
-const char* check_setpoint_invariant(const GateConfig& c, const BodyTwist& prev, const GateOutput& out,
+const char* check_setpoint_invariant(const GateConfig& c, const Twist2d& prev, const GateOutput& out,
                                      double dt_s) {
-  const BodyTwist& t = out.cmd;
+  const Twist2d& t = out.cmd;
   if (!std::isfinite(t.v_mps) || !std::isfinite(t.omega_radps)) return "setpoint not finite";
   if (std::fabs(t.v_mps) > c.v_max_mps + kEps) return "|v| > v_max";
   if (std::fabs(t.omega_radps) > c.omega_max_radps + kEps) return "|omega| > omega_max";

@@ -1,11 +1,11 @@
 // Wheel odometry: exact arc integration of each encoder increment.
 #include <cmath>
 
+#include "stereonav/algo/common/angle.h"
 #include "stereonav/algo/control/wheel_odometry.h"
 
 namespace stereonav::control {
 namespace {
-constexpr double kPi = 3.141592653589793;
 double wrap(double a) {
   a = std::remainder(a, 2.0 * kPi);  // [-pi, pi]
   return a <= -kPi ? a + 2.0 * kPi : a;

@@ -38,7 +38,7 @@ Status filter_and_voxelize(CloudView in, const RigidTransform& sensor_to_robot, 
   fs = FilterStats{};
   vs = VoxelStats{};
   out.clear();
-  if (validate(c) != nullptr || in.size > VoxelGrid::kMaxFramePoints) return Status::kInvalidArgument;
+  if (validate(c) || in.size > VoxelGrid::kMaxFramePoints) return Status::kInvalidArgument;
   const PointFilterKernel k = PointFilterKernel::make(sensor_to_robot, c);
   const float inv_leaf = grid.inverse_leaf();
   // Valid points lie within max_range of the sensor, so within |t| + max_range of the origin:

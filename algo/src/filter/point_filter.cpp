@@ -4,7 +4,7 @@
 
 namespace stereonav {
 
-const char* validate(const FilterConfig& c) {
+ConfigError validate(const FilterConfig& c) {
   if (!(c.min_range_m >= 0.0f)) return "min_range_m";
   if (!(c.max_range_m > c.min_range_m) || !(c.max_range_m < 1.0e6f)) return "max_range_m";
   if (c.passthrough) {
@@ -32,7 +32,7 @@ Status filter_points(CloudView in, const RigidTransform& sensor_to_robot, const 
                      PointCloud& out, FilterStats& stats) {
   stats = FilterStats{};
   out.clear();
-  if (validate(c) != nullptr) return Status::kInvalidArgument;
+  if (validate(c)) return Status::kInvalidArgument;
   const PointFilterKernel k = PointFilterKernel::make(sensor_to_robot, c);
   stats.points_in = in.size;
   Status status = Status::kOk;

@@ -21,7 +21,7 @@ std::uint32_t log2_ceil(std::uint64_t n) {
 
 }  // namespace
 
-const char* validate(const VoxelGridConfig& c) {
+ConfigError validate(const VoxelGridConfig& c) {
   if (!(c.leaf_m >= 1.0e-4f) || !(c.leaf_m <= 100.0f)) return "leaf_m";
   if (c.max_voxels == 0 || c.max_voxels > (1u << 26)) return "max_voxels";
   return nullptr;

@@ -57,7 +57,7 @@ void shift_cells(T* cells, int w, int h, int si, int sj, T fill) {
 
 }  // namespace
 
-const char* validate(const OccupancyConfig& c) {
+ConfigError validate(const OccupancyConfig& c) {
   if (!(c.resolution_m >= 0.005f && c.resolution_m <= 10.0f)) return "resolution_m";
   if (!(c.width_m > 0.0f && c.width_m < 1e6f)) return "width_m";
   const int w = cells_along(c.width_m, c.resolution_m);
@@ -95,7 +95,7 @@ struct OccupancyGrid::RayFrame : grid_cell::GridAffine {  // robot frame -> grid
 
 OccupancyGrid::OccupancyGrid(const OccupancyConfig& c) : config_(c) {
   for (int v = -128; v < 128; ++v) state_lut_[static_cast<std::uint8_t>(v)] = CellState::kUnknown;
-  if (validate(c) != nullptr) return;
+  if (validate(c)) return;
   GridGeometry g;
   g.width = cells_along(c.width_m, c.resolution_m);
   g.height = cells_along(c.height_m, c.resolution_m);
@@ -371,8 +371,8 @@ Status OccupancyGrid::recenter(const Pose2& robot_in_map) {
   window_j_ = nj;
   g.origin_x_m = static_cast<float>(static_cast<double>(ni) * res);
   g.origin_y_m = static_cast<float>(static_cast<double>(nj) * res);
-  evidence_.set_geometry(g);  // same cell count: cannot fail
-  prior_.set_geometry(g);
+  evidence_.set_origin(g.origin_x_m, g.origin_y_m);
+  prior_.set_origin(g.origin_x_m, g.origin_y_m);
   return Status::kOk;
 }
 

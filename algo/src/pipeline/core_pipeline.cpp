@@ -21,10 +21,10 @@ struct ScopedStage {
 }  // namespace
 
 ConfigError validate(const CoreConfig& c) {
-  if (const char* f = validate(c.filter)) return {"filter", f};
-  if (const char* f = validate(c.voxel)) return {"voxel", f};
-  if (const char* f = validate(c.ransac)) return {"ransac", f};
-  if (const char* f = validate(c.obstacle)) return {"obstacle", f};
+  if (const ConfigError e = validate(c.filter)) return in_section("filter", e);
+  if (const ConfigError e = validate(c.voxel)) return in_section("voxel", e);
+  if (const ConfigError e = validate(c.ransac)) return in_section("ransac", e);
+  if (const ConfigError e = validate(c.obstacle)) return in_section("obstacle", e);
   if (!c.fuse_filter_voxel && c.max_input_points == 0) return {"core", "max_input_points"};
   return {};
 }
@@ -72,8 +72,11 @@ Status CorePipeline::process(CloudView in, const RigidTransform& sensor_to_robot
   }
   {
     ScopedStage s(timer, Stage::kSplit);
-    split_obstacles(frame_.voxels.view(), frame_.floor, ransac_.inlier_mask(), config_.obstacle,
-                    frame_.floor_points, frame_.obstacle_points, frame_.split);
+    // Refused only when the outputs hold fewer points than the voxels (sized so at init): degraded.
+    if (split_obstacles(frame_.voxels.view(), frame_.floor, ransac_.inlier_mask(), config_.obstacle,
+                        frame_.floor_points, frame_.obstacle_points, frame_.split) != Status::kOk) {
+      frame_.degraded = true;
+    }
   }
   if (frame_.degraded) return Status::kCapacityExceeded;
   return floor_status == Status::kOk ? Status::kOk : Status::kNoFloor;

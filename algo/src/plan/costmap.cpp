@@ -14,12 +14,12 @@ inline bool finite_nonneg(float v) { return std::isfinite(v) && v >= 0.0f; }
 
 }  // namespace
 
-const char* InflationConfig::invalid_field() const {
-  if (!finite_nonneg(robot_radius_m) || robot_radius_m > 10.0f) return "robot_radius_m";
-  if (!finite_nonneg(drift_margin_m) || drift_margin_m > 10.0f) return "drift_margin_m";
-  if (!finite_nonneg(min_passage_width_m) || min_passage_width_m > 20.0f) return "min_passage_width_m";
-  if (!finite_nonneg(inflation_m) || inflation_m > 20.0f) return "inflation_m";
-  if (!finite_nonneg(cost_decay_per_m) || cost_decay_per_m > 1000.0f) return "cost_decay_per_m";
+ConfigError validate(const InflationConfig& c) {
+  if (!finite_nonneg(c.robot_radius_m) || c.robot_radius_m > 10.0f) return "robot_radius_m";
+  if (!finite_nonneg(c.drift_margin_m) || c.drift_margin_m > 10.0f) return "drift_margin_m";
+  if (!finite_nonneg(c.min_passage_width_m) || c.min_passage_width_m > 20.0f) return "min_passage_width_m";
+  if (!finite_nonneg(c.inflation_m) || c.inflation_m > 20.0f) return "inflation_m";
+  if (!finite_nonneg(c.cost_decay_per_m) || c.cost_decay_per_m > 1000.0f) return "cost_decay_per_m";
   return nullptr;
 }
 
@@ -33,18 +33,16 @@ void Costmap::reserve_at_init(int max_width, int max_height) {
   cost_.reserve_at_init(g);
   cost_by_quarter_d2_.reserve_at_init(kCostTableSize);
   cost_by_quarter_d2_.resize(kCostTableSize);
-  map::GridGeometry empty;
-  (void)clearance_.set_geometry(empty);
-  (void)cost_.set_geometry(empty);
+  clearance_.clear_geometry();
+  cost_.clear_geometry();
 }
 
 Status Costmap::build(const map::StateGrid& states, const InflationConfig& c) {
   const map::GridGeometry& g = states.geometry();
-  map::GridGeometry empty;
-  if (c.invalid_field() != nullptr || !g.valid() || g.cell_count() > blocked_.capacity() ||
+  if (validate(c) || !g.valid() || g.cell_count() > blocked_.capacity() ||
       g.cell_count() > cost_.capacity()) {
-    (void)cost_.set_geometry(empty);
-    (void)clearance_.set_geometry(empty);
+    cost_.clear_geometry();
+    clearance_.clear_geometry();
     return Status::kInvalidArgument;
   }
   config_ = c;
@@ -69,8 +67,8 @@ Status Costmap::build(const map::StateGrid& states, const InflationConfig& c) {
   }
   if (edt_.squared(b, g, DistanceTo::kCellSquares, unknown_blocks, &clearance_, cap_cells) != Status::kOk ||
       cost_.set_geometry(g) != Status::kOk) {
-    (void)cost_.set_geometry(empty);
-    (void)clearance_.set_geometry(empty);
+    cost_.clear_geometry();
+    clearance_.clear_geometry();
     return Status::kInvalidArgument;
   }
 

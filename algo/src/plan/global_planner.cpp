@@ -42,10 +42,10 @@ const char* to_string(PlanOutcome o) {
   return "unknown";
 }
 
-const char* GlobalPlannerConfig::invalid_field() const {
-  if (!std::isfinite(cost_weight) || cost_weight < 0.0f || cost_weight > kMaxCostWeight) return "cost_weight";
-  if (!std::isfinite(max_escape_m) || max_escape_m < 0.0f || max_escape_m > 100.0f) return "max_escape_m";
-  if (!std::isfinite(keep_clearance_m) || keep_clearance_m < 0.0f || keep_clearance_m > 10.0f) {
+ConfigError validate(const GlobalPlannerConfig& c) {
+  if (!std::isfinite(c.cost_weight) || c.cost_weight < 0.0f || c.cost_weight > kMaxCostWeight) return "cost_weight";
+  if (!std::isfinite(c.max_escape_m) || c.max_escape_m < 0.0f || c.max_escape_m > 100.0f) return "max_escape_m";
+  if (!std::isfinite(c.keep_clearance_m) || c.keep_clearance_m < 0.0f || c.keep_clearance_m > 10.0f) {
     return "keep_clearance_m";
   }
   return nullptr;
@@ -277,7 +277,7 @@ Status GlobalPlanner::plan(const Costmap& cm, Point2 start, Point2 goal, PlanRes
   cells_.clear();
   path_.clear();
   const map::GridGeometry& geo = cm.geometry();
-  if (config_.invalid_field() != nullptr || !geo.valid() || geo.cell_count() > hot_.size() || !finite2(start) ||
+  if (validate(config_) || !geo.valid() || geo.cell_count() > hot_.size() || !finite2(start) ||
       !finite2(goal)) {
     *result = r;
     return Status::kInvalidArgument;
@@ -309,7 +309,9 @@ Status GlobalPlanner::plan(const Costmap& cm, Point2 start, Point2 goal, PlanRes
       if (d == kRoot) break;
       c += kDy[d] * geo.width + kDx[d];
     }
-    for (std::size_t k = scratch_cells_.size(); k-- > 0;) (void)cells_.push_back(scratch_cells_[k]);
+    for (std::size_t k = scratch_cells_.size(); k-- > 0;) {
+      if (cells_.push_back(scratch_cells_[k]) != Status::kOk) break;  // never: both hold every cell
+    }
     scratch_cells_.clear();
     escape_cells = cells_.size() - 1;
     r.escaped_start = true;

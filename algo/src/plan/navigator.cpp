@@ -16,12 +16,12 @@ const char* to_string(ReplanReason r) {
   return "unknown";
 }
 
-const char* NavigatorConfig::invalid_field() const {
-  if (const char* f = inflation.invalid_field()) return f;
-  if (const char* f = global.invalid_field()) return f;
-  if (const char* f = waypoints.invalid_field()) return f;
-  if (const char* f = validate(teb)) return f;
-  if (max_path_points < 2) return "max_path_points";
+ConfigError validate(const NavigatorConfig& c) {
+  if (const ConfigError e = validate(c.inflation)) return in_section("inflation", e);
+  if (const ConfigError e = validate(c.global)) return in_section("global", e);
+  if (const ConfigError e = validate(c.waypoints)) return in_section("waypoints", e);
+  if (const ConfigError e = validate(c.teb)) return in_section("teb", e);
+  if (c.max_path_points < 2) return "max_path_points";
   return nullptr;
 }
 
@@ -59,7 +59,7 @@ void Navigator::clear_goal() {
   teb_.reset();
 }
 
-bool Navigator::replan(const map::Pose2& pose, NavigatorStatus* s) {
+bool Navigator::replan(const Pose2& pose, NavigatorStatus* s) {
   PlanResult r;
   const Status st = planner_.plan(costmap_, {pose.x_m, pose.y_m}, goal_, &r);
   outcome_ = r.outcome;
@@ -75,8 +75,8 @@ bool Navigator::replan(const map::Pose2& pose, NavigatorStatus* s) {
   return true;
 }
 
-NavigatorStatus Navigator::step(const map::StateGrid& states, bool map_changed, const map::Pose2& pose,
-                                const map::Twist2& velocity) {
+NavigatorStatus Navigator::step(const map::StateGrid& states, bool map_changed, const Pose2& pose,
+                                const Twist2& velocity) {
   NavigatorStatus s;
   if (map_changed || !costmap_ready_) {
     costmap_ready_ = costmap_.build(states, config_.inflation) == Status::kOk;

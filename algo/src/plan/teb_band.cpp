@@ -81,13 +81,13 @@ void TebPlanner::init_band(const TebInput& in) {
   if (nr + 2 > cap) nr = cap - 2;
   if (1 + nr + np > cap) np = cap - 1 - nr;  // validate() sizes capacity so this is rare
 
-  TebPose r;
+  Pose2d r;
   r.x_m = in.pose.x_m;
   r.y_m = in.pose.y_m;
   r.yaw_rad = robot_yaw;
   band_.push_back(r);
   for (std::size_t k = 1; k <= nr; ++k) {
-    TebPose t = r;
+    Pose2d t = r;
     t.yaw_rad = robot_yaw + turn * static_cast<double>(k) / static_cast<double>(nr);
     band_.push_back(t);
   }
@@ -108,7 +108,7 @@ void TebPlanner::init_band(const TebInput& in) {
     } else {
       heading = std::hypot(x - px, y - py) > 1e-9 ? std::atan2(y - py, x - px) : prev_yaw;
     }
-    TebPose q;
+    Pose2d q;
     q.x_m = x;
     q.y_m = y;
     q.yaw_rad = prev_yaw + wrap_angle(heading - prev_yaw);
@@ -126,14 +126,14 @@ bool TebPlanner::shift_band(const TebInput& in) {
   const double rr = config_.robot_radius_m;
   const std::size_t look = 2 + static_cast<std::size_t>(std::ceil(3.0 * config_.control_period_s / config_.dt_s));
   const std::size_t last_seg = n - 2 < look ? n - 2 : look;
-  TebPose robot;
+  Pose2d robot;
   robot.x_m = in.pose.x_m;
   robot.y_m = in.pose.y_m;
   robot.yaw_rad = in.pose.yaw_rad;
   double best = 1e300, best_pos = 1e300, t_robot = 0.0;
   for (std::size_t j = 0; j <= last_seg; ++j) {
-    const TebPose& a = band_[j];
-    const TebPose& b = band_[j + 1];
+    const Pose2d& a = band_[j];
+    const Pose2d& b = band_[j + 1];
     const double sx = b.x_m - a.x_m, sy = b.y_m - a.y_m, len2 = sx * sx + sy * sy;
     double f;
     if (len2 > 1e-6) {
@@ -142,7 +142,7 @@ bool TebPlanner::shift_band(const TebInput& in) {
       const double turn = wrap_angle(b.yaw_rad - a.yaw_rad);  // a turn in place: progress is heading
       f = std::fabs(turn) > 1e-6 ? clampd(wrap_angle(robot.yaw_rad - a.yaw_rad) / turn, 0.0, 1.0) : 0.0;
     }
-    const TebPose q = lerp(a, b, f);
+    const Pose2d q = lerp(a, b, f);
     const double dp2 = (robot.x_m - q.x_m) * (robot.x_m - q.x_m) + (robot.y_m - q.y_m) * (robot.y_m - q.y_m);
     const double dy = rr * wrap_angle(robot.yaw_rad - q.yaw_rad);
     if (dp2 + dy * dy < best) {
@@ -162,7 +162,7 @@ bool TebPlanner::shift_band(const TebInput& in) {
 
   scratch_.clear();
   const std::size_t j = static_cast<std::size_t>(t_robot) < n - 1 ? static_cast<std::size_t>(t_robot) : n - 2;
-  const TebPose at_robot = lerp(band_[j], band_[j + 1], t_robot - static_cast<double>(j));
+  const Pose2d at_robot = lerp(band_[j], band_[j + 1], t_robot - static_cast<double>(j));
   robot.yaw_rad = at_robot.yaw_rad + wrap_angle(robot.yaw_rad - at_robot.yaw_rad);
   scratch_.push_back(robot);
   const double t_end = static_cast<double>(n - 1);
@@ -172,7 +172,7 @@ bool TebPlanner::shift_band(const TebInput& in) {
   }
   scratch_.push_back(band_[n - 1]);
   band_.clear();
-  for (const TebPose& q : scratch_) band_.push_back(q);
+  for (const Pose2d& q : scratch_) band_.push_back(q);
   return true;
 }
 
@@ -278,7 +278,7 @@ void TebPlanner::resize_band(std::size_t n) {
   scratch_[0] = band_[0];
   scratch_[n - 1] = band_[m - 1];
   band_.clear();
-  for (const TebPose& q : scratch_) band_.push_back(q);
+  for (const Pose2d& q : scratch_) band_.push_back(q);
 }
 
 }  // namespace stereonav::plan

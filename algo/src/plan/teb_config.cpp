@@ -1,6 +1,7 @@
 // Validation of the TEB planner's configuration: each rule names the field it guards.
 #include <cmath>
 
+#include "stereonav/algo/common/angle.h"
 #include "stereonav/algo/plan/teb_config.h"
 
 namespace stereonav::plan {
@@ -25,7 +26,7 @@ const char* validate_weights(const TebWeights& w) {
 
 }  // namespace
 
-const char* validate(const TebConfig& c) {
+ConfigError validate(const TebConfig& c) {
   if (c.capacity < 3 || c.capacity > 100000) return "capacity";
   if (c.path_capacity < 2 || c.path_capacity > 10000000) return "path_capacity";
   if (!positive(c.dt_s, 10.0f)) return "dt_s";
@@ -53,7 +54,7 @@ const char* validate(const TebConfig& c) {
   const double v_ref = static_cast<double>(c.cruise_fraction) * c.v_max_mps;
   const double w_ref = static_cast<double>(c.cruise_fraction) * c.omega_max_radps;
   const double a_ref = static_cast<double>(c.cruise_fraction) * c.acc_lin_mps2;
-  const double need_s = c.horizon_m / v_ref + 3.14159265358979 / w_ref + 2.0 * v_ref / a_ref;
+  const double need_s = c.horizon_m / v_ref + kPi / w_ref + 2.0 * v_ref / a_ref;
   if (need_s / c.dt_s + 2.0 > static_cast<double>(c.capacity)) return "capacity";
   return nullptr;
 }

@@ -61,7 +61,7 @@ std::uint32_t TebPlanner::seed_detours(const map::Grid<float>& clearance, const 
   // it is moved in, and the offset (yaw_rad, metres); applied once every run is decided.
   scratch_.resize(n);
   for (std::size_t k = 0; k < n; ++k) {
-    scratch_[k] = TebPose{};
+    scratch_[k] = Pose2d{};
     if (k > 0 && k + 1 < n) normal(k, &scratch_[k].x_m, &scratch_[k].y_m);
   }
   bool any = false;
@@ -156,8 +156,8 @@ bool TebPlanner::feasible(const map::Grid<float>& clearance, std::int32_t* first
   const double spacing = 0.5 * field.resolution_m();
   *first_bad = -1;
   for (std::size_t i = 0; i < k_max; ++i) {
-    const TebPose& a = band_[i];
-    const TebPose& b = band_[i + 1];
+    const Pose2d& a = band_[i];
+    const Pose2d& b = band_[i + 1];
     const double len = std::hypot(b.x_m - a.x_m, b.y_m - a.y_m);
     std::size_t samples = static_cast<std::size_t>(std::ceil(len / spacing));
     samples = samples < 1 ? 1 : (samples > 256 ? 256 : samples);
@@ -177,7 +177,7 @@ bool TebPlanner::feasible(const map::Grid<float>& clearance, std::int32_t* first
 // acceleration limits; true when that whole stopping path keeps the robot radius (or, for a
 // robot already closer, does not get closer). The band is checked pose by pose; this checks the
 // motion actually commanded, which lags the band when the limits clip it.
-bool TebPlanner::stop_path_clear(const map::Pose2& pose, const map::Twist2& cmd, const map::Grid<float>& clearance) const {
+bool TebPlanner::stop_path_clear(const Pose2& pose, const Twist2& cmd, const map::Grid<float>& clearance) const {
   const ClearanceField field(clearance);
   const double rr = config_.robot_radius_m;
   double x = pose.x_m, y = pose.y_m, th = pose.yaw_rad;

@@ -37,14 +37,14 @@ void TebOptimizer::reserve_at_init(const TebConfig& c) {
   seg_.reserve_at_init(c.capacity);
 }
 
-double TebOptimizer::cost(const TebProblem& p, const FixedVector<TebPose>& band, TebCostTerms* terms) {
+double TebOptimizer::cost(const TebProblem& p, const FixedVector<Pose2d>& band, TebCostTerms* terms) {
   TebCostTerms t;
   const double f = band.size() < 2 ? 0.0 : evaluate(p, band.data(), band.size(), nullptr, &t);
   if (terms != nullptr) *terms = t;
   return f;
 }
 
-double TebOptimizer::evaluate(const TebProblem& p, const TebPose* q, std::size_t n, Normal* nm, TebCostTerms* terms) {
+double TebOptimizer::evaluate(const TebProblem& p, const Pose2d* q, std::size_t n, Normal* nm, TebCostTerms* terms) {
   const TebWeights& w = c_.weights;
   const std::size_t vars = 3 * (n - 1);
   if (nm != nullptr) {
@@ -283,7 +283,7 @@ double TebOptimizer::evaluate(const TebProblem& p, const TebPose* q, std::size_t
   return terms->total();
 }
 
-TebSolveResult TebOptimizer::optimize(const TebProblem& p, FixedVector<TebPose>& band) {
+TebSolveResult TebOptimizer::optimize(const TebProblem& p, FixedVector<Pose2d>& band) {
   TebSolveResult res;
   const std::size_t n = band.size();
   if (n < 2) return res;

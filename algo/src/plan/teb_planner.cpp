@@ -19,7 +19,7 @@ const char* to_string(TebStop s) {
   return "unknown";
 }
 
-TebPlanner::TebPlanner(const TebConfig& c) : config_(c), config_error_(validate(c)) {
+TebPlanner::TebPlanner(const TebConfig& c) : config_(c), config_error_(validate(c).field) {
   if (config_error_ != nullptr) return;
   optimizer_.reserve_at_init(c);
   band_.reserve_at_init(c.capacity);
@@ -37,8 +37,8 @@ void TebPlanner::reset() {
   stuck_window_open_ = false;
 }
 
-map::Pose2 TebPlanner::band_pose(std::size_t i) const {
-  map::Pose2 p;
+Pose2 TebPlanner::band_pose(std::size_t i) const {
+  Pose2 p;
   p.x_m = static_cast<float>(band_[i].x_m);
   p.y_m = static_cast<float>(band_[i].y_m);
   p.yaw_rad = static_cast<float>(wrap_angle(band_[i].yaw_rad));
@@ -173,10 +173,10 @@ bool TebPlanner::update_stuck(double x, double y, bool driving) {
   return stuck_latched_;
 }
 
-map::Twist2 TebPlanner::limit(const map::Twist2& want, const map::Twist2& current) const {
+Twist2 TebPlanner::limit(const Twist2& want, const Twist2& current) const {
   const float dv = config_.acc_lin_mps2 * config_.control_period_s;
   const float dw = config_.acc_ang_radps2 * config_.control_period_s;
-  map::Twist2 out;
+  Twist2 out;
   float v = want.v_mps, w = want.omega_radps;
   v = v < current.v_mps - dv ? current.v_mps - dv : (v > current.v_mps + dv ? current.v_mps + dv : v);
   w = w < current.omega_radps - dw ? current.omega_radps - dw : (w > current.omega_radps + dw ? current.omega_radps + dw : w);
@@ -188,7 +188,7 @@ map::Twist2 TebPlanner::limit(const map::Twist2& want, const map::Twist2& curren
   return out;
 }
 
-map::Twist2 TebPlanner::brake(const map::Twist2& current) const { return limit(map::Twist2{}, current); }
+Twist2 TebPlanner::brake(const Twist2& current) const { return limit(Twist2{}, current); }
 
 TebOutput TebPlanner::step(const TebInput& in, const map::Grid<float>& clearance) {
   TebOutput out;
@@ -202,7 +202,7 @@ TebOutput TebPlanner::step(const TebInput& in, const map::Grid<float>& clearance
     d.band_size = static_cast<std::uint32_t>(band_.size());
     return out;
   }
-  const map::Twist2 current = in.velocity;
+  const Twist2 current = in.velocity;
   const double tol = config_.goal_tolerance_m;
   const double rx = in.pose.x_m, ry = in.pose.y_m;
   auto stop_with = [&](TebStop reason) {
@@ -243,7 +243,7 @@ TebOutput TebPlanner::step(const TebInput& in, const map::Grid<float>& clearance
         return stop_with(TebStop::kGoalReached);
       }
       // At the goal position: turn in place, slowing so the turn ends on the goal yaw.
-      map::Twist2 want;
+      Twist2 want;
       const double w = std::fmin(static_cast<double>(config_.omega_max_radps),
                                  std::sqrt(2.0 * config_.acc_ang_radps2 * std::fabs(yaw_err)));
       want.omega_radps = static_cast<float>(yaw_err > 0.0 ? w : -w);
@@ -267,7 +267,7 @@ TebOutput TebPlanner::step(const TebInput& in, const map::Grid<float>& clearance
     init_band(in);
     d.reinitialised = true;
   } else {
-    TebPose& e = band_[band_.size() - 1];
+    Pose2d& e = band_[band_.size() - 1];
     e.x_m = end_x_;
     e.y_m = end_y_;
     // A horizon end moves along the path every cycle: its heading follows the path there, or
@@ -310,7 +310,7 @@ TebOutput TebPlanner::step(const TebInput& in, const map::Grid<float>& clearance
   {
     const ClearanceField field(clearance);
     double mc = 1e30;
-    for (const TebPose& q : band_) {
+    for (const Pose2d& q : band_) {
       const double c = field.inside(q.x_m, q.y_m) ? field.at(q.x_m, q.y_m) : 0.0;
       mc = c < mc ? c : mc;
     }
@@ -328,13 +328,13 @@ TebOutput TebPlanner::step(const TebInput& in, const map::Grid<float>& clearance
   if (blocked_ && ++feasible_streak_ < config_.resume_cycles) return stop_with(TebStop::kNoFeasibleBand);
 
   // The command is the band's first segment: its signed chord speed and its turn, over ΔT.
-  const TebPose& q0 = band_[0];
-  const TebPose& q1 = band_[1];
+  const Pose2d& q0 = band_[0];
+  const Pose2d& q1 = band_[1];
   const double dx = q1.x_m - q0.x_m, dy = q1.y_m - q0.y_m;
   const double along = std::cos(q0.yaw_rad) * dx + std::sin(q0.yaw_rad) * dy;
   const double v = (along < 0.0 ? -1.0 : 1.0) * std::hypot(dx, dy) / config_.dt_s;
   const double w = wrap_angle(q1.yaw_rad - q0.yaw_rad) / config_.dt_s;
-  map::Twist2 want;
+  Twist2 want;
   want.v_mps = static_cast<float>(v);
   want.omega_radps = static_cast<float>(w);
   blocked_ = false;
@@ -343,9 +343,9 @@ TebOutput TebPlanner::step(const TebInput& in, const map::Grid<float>& clearance
   if (!stop_path_clear(in.pose, out.command, clearance)) {
     bool found = false;
     for (float scale : {0.5f, 0.25f, 0.0f}) {
-      map::Twist2 slower = want;
+      Twist2 slower = want;
       slower.v_mps = want.v_mps * scale;
-      const map::Twist2 c = limit(slower, current);
+      const Twist2 c = limit(slower, current);
       if (stop_path_clear(in.pose, c, clearance)) {
         out.command = c;
         found = true;

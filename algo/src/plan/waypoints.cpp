@@ -27,11 +27,11 @@ const char* to_string(WaypointEvent e) {
   return "unknown";
 }
 
-const char* WaypointConfig::invalid_field() const {
-  if (window < 2 || window > 4096) return "window";
-  if (!positive(spacing_m) || spacing_m > 100.0f) return "spacing_m";
-  if (!positive(tolerance_m) || tolerance_m > 10.0f) return "tolerance_m";
-  if (!positive(stray_m) || stray_m > 100.0f || stray_m <= tolerance_m) return "stray_m";
+ConfigError validate(const WaypointConfig& c) {
+  if (c.window < 2 || c.window > 4096) return "window";
+  if (!positive(c.spacing_m) || c.spacing_m > 100.0f) return "spacing_m";
+  if (!positive(c.tolerance_m) || c.tolerance_m > 10.0f) return "tolerance_m";
+  if (!positive(c.stray_m) || c.stray_m > 100.0f || c.stray_m <= c.tolerance_m) return "stray_m";
   return nullptr;
 }
 
@@ -47,7 +47,7 @@ void WaypointTracker::clear() {
 
 Status WaypointTracker::set_path(const FixedVector<Point2>& v, bool reaches_goal) {
   clear();
-  if (v.empty() || config_.invalid_field() != nullptr) return Status::kInvalidArgument;
+  if (v.empty() || validate(config_)) return Status::kInvalidArgument;
   // The start is where the robot is: waypoints begin after it.
   for (std::size_t k = 1; k < v.size(); ++k) {
     const Point2 a = v[k - 1], b = v[k];
@@ -85,7 +85,7 @@ float WaypointTracker::distance_to_leg(float x_m, float y_m) const {
   return point_segment_m(x_m, y_m, a, points_[next_]);
 }
 
-WaypointEvent WaypointTracker::update(const map::Pose2& robot) {
+WaypointEvent WaypointTracker::update(const Pose2& robot) {
   if (points_.empty()) return WaypointEvent::kNoPath;
   const float r = config_.tolerance_m;
   // Reaching any waypoint in the window (a cut corner included) passes everything before it; so

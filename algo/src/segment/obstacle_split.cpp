@@ -2,7 +2,7 @@
 
 namespace stereonav {
 
-const char* validate(const ObstacleConfig& c) {
+ConfigError validate(const ObstacleConfig& c) {
   if (!(c.min_obstacle_height_m >= 0.0f) || !(c.min_obstacle_height_m < 10.0f)) return "min_obstacle_height_m";
   if (!(c.ceiling_m > c.min_obstacle_height_m) || !(c.ceiling_m < 1000.0f)) return "ceiling_m";
   return nullptr;

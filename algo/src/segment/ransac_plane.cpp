@@ -38,7 +38,7 @@ std::uint32_t count_within(const float* x, const float* y, const float* z, std::
 
 }  // namespace
 
-const char* validate(const RansacConfig& c) {
+ConfigError validate(const RansacConfig& c) {
   if (!(c.distance_threshold_m > 0.0f) || !(c.distance_threshold_m < 10.0f)) return "distance_threshold_m";
   if (!(c.max_tilt_rad >= 0.0f) || !(c.max_tilt_rad < deg_to_rad(90.0f))) return "max_tilt_rad";
   if (!(std::fabs(c.up.norm() - 1.0f) < 1e-3f)) return "up";

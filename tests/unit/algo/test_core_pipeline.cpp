@@ -70,14 +70,15 @@ TEST(CorePipeline, OneThousandSteadyStateFramesAllocateNothing) {
   sim::render_room_cloud(other, frames[1]);
   CorePipeline p(CoreConfig{});
   const RigidTransform T = optical_to_robot(cfg.extrinsics);
-  p.process(frames[0].view(), T);  // the first frame may warm anything up
+  ASSERT_NE(p.process(frames[0].view(), T), Status::kInvalidArgument);  // the first frame may warm up
   hal::alloc_guard::Scope guard;
-  std::uint32_t floors = 0;
+  std::uint32_t floors = 0, refused = 0;
   for (int i = 0; i < 1000; ++i) {
-    p.process(frames[i % 2].view(), T);
+    refused += p.process(frames[i % 2].view(), T) == Status::kInvalidArgument ? 1u : 0u;
     floors += p.frame().floor.found ? 1u : 0u;
   }
   EXPECT_EQ(guard.allocations(), 0u);
+  EXPECT_EQ(refused, 0u);
   EXPECT_EQ(floors, 1000u);
 }
 

@@ -132,11 +132,11 @@ TEST(Costmap, RefusesBadConfigAndOversizedMaps) {
   EXPECT_EQ(cm.geometry().cell_count(), 0u);
   Costmap big(20, 20);
   c.robot_radius_m = -1.0f;
-  EXPECT_STREQ(c.invalid_field(), "robot_radius_m");
+  EXPECT_STREQ(validate(c).field, "robot_radius_m");
   EXPECT_EQ(big.build(g, c), Status::kInvalidArgument);
   c = InflationConfig{};
   c.cost_decay_per_m = NAN;
-  EXPECT_STREQ(c.invalid_field(), "cost_decay_per_m");
+  EXPECT_STREQ(validate(c).field, "cost_decay_per_m");
 }
 
 TEST(Costmap, BuildAllocatesNothing) {

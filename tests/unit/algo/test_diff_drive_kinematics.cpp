@@ -4,12 +4,11 @@
 #include <cmath>
 #include <limits>
 
+#include "stereonav/algo/common/angle.h"
 #include "stereonav/algo/control/diff_drive_kinematics.h"
 
 namespace stereonav::control {
 namespace {
-
-constexpr double kPi = 3.141592653589793;
 
 DiffDriveConfig cfg() {
   DiffDriveConfig c;
@@ -43,7 +42,7 @@ TEST(DiffDriveKinematics, RoundTripIsIdentity) {
   DiffDriveKinematics k(cfg());
   double a[2];
   k.to_axis({0.3, -0.7}, a);
-  const BodyTwist t = k.from_axis(a);
+  const Twist2d t = k.from_axis(a);
   EXPECT_NEAR(t.v_mps, 0.3, 1e-12);
   EXPECT_NEAR(t.omega_radps, -0.7, 1e-12);
 }
@@ -56,7 +55,7 @@ TEST(DiffDriveKinematics, AxisLimitScalesBothKeepingCurvature) {
   EXPECT_TRUE(k.to_axis({1.0, 1.0}, a));
   EXPECT_LE(std::fabs(a[0]), 5.0 + 1e-12);
   EXPECT_NEAR(std::fmax(std::fabs(a[0]), std::fabs(a[1])), 5.0, 1e-12);
-  const BodyTwist t = k.from_axis(a);
+  const Twist2d t = k.from_axis(a);
   EXPECT_NEAR(t.omega_radps / t.v_mps, 1.0, 1e-12);  // same curvature
 }
 
@@ -69,16 +68,16 @@ TEST(DiffDriveKinematics, NonFiniteTwistGivesZero) {
 }
 
 TEST(DiffDriveKinematics, ValidateRejectsBadGeometry) {
-  EXPECT_EQ(validate(cfg()), Status::kOk);
+  EXPECT_FALSE(validate(cfg()));
   DiffDriveConfig c = cfg();
   c.wheel_radius_m = 0.0;
-  EXPECT_EQ(validate(c), Status::kInvalidArgument);
+  EXPECT_STREQ(validate(c).field, "wheel_radius_m");
   c = cfg();
   c.direction[1] = 0.5;
-  EXPECT_EQ(validate(c), Status::kInvalidArgument);
+  EXPECT_STREQ(validate(c).field, "direction");
   c = cfg();
   c.track_width_m = std::numeric_limits<double>::infinity();
-  EXPECT_EQ(validate(c), Status::kInvalidArgument);
+  EXPECT_STREQ(validate(c).field, "track_width_m");
 }
 
 }  // namespace

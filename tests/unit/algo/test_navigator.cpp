@@ -35,10 +35,10 @@ double clearance(const map::StateGrid& g, double x, double y) {
 }
 
 struct Sim {
-  map::Pose2 pose;
-  map::Twist2 vel;
+  Pose2 pose;
+  Twist2 vel;
   double min_clearance = 1e9;
-  void advance(const map::Twist2& cmd, double dt) {
+  void advance(const Twist2& cmd, double dt) {
     vel = cmd;
     pose.x_m += static_cast<float>(cmd.v_mps * std::cos(pose.yaw_rad) * dt);
     pose.y_m += static_cast<float>(cmd.v_mps * std::sin(pose.yaw_rad) * dt);
@@ -162,6 +162,23 @@ TEST_F(NavigatorLoop, CyclesAllocateNothingIncludingReplans) {
   const std::uint64_t allocations = s.allocations();  // before any failure message allocates
   EXPECT_EQ(allocations, 0u);
   EXPECT_GE(k, 0);
+}
+
+// One validation shape: the composed config names the sub-config and its field.
+TEST(NavigatorConfigValidate, NamesTheSectionAndTheField) {
+  EXPECT_FALSE(validate(NavigatorConfig{}));
+  NavigatorConfig c;
+  c.teb.dt_s = -1.0f;
+  EXPECT_STREQ(validate(c).section, "teb");
+  EXPECT_STREQ(validate(c).field, "dt_s");
+  c = NavigatorConfig{};
+  c.waypoints.window = 1;
+  EXPECT_STREQ(validate(c).section, "waypoints");
+  EXPECT_STREQ(validate(c).field, "window");
+  c = NavigatorConfig{};
+  c.max_path_points = 1;
+  EXPECT_EQ(validate(c).section, nullptr);
+  EXPECT_STREQ(validate(c).field, "max_path_points");
 }
 
 }  // namespace

@@ -29,7 +29,7 @@ TEST(ObstacleSplit, HeightIsMeasuredFromTheFittedPlane) {
   floor.plane.d = 0.3f;
   PointCloud f(2), o(2);
   SplitStats st;
-  split_obstacles(v.view(), floor, mask, ObstacleConfig{}, f, o, st);
+  EXPECT_EQ(split_obstacles(v.view(), floor, mask, ObstacleConfig{}, f, o, st), Status::kOk);
   EXPECT_EQ(st.obstacle_points, 1u);  // 0.2 m above the real floor
 }
 
@@ -38,7 +38,7 @@ TEST(ObstacleSplit, WithoutAFloorEverythingInTheBandIsAnObstacle) {
   const std::uint8_t mask[] = {1, 1};  // ignored: no floor was found
   PointCloud f(2), o(2);
   SplitStats st;
-  split_obstacles(v.view(), FloorFit{}, mask, ObstacleConfig{}, f, o, st);
+  EXPECT_EQ(split_obstacles(v.view(), FloorFit{}, mask, ObstacleConfig{}, f, o, st), Status::kOk);
   EXPECT_EQ(st.floor_points, 0u);
   EXPECT_EQ(st.obstacle_points, 1u);
 }

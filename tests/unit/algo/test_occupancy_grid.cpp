@@ -92,7 +92,7 @@ TEST(OccupancyGrid, ChangeSummaryMatchesTheStatesThatChanged) {
   ASSERT_EQ(frame(g, wall, floor, pose), Status::kOk);
   // The grid started unknown: the changed cells are exactly the known ones now.
   StateGrid s(g.geometry());
-  g.to_states(&s);
+  EXPECT_EQ(g.to_states(&s), Status::kOk);
   std::uint32_t known = 0, occ = 0, fre = 0;
   int min_i = 1 << 30, min_j = 1 << 30, max_i = -1, max_j = -1;
   for (int j = 0; j < s.height(); ++j) {
@@ -126,7 +126,7 @@ TEST(OccupancyGrid, SeenThroughObstacleLeavesOccupiedAndBecomesFreeExactlyWhenTh
   OccupancyGrid g(c);
   const float ox = 2.05f, oy = 0.05f;
   const int to_saturate = (c.evidence_max + c.hit - 1) / c.hit;
-  for (int n = 0; n < to_saturate; ++n) frame(g, {{ox, oy}}, {});
+  for (int n = 0; n < to_saturate; ++n) EXPECT_EQ(frame(g, {{ox, oy}}, {}), Status::kOk);
   ASSERT_EQ(evidence_at(g, ox, oy), c.evidence_max);
   // Frames that look through the cell to the floor behind it.
   int k_leave = 0, k_free = 0;
@@ -148,15 +148,15 @@ TEST(OccupancyGrid, UnknownStaysDistinctFromFree) {
   const OccupancyConfig c;
   OccupancyGrid g(c);
   StateGrid s(g.geometry());
-  g.to_states(&s);
+  EXPECT_EQ(g.to_states(&s), Status::kOk);
   for (std::size_t k = 0; k < s.size(); ++k) ASSERT_EQ(s[k], CellState::kUnknown);
-  frame(g, {{1.05f, 0.05f}}, {{-1.05f, 0.05f}});
+  EXPECT_EQ(frame(g, {{1.05f, 0.05f}}, {{-1.05f, 0.05f}}), Status::kOk);
   EXPECT_EQ(state_at(g, -0.55f, 0.05f), CellState::kFree);
   EXPECT_EQ(state_at(g, -0.55f, 1.05f), CellState::kUnknown);  // never observed
   // A hit cell seen through: evidence falls through the unknown band before it reads free.
   bool saw_unknown = false;
   for (int k = 1; k <= 4; ++k) {
-    frame(g, {}, {{2.05f, 0.05f}});
+    EXPECT_EQ(frame(g, {}, {{2.05f, 0.05f}}), Status::kOk);
     const int e = std::max(c.evidence_min, c.hit - k * c.miss);
     EXPECT_EQ(evidence_at(g, 1.05f, 0.05f), e);
     EXPECT_EQ(state_at(g, 1.05f, 0.05f), expected_state(c, e)) << k;
@@ -172,7 +172,7 @@ TEST(OccupancyGrid, FiftyPointsInOneCellAreOneHit) {
   XY pts;
   for (int k = 0; k < 50; ++k) pts.emplace_back(rng.uniform(2.01f, 2.09f), rng.uniform(0.31f, 0.39f));
   UpdateStats st;
-  frame(g, pts, {}, {}, 0.0f, 0.0f, 0.0f, &st);
+  EXPECT_EQ(frame(g, pts, {}, {}, 0.0f, 0.0f, 0.0f, &st), Status::kOk);
   EXPECT_EQ(evidence_at(g, 2.05f, 0.35f), c.hit);
   EXPECT_EQ(st.hit_cells, 1u);
   EXPECT_EQ(st.rays_cast, 1u);  // one ray per end cell: the rest share it
@@ -183,9 +183,9 @@ TEST(OccupancyGrid, AnObstacleOnLongSeenFreeFloorIsOccupiedInItsFirstFrame) {
   // Eq. 9: a cell with an obstacle point is not free, however long it was seen free before.
   const OccupancyConfig c;
   OccupancyGrid g(c);
-  for (int k = 0; k < 20; ++k) frame(g, {}, {{4.05f, 0.05f}});
+  for (int k = 0; k < 20; ++k) EXPECT_EQ(frame(g, {}, {{4.05f, 0.05f}}), Status::kOk);
   ASSERT_EQ(evidence_at(g, 2.05f, 0.05f), c.evidence_min);
-  frame(g, {{2.05f, 0.05f}}, {});
+  EXPECT_EQ(frame(g, {{2.05f, 0.05f}}, {}), Status::kOk);
   EXPECT_EQ(state_at(g, 2.05f, 0.05f), CellState::kOccupied);
   EXPECT_EQ(evidence_at(g, 2.05f, 0.05f), c.hit);
   EXPECT_EQ(g.last_change().newly_occupied, 1u);
@@ -195,7 +195,7 @@ TEST(OccupancyGrid, HitWinsOverRaysThroughTheSameCellInTheSameFrame) {
   const OccupancyConfig c;
   OccupancyGrid g(c);
   // Floor behind the obstacle and a floor point in the obstacle's own cell.
-  frame(g, {{2.05f, 0.05f}}, {{4.05f, 0.05f}, {2.06f, 0.04f}});
+  EXPECT_EQ(frame(g, {{2.05f, 0.05f}}, {{4.05f, 0.05f}, {2.06f, 0.04f}}), Status::kOk);
   EXPECT_EQ(evidence_at(g, 2.05f, 0.05f), c.hit);
   EXPECT_EQ(state_at(g, 3.05f, 0.05f), CellState::kFree);
   EXPECT_EQ(evidence_at(g, 3.05f, 0.05f), -c.miss);
@@ -208,7 +208,7 @@ TEST(OccupancyGrid, PointsOutsideTheGridAreCountedAndTheirRaysStopAtTheBorder) {
   OccupancyGrid g(c);
   UpdateStats st;
   const float nan = std::nanf(""), inf = INFINITY;
-  frame(g, {{3.05f, 0.05f}, {nan, 0.0f}}, {{0.05f, 5.05f}, {1.0f, inf}}, {}, 0.0f, 0.0f, 0.0f, &st);
+  EXPECT_EQ(frame(g, {{3.05f, 0.05f}, {nan, 0.0f}}, {{0.05f, 5.05f}, {1.0f, inf}}, {}, 0.0f, 0.0f, 0.0f, &st), Status::kOk);
   EXPECT_EQ(st.points_outside, 2u);
   EXPECT_EQ(st.points_invalid, 2u);
   EXPECT_EQ(st.hit_cells, 0u);
@@ -224,7 +224,7 @@ TEST(OccupancyGrid, RaysFromASensorOutsideTheGridCarveTheStretchInside) {
   c.origin_x_m = c.origin_y_m = -2.0f;
   OccupancyGrid g(c);
   UpdateStats st;
-  frame(g, {{4.1f, 0.0f}}, {}, Pose2{-3.05f, 0.05f, 0.0f}, 0.0f, 0.0f, 0.0f, &st);
+  EXPECT_EQ(frame(g, {{4.1f, 0.0f}}, {}, Pose2{-3.05f, 0.05f, 0.0f}, 0.0f, 0.0f, 0.0f, &st), Status::kOk);
   EXPECT_EQ(st.rays_cast, 1u);
   for (float x = -1.95f; x < 1.0f; x += 0.1f) EXPECT_EQ(state_at(g, x, 0.05f), CellState::kFree) << x;
   EXPECT_EQ(state_at(g, 1.05f, 0.05f), CellState::kOccupied);
@@ -235,7 +235,7 @@ TEST(OccupancyGrid, RaysLongerThanMaxRayCarveOnlyThatFar) {
   const OccupancyConfig c;  // sensor cell centre at (0.05, 0.05)
   OccupancyGrid g(c);
   UpdateStats st;
-  frame(g, {{12.05f, 1.05f}}, {{12.05f, 0.05f}}, {}, 0.0f, 0.0f, 0.0f, &st);
+  EXPECT_EQ(frame(g, {{12.05f, 1.05f}}, {{12.05f, 0.05f}}, {}, 0.0f, 0.0f, 0.0f, &st), Status::kOk);
   EXPECT_EQ(st.rays_clipped, 2u);
   EXPECT_EQ(state_at(g, 0.05f + c.max_ray_m - c.resolution_m, 0.05f), CellState::kFree);
   EXPECT_EQ(state_at(g, 0.05f + c.max_ray_m, 0.05f), CellState::kFree);  // the clipped end
@@ -281,7 +281,7 @@ TEST(OccupancyGrid, RayCarvesExactlyTheCellsItsSegmentCrosses) {
     }
     const auto world = [&](int cell) { return (static_cast<float>(cell) + rng.uniform(0.2f, 0.8f)) * 0.25f - 10.0f; };
     const float sx = world(i0), sy = world(j0), px = world(i1), py = world(j1);
-    frame(g, {}, {{px, py}}, {}, sx, sy);
+    EXPECT_EQ(frame(g, {}, {{px, py}}, {}, sx, sy), Status::kOk);
     for (int j = 0; j < n; ++j) {
       for (int i = 0; i < n; ++i) {
         const bool crosses = overlap(i0 + 0.5, j0 + 0.5, i1 + 0.5, j1 + 0.5, i, j) > 1e-9;
@@ -320,8 +320,8 @@ TEST(OccupancyGrid, RollingWindowRecentersAndKeepsEvidenceAtItsWorldPosition) {
   XY obs, floor;
   for (int k = 0; k < 300; ++k) obs.emplace_back(rng.uniform(-4.9f, 4.9f), rng.uniform(-4.9f, 4.9f));
   for (int k = 0; k < 300; ++k) floor.emplace_back(rng.uniform(-4.9f, 4.9f), rng.uniform(-4.9f, 4.9f));
-  frame(g, {{1.55f, 0.55f}}, {{-4.55f, 0.55f}});
-  frame(g, obs, floor);
+  EXPECT_EQ(frame(g, {{1.55f, 0.55f}}, {{-4.55f, 0.55f}}), Status::kOk);
+  EXPECT_EQ(frame(g, obs, floor), Status::kOk);
   const std::int8_t hit_ev = evidence_at(g, 1.55f, 0.55f);
   ASSERT_EQ(state_at(g, -4.45f, 0.55f), CellState::kFree);
 
@@ -387,7 +387,7 @@ TEST(OccupancyGrid, PriorWithAnotherExtentOnTheSameLatticeCopiesTheOverlap) {
   c.width_m = c.height_m = 4.0f;
   c.origin_x_m = c.origin_y_m = -2.0f;
   OccupancyGrid g(c);
-  frame(g, {{1.05f, 1.05f}}, {});  // replaced by the load
+  EXPECT_EQ(frame(g, {{1.05f, 1.05f}}, {}), Status::kOk);  // replaced by the load
   GridGeometry rg;
   rg.width = 30;
   rg.height = 10;
@@ -410,7 +410,7 @@ TEST(OccupancyGrid, PriorWithAnotherExtentOnTheSameLatticeCopiesTheOverlap) {
 
 TEST(OccupancyGrid, PriorOfAnotherResolutionRotationOrLatticeIsRefusedAndChangesNothing) {
   OccupancyGrid g(OccupancyConfig{});
-  frame(g, {{1.05f, 1.05f}}, {{-1.0f, 0.5f}});
+  EXPECT_EQ(frame(g, {{1.05f, 1.05f}}, {{-1.0f, 0.5f}}), Status::kOk);
   const std::vector<std::int8_t> before = evidence_copy(g);
   GridGeometry base = g.geometry();
   for (int variant = 0; variant < 3; ++variant) {
@@ -426,7 +426,7 @@ TEST(OccupancyGrid, PriorOfAnotherResolutionRotationOrLatticeIsRefusedAndChanges
 }
 
 TEST(OccupancyGrid, InvalidConfigIsRefusedWithTheFieldNamed) {
-  EXPECT_EQ(validate(OccupancyConfig{}), nullptr);
+  EXPECT_FALSE(validate(OccupancyConfig{}));
   struct Case {
     void (*mutate)(OccupancyConfig&);
     const char* field;
@@ -457,14 +457,14 @@ TEST(OccupancyGrid, InvalidConfigIsRefusedWithTheFieldNamed) {
   for (const Case& k : cases) {
     OccupancyConfig c;
     k.mutate(c);
-    const char* f = validate(c);
+    const char* f = validate(c).field;
     ASSERT_NE(f, nullptr) << k.field;
     EXPECT_STREQ(f, k.field);
   }
   OccupancyConfig rolling;
   rolling.rolling = true;
   rolling.origin_x_m = std::nanf("");  // unused by a rolling window
-  EXPECT_EQ(validate(rolling), nullptr);
+  EXPECT_FALSE(validate(rolling));
 
   OccupancyConfig bad;
   bad.miss = 0;
@@ -477,7 +477,7 @@ TEST(OccupancyGrid, InvalidConfigIsRefusedWithTheFieldNamed) {
 
 TEST(OccupancyGrid, InvalidFrameInputsAreRefusedAndChangeNothing) {
   OccupancyGrid g(OccupancyConfig{});
-  frame(g, {{1.05f, 1.05f}}, {{-1.0f, 0.5f}});
+  EXPECT_EQ(frame(g, {{1.05f, 1.05f}}, {{-1.0f, 0.5f}}), Status::kOk);
   const std::vector<std::int8_t> before = evidence_copy(g);
   const float nan = std::nanf("");
   EXPECT_EQ(frame(g, {{2.0f, 0.0f}}, {}, Pose2{nan, 0.0f, 0.0f}), Status::kInvalidArgument);
@@ -501,14 +501,14 @@ TEST(OccupancyGrid, UnobservedEvidenceDecaysTowardUnknownOneUnitPerInterval) {
   OccupancyConfig c;
   c.decay_interval_s = 1.0f;
   OccupancyGrid g(c);
-  frame(g, {{2.05f, 0.05f}}, {{-1.05f, 0.05f}});  // hit = 8 at x 2.05, -4 at x -1.05
+  EXPECT_EQ(frame(g, {{2.05f, 0.05f}}, {{-1.05f, 0.05f}}), Status::kOk);  // hit = 8 at x 2.05, -4 at x -1.05
   ASSERT_EQ(evidence_at(g, 2.05f, 0.05f), c.hit);
   ASSERT_EQ(evidence_at(g, -1.05f, 0.05f), -c.miss);
   // Quarter-second frames that observe something else (a ray along -y).
   const XY elsewhere = {{0.05f, -3.05f}};
   for (int q = 1; q <= 4 * 12; ++q) {
     UpdateStats st;
-    frame(g, {}, elsewhere, {}, 0.0f, 0.0f, 0.25f, &st);
+    EXPECT_EQ(frame(g, {}, elsewhere, {}, 0.0f, 0.0f, 0.25f, &st), Status::kOk);
     const int secs = q / 4;
     EXPECT_EQ(st.decay_steps, q % 4 == 0 ? 1u : 0u);
     const int occ = std::max(0, c.hit - secs), fre = std::min(0, -c.miss + secs);
@@ -535,22 +535,22 @@ TEST(OccupancyGrid, DecayReturnsToTheRecordedPriorAndNeedsTime) {
   ASSERT_TRUE(g.geometry().world_to_cell(2.05f, 0.05f, &i, &j));
   rec.at(i, j) = CellState::kOccupied;
   ASSERT_EQ(g.load_prior(rec), Status::kOk);
-  for (int k = 0; k < 20; ++k) frame(g, {}, {{4.05f, 0.05f}});  // seen through, no time passes
+  for (int k = 0; k < 20; ++k) EXPECT_EQ(frame(g, {}, {{4.05f, 0.05f}}), Status::kOk);  // seen through, no time passes
   ASSERT_EQ(evidence_at(g, 2.05f, 0.05f), c.evidence_min);
-  for (int k = 0; k < 10; ++k) frame(g, {}, {});  // dt = 0: no decay
+  for (int k = 0; k < 10; ++k) EXPECT_EQ(frame(g, {}, {}), Status::kOk);  // dt = 0: no decay
   ASSERT_EQ(evidence_at(g, 2.05f, 0.05f), c.evidence_min);
-  frame(g, {}, {}, {}, 0.0f, 0.0f, 0.5f * 10.0f);
+  EXPECT_EQ(frame(g, {}, {}, {}, 0.0f, 0.0f, 0.5f * 10.0f), Status::kOk);
   EXPECT_EQ(evidence_at(g, 2.05f, 0.05f), c.evidence_min + 10);
-  frame(g, {}, {}, {}, 0.0f, 0.0f, 1000.0f);  // long enough to get all the way back
+  EXPECT_EQ(frame(g, {}, {}, {}, 0.0f, 0.0f, 1000.0f), Status::kOk);  // long enough to get all the way back
   EXPECT_EQ(evidence_at(g, 2.05f, 0.05f), c.evidence_max);
   EXPECT_EQ(state_at(g, 3.05f, 0.05f), CellState::kUnknown);  // no prior there: back to unknown
 }
 
 TEST(OccupancyGrid, NoDecayWhenItIsOff) {
   OccupancyGrid g(OccupancyConfig{});
-  frame(g, {{2.05f, 0.05f}}, {});
+  EXPECT_EQ(frame(g, {{2.05f, 0.05f}}, {}), Status::kOk);
   UpdateStats st;
-  for (int k = 0; k < 10; ++k) frame(g, {}, {}, {}, 0.0f, 0.0f, 100.0f, &st);
+  for (int k = 0; k < 10; ++k) EXPECT_EQ(frame(g, {}, {}, {}, 0.0f, 0.0f, 100.0f, &st), Status::kOk);
   EXPECT_EQ(st.decay_steps, 0u);
   EXPECT_EQ(evidence_at(g, 2.05f, 0.05f), OccupancyConfig{}.hit);
 }
@@ -566,7 +566,7 @@ TEST(OccupancyGrid, FrameStampsKeepWorkingPastTheirWrap) {
   int want = 0;
   for (int k = 0; k < 70000; ++k) {
     const bool hit = k % 3 == 0;
-    g.integrate(hit ? o.view() : none().view(), hit ? none().view() : f.view(), Pose2{}, 0.0f, 0.0f, 0.0f);
+    EXPECT_EQ(g.integrate(hit ? o.view() : none().view(), hit ? none().view() : f.view(), Pose2{}, 0.0f, 0.0f, 0.0f), Status::kOk);
     want = hit ? std::min(std::max(want, 0) + c.hit, c.evidence_max) : std::max(want - c.miss, c.evidence_min);
     ASSERT_EQ(evidence_at(g, 0.25f, 0.05f), want) << "frame " << k;
   }
@@ -590,12 +590,12 @@ TEST(OccupancyGrid, HundredIntegrateAndRecenterCallsAllocateNothing) {
   for (int k = 0; k < 100; ++k) {
     const Pose2 pose{0.07f * static_cast<float>(k), 0.03f * static_cast<float>(k), 0.02f * static_cast<float>(k)};
     const float before = g.geometry().origin_x_m;
-    g.recenter(pose);
+    EXPECT_EQ(g.recenter(pose), Status::kOk);
     shifts += g.geometry().origin_x_m != before ? 1u : 0u;
     UpdateStats st;
-    g.integrate(o.view(), f.view(), pose, 0.25f, 0.0f, 0.05f, &st);
+    EXPECT_EQ(g.integrate(o.view(), f.view(), pose, 0.25f, 0.0f, 0.05f, &st), Status::kOk);
     hits += st.hit_cells;
-    g.to_states(&states);
+    EXPECT_EQ(g.to_states(&states), Status::kOk);
   }
   EXPECT_EQ(guard.allocations(), 0u);
   EXPECT_GT(hits, 0u);

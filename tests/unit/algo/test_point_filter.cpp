@@ -43,7 +43,7 @@ TEST(PointFilter, RangeLimitsAreInclusiveOfTheBand) {
   FilterStats st;
   FilterConfig c;
   c.passthrough = false;
-  filter_points(in.view(), RigidTransform{}, c, out, st);
+  EXPECT_EQ(filter_points(in.view(), RigidTransform{}, c, out, st), Status::kOk);
   EXPECT_EQ(st.points_valid, 2u);
 }
 
@@ -54,7 +54,7 @@ TEST(PointFilter, PassthroughDropsCeilingAndBelowFloorInRobotFrame) {
   PointCloud out(8);
   FilterStats st;
   FilterConfig c;  // ceiling 1.2 m, floor tolerance 0.15 m
-  filter_points(in.view(), T, c, out, st);
+  EXPECT_EQ(filter_points(in.view(), T, c, out, st), Status::kOk);
   EXPECT_EQ(st.points_valid, 5u);
   EXPECT_EQ(st.points_kept, 3u);  // z = 0, 1.1, -0.1 kept; z = 1.3 and -0.3 dropped
   for (std::size_t i = 0; i < out.size(); ++i) {
@@ -78,10 +78,10 @@ TEST(PointFilter, OutputOverflowIsReportedNotSilent) {
 TEST(PointFilter, InvalidConfigIsRejectedByName) {
   FilterConfig c;
   c.max_range_m = 0.05f;
-  EXPECT_STREQ(validate(c), "max_range_m");
+  EXPECT_STREQ(validate(c).field, "max_range_m");
   c = FilterConfig{};
   c.ceiling_m = -1.0f;
-  EXPECT_STREQ(validate(c), "ceiling_m");
+  EXPECT_STREQ(validate(c).field, "ceiling_m");
   PointCloud in(1), out(1);
   FilterStats st;
   EXPECT_EQ(filter_points(in.view(), RigidTransform{}, c, out, st), Status::kInvalidArgument);

@@ -110,8 +110,8 @@ TEST(RansacPlane, SameSeedSameResultDifferentSeedStillFindsFloor) {
   RansacConfig cfg;
   RansacPlane a(c.size(), cfg), b(c.size(), cfg);
   FloorFit fa, fb;
-  a.fit(c.view(), fa);
-  b.fit(c.view(), fb);
+  EXPECT_EQ(a.fit(c.view(), fa), Status::kOk);
+  EXPECT_EQ(b.fit(c.view(), fb), Status::kOk);
   EXPECT_EQ(fa.plane.n, fb.plane.n);
   EXPECT_EQ(fa.plane.d, fb.plane.d);
   EXPECT_EQ(fa.samples, fb.samples);
@@ -148,9 +148,9 @@ TEST(RansacPlane, FittingAllocatesNothing) {
   const PointCloud c = test::cloud_of(pts);
   RansacPlane r(c.size(), RansacConfig{});
   FloorFit fit;
-  r.fit(c.view(), fit);
+  EXPECT_EQ(r.fit(c.view(), fit), Status::kOk);
   hal::alloc_guard::Scope guard;
-  for (int i = 0; i < 20; ++i) r.fit(c.view(), fit);
+  for (int i = 0; i < 20; ++i) EXPECT_NE(r.fit(c.view(), fit), Status::kInvalidArgument);
   EXPECT_EQ(guard.allocations(), 0u);
 }
 
@@ -232,22 +232,22 @@ TEST(RansacPlane, RejectsUnusableConfig) {
   {
     RansacConfig c;
     c.min_inlier_fraction = -0.1f;
-    EXPECT_STREQ(validate(c), "min_inlier_fraction");
+    EXPECT_STREQ(validate(c).field, "min_inlier_fraction");
     c.min_inlier_fraction = 1.0f;
-    EXPECT_STREQ(validate(c), "min_inlier_fraction");
+    EXPECT_STREQ(validate(c).field, "min_inlier_fraction");
     c = RansacConfig{};
     c.max_floor_offset_m = 0.0f;
-    EXPECT_STREQ(validate(c), "max_floor_offset_m");
+    EXPECT_STREQ(validate(c).field, "max_floor_offset_m");
     c.max_floor_offset_m = std::numeric_limits<float>::quiet_NaN();
-    EXPECT_STREQ(validate(c), "max_floor_offset_m");
+    EXPECT_STREQ(validate(c).field, "max_floor_offset_m");
   }
   RansacConfig c;
   c.distance_threshold_m = 0;
-  EXPECT_STREQ(validate(c), "distance_threshold_m");
+  EXPECT_STREQ(validate(c).field, "distance_threshold_m");
   c = RansacConfig{};
   c.max_tilt_rad = deg_to_rad(95.0f);
-  EXPECT_STREQ(validate(c), "max_tilt_rad");
-  EXPECT_EQ(validate(RansacConfig{}), nullptr);
+  EXPECT_STREQ(validate(c).field, "max_tilt_rad");
+  EXPECT_FALSE(validate(RansacConfig{}));
 }
 
 }  // namespace

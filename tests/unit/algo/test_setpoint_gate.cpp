@@ -68,7 +68,7 @@ struct GateRig {
   std::int64_t now = 0;
   std::int64_t latency = 30 * kMs;
   bool camera_running = false;
-  BodyTwist prev{};
+  Twist2d prev{};
   bool have_prev = false;
 };
 
@@ -394,18 +394,18 @@ TEST(SetpointGate, UpdateDoesNotAllocate) {
 }
 
 TEST(SetpointGate, ValidateRejectsNonsense) {
-  EXPECT_EQ(validate(cfg()), Status::kOk);
+  EXPECT_FALSE(validate(cfg()));
   GateConfig c = cfg();
   c.fresh_frames_to_resume = 0;
-  EXPECT_EQ(validate(c), Status::kInvalidArgument);
+  EXPECT_STREQ(validate(c).field, "fresh_frames_to_resume");
   c = cfg();
   c.a_max_mps2 = -1.0;
-  EXPECT_EQ(validate(c), Status::kInvalidArgument);
+  EXPECT_STREQ(validate(c).field, "a_max_mps2");
   c = cfg();
   c.future_stamp_tolerance_ms = -1.0;
-  EXPECT_EQ(validate(c), Status::kInvalidArgument);
+  EXPECT_STREQ(validate(c).field, "future_stamp_tolerance_ms");
   c.future_stamp_tolerance_ms = 0.0;  // exact clocks: allowed
-  EXPECT_EQ(validate(c), Status::kOk);
+  EXPECT_FALSE(validate(c));
 }
 
 }  // namespace

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "grid_builders.h"
+#include "stereonav/algo/common/angle.h"
 #include "stereonav/algo/plan/teb_banded_cholesky.h"
 #include "stereonav/algo/plan/teb_planner.h"
 #include "stereonav/algo/segment/ransac_plane.h"  // Pcg32: scenes identical on every platform
@@ -18,7 +19,7 @@
 namespace stereonav::plan {
 namespace {
 
-constexpr float kPi = 3.14159265f;
+constexpr float kPi = static_cast<float>(stereonav::kPi);  // the scenes work in float
 
 // Brute force: metres from each cell centre to the nearest blocked cell centre (0 when blocked).
 void clearance_from(const map::StateGrid& s, map::Grid<float>* out) {
@@ -81,7 +82,7 @@ float wrap(float a) { return std::remainder(a, 2.0f * kPi); }
 // and reported back as the odometry velocity. Every command is checked against the limits.
 class Loop {
  public:
-  Loop(const TebConfig& c, map::Pose2 start) : planner(c), config(c), pose(start) {}
+  Loop(const TebConfig& c, Pose2 start) : planner(c), config(c), pose(start) {}
 
   TebOutput cycle(const std::vector<Eigen::Vector2f>& path, const map::Grid<float>& field, bool goal = true) {
     TebInput in;
@@ -95,7 +96,7 @@ class Loop {
     const TebOutput out = planner.step(in, field);
     check_limits(out.command);
     if (moves) integrate(out.command);
-    velocity = moves ? out.command : map::Twist2{};
+    velocity = moves ? out.command : Twist2{};
     commands.push_back(out.command);
     stops.push_back(out.stop);
     float gx, gy;
@@ -115,7 +116,7 @@ class Loop {
 
   int omega_sign_changes(float deadband = 0.02f) const {
     int changes = 0, last = 0;
-    for (const map::Twist2& c : commands) {
+    for (const Twist2& c : commands) {
       const int s = c.omega_radps > deadband ? 1 : (c.omega_radps < -deadband ? -1 : 0);
       if (s != 0 && last != 0 && s != last) ++changes;
       if (s != 0) last = s;
@@ -124,25 +125,25 @@ class Loop {
   }
   float min_v() const {
     float m = 1e9f;
-    for (const map::Twist2& c : commands) m = std::fmin(m, c.v_mps);
+    for (const Twist2& c : commands) m = std::fmin(m, c.v_mps);
     return m;
   }
 
   TebPlanner planner;
   TebConfig config;
-  map::Pose2 pose;
-  map::Twist2 velocity;
+  Pose2 pose;
+  Twist2 velocity;
   bool moves = true;  // false: the wheels are blocked (odometry reads zero)
   int euler_steps = 0;  // > 0: integrate in that many Euler steps (odometry that drifts off arcs)
   bool has_goal_yaw = false;
   float goal_yaw = 0.0f;
-  std::vector<map::Twist2> commands;
+  std::vector<Twist2> commands;
   std::vector<TebStop> stops;
   float min_clearance = 1e9f;
   int limit_violations = 0;
 
  private:
-  void check_limits(const map::Twist2& c) {
+  void check_limits(const Twist2& c) {
     const float eps = 1e-4f;
     const float dv = config.acc_lin_mps2 * config.control_period_s;
     const float dw = config.acc_ang_radps2 * config.control_period_s;
@@ -152,7 +153,7 @@ class Loop {
                     std::fabs(c.omega_radps - velocity.omega_radps) <= dw + eps;
     if (!ok) ++limit_violations;
   }
-  void integrate(const map::Twist2& c) {
+  void integrate(const Twist2& c) {
     if (euler_steps > 0) {
       const float h = config.control_period_s / static_cast<float>(euler_steps);
       for (int k = 0; k < euler_steps; ++k) {
@@ -175,15 +176,15 @@ class Loop {
   }
 };
 
-map::Pose2 pose_at(float x, float y, float yaw) {
-  map::Pose2 p;
+Pose2 pose_at(float x, float y, float yaw) {
+  Pose2 p;
   p.x_m = x;
   p.y_m = y;
   p.yaw_rad = yaw;
   return p;
 }
 
-float dist(const map::Pose2& p, float x, float y) { return std::hypot(p.x_m - x, p.y_m - y); }
+float dist(const Pose2& p, float x, float y) { return std::hypot(p.x_m - x, p.y_m - y); }
 
 struct FreeScene {
   map::StateGrid state;
@@ -210,7 +211,7 @@ TEST(TebPlanner, StraightFreePathReachesGoalWithoutReversingOrOscillating) {
 
   // More cycles at the goal: it stays stopped, at rest, and does not move.
   for (int k = 0; k < 10; ++k) loop.cycle(path, s.field);  // braking from any residual speed
-  const map::Pose2 parked = loop.pose;
+  const Pose2 parked = loop.pose;
   for (int k = 0; k < 50; ++k) {
     const TebOutput o = loop.cycle(path, s.field);
     EXPECT_EQ(o.stop, TebStop::kGoalReached);
@@ -284,7 +285,7 @@ void expect_says_no_feasible_band(const map::Grid<float>& field) {
   EXPECT_GT(loop.min_clearance, loop.config.robot_radius_m);
   // It stays stopped and keeps saying why: no creeping on, no oscillating.
   for (int k = 0; k < 20; ++k) loop.cycle(path, field);  // braking
-  const map::Pose2 held = loop.pose;
+  const Pose2 held = loop.pose;
   for (int k = 0; k < 100; ++k) {
     const TebOutput o = loop.cycle(path, field);
     EXPECT_EQ(o.stop, TebStop::kNoFeasibleBand);
@@ -394,7 +395,7 @@ TEST(TebPlanner, VelocityAndAccelerationLimitsHoldEveryCycle) {
   c.acc_lin_mps2 = 0.3f;
   c.acc_ang_radps2 = 0.8f;
   c.capacity = 96;  // slower: more poses for the same horizon
-  ASSERT_EQ(validate(c), nullptr);
+  ASSERT_FALSE(validate(c));
   Loop loop(c, pose_at(0, 0, 0.9f));
   ASSERT_TRUE(loop.run_until(TebStop::kGoalReached, 800, path, field));
   EXPECT_EQ(loop.limit_violations, 0);
@@ -445,7 +446,7 @@ TEST(TebPlanner, PathLongerThanItsCapacityIsCutAndCounted) {
   EXPECT_EQ(o.stop, TebStop::kNone);
   EXPECT_GT(o.diagnostics.path_points_dropped, 0u);
   // The band ends where the kept points end, short of the goal.
-  const map::Pose2 end = loop.planner.band_pose(loop.planner.band_size() - 1);
+  const Pose2 end = loop.planner.band_pose(loop.planner.band_size() - 1);
   EXPECT_NEAR(end.x_m, 0.05f * 19.0f, 0.06f);
   EXPECT_TRUE(loop.run_until(TebStop::kGoalReached, 400, path, s.field));  // still gets there
 }
@@ -456,7 +457,7 @@ TEST(TebPlanner, BandIsKeptBetweenCyclesAndRebuiltWhenThePathChanges) {
   Loop loop(TebConfig{}, pose_at(0, 0, 0));
   EXPECT_TRUE(loop.cycle(path, s.field).diagnostics.reinitialised);
   for (int k = 0; k < 10; ++k) {
-    const map::Pose2 robot = loop.pose;
+    const Pose2 robot = loop.pose;
     const TebOutput o = loop.cycle(path, s.field);
     EXPECT_FALSE(o.diagnostics.reinitialised);
     // Re-anchored: pose 0 is the robot.
@@ -519,7 +520,7 @@ struct Post {
 struct PostScene {
   float amp, freq;
   std::vector<Post> posts;
-  map::Pose2 start;
+  Pose2 start;
 };
 
 struct SceneRun {
@@ -779,7 +780,7 @@ TEST(TebPlanner, ClutteredScenesNeverCollideReverseOrSpinAndAlwaysEndWithAReason
 }
 
 TEST(TebPlanner, InvalidConfigIsNamed) {
-  EXPECT_EQ(validate(TebConfig{}), nullptr);
+  EXPECT_FALSE(validate(TebConfig{}));
   struct Case {
     const char* field;
     void (*spoil)(TebConfig&);
@@ -811,8 +812,8 @@ TEST(TebPlanner, InvalidConfigIsNamed) {
   for (const Case& k : cases) {
     TebConfig c;
     k.spoil(c);
-    ASSERT_NE(validate(c), nullptr) << k.field;
-    EXPECT_STREQ(validate(c), k.field);
+    ASSERT_TRUE(validate(c)) << k.field;
+    EXPECT_STREQ(validate(c).field, k.field);
     TebPlanner p(c);
     EXPECT_STREQ(p.config_error(), k.field);
     TebInput in;
@@ -882,8 +883,8 @@ TEST(TebPlanner, HundredCyclesAllocateNothing) {
   clearance_from(state, &after);
   const auto path = line_path(0, 0, 4, 0);
   TebPlanner planner{TebConfig{}};
-  map::Pose2 pose;
-  map::Twist2 vel;
+  Pose2 pose;
+  Twist2 vel;
   int detours = 0;
   hal::alloc_guard::Scope scope;
   for (int k = 0; k < 100; ++k) {
@@ -916,7 +917,7 @@ TEST(TebOptimizer, IterationsLowerTheCostOfADisturbedBandAndTermsAddUp) {
   p.path = path.data();
   p.path_size = path.size();
   p.end_x_m = 2.0;
-  FixedVector<TebPose> band(c.capacity);
+  FixedVector<Pose2d> band(c.capacity);
   for (int k = 0; k <= 20; ++k) band.push_back({0.1 * k, k == 0 || k == 20 ? 0.0 : 0.15 * std::sin(0.9 * k), 0.0});
   TebCostTerms before;
   const double f0 = opt.cost(p, band, &before);
@@ -929,7 +930,7 @@ TEST(TebOptimizer, IterationsLowerTheCostOfADisturbedBandAndTermsAddUp) {
   EXPECT_LT(r.final_cost, 0.01 * f0);
   EXPECT_NEAR(opt.cost(p, band), r.final_cost, 1e-9);
   EXPECT_EQ(band[0].y_m, 0.0);  // pose 0 (the robot) is not a variable
-  for (const TebPose& q : band) EXPECT_LT(std::fabs(q.y_m), 0.05);  // pulled onto the path
+  for (const Pose2d& q : band) EXPECT_LT(std::fabs(q.y_m), 0.05);  // pulled onto the path
 }
 
 TEST(TebBandedCholesky, SolvesABandedSystemLikeADenseSolver) {

@@ -128,19 +128,19 @@ TEST(VoxelGrid, FramesAreIndependentAndSteadyStateAllocatesNothing) {
   VoxelGrid grid(VoxelGridConfig{0.1f, 20000});
   PointCloud out(20000);
   VoxelStats st_a, st_b, st_a2;
-  grid.downsample(ca.view(), out, st_a);
+  EXPECT_EQ(grid.downsample(ca.view(), out, st_a), Status::kOk);
   hal::alloc_guard::Scope guard;
-  grid.downsample(cb.view(), out, st_b);
+  EXPECT_EQ(grid.downsample(cb.view(), out, st_b), Status::kOk);
   for (std::size_t i = 0; i < out.size(); ++i) EXPECT_LT(out.x()[i], 0.0f);
-  grid.downsample(ca.view(), out, st_a2);
+  EXPECT_EQ(grid.downsample(ca.view(), out, st_a2), Status::kOk);
   EXPECT_EQ(guard.allocations(), 0u);
   EXPECT_EQ(st_a.voxels, st_a2.voxels);
 }
 
 TEST(VoxelGrid, RejectsUnusableConfig) {
-  EXPECT_STREQ(validate(VoxelGridConfig{0.0f, 10}), "leaf_m");
-  EXPECT_STREQ(validate(VoxelGridConfig{0.05f, 0}), "max_voxels");
-  EXPECT_EQ(validate(VoxelGridConfig{}), nullptr);
+  EXPECT_STREQ(validate(VoxelGridConfig{0.0f, 10}).field, "leaf_m");
+  EXPECT_STREQ(validate(VoxelGridConfig{0.05f, 0}).field, "max_voxels");
+  EXPECT_FALSE(validate(VoxelGridConfig{}));
 }
 
 }  // namespace

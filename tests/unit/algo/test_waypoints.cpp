@@ -92,10 +92,10 @@ TEST(Waypoints, OverflowEmptiesTheTrackerAndBadConfigIsNamed) {
   EXPECT_EQ(t.update({0, 0, 0}), WaypointEvent::kNoPath);
   WaypointConfig c;
   c.stray_m = 0.1f;  // not beyond the tolerance
-  EXPECT_STREQ(c.invalid_field(), "stray_m");
+  EXPECT_STREQ(validate(c).field, "stray_m");
   c = WaypointConfig{};
   c.window = 1;
-  EXPECT_STREQ(c.invalid_field(), "window");
+  EXPECT_STREQ(validate(c).field, "window");
 }
 
 TEST(Waypoints, TrackingAllocatesNothing) {

@@ -4,13 +4,13 @@
 #include <cmath>
 #include <limits>
 
+#include "stereonav/algo/common/angle.h"
 #include "stereonav/algo/control/wheel_odometry.h"
 #include "stereonav/hal/alloc_guard.h"
 
 namespace stereonav::control {
 namespace {
 
-constexpr double kPi = 3.141592653589793;
 constexpr std::int64_t kMs = 1000000;
 
 DiffDriveConfig cfg() {

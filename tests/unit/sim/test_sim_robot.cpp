@@ -3,12 +3,11 @@
 
 #include <cmath>
 
+#include "stereonav/algo/common/angle.h"
 #include "stereonav/sim/sim_robot.h"
 
 namespace stereonav::sim {
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
 
 RobotGeometry instant() {
   RobotGeometry g;

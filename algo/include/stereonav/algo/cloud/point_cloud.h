@@ -33,7 +33,7 @@ class PointCloud {
     height_ = 1;
   }
 
-  Status push_back(float x, float y, float z) {
+  CountedStatus push_back(float x, float y, float z) {
     if (x_.full()) {
       ++overflow_;
       return Status::kCapacityExceeded;
@@ -47,7 +47,7 @@ class PointCloud {
   }
 
   // Sets size (and organized shape) for bulk writes through x()/y()/z(); fails beyond capacity.
-  Status resize(std::size_t n, std::uint32_t width = 0, std::uint32_t height = 1) {
+  CountedStatus resize(std::size_t n, std::uint32_t width = 0, std::uint32_t height = 1) {
     if (n > capacity()) {
       ++overflow_;
       return Status::kCapacityExceeded;

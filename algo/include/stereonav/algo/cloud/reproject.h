@@ -13,6 +13,7 @@
 #include <limits>
 
 #include "stereonav/algo/cloud/point_cloud.h"
+#include "stereonav/algo/common/config_error.h"
 #include "stereonav/algo/common/hd.h"
 #include "stereonav/algo/fixed/status.h"
 
@@ -70,9 +71,10 @@ STEREONAV_HD inline bool reproject_pixel(const ReprojectConstants& k, float u, f
   return ok;
 }
 
-// kInvalidArgument when f, B are not positive and finite, min_disparity_px < 0, the depth limits
-// are not ordered (0 <= min <= max), width/height are 0, or the stride is below the width.
-Status validate(const ReprojectParams& p);
+// The first invalid field: f, B not positive and finite, min_disparity_px < 0, the depth limits
+// not ordered (0 <= min <= max). reproject_disparity also refuses (kInvalidArgument) width/height 0
+// or a stride below the width.
+ConfigError validate(const ReprojectParams& p);
 
 // Float disparity in pixels, `stride` elements between row starts. Fills `out` as an organized
 // width x height cloud; kCapacityExceeded (out's overflow counter bumped, out unchanged) when it

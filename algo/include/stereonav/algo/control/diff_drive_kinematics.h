@@ -5,6 +5,8 @@
 //   axis_i      = wheel_i * gear_ratio * direction_i
 #pragma once
 
+#include "stereonav/algo/common/config_error.h"
+#include "stereonav/algo/common/pose2.h"
 #include "stereonav/algo/fixed/status.h"
 
 namespace stereonav::control {
@@ -17,14 +19,11 @@ struct DiffDriveConfig {
   double max_axis_turns_s = 10.0;     // per-axis speed limit; both scaled together beyond it
 };
 
-// kInvalidArgument unless radius, track, gear ratio and max speed are finite and > 0 and the
-// directions are exactly +1 or -1.
-Status validate(const DiffDriveConfig& c);
+// The first invalid field: radius, track, gear ratio and max speed must be finite and > 0, the
+// directions exactly +1 or -1.
+ConfigError validate(const DiffDriveConfig& c);
 
-struct BodyTwist {
-  double v_mps = 0.0;
-  double omega_radps = 0.0;
-};
+using BodyTwist = Twist2d;  // app/run only, removed after the carve
 
 class DiffDriveKinematics {
  public:
@@ -32,9 +31,9 @@ class DiffDriveKinematics {
   // Axis speeds for a twist. When one axis would exceed max_axis_turns_s both are scaled by the
   // same factor (the path's curvature is kept); returns true when it scaled. Non-finite input ->
   // zeros, returns true.
-  bool to_axis(const BodyTwist& t, double axis_turns_s[2]) const;
+  bool to_axis(const Twist2d& t, double axis_turns_s[2]) const;
   // The twist that axis speeds (or axis position increments, in turns) produce.
-  BodyTwist from_axis(const double axis_turns_s[2]) const;
+  Twist2d from_axis(const double axis_turns_s[2]) const;
   // Wheel ground travel (metres) of each wheel for axis increments (turns).
   void axis_to_wheel_m(const double axis_turns[2], double wheel_m[2]) const;
   const DiffDriveConfig& config() const { return c_; }

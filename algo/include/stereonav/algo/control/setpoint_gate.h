@@ -23,6 +23,7 @@
 
 #include <cstdint>
 
+#include "stereonav/algo/common/config_error.h"
 #include "stereonav/algo/control/diff_drive_kinematics.h"
 #include "stereonav/algo/fixed/status.h"
 
@@ -42,7 +43,7 @@ struct GateConfig {
   double alpha_max_radps2 = 1.0;
   double max_dt_ms = 100.0;  // a longer gap between cycles rate-limits as if it were this long
 };
-Status validate(const GateConfig& c);
+ConfigError validate(const GateConfig& c);
 
 // The drive as the gate sees it (the app maps hal::DriveState onto this; algo never includes hal).
 enum class DriveStatus : std::uint8_t { kNotReady, kReady, kLost, kFault };
@@ -56,7 +57,7 @@ struct GateInputs {
   DriveStatus drive = DriveStatus::kNotReady;
   bool bus_ok = false;                // CAN bus active (not bus-off / down)
   bool estop_asserted = true;         // e-stop pressed, or its line unreadable
-  BodyTwist request{};                // the planner's wish for this cycle
+  Twist2d request{};                // the planner's wish for this cycle
 };
 
 enum class StopReason : std::uint8_t {
@@ -79,7 +80,7 @@ enum class StopReason : std::uint8_t {
 const char* to_string(StopReason r);
 
 struct GateOutput {
-  BodyTwist cmd{};                       // what to send (zero when stopped)
+  Twist2d cmd{};                       // what to send (zero when stopped)
   StopReason reason = StopReason::kStarting;
   bool limited = false;                  // v/w clipped or rate-limited this cycle
 };
@@ -100,12 +101,12 @@ class SetpointGate {
   bool estop_latched() const { return estop_latched_; }
   // True once every input was confirmed and a (limited) request passed.
   bool started() const { return started_; }
-  const BodyTwist& last_output() const { return last_; }
+  const Twist2d& last_output() const { return last_; }
   const GateConfig& config() const { return c_; }
 
  private:
   GateConfig c_;
-  BodyTwist last_{};
+  Twist2d last_{};
   std::int64_t last_ns_ = 0;
   bool have_last_ns_ = false;
   bool started_ = false;          // all inputs confirmed once
@@ -120,7 +121,7 @@ class SetpointGate {
 // The invariant every test checks on every output: finite, within v_max / omega_max, and either a
 // stop (exactly zero with a stop reason) or within a_max*dt / alpha_max*dt of `prev`.
 // dt_s is the time since the previous output. Returns nullptr when it holds, else what broke.
-const char* check_setpoint_invariant(const GateConfig& c, const BodyTwist& prev, const GateOutput& out,
+const char* check_setpoint_invariant(const GateConfig& c, const Twist2d& prev, const GateOutput& out,
                                      double dt_s);
 
 }  // namespace stereonav::control

@@ -6,21 +6,16 @@
 
 #include <cstdint>
 
+#include "stereonav/algo/common/pose2.h"
 #include "stereonav/algo/control/diff_drive_kinematics.h"
-#include "stereonav/algo/map/pose2.h"
 
 namespace stereonav::control {
 
-struct OdometryPose {
-  double x_m = 0.0;
-  double y_m = 0.0;
-  double yaw_rad = 0.0;   // wrapped to (-pi, pi]
-  double v_mps = 0.0;     // last increment's body speed
-  double omega_radps = 0.0;
+// What odometry knows at stamp_ns: the pose (yaw wrapped to (-pi, pi]) and the last increment's
+// body twist, as the common types (a Pose2d and a Twist2d: either converts by reference).
+struct OdometryPose : Pose2d, Twist2d {
   std::int64_t stamp_ns = 0;
-  map::Pose2 as_pose2() const {
-    return {static_cast<float>(x_m), static_cast<float>(y_m), static_cast<float>(yaw_rad)};
-  }
+  Pose2 as_pose2() const { return to_pose2(*this); }
 };
 
 class WheelOdometry {

@@ -6,6 +6,7 @@
 
 #include "stereonav/algo/cloud/extrinsics.h"
 #include "stereonav/algo/cloud/point_cloud.h"
+#include "stereonav/algo/common/config_error.h"
 #include "stereonav/algo/filter/point_filter_kernel.h"
 #include "stereonav/algo/fixed/status.h"
 
@@ -20,7 +21,7 @@ struct FilterConfig {
 };
 
 // Returns the name of the first invalid field, or nullptr when the config is usable.
-const char* validate(const FilterConfig& c);
+ConfigError validate(const FilterConfig& c);
 
 struct FilterStats {
   std::uint64_t points_in = 0;     // points offered

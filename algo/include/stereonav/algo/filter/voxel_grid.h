@@ -9,6 +9,7 @@
 #include <cstdint>
 
 #include "stereonav/algo/cloud/point_cloud.h"
+#include "stereonav/algo/common/config_error.h"
 #include "stereonav/algo/filter/voxel_key.h"
 #include "stereonav/algo/fixed/fixed_vector.h"
 #include "stereonav/algo/fixed/status.h"
@@ -20,7 +21,7 @@ struct VoxelGridConfig {
   std::uint32_t max_voxels = 131072;  // occupied voxels per frame (a 1280×720 room at 5 cm: ~43k)
 };
 
-const char* validate(const VoxelGridConfig& c);
+ConfigError validate(const VoxelGridConfig& c);
 
 struct VoxelStats {
   std::uint32_t voxels = 0;                 // occupied voxels output

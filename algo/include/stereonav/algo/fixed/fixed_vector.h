@@ -45,7 +45,7 @@ class FixedVector {
     capacity_ = capacity;
   }
 
-  Status push_back(const T& v) {
+  CountedStatus push_back(const T& v) {
     if (size_ == capacity_) {
       ++overflow_;
       return Status::kCapacityExceeded;
@@ -55,7 +55,7 @@ class FixedVector {
   }
 
   // Sets the size without touching elements (new ones are uninitialised). Fails beyond capacity.
-  Status resize(std::size_t n) {
+  CountedStatus resize(std::size_t n) {
     if (n > capacity_) {
       ++overflow_;
       return Status::kCapacityExceeded;

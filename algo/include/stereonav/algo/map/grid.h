@@ -89,6 +89,16 @@ class Grid {
     geometry_ = g;
     return Status::kOk;
   }
+  // Moves the grid (same cells, new origin): unlike set_geometry it cannot fail.
+  void set_origin(float origin_x_m, float origin_y_m) {
+    geometry_.origin_x_m = origin_x_m;
+    geometry_.origin_y_m = origin_y_m;
+  }
+  // No cells (the empty geometry, which always fits: unlike set_geometry it cannot fail).
+  void clear_geometry() {
+    cells_.clear();
+    geometry_ = GridGeometry{};
+  }
   void fill(const T& v) {
     for (T& c : cells_) c = v;
   }

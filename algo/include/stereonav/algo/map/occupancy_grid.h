@@ -9,10 +9,11 @@
 #include <cstdint>
 
 #include "stereonav/algo/cloud/point_cloud.h"
+#include "stereonav/algo/common/config_error.h"
 #include "stereonav/algo/fixed/fixed_vector.h"
 #include "stereonav/algo/fixed/status.h"
 #include "stereonav/algo/map/grid.h"
-#include "stereonav/algo/map/pose2.h"
+#include "stereonav/algo/map/pose2.h"  // common/pose2.h, and map::Pose2 for app/run until its carve
 
 namespace stereonav::map {
 
@@ -43,7 +44,7 @@ struct OccupancyConfig {
 };
 
 // Returns the name of the first invalid field, or nullptr when the config is usable.
-const char* validate(const OccupancyConfig& c);
+ConfigError validate(const OccupancyConfig& c);
 
 // Counts for one integrate() call.
 struct UpdateStats {

@@ -1,18 +1,10 @@
-// A planar pose and velocity in the map frame (x, y metres; yaw radians, counter-clockwise from +x).
+// Transitional: the pose and twist are stereonav::Pose2 / Twist2 (common/pose2.h). The map::
+// names stay for app/run only, removed after its carve (issue 16).
 #pragma once
 
+#include "stereonav/algo/common/pose2.h"
+
 namespace stereonav::map {
-
-struct Pose2 {
-  float x_m = 0.0f;
-  float y_m = 0.0f;
-  float yaw_rad = 0.0f;
-};
-
-// A differential-drive robot's body velocity: forward speed and turn rate.
-struct Twist2 {
-  float v_mps = 0.0f;
-  float omega_radps = 0.0f;
-};
-
+using Pose2 = stereonav::Pose2;    // app/run only, removed after the carve
+using Twist2 = stereonav::Twist2;  // app/run only, removed after the carve
 }  // namespace stereonav::map

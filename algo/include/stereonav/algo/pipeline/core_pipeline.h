@@ -6,6 +6,7 @@
 
 #include "stereonav/algo/cloud/extrinsics.h"
 #include "stereonav/algo/cloud/point_cloud.h"
+#include "stereonav/algo/common/config_error.h"
 #include "stereonav/algo/filter/point_filter.h"
 #include "stereonav/algo/filter/voxel_grid.h"
 #include "stereonav/algo/segment/obstacle_split.h"
@@ -23,12 +24,7 @@ struct CoreConfig {
 };
 
 // The first invalid field of a CoreConfig: its section ("filter", "voxel", "ransac", "obstacle",
-// "core") and field name ("leaf_m"); empty (false) when the config is usable.
-struct ConfigError {
-  const char* section = nullptr;
-  const char* field = nullptr;
-  explicit operator bool() const { return field != nullptr; }
-};
+// "core") and field name ("leaf_m").
 ConfigError validate(const CoreConfig& c);
 
 enum class Stage : std::uint8_t { kFilter = 0, kVoxel, kRansac, kSplit, kCount };

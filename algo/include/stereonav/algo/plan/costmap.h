@@ -6,6 +6,7 @@
 
 #include <cstdint>
 
+#include "stereonav/algo/common/config_error.h"
 #include "stereonav/algo/fixed/fixed_vector.h"
 #include "stereonav/algo/map/grid.h"
 #include "stereonav/algo/plan/distance_transform.h"
@@ -38,9 +39,8 @@ struct InflationConfig {
     const float r = robot_radius_m + drift_margin_m, w = 0.5f * min_passage_width_m;
     return r > w ? r : w;
   }
-  // nullptr when valid, else the name of the offending field.
-  const char* invalid_field() const;
 };
+ConfigError validate(const InflationConfig& c);
 
 class Costmap {
  public:

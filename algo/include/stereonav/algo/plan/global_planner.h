@@ -7,6 +7,7 @@
 
 #include <cstdint>
 
+#include "stereonav/algo/common/config_error.h"
 #include "stereonav/algo/fixed/fixed_vector.h"
 #include "stereonav/algo/plan/costmap.h"
 
@@ -22,8 +23,8 @@ struct GlobalPlannerConfig {
   float max_escape_m = 1.0f;        // start inside the inflation: escape to a free cell at most this far
   float keep_clearance_m = 0.15f;   // shortcuts stay this far beyond the lethal radius where the cell path did
   bool smooth = true;               // string-pull the cell path into straight segments
-  const char* invalid_field() const;
 };
+ConfigError validate(const GlobalPlannerConfig& c);
 
 enum class PlanOutcome : std::uint8_t {
   kReachedGoal,        // path ends at the goal

@@ -9,9 +9,10 @@
 
 #include <Eigen/Core>
 
+#include "stereonav/algo/common/config_error.h"
+#include "stereonav/algo/common/pose2.h"
 #include "stereonav/algo/fixed/fixed_vector.h"
 #include "stereonav/algo/map/grid.h"
-#include "stereonav/algo/map/pose2.h"
 #include "stereonav/algo/plan/costmap.h"
 #include "stereonav/algo/plan/global_planner.h"
 #include "stereonav/algo/plan/teb_planner.h"
@@ -25,15 +26,14 @@ struct NavigatorConfig {
   WaypointConfig waypoints;
   TebConfig teb;
   std::uint32_t max_path_points = 16384;  // waypoints after resampling
-  // nullptr when valid, else "section.field".
-  const char* invalid_field() const;
 };
+ConfigError validate(const NavigatorConfig& c);
 
 enum class ReplanReason : std::uint8_t { kNone, kNewGoal, kStrayed, kBlockedAhead, kLocalBlocked };
 const char* to_string(ReplanReason r);
 
 struct NavigatorStatus {
-  map::Twist2 command;          // zero unless driving
+  Twist2 command;               // zero unless driving
   bool goal_reached = false;    // at the goal (or at the closest reachable point when unreachable)
   bool has_path = false;
   bool reachable = false;       // the global path ends at the goal
@@ -55,8 +55,8 @@ class Navigator {
 
   // One control cycle. map_changed: `states` differs from the previous call's (rebuilds the
   // costmap and checks the path ahead). Allocates nothing.
-  NavigatorStatus step(const map::StateGrid& states, bool map_changed, const map::Pose2& pose,
-                       const map::Twist2& velocity);
+  NavigatorStatus step(const map::StateGrid& states, bool map_changed, const Pose2& pose,
+                       const Twist2& velocity);
 
   const Costmap& costmap() const { return costmap_; }
   const GlobalPlanner& planner() const { return planner_; }
@@ -64,7 +64,7 @@ class Navigator {
   const TebPlanner& local() const { return teb_; }
 
  private:
-  bool replan(const map::Pose2& pose, NavigatorStatus* s);
+  bool replan(const Pose2& pose, NavigatorStatus* s);
 
   NavigatorConfig config_;
   Costmap costmap_;

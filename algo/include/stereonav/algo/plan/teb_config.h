@@ -4,6 +4,8 @@
 
 #include <cstdint>
 
+#include "stereonav/algo/common/config_error.h"
+
 namespace stereonav::plan {
 
 // γ_k of f(B). Each multiplies a squared residual in the unit named.
@@ -47,6 +49,6 @@ struct TebConfig {
 };
 
 // nullptr when valid, else the offending field (e.g. "dt_s", "weights.obstacle").
-const char* validate(const TebConfig& c);
+ConfigError validate(const TebConfig& c);
 
 }  // namespace stereonav::plan

@@ -71,10 +71,10 @@ class TebOptimizer {
   void reserve_at_init(const TebConfig& c);
 
   // Runs up to config.iterations LM steps on poses 1 .. n-1 of `band` (n >= 2).
-  TebSolveResult optimize(const TebProblem& p, FixedVector<TebPose>& band);
+  TebSolveResult optimize(const TebProblem& p, FixedVector<Pose2d>& band);
 
   // f(B) without derivatives (tests, diagnostics), optionally split by term.
-  double cost(const TebProblem& p, const FixedVector<TebPose>& band, TebCostTerms* terms = nullptr);
+  double cost(const TebProblem& p, const FixedVector<Pose2d>& band, TebCostTerms* terms = nullptr);
 
  private:
   struct Normal {  // H (banded) and g of one linearisation
@@ -83,7 +83,7 @@ class TebOptimizer {
     TebCostTerms terms;
   };
   // f at `band`, split into `terms`; with `n` also assembles H = Σ w JᵀJ and g = Σ w Jᵀr.
-  double evaluate(const TebProblem& p, const TebPose* band, std::size_t count, Normal* n, TebCostTerms* terms);
+  double evaluate(const TebProblem& p, const Pose2d* band, std::size_t count, Normal* n, TebCostTerms* terms);
 
   struct Segment {  // pose i -> i+1 at the current linearisation point
     double dx = 0.0, dy = 0.0;   // chord (metres)
@@ -96,7 +96,7 @@ class TebOptimizer {
   Normal normal_[2];  // current and trial linearisation: a rejected step costs no re-assembly
   BandedCholesky system_;
   FixedVector<double> step_;
-  FixedVector<TebPose> trial_;
+  FixedVector<Pose2d> trial_;
 };
 
 }  // namespace stereonav::plan

@@ -10,9 +10,9 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "stereonav/algo/common/pose2.h"
 #include "stereonav/algo/fixed/fixed_vector.h"
 #include "stereonav/algo/map/grid.h"
-#include "stereonav/algo/map/pose2.h"
 #include "stereonav/algo/plan/teb_config.h"
 #include "stereonav/algo/plan/teb_optimizer.h"
 #include "stereonav/algo/plan/teb_types.h"
@@ -21,8 +21,8 @@ namespace stereonav::plan {
 
 // One cycle's inputs. The path is caller-owned and only read during step().
 struct TebInput {
-  map::Pose2 pose;          // robot, map frame
-  map::Twist2 velocity;     // body velocity from odometry
+  Pose2 pose;               // robot, map frame
+  Twist2 velocity;          // body velocity from odometry
   const Eigen::Vector2f* path = nullptr;  // map frame, from near the robot toward the goal
   std::size_t path_size = 0;
   bool path_ends_at_goal = true;  // last point is the final goal (stop there), else horizon end
@@ -61,7 +61,7 @@ struct TebDiagnostics {
 };
 
 struct TebOutput {
-  map::Twist2 command;  // for the next control period; zero for invalid input / config
+  Twist2 command;  // for the next control period; zero for invalid input / config
   TebStop stop = TebStop::kNone;
   TebDiagnostics diagnostics;
 };
@@ -83,7 +83,7 @@ class TebPlanner {
 
   // The band after the last step() (pose 0 is the robot), for display and tests.
   std::size_t band_size() const { return band_.size(); }
-  map::Pose2 band_pose(std::size_t i) const;
+  Pose2 band_pose(std::size_t i) const;
 
  private:
   bool input_valid(const TebInput& in, const map::Grid<float>& clearance) const;
@@ -97,15 +97,15 @@ class TebPlanner {
   std::uint32_t seed_detours(const map::Grid<float>& clearance, const TebProblem& problem);
   bool feasible(const map::Grid<float>& clearance, std::int32_t* first_bad) const;
   bool update_stuck(double x, double y, bool driving);
-  bool stop_path_clear(const map::Pose2& pose, const map::Twist2& cmd, const map::Grid<float>& clearance) const;
-  map::Twist2 limit(const map::Twist2& want, const map::Twist2& current) const;
-  map::Twist2 brake(const map::Twist2& current) const;
+  bool stop_path_clear(const Pose2& pose, const Twist2& cmd, const map::Grid<float>& clearance) const;
+  Twist2 limit(const Twist2& want, const Twist2& current) const;
+  Twist2 brake(const Twist2& current) const;
 
   TebConfig config_;
   const char* config_error_ = nullptr;
   TebOptimizer optimizer_;
-  FixedVector<TebPose> band_;
-  FixedVector<TebPose> scratch_;
+  FixedVector<Pose2d> band_;
+  FixedVector<Pose2d> scratch_;
   FixedVector<double> times_;         // resize_band(): cumulative time each pose needs (s)
   FixedVector<TebPathPoint> window_;  // the path from the robot's projection to the band end
   double end_x_ = 0.0, end_y_ = 0.0;  // band end target this cycle (metres)

@@ -6,17 +6,14 @@
 #include <cmath>
 #include <cstddef>
 
+#include "stereonav/algo/common/angle.h"
+#include "stereonav/algo/common/pose2.h"
 #include "stereonav/algo/map/grid.h"
 
 namespace stereonav::plan {
 
-// One band pose (map frame). Headings are kept continuous along the band (not wrapped), so a
-// turn in place of more than π is representable; differences are wrapped where compared.
-struct TebPose {
-  double x_m = 0.0;
-  double y_m = 0.0;
-  double yaw_rad = 0.0;
-};
+// A band pose is a Pose2d (map frame). Headings are kept continuous along the band (not wrapped),
+// so a turn in place of more than π is representable; differences are wrapped where compared.
 
 // A point of the local path window with its arc length from the window's start (metres).
 struct TebPathPoint {
@@ -24,8 +21,6 @@ struct TebPathPoint {
   double y_m = 0.0;
   double s_m = 0.0;
 };
-
-constexpr double kPi = 3.14159265358979323846;
 
 inline double wrap_angle(double a) {
   if (a > kPi || a <= -kPi) a = std::remainder(a, 2.0 * kPi);
@@ -35,8 +30,8 @@ inline double wrap_angle(double a) {
 inline double clampd(double v, double lo, double hi) { return v < lo ? lo : (v > hi ? hi : v); }
 
 // The pose a fraction f of the way from a to b (heading the short way round).
-inline TebPose lerp(const TebPose& a, const TebPose& b, double f) {
-  TebPose p;
+inline Pose2d lerp(const Pose2d& a, const Pose2d& b, double f) {
+  Pose2d p;
   p.x_m = a.x_m + f * (b.x_m - a.x_m);
   p.y_m = a.y_m + f * (b.y_m - a.y_m);
   p.yaw_rad = a.yaw_rad + f * wrap_angle(b.yaw_rad - a.yaw_rad);

@@ -7,8 +7,9 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "stereonav/algo/common/config_error.h"
+#include "stereonav/algo/common/pose2.h"
 #include "stereonav/algo/fixed/fixed_vector.h"
-#include "stereonav/algo/map/pose2.h"
 #include "stereonav/algo/plan/costmap.h"
 #include "stereonav/algo/plan/global_planner.h"
 
@@ -19,8 +20,8 @@ struct WaypointConfig {
   float spacing_m = 0.5f;     // at most this far apart along the path
   float tolerance_m = 0.25f;  // r (eq. 11): a waypoint within r of the robot is reached
   float stray_m = 0.6f;       // farther than this from the current leg: the robot strayed
-  const char* invalid_field() const;
 };
+ConfigError validate(const WaypointConfig& c);
 
 enum class WaypointEvent : std::uint8_t {
   kNone,
@@ -42,7 +43,7 @@ class WaypointTracker {
   void clear();
 
   // Advances past reached waypoints and checks the robot against the current leg.
-  WaypointEvent update(const map::Pose2& robot);
+  WaypointEvent update(const Pose2& robot);
 
   // True when a leg still ahead now passes closer than the lethal radius to a blocked cell (a new
   // obstacle on the path): regenerate.

@@ -5,6 +5,7 @@
 #include <cstdint>
 
 #include "stereonav/algo/cloud/point_cloud.h"
+#include "stereonav/algo/common/config_error.h"
 #include "stereonav/algo/segment/ransac_plane.h"
 
 namespace stereonav {
@@ -14,7 +15,7 @@ struct ObstacleConfig {
   float ceiling_m = 1.2f;               // higher points pass over the robot
 };
 
-const char* validate(const ObstacleConfig& c);
+ConfigError validate(const ObstacleConfig& c);
 
 struct SplitStats {
   std::uint32_t floor_points = 0;

@@ -15,6 +15,7 @@
 
 #include "stereonav/algo/cloud/extrinsics.h"
 #include "stereonav/algo/cloud/point_cloud.h"
+#include "stereonav/algo/common/config_error.h"
 #include "stereonav/algo/fixed/fixed_vector.h"
 #include "stereonav/algo/fixed/status.h"
 
@@ -59,7 +60,7 @@ constexpr const char* to_string(FloorRejection r) {
   return "unknown";
 }
 
-const char* validate(const RansacConfig& c);
+ConfigError validate(const RansacConfig& c);
 
 // The plausibility tests of a fit, shared by RansacPlane and the GPU pipeline's fit.
 // The plane's height at the origin along c.up is within c.max_floor_offset_m (n oriented up).

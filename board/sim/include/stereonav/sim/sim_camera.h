@@ -43,7 +43,7 @@ class SimCamera final : public hal::StereoCamera {
   hal::CameraCounters counters() const override { return counters_; }
 
   // The pose the last frame was rendered from (robot, world frame), for tests.
-  const map::Pose2& last_pose() const { return last_pose_; }
+  const Pose2& last_pose() const { return last_pose_; }
 
  private:
   void fill_scene();
@@ -61,7 +61,7 @@ class SimCamera final : public hal::StereoCamera {
   std::int64_t next_frame_ns_ = 0;
   std::uint64_t sequence_ = 0;
   hal::CameraCounters counters_;
-  map::Pose2 last_pose_;
+  Pose2 last_pose_;
 };
 
 }  // namespace stereonav::sim

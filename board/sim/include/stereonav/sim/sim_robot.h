@@ -3,7 +3,7 @@
 // pushes (a platform disturbance the wheels do not see). Allocation-free.
 #pragma once
 
-#include "stereonav/algo/map/pose2.h"
+#include "stereonav/algo/common/pose2.h"
 
 namespace stereonav::sim {
 
@@ -17,7 +17,7 @@ struct RobotGeometry {
 
 class SimRobot {
  public:
-  SimRobot(const RobotGeometry& g, const map::Pose2& start) : g_(g), pose_(start) {}
+  SimRobot(const RobotGeometry& g, const Pose2& start) : g_(g), pose_(start) {}
 
   // Wheel speed setpoints (turns/s at the wheel; left = 0, right = 1, + drives forward).
   void set_wheel_setpoints(double left_turns_s, double right_turns_s) {
@@ -29,8 +29,8 @@ class SimRobot {
   // Moves the body (world frame) and turns it; the wheels keep turning as they were.
   void push(float dx_m, float dy_m, float dyaw_rad);
 
-  const map::Pose2& pose() const { return pose_; }
-  map::Twist2 twist() const;               // body velocity from the actual wheel speeds
+  const Pose2& pose() const { return pose_; }
+  Twist2 twist() const;               // body velocity from the actual wheel speeds
   double wheel_turns_s(int k) const { return wheel_[k]; }
   double wheel_position_turns(int k) const { return position_[k]; }  // encoders
   double distance_m() const { return distance_m_; }  // driven, pushes excluded
@@ -38,7 +38,7 @@ class SimRobot {
 
  private:
   RobotGeometry g_;
-  map::Pose2 pose_;
+  Pose2 pose_;
   double target_[2] = {0.0, 0.0};
   double wheel_[2] = {0.0, 0.0};
   double position_[2] = {0.0, 0.0};
