@@ -7,5 +7,7 @@ endforeach()
 
 # algo/ may include only the C++ library and Eigen: no OpenCV, no OS headers, no hal/.
 add_test(NAME algo_includes_only_cxx_and_eigen
-         COMMAND ${CMAKE_COMMAND} -DDIR=${PROJECT_SOURCE_DIR}/algo -P ${CMAKE_CURRENT_SOURCE_DIR}/check_algo_includes.cmake)
+         COMMAND ${CMAKE_COMMAND} -DDIR=${PROJECT_SOURCE_DIR}/algo -DROOM=algo/
+                 "-DALLOW=^(stereonav/algo/|Eigen/|[a-z_]+$|c[a-z]+$)"
+                 -P ${PROJECT_SOURCE_DIR}/tests/support/check_includes.cmake)
 set_tests_properties(algo_includes_only_cxx_and_eigen PROPERTIES LABELS unit)

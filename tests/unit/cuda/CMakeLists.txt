@@ -15,11 +15,15 @@ if(STEREONAV_CUDA_ENABLED)
 endif()
 
 # cuda/ may include only algo (and the C++, Eigen and CUDA libraries): nothing of app/, hal/, board/.
+# Allowed: stereonav/algo/, stereonav/cuda/, Eigen/, cub/, thrust/, cuda/std/ and names without a
+# folder (the C++ library, <cuda_runtime_api.h>, cuda/src's own "check.h").
+set(_cuda_allow "^(stereonav/(algo|cuda)/|Eigen/|cub/|thrust/|cuda/std/|[^/]+$)")
 add_test(NAME cuda_includes_only_algo
-         COMMAND ${CMAKE_COMMAND} -DDIR=${PROJECT_SOURCE_DIR}/cuda -P ${CMAKE_CURRENT_SOURCE_DIR}/check_cuda_includes.cmake)
-# ...and the check itself fails on a file that includes an app header.
+         COMMAND ${CMAKE_COMMAND} -DDIR=${PROJECT_SOURCE_DIR}/cuda -DROOM=cuda/ "-DALLOW=${_cuda_allow}"
+                 -P ${PROJECT_SOURCE_DIR}/tests/support/check_includes.cmake)
+# ...and the check fails on a file that includes an app header.
 add_test(NAME cuda_includes_check_rejects_app
-         COMMAND ${CMAKE_COMMAND} -DDIR=${CMAKE_CURRENT_SOURCE_DIR}/include_check_bad
-                 -P ${CMAKE_CURRENT_SOURCE_DIR}/check_cuda_includes.cmake)
+         COMMAND ${CMAKE_COMMAND} -DDIR=${CMAKE_CURRENT_SOURCE_DIR}/include_check_bad -DROOM=fixture
+                 "-DALLOW=${_cuda_allow}" -P ${PROJECT_SOURCE_DIR}/tests/support/check_includes.cmake)
 set_tests_properties(cuda_includes_only_algo cuda_includes_check_rejects_app PROPERTIES LABELS unit)
 set_tests_properties(cuda_includes_check_rejects_app PROPERTIES WILL_FAIL TRUE)

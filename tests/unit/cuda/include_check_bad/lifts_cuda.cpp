@@ -1,2 +1,2 @@
-// Fixture of cuda_includes_check_rejects_app: an app header, which check_cuda_includes.cmake must reject.
+// Fixture of cuda_includes_check_rejects_app: an app header, which tests/support/check_includes.cmake must reject for cuda/.
 #include "out/stage_timing.h"

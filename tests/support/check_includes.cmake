@@ -1,0 +1,25 @@
+# Fails when a file under DIR includes a header whose name does not match ALLOW (a regex), e.g.
+# algo/ only the C++ library, Eigen and algo; cuda/ also the CUDA toolkit but nothing of app/, hal/,
+# board/. ROOM names DIR in the messages.
+#   cmake -DDIR=<folder> -DALLOW=<regex> -DROOM=<name> -P check_includes.cmake
+file(GLOB_RECURSE files "${DIR}/*.h" "${DIR}/*.cuh" "${DIR}/*.cpp" "${DIR}/*.cu")
+list(LENGTH files n_files)
+if(n_files EQUAL 0)
+  message(FATAL_ERROR "no sources found under ${DIR}")
+endif()
+set(bad "")
+foreach(f IN LISTS files)
+  file(STRINGS "${f}" lines REGEX "^[ \t]*#[ \t]*include")
+  foreach(l IN LISTS lines)
+    string(REGEX MATCH "[<\"]([^>\"]+)[>\"]" _m "${l}")
+    set(h "${CMAKE_MATCH_1}")
+    if(NOT h MATCHES "${ALLOW}")
+      list(APPEND bad "${f}: ${h}")
+    endif()
+  endforeach()
+endforeach()
+if(bad)
+  string(REPLACE ";" "\n" bad "${bad}")
+  message(FATAL_ERROR "${ROOM} includes headers it may not:\n${bad}")
+endif()
+message(STATUS "${ROOM} includes: only what it may (${n_files} files checked)")
