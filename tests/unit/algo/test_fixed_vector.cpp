@@ -19,6 +19,19 @@ TEST(FixedVector, FillsToCapacityThenRefusesAndCountsTheOverflow) {
   EXPECT_EQ(v[2], 2);  // never overwritten
 }
 
+// push_back/resize return a CountedStatus: the vector counts each refusal, so a caller may drop it
+// (a plain Status is [[nodiscard]]); it still compares and converts as a Status.
+TEST(FixedVector, RefusalsAreCountedSoTheResultMayBeDropped) {
+  FixedVector<int> v(1);
+  v.push_back(1);
+  v.push_back(2);
+  EXPECT_EQ(v.size(), 1u);
+  EXPECT_EQ(v.overflow(), 1u);
+  const Status s = v.resize(5);
+  EXPECT_EQ(s, Status::kCapacityExceeded);
+  EXPECT_EQ(v.overflow(), 2u);
+}
+
 TEST(FixedVector, NeverAllocatesAfterConstruction) {
   FixedVector<float> v(1000);
   const float* storage = v.data();
