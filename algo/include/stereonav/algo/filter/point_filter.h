@@ -20,7 +20,7 @@ struct FilterConfig {
   float floor_tolerance_m = 0.15f;  // drop points lower than this below the floor
 };
 
-// Returns the name of the first invalid field, or nullptr when the config is usable.
+// The first invalid field (`.field`); false when the config is usable.
 ConfigError validate(const FilterConfig& c);
 
 struct FilterStats {

@@ -43,7 +43,7 @@ struct OccupancyConfig {
   float decay_interval_s = 0.0f;
 };
 
-// Returns the name of the first invalid field, or nullptr when the config is usable.
+// The first invalid field (`.field`); false when the config is usable.
 ConfigError validate(const OccupancyConfig& c);
 
 // Counts for one integrate() call.

@@ -48,7 +48,7 @@ struct TebConfig {
   float stuck_distance_m = 0.1f;
 };
 
-// nullptr when valid, else the offending field (e.g. "dt_s", "weights.obstacle").
+// The first invalid field (e.g. "dt_s", "weights.obstacle"); false when valid.
 ConfigError validate(const TebConfig& c);
 
 }  // namespace stereonav::plan
