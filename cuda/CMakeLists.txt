@@ -14,8 +14,8 @@ if(STEREONAV_CUDA_ENABLED)
   endforeach()
   set_property(DIRECTORY PROPERTY COMPILE_OPTIONS "${_cxx_only}")
   add_library(stereonav_cuda STATIC
-    src/reproject.cu src/filter_voxel.cu src/voxel_hash.cu src/ransac.cu src/occupancy.cu
-    src/gpu_pipeline.cpp src/gpu_occupancy.cpp src/device_info.cpp)
+    src/reproject.cu src/filter_voxel.cu src/voxel_hash.cu src/ransac.cu
+    src/gpu_pipeline.cpp src/device_info.cpp)
   # Device code is C++17 within CUDA 11.4's API (JetPack 5, Xavier) although CUDA 13 builds it here.
   set_target_properties(stereonav_cuda PROPERTIES CUDA_STANDARD 17 CUDA_STANDARD_REQUIRED ON
                         CUDA_EXTENSIONS OFF POSITION_INDEPENDENT_CODE ON)
@@ -29,7 +29,7 @@ if(STEREONAV_CUDA_ENABLED)
   target_compile_definitions(stereonav_cuda PRIVATE STEREONAV_REPROJECT_ON_GPU=1)
   target_link_libraries(stereonav_cuda PUBLIC stereonav_algo PRIVATE CUDA::cudart_static)
   # The C++ side (orchestration) gets the project's warnings; nvcc's host pass gets them above.
-  set_source_files_properties(src/gpu_pipeline.cpp src/gpu_occupancy.cpp src/device_info.cpp PROPERTIES
+  set_source_files_properties(src/gpu_pipeline.cpp src/device_info.cpp PROPERTIES
                               COMPILE_OPTIONS "-Wall;-Wextra;-Werror;-Wshadow;-Wnon-virtual-dtor")
 else()
   add_library(stereonav_cuda STATIC stub/cuda_stub.cpp)
@@ -39,12 +39,6 @@ add_library(stereonav::cuda ALIAS stereonav_cuda)
 target_include_directories(stereonav_cuda PUBLIC ${_cuda_public} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_compile_definitions(stereonav_cuda PUBLIC STEREONAV_HAVE_CUDA=$<BOOL:${STEREONAV_CUDA_ENABLED}>)
 
-# The benchmark: `stereonav process`'s JSON, --compute cuda|cpu, on a 1280×720 synthetic room or a PCD.
-add_executable(stereonav_gpu_bench bench/gpu_bench.cpp)
-target_link_libraries(stereonav_gpu_bench PRIVATE stereonav_cuda stereonav_algo stereonav_sim stereonav_io
-                      stereonav_hal stereonav_alloc_guard stereonav_warnings)
-target_include_directories(stereonav_gpu_bench PRIVATE ${PROJECT_SOURCE_DIR}/app)  # out/stage_timing.h
-
 if(STEREONAV_BUILD_TESTS)
   # Host tests of the shared per-element code (label unit) and GPU tests (label gpu: they skip
   # cleanly without a device). Added from here so the tests folder needs no CUDA knowledge.
@@ -52,4 +46,7 @@ if(STEREONAV_BUILD_TESTS)
   include(GoogleTest)
   add_subdirectory(${PROJECT_SOURCE_DIR}/tests/unit/cuda ${CMAKE_CURRENT_BINARY_DIR}/tests_unit)
   add_subdirectory(${PROJECT_SOURCE_DIR}/tests/gpu ${CMAKE_CURRENT_BINARY_DIR}/tests_gpu)
+  # The benchmark (stereonav_gpu_bench) links app, sim and hal: it lives with the benchmarks, so
+  # that cuda/ itself depends on algo only (the cuda_includes_only_algo test).
+  add_subdirectory(${PROJECT_SOURCE_DIR}/tests/bench/gpu ${PROJECT_BINARY_DIR}/tests/bench/gpu)
 endif()

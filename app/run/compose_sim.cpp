@@ -92,14 +92,14 @@ class SimBoard final : public SimHooks, public PoseSource {
   bool take_rearm() override { return rig_.take_rearm(); }
   std::uint32_t collisions() const override { return rig_.collisions(); }
   float min_clearance_m() const override { return rig_.min_clearance_m(); }
-  map::Pose2 true_pose() const override { return rig_.pose(); }
+  Pose2 true_pose() const override { return rig_.pose(); }
   double time_limit_s() const override { return rig_.scenario().time_limit_s; }
   std::vector<float> truth_boxes_xyxy() const override { return rig_.truth_boxes_xyxy(); }
   std::vector<float> push_points_xy() const override { return rig_.push_points_xy(); }
 
   // --- PoseSource ---
-  map::Pose2 pose() const override { return rig_.pose(); }
-  map::Twist2 twist() const override { return rig_.twist(); }
+  Pose2 pose() const override { return rig_.pose(); }
+  Twist2 twist() const override { return rig_.twist(); }
 
   sim::SimRig& rig() { return rig_; }
   hal::OdriveDrive& drive() { return *drive_; }

@@ -27,12 +27,12 @@ control::DriveStatus drive_status(hal::DriveState s) {
 
 }  // namespace
 
-map::Pose2 RunLoop::Impl::pose() const {
+Pose2 RunLoop::Impl::pose() const {
   if (ports.pose != nullptr) return ports.pose->pose();
   return odom_to_map(odom->pose().as_pose2(), {ports.start_x_m, ports.start_y_m, ports.start_yaw_rad});
 }
 
-map::Twist2 RunLoop::Impl::twist() const {
+Twist2 RunLoop::Impl::twist() const {
   if (ports.pose != nullptr) return ports.pose->twist();
   return {static_cast<float>(odom->pose().v_mps), static_cast<float>(odom->pose().omega_radps)};
 }
@@ -149,11 +149,11 @@ void RunLoop::Impl::cycle(std::int64_t now_ns) {
     estop = asserted;
   }
 
-  const map::Pose2 p = pose();
+  const Pose2 p = pose();
   if (have_prev_pose) driven_m += std::hypot(static_cast<double>(p.x_m - prev_pose.x_m), static_cast<double>(p.y_m - prev_pose.y_m));
   prev_pose = p;
   have_prev_pose = true;
-  const map::Pose2 truth = ports.sim != nullptr ? ports.sim->true_pose() : p;
+  const Pose2 truth = ports.sim != nullptr ? ports.sim->true_pose() : p;
   if (trajectory.size() < trajectory.capacity()) {
     trajectory.push_back(truth);
   } else {

@@ -46,8 +46,8 @@ struct StateChange {
 class PoseSource {
  public:
   virtual ~PoseSource() = default;
-  virtual map::Pose2 pose() const = 0;
-  virtual map::Twist2 twist() const = 0;
+  virtual Pose2 pose() const = 0;
+  virtual Twist2 twist() const = 0;
 };
 
 // What only the simulator board has: moving the world to the loop's time, scripted goals and
@@ -60,7 +60,7 @@ class SimHooks {
   virtual bool take_rearm() = 0;                        // a scripted e-stop re-arm
   virtual std::uint32_t collisions() const = 0;
   virtual float min_clearance_m() const = 0;
-  virtual map::Pose2 true_pose() const = 0;
+  virtual Pose2 true_pose() const = 0;
   virtual double time_limit_s() const = 0;
   // Truth for the picture: the boxes now, as x_min, y_min, x_max, y_max (output time: allocates).
   virtual std::vector<float> truth_boxes_xyxy() const = 0;
@@ -161,7 +161,7 @@ struct RunSnapshot {
   RunState state = RunState::kInit;
   control::StopReason gate_reason = control::StopReason::kStarting;
   control::GateInputs gate_inputs;          // the last cycle's
-  control::BodyTwist cmd;                   // the last setpoint sent
+  Twist2d cmd;                   // the last setpoint sent
   bool estop_latched = false;
   bool on_cpu_fallback = false;             // the configured compute failed; the CPU runs
   PerceptionCounters perception;

@@ -40,7 +40,7 @@ struct RunLoop::Impl final : GoalSink {
   control::GateConfig gate_cfg;
   std::unique_ptr<control::WheelOdometry> odom;
   std::int64_t odom_stamp_ns = -1;
-  map::Twist2 last_cmd;
+  Twist2 last_cmd;
   ControlCounters cc;
 
   // Goal.
@@ -73,9 +73,9 @@ struct RunLoop::Impl final : GoalSink {
   std::uint64_t overruns = 0, trajectory_dropped = 0, setpoints = 0;
   std::uint32_t prior_cells = 0;
   double driven_m = 0.0;
-  map::Pose2 prev_pose;
+  Pose2 prev_pose;
   bool have_prev_pose = false;
-  std::vector<map::Pose2> trajectory;
+  std::vector<Pose2> trajectory;
   std::int64_t next_progress_ns = 0, next_counters_ns = 0;
   std::uint64_t alloc_at_loop_start = 0;
   std::uint64_t heap_after_init = 0;
@@ -93,8 +93,8 @@ struct RunLoop::Impl final : GoalSink {
     state = to;
     state_since_ns = now_ns;
   }
-  map::Pose2 pose() const;
-  map::Twist2 twist() const;
+  Pose2 pose() const;
+  Twist2 twist() const;
   void set_goal(float x, float y, std::int64_t now_ns, const char* source);
 
   // GoalSink: the goal socket's and file's commands.

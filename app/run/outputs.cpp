@@ -156,7 +156,7 @@ void write_run_picture(const std::string& path, const PictureInput& in) {
   }
   const plan::TebPlanner& teb = in.nav->local();
   for (std::size_t k = 0; k < teb.band_size(); ++k) {
-    const map::Pose2 b = teb.band_pose(k);
+    const Pose2 b = teb.band_pose(k);
     double x, y;
     px(b.x_m, b.y_m, &x, &y);
     c.disk(x, y, 1.0 + 0.4 * scale, {255, 140, 0});
@@ -171,7 +171,7 @@ void write_run_picture(const std::string& path, const PictureInput& in) {
   px(in.start.x_m, in.start.y_m, &sx, &sy);
   c.disk(sx, sy, 2.0 + scale, {0, 170, 0});
   if (in.trajectory_size > 0) {
-    const map::Pose2 e = in.trajectory[in.trajectory_size - 1];
+    const Pose2 e = in.trajectory[in.trajectory_size - 1];
     double ex, ey;
     px(e.x_m, e.y_m, &ex, &ey);
     c.circle(ex, ey, in.robot_radius_m / g.resolution_m * scale, {0, 70, 230});

@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "stereonav/algo/map/grid.h"
-#include "stereonav/algo/map/pose2.h"
+#include "stereonav/algo/common/pose2.h"
 #include "stereonav/algo/plan/navigator.h"
 
 namespace stereonav::app {
@@ -33,7 +33,7 @@ struct RunReport {
   // Extras.
   bool has_goal = false;
   float goal_x_m = 0.f, goal_y_m = 0.f;
-  map::Pose2 final_pose;
+  Pose2 final_pose;
   double distance_to_goal_m = 0.0;
   bool goal_reachable = false;
   float closest_x_m = 0.f, closest_y_m = 0.f;
@@ -53,11 +53,11 @@ void write_summary_json(const std::string& path, const RunReport& r);
 struct PictureInput {
   const map::StateGrid* states = nullptr;
   const plan::Navigator* nav = nullptr;
-  const map::Pose2* trajectory = nullptr;
+  const Pose2* trajectory = nullptr;
   std::size_t trajectory_size = 0;
   std::vector<float> truth_boxes_xyxy;
   std::vector<float> push_points_xy;
-  map::Pose2 start;
+  Pose2 start;
   bool has_goal = false;
   float goal_x_m = 0.f, goal_y_m = 0.f;
   float robot_radius_m = 0.25f;

@@ -32,7 +32,9 @@ void Perception::init(const hal::CameraInfo& info, const RunPorts& ports, const 
     frame_.disparity = disparity_.view();
     disparity_scale_ = static_cast<float>(info.disparity_scale);
     cloud_.reserve_at_init(static_cast<std::size_t>(info.width) * static_cast<std::size_t>(info.height));
-    if (validate(ports.reproject) != Status::kOk) throw ConfigFileError("camera: invalid rectified camera model");
+    if (const char* f = validate(ports.reproject).field) {
+      throw ConfigFileError(std::string("camera: invalid rectified camera model (") + f + ")");
+    }
   } else {
     throw ConfigFileError("camera: " + info.description + " is a mono camera: the run needs stereo pairs or disparity");
   }
@@ -70,7 +72,7 @@ void Perception::init_map(const map::OccupancyConfig& occ, const map::StateGrid*
   if (grid_->to_states(&states_) != Status::kOk) throw ConfigFileError("map: the grid's states do not fit their buffer");
 }
 
-bool Perception::process_frame(std::int64_t now_ns, double t_s, const map::Pose2& pose) {
+bool Perception::process_frame(std::int64_t now_ns, double t_s, const Pose2& pose) {
   ++pc_.frames;
   if (frame_.timestamp_ns - now_ns > future_tolerance_ns_) {
     ++pc_.future_stamps;
@@ -154,7 +156,7 @@ const char* Perception::disparity_to_core(const CoreFrame** out, Status* s, doub
 }
 
 // Returns nullptr when the frame went through, else the step that failed (counted here).
-const char* Perception::perceive(std::int64_t now_ns, double t_s, const map::Pose2& pose) {
+const char* Perception::perceive(std::int64_t now_ns, double t_s, const Pose2& pose) {
   Status s = Status::kOk;
   const CoreFrame* f = nullptr;
   if (stereo_front_) {

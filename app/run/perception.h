@@ -29,7 +29,7 @@ class Perception {
 
   // One complete frame grabbed at now_ns, robot at `pose`: perceived and integrated, or counted
   // (and logged, at most one line a second) by the step that failed. True when perceived.
-  bool process_frame(std::int64_t now_ns, double t_s, const map::Pose2& pose);
+  bool process_frame(std::int64_t now_ns, double t_s, const Pose2& pose);
 
   // What the gate sees: the last perceived frame only.
   bool have_frame() const { return have_frame_; }
@@ -55,7 +55,7 @@ class Perception {
   }
 
  private:
-  const char* perceive(std::int64_t now_ns, double t_s, const map::Pose2& pose);  // null: went through
+  const char* perceive(std::int64_t now_ns, double t_s, const Pose2& pose);  // null: went through
   const char* disparity_to_core(const CoreFrame** out, Status* s, double t_s);
   void failed(std::int64_t now_ns, double t_s, const char* what);
   bool accel_alive() const { return accel_ != nullptr && !on_cpu_fallback_; }

@@ -16,7 +16,7 @@ namespace stereonav::app {
 namespace fs = std::filesystem;
 
 void RunLoop::Impl::print_progress(std::int64_t now_ns) {
-  const map::Pose2 p = pose();
+  const Pose2 p = pose();
   const double dist = has_goal ? std::hypot(static_cast<double>(goal_x - p.x_m), static_cast<double>(goal_y - p.y_m)) : -1.0;
   const double wall_s = static_cast<double>(wall.now_ns() - t0_wall_ns) * 1e-9;
   std::snprintf(text, sizeof text, "progress t=%.1fs state=%s dist_to_goal=%.2fm pose=(%.2f, %.2f) v=%.2fm/s fps=%.1f",

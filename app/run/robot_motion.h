@@ -5,13 +5,13 @@
 #include <cstdint>
 
 #include "stereonav/algo/control/diff_drive_kinematics.h"
-#include "stereonav/algo/map/pose2.h"
+#include "stereonav/algo/common/pose2.h"
 
 namespace stereonav::app {
 
 // Odometry starts at `start` (map frame): the odometry pose rotated by the start yaw and moved to
 // the start position; the yaw wrapped to [-pi, pi].
-map::Pose2 odom_to_map(const map::Pose2& odom, const map::Pose2& start);
+Pose2 odom_to_map(const Pose2& odom, const Pose2& start);
 
 enum class SetpointOutcome : std::uint8_t {
   kOk,       // converted as asked
@@ -19,7 +19,7 @@ enum class SetpointOutcome : std::uint8_t {
   kRefused,  // no finite axis speeds for this twist: zero instead (the robot holds)
 };
 // The axis speeds to send for `cmd`; never non-finite (a refused twist gives zeros).
-SetpointOutcome axis_setpoint(const control::DiffDriveKinematics& kin, const control::BodyTwist& cmd,
+SetpointOutcome axis_setpoint(const control::DiffDriveKinematics& kin, const Twist2d& cmd,
                               double axis_turns_s[2]);
 
 }  // namespace stereonav::app

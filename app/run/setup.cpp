@@ -91,7 +91,7 @@ map::OccupancyConfig occupancy_config(const RunConfig& cfg, const MapExtent& fal
     occ.height_m = std::ceil((fallback.max_y_m - occ.origin_y_m) / r) * r;
   }
   occ.max_ray_m = 8.f;
-  if (const char* f = map::validate(occ)) throw ConfigFileError(std::string("map: invalid occupancy setting ") + f);
+  if (const char* f = map::validate(occ).field) throw ConfigFileError(std::string("map: invalid occupancy setting ") + f);
   return occ;
 }
 
@@ -110,7 +110,7 @@ plan::NavigatorConfig navigator_config(const BoardConfig& board, const RunConfig
   nc.teb.acc_ang_radps2 = static_cast<float>(lim.acc_ang_radps2);
   nc.teb.control_period_s = static_cast<float>(period_s);
   nc.max_path_points = static_cast<std::uint32_t>(map_cells < 16384 ? 16384 : map_cells);
-  if (const char* f = nc.invalid_field()) throw ConfigFileError(std::string("planner: invalid setting ") + f);
+  if (const char* f = plan::validate(nc).field) throw ConfigFileError(std::string("planner: invalid setting ") + f);
   return nc;
 }
 
@@ -121,7 +121,9 @@ control::DiffDriveConfig kinematics_config(const BoardConfig& board) {
   k.gear_ratio = board.gear_ratio;
   k.direction[0] = board.direction_left;
   k.direction[1] = board.direction_right;
-  if (control::validate(k) != Status::kOk) throw ConfigFileError("board robot geometry: invalid for the kinematics");
+  if (const char* f = control::validate(k).field) {
+    throw ConfigFileError(std::string("board robot geometry: invalid for the kinematics (") + f + ")");
+  }
   return k;
 }
 
@@ -134,7 +136,9 @@ control::GateConfig gate_config(const RunConfig& cfg, const MotionLimits& lim, d
   g.a_max_mps2 = lim.acc_lin_mps2;
   g.alpha_max_radps2 = lim.acc_ang_radps2;
   g.max_dt_ms = 2000.0 * period_s;
-  if (control::validate(g) != Status::kOk) throw ConfigFileError("control: invalid limits for the safety gate");
+  if (const char* f = control::validate(g).field) {
+    throw ConfigFileError(std::string("control: invalid limits for the safety gate (") + f + ")");
+  }
   return g;
 }
 

@@ -31,13 +31,13 @@ std::string temp_dir(const char* name) {
 
 TEST(OdomToMap, RotatesByTheStartYawThenMovesToTheStart) {
   const float half_pi = static_cast<float>(M_PI / 2);
-  const map::Pose2 p = odom_to_map({1.f, 0.f, 0.f}, {2.f, 3.f, half_pi});
+  const Pose2 p = odom_to_map({1.f, 0.f, 0.f}, {2.f, 3.f, half_pi});
   EXPECT_NEAR(p.x_m, 2.f, 1e-6);  // 1 m forward of a start facing +y
   EXPECT_NEAR(p.y_m, 4.f, 1e-6);
   EXPECT_NEAR(p.yaw_rad, half_pi, 1e-6);
-  const map::Pose2 w = odom_to_map({0.f, 0.f, 3.f}, {0.f, 0.f, 1.f});
+  const Pose2 w = odom_to_map({0.f, 0.f, 3.f}, {0.f, 0.f, 1.f});
   EXPECT_NEAR(w.yaw_rad, 4.0 - 2.0 * M_PI, 1e-5);  // wrapped into [-pi, pi]
-  const map::Pose2 o = odom_to_map({0.f, 0.f, 0.f}, {-1.f, 5.f, 0.f});
+  const Pose2 o = odom_to_map({0.f, 0.f, 0.f}, {-1.f, 5.f, 0.f});
   EXPECT_FLOAT_EQ(o.x_m, -1.f);
   EXPECT_FLOAT_EQ(o.y_m, 5.f);
 }
@@ -54,8 +54,8 @@ control::DiffDriveKinematics kinematics() {
 TEST(AxisSetpoint, ATwistThatCannotBeConvertedSendsZero) {
   const control::DiffDriveKinematics kin = kinematics();
   const double nan = std::numeric_limits<double>::quiet_NaN();
-  for (const control::BodyTwist t : {control::BodyTwist{nan, 0.0}, control::BodyTwist{0.2, nan},
-                                     control::BodyTwist{std::numeric_limits<double>::infinity(), 0.0}}) {
+  for (const Twist2d t : {Twist2d{nan, 0.0}, Twist2d{0.2, nan},
+                                     Twist2d{std::numeric_limits<double>::infinity(), 0.0}}) {
     double axis[2] = {5.0, 5.0};
     EXPECT_EQ(axis_setpoint(kin, t, axis), SetpointOutcome::kRefused);
     EXPECT_EQ(axis[0], 0.0);

@@ -9,10 +9,11 @@
 #include <cstdint>
 
 #include "stereonav/algo/cloud/point_cloud.h"
+#include "stereonav/algo/common/config_error.h"
 #include "stereonav/algo/fixed/fixed_vector.h"
 #include "stereonav/algo/fixed/status.h"
 #include "stereonav/algo/map/grid.h"
-#include "stereonav/algo/map/pose2.h"
+#include "stereonav/algo/common/pose2.h"
 
 namespace stereonav::map {
 
@@ -42,8 +43,8 @@ struct OccupancyConfig {
   float decay_interval_s = 0.0f;
 };
 
-// Returns the name of the first invalid field, or nullptr when the config is usable.
-const char* validate(const OccupancyConfig& c);
+// The first invalid field (`.field`); false when the config is usable.
+ConfigError validate(const OccupancyConfig& c);
 
 // Counts for one integrate() call.
 struct UpdateStats {

@@ -4,6 +4,8 @@
 
 #include <cstdint>
 
+#include "stereonav/algo/common/config_error.h"
+
 namespace stereonav::plan {
 
 // γ_k of f(B). Each multiplies a squared residual in the unit named.
@@ -46,7 +48,7 @@ struct TebConfig {
   float stuck_distance_m = 0.1f;
 };
 
-// nullptr when valid, else the offending field (e.g. "dt_s", "weights.obstacle").
-const char* validate(const TebConfig& c);
+// The first invalid field (e.g. "dt_s", "weights.obstacle"); false when valid.
+ConfigError validate(const TebConfig& c);
 
 }  // namespace stereonav::plan

@@ -46,7 +46,7 @@ class SimCamera final : public hal::StereoCamera {
   hal::CameraCounters counters() const override { return counters_; }
 
   // The pose the last frame was rendered from (robot, world frame), for tests.
-  const map::Pose2& last_pose() const { return last_pose_; }
+  const Pose2& last_pose() const { return last_pose_; }
 
  private:
   hal::FrameStatus grab_frame(hal::StereoFrame& frame);
@@ -66,7 +66,7 @@ class SimCamera final : public hal::StereoCamera {
   std::int64_t next_frame_ns_ = 0;
   std::uint64_t sequence_ = 0;
   hal::CameraCounters counters_;
-  map::Pose2 last_pose_;
+  Pose2 last_pose_;
   // log_dropouts: which windows were logged, and the last frame delivered.
   std::vector<std::uint8_t> dropout_logged_;
   bool have_frame_ = false;

@@ -14,7 +14,7 @@
 #include <string>
 #include <vector>
 
-#include "stereonav/algo/map/pose2.h"
+#include "stereonav/algo/common/pose2.h"
 #include "stereonav/hal/camera.h"
 #include "stereonav/hal/can_bus.h"
 #include "stereonav/hal/clock.h"
@@ -68,8 +68,8 @@ class SimRig {
 
   std::uint32_t collisions() const { return collisions_; }
   float min_clearance_m() const { return min_clearance_; }
-  map::Pose2 pose() const { return robot_.pose(); }
-  map::Twist2 twist() const { return robot_.twist(); }
+  Pose2 pose() const { return robot_.pose(); }
+  Twist2 twist() const { return robot_.twist(); }
   const Scenario& scenario() const { return scenario_; }
   // The boxes the robot cannot pass under, as x_min, y_min, x_max, y_max (allocates).
   std::vector<float> truth_boxes_xyxy() const;

@@ -1,0 +1,167 @@
+// Costmap build: blocked mask -> exact square-metric distance -> clearance (m) and cost per cell.
+#include "stereonav/algo/plan/costmap.h"
+
+#include <cmath>
+
+#include "stereonav/algo/plan/geometry2d.h"
+
+namespace stereonav::plan {
+namespace {
+
+constexpr std::size_t kCostTableSize = 1u << 16;  // entries: squared distances up to 16384 cells^2
+
+inline bool finite_nonneg(float v) { return std::isfinite(v) && v >= 0.0f; }
+
+}  // namespace
+
+ConfigError validate(const InflationConfig& c) {
+  if (!finite_nonneg(c.robot_radius_m) || c.robot_radius_m > 10.0f) return "robot_radius_m";
+  if (!finite_nonneg(c.drift_margin_m) || c.drift_margin_m > 10.0f) return "drift_margin_m";
+  if (!finite_nonneg(c.min_passage_width_m) || c.min_passage_width_m > 20.0f) return "min_passage_width_m";
+  if (!finite_nonneg(c.inflation_m) || c.inflation_m > 20.0f) return "inflation_m";
+  if (!finite_nonneg(c.cost_decay_per_m) || c.cost_decay_per_m > 1000.0f) return "cost_decay_per_m";
+  return nullptr;
+}
+
+void Costmap::reserve_at_init(int max_width, int max_height) {
+  map::GridGeometry g;
+  g.width = max_width;
+  g.height = max_height;
+  edt_.reserve_at_init(max_width, max_height);
+  blocked_.reserve_at_init(g.cell_count());
+  clearance_.reserve_at_init(g);
+  cost_.reserve_at_init(g);
+  cost_by_quarter_d2_.reserve_at_init(kCostTableSize);
+  cost_by_quarter_d2_.resize(kCostTableSize);
+  clearance_.clear_geometry();
+  cost_.clear_geometry();
+}
+
+Status Costmap::build(const map::StateGrid& states, const InflationConfig& c) {
+  const map::GridGeometry& g = states.geometry();
+  if (validate(c) || !g.valid() || g.cell_count() > blocked_.capacity() ||
+      g.cell_count() > cost_.capacity()) {
+    cost_.clear_geometry();
+    clearance_.clear_geometry();
+    return Status::kInvalidArgument;
+  }
+  config_ = c;
+  const std::size_t n = g.cell_count();
+  blocked_.resize(n);
+  const map::CellState* s = states.data();
+  std::uint8_t* b = blocked_.data();
+  const bool unknown_blocks = !c.allow_unknown;
+  for (std::size_t k = 0; k < n; ++k) {
+    b[k] = static_cast<std::uint8_t>(s[k] == map::CellState::kOccupied ||
+                                     (unknown_blocks && s[k] == map::CellState::kUnknown));
+  }
+  const float res = g.resolution_m;
+  const float lethal = c.lethal_radius_m(), reach = lethal + c.inflation_m;
+  cap_m_ = reach + 0.5f;
+  float cap_cells = cap_m_ / res;
+  // The cost table covers every squared distance up to the cap (quarter cells^2).
+  const float table_cap = std::sqrt(static_cast<float>(kCostTableSize - 1) * 0.25f);
+  if (cap_cells > table_cap) {
+    cap_cells = table_cap;
+    cap_m_ = cap_cells * res;
+  }
+  if (edt_.squared(b, g, DistanceTo::kCellSquares, unknown_blocks, &clearance_, cap_cells) != Status::kOk ||
+      cost_.set_geometry(g) != Status::kOk) {
+    cost_.clear_geometry();
+    clearance_.clear_geometry();
+    return Status::kInvalidArgument;
+  }
+
+  // Cost by squared distance: the square metric's squared distances are multiples of 1/4 cell^2.
+  auto cost_at = [&](float d_m) -> std::uint8_t {
+    if (d_m < lethal - kClearanceToleranceM) return cost::kLethal;
+    if (d_m > reach) return cost::kFree;
+    const float v = static_cast<float>(cost::kMaxInflated) * std::exp(-c.cost_decay_per_m * (d_m - lethal));
+    return static_cast<std::uint8_t>(v < 1.0f ? 1.0f : v);
+  };
+  std::uint8_t* table = cost_by_quarter_d2_.data();
+  if (!(table_lethal_ == lethal && table_reach_ == reach && table_decay_ == c.cost_decay_per_m && table_res_ == res)) {
+    for (std::size_t q = 0; q < kCostTableSize; ++q) {
+      table[q] = cost_at(std::sqrt(0.25f * static_cast<float>(q)) * res);
+    }
+    table_lethal_ = lethal;
+    table_reach_ = reach;
+    table_decay_ = c.cost_decay_per_m;
+    table_res_ = res;
+  }
+
+  float* d = clearance_.data();
+  std::uint8_t* out = cost_.data();
+  for (std::size_t k = 0; k < n; ++k) {
+    const std::uint8_t v = table[static_cast<std::size_t>(4.0f * d[k] + 0.5f)];
+    out[k] = b[k] == 0 ? v : (s[k] == map::CellState::kUnknown ? cost::kUnknown : cost::kObstacle);
+  }
+  for (std::size_t k = 0; k < n; ++k) d[k] = std::sqrt(d[k]) * res;  // vectorises
+  return Status::kOk;
+}
+
+float Costmap::segment_clearance_m(float x0, float y0, float x1, float y1, float search_m) const {
+  const map::GridGeometry& g = cost_.geometry();
+  if (!g.valid()) return 0.0f;
+  float best = search_m;
+  const bool outside_blocks = !config_.allow_unknown;
+  // Work in grid coordinates (cells); convert back at the end.
+  float ax, ay, bx, by;
+  g.world_to_grid(x0, y0, &ax, &ay);
+  g.world_to_grid(x1, y1, &bx, &by);
+  const float res = g.resolution_m;
+  float best_c = best / res;
+  if (outside_blocks) {
+    // Distance to the map's outside is concave along a segment inside it: the minimum is at an end.
+    auto edge = [&](float px, float py) {
+      float e = px;
+      e = g.width - px < e ? g.width - px : e;
+      e = py < e ? py : e;
+      e = g.height - py < e ? g.height - py : e;
+      return e < 0.0f ? 0.0f : e;
+    };
+    const float ea = edge(ax, ay), eb = edge(bx, by);
+    best_c = ea < best_c ? ea : best_c;
+    best_c = eb < best_c ? eb : best_c;
+  }
+  // Chunks of <= 2 cells: the clearance field bounds each chunk's distance from below (the field is
+  // exact at cell centres and 1-Lipschitz), so only chunks that may come closer than best are
+  // searched exactly, over the blocked squares near them.
+  const float len = std::sqrt((bx - ax) * (bx - ax) + (by - ay) * (by - ay));
+  const int chunks = 1 + static_cast<int>(len / 2.0f);
+  const float* field = clearance_.data();
+  const std::uint8_t* blk = blocked_.data();
+  for (int k = 0; k < chunks; ++k) {
+    const float t0 = static_cast<float>(k) / chunks, t1 = static_cast<float>(k + 1) / chunks;
+    const float cx0 = ax + t0 * (bx - ax), cy0 = ay + t0 * (by - ay);
+    const float cx1 = ax + t1 * (bx - ax), cy1 = ay + t1 * (by - ay);
+    const float mx = 0.5f * (cx0 + cx1), my = 0.5f * (cy0 + cy1);
+    const float half = 0.5f * len / chunks;
+    int ci = static_cast<int>(std::floor(mx)), cj = static_cast<int>(std::floor(my));
+    ci = ci < 0 ? 0 : (ci >= g.width ? g.width - 1 : ci);
+    cj = cj < 0 ? 0 : (cj >= g.height ? g.height - 1 : cj);
+    const float dcx = mx - (ci + 0.5f), dcy = my - (cj + 0.5f);
+    const float lower = field[g.index(ci, cj)] / res - std::sqrt(dcx * dcx + dcy * dcy) - half;
+    if (lower >= best_c) continue;
+    const float lo_x = (cx0 < cx1 ? cx0 : cx1) - best_c, hi_x = (cx0 < cx1 ? cx1 : cx0) + best_c;
+    const float lo_y = (cy0 < cy1 ? cy0 : cy1) - best_c, hi_y = (cy0 < cy1 ? cy1 : cy0) + best_c;
+    int i0 = static_cast<int>(std::floor(lo_x)), i1 = static_cast<int>(std::floor(hi_x));
+    int j0 = static_cast<int>(std::floor(lo_y)), j1 = static_cast<int>(std::floor(hi_y));
+    i0 = i0 < 0 ? 0 : i0;
+    j0 = j0 < 0 ? 0 : j0;
+    i1 = i1 >= g.width ? g.width - 1 : i1;
+    j1 = j1 >= g.height ? g.height - 1 : j1;
+    for (int j = j0; j <= j1; ++j) {
+      for (int i = i0; i <= i1; ++i) {
+        if (blk[g.index(i, j)] == 0) continue;
+        const float e = geometry2d::segment_box_distance(cx0, cy0, cx1, cy1, static_cast<float>(i), static_cast<float>(j),
+                                             static_cast<float>(i + 1), static_cast<float>(j + 1));
+        best_c = e < best_c ? e : best_c;
+      }
+    }
+  }
+  const float out = best_c * res;
+  return out < search_m ? out : search_m;
+}
+
+}  // namespace stereonav::plan
