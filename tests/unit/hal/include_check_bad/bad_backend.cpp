@@ -1,5 +1,5 @@
 // Not built: the input of hal_includes_check_refuses_a_bad_include, a hal file that includes from
-// the layers above hal (each line below must be named by check_hal_includes.cmake).
+// the layers above hal (each line below must be named by tests/support/check_includes.cmake with the hal rule).
 #include <cstdint>
 
 #include "stereonav/algo/control/setpoint_gate.h"
