@@ -40,7 +40,7 @@ struct RunReport {
   std::uint32_t replans = 0;
   std::uint64_t cycles = 0, overruns = 0, frame_timeouts = 0, frames_degraded = 0;
   std::uint64_t can_sent = 0, can_received = 0, can_errors = 0, setpoints = 0;
-  // Perception (run_loop.h PerceptionCounters): frames the gate saw, and failures by step.
+  // Perception (run/loop.h PerceptionCounters): frames the gate saw, and failures by step.
   std::uint64_t frames_perceived = 0, frames_failed = 0, frames_failed_stereo = 0, frames_failed_reprojection = 0;
   std::uint64_t frames_failed_pipeline = 0, frames_failed_integrate = 0, frames_future_stamp = 0, compute_fallbacks = 0;
   std::uint32_t prior_cells_loaded = 0;
