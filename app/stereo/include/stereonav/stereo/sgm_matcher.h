@@ -91,7 +91,6 @@ class SgmMatcher {
   void barrier();
   void worker_loop(int part);
   void stop_workers();
-  void cost_row(int y, int x0, int x1, std::int16_t* cost) const;
 
   SgmConfig config_;
   SgmSimd simd_ = SgmSimd::kScalar;

@@ -41,8 +41,6 @@ class FakeCanEndpoint final : public CanBus {
   void set_state(CanBusState s);
   // The next `n` sends fail with kError (ENOBUFS-like write errors), then sends work again.
   void fail_next_sends(std::uint32_t n) { fail_sends_ = n; }
-  // Drops every pending received frame (what a restarted controller loses).
-  void clear_rx() { rx_head_ = rx_size_ = 0; }
   std::size_t rx_pending() const { return rx_size_; }
   // Frames this endpoint could not take because its queue was full (also in counters().dropped).
   std::uint64_t rx_overflow() const { return rx_overflow_; }
@@ -73,7 +71,6 @@ class FakeCanNetwork {
   // The next unused endpoint. Calling it more than kMaxEndpoints times is a programming error
   // (init-time): it aborts with a message.
   FakeCanEndpoint& endpoint();
-  std::size_t endpoint_count() const { return used_; }
   // Frames that went onto the wire (sent with kOk) since construction, from any endpoint.
   std::uint64_t frames_on_wire() const { return on_wire_; }
 
