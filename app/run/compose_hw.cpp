@@ -30,6 +30,7 @@ class HardwareBoard {
   std::unique_ptr<hal::WheelDrive> drive;
 #ifdef STEREONAV_RUN_HAVE_GPIOD
   hal::GpiodDigitalInput estop;
+  hal::GpiodDigitalOutput status_led;
 #endif
 };
 
@@ -90,6 +91,19 @@ std::shared_ptr<HardwareBoard> compose_hardware_board(const BoardConfig& board, 
     ports->estop = &hw->estop;
 #else
     throw ConfigFileError(who + "e-stop line configured but this build has no libgpiod backend (hal/gpiod)");
+#endif
+  }
+
+  if (board.led_line >= 0) {
+#ifdef STEREONAV_RUN_HAVE_GPIOD
+    hal::GpioLineConfig lc;
+    lc.chip = board.led_chip.c_str();
+    lc.offset = static_cast<unsigned>(board.led_line);
+    lc.active_low = board.led_active_low;
+    if (!hw->status_led.open(lc, false)) throw ConfigFileError(who + "status LED: " + hw->status_led.error());
+    ports->status_led = &hw->status_led;
+#else
+    throw ConfigFileError(who + "status LED line configured but this build has no libgpiod backend (hal/gpiod)");
 #endif
   }
 

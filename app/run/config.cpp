@@ -106,6 +106,10 @@ BoardConfig parse_board(const io::yaml::Node& root, const std::string& base_dir)
                             "'estop: none' in the gpio section to run without one (logged at every start)");
     }
     b.estop_active_low = c.flag("estop_active_low", b.estop_active_low);
+    b.led_chip = c.text("led_chip", b.led_chip);
+    b.led_line = c.integer("led_line", b.led_line, -1, 1023);
+    b.led_active_low = c.flag("led_active_low", b.led_active_low);
+    if (b.led_chip.empty() != (b.led_line < 0)) c.fail(b.led_chip.empty() ? "led_line" : "led_chip", "the status LED needs both led_chip and led_line");
     c.finish();
   }
   {

@@ -32,6 +32,10 @@ struct BoardConfig {
   int estop_line = -1;
   bool estop_none = false;  // gpio `estop: none`: a real board without e-stop, said explicitly
   bool estop_active_low = true;
+  // The status LED (run_state.h status_led_on): chip label/name and line; -1: none.
+  std::string led_chip;
+  int led_line = -1;
+  bool led_active_low = false;
   float robot_radius_m = 0.25f, robot_height_m = 0.6f, track_m = 0.40f, wheel_radius_m = 0.08f;
   float gear_ratio = 1.f;        // motor turns per wheel turn
   int direction_left = 1, direction_right = 1;  // +1 / -1: axis sign for forward motion

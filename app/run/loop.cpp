@@ -225,6 +225,20 @@ void RunLoop::Impl::drive_setpoint(std::int64_t now_ns, const control::GateOutpu
   }
 }
 
+// The status LED follows the state (status_led_on); written on change only. A line that cannot be
+// written is counted and retried, never a reason to stop.
+void RunLoop::Impl::show_status(std::int64_t now_ns, bool ended) {
+  if (ports.status_led == nullptr) return;
+  const bool on = !ended && status_led_on(state, now_ns);
+  if (led_written && on == led_level) return;
+  if (ports.status_led->write(on)) {
+    led_written = true;
+    led_level = on;
+  } else {
+    ++cc.led_write_failures;
+  }
+}
+
 // INIT -> WAIT_CAMERA -> WAIT_CONTROLLERS -> HOLD, or FAULT with the reason. False: the camera did
 // not start (FAULT), nothing more this cycle.
 bool RunLoop::Impl::start_sequence(std::int64_t now_ns, hal::WheelDrive& drive) {
@@ -349,6 +363,7 @@ bool RunLoop::step() {
     return false;
   }
   m.cycle(m.now);
+  m.show_status(m.now, false);
   m.watchdog.feed(m.wall.now_ns());
   if (m.state == RunState::kFault && (m.ports.sim != nullptr || !m.log.empty())) {
     std::snprintf(m.end_reason, sizeof m.end_reason, "%s", m.log.empty() ? "fault" : m.log.last_reason());
@@ -395,6 +410,7 @@ RunResult RunLoop::end() {
   hal::alloc_guard::set_abort_on_allocation(false);
   m.watchdog.stopping();
   m.finish(m.now);
+  m.show_status(m.now, true);
   m.print_counters(m.now, "exit");
   if (m.heap_after_init > 0) {
     std::printf("warning: %llu heap allocations after init\n", static_cast<unsigned long long>(m.heap_after_init));

@@ -113,6 +113,7 @@ struct RunPorts {
   hal::WheelDrive* drive = nullptr;
   hal::CanBus* bus = nullptr;         // for its state and counters; may be null
   hal::DigitalInput* estop = nullptr;  // null: no e-stop line
+  hal::DigitalOutput* status_led = nullptr;  // null: no status LED (run_state.h status_led_on)
   PoseSource* pose = nullptr;          // null: wheel odometry from the drive's feedback
   SimHooks* sim = nullptr;
   // Tests: the core pipeline to run instead of the configured one (the CPU pipeline stays its
@@ -154,6 +155,7 @@ struct ControlCounters {
   std::uint64_t setpoints_refused = 0;   // a twist the kinematics could not convert: zero sent instead
   std::uint64_t setpoints_scaled = 0;    // axis speeds scaled down to the axis limit
   std::uint64_t goals_refused = 0;       // goal socket / file text that is no command
+  std::uint64_t led_write_failures = 0;  // status LED writes the line refused (never a stop)
 };
 
 // What a test sees between cycles.

@@ -41,6 +41,7 @@ struct RunLoop::Impl final : GoalSink {
   std::unique_ptr<control::WheelOdometry> odom;
   std::int64_t odom_stamp_ns = -1;
   Twist2 last_cmd;
+  bool led_written = false, led_level = false;  // what the status LED shows now
   ControlCounters cc;
 
   // Goal.
@@ -109,6 +110,7 @@ struct RunLoop::Impl final : GoalSink {
   void poll_goal_inputs(std::int64_t now_ns);
   void cycle(std::int64_t now_ns);
   bool start_sequence(std::int64_t now_ns, hal::WheelDrive& drive);
+  void show_status(std::int64_t now_ns, bool ended);
   void drive_setpoint(std::int64_t now_ns, const control::GateOutput& g, hal::WheelDrive& drive);
   void update_state(std::int64_t now_ns, const control::GateOutput& g);
   void describe_hold(HoldCause c, std::int64_t now_ns);

@@ -51,9 +51,10 @@ void RunLoop::Impl::print_counters(std::int64_t now_ns, const char* when) {
                 static_cast<unsigned long long>(pc.future_stamps), static_cast<unsigned long long>(pc.compute_fallbacks));
   const std::size_t used2 = std::strlen(line);
   std::snprintf(line + used2, sizeof line - used2,
-                " odometry_rejected=%llu setpoints_refused=%llu setpoints_scaled=%llu goals_refused=%llu",
+                " odometry_rejected=%llu setpoints_refused=%llu setpoints_scaled=%llu goals_refused=%llu led_write_failures=%llu",
                 static_cast<unsigned long long>(cc.odometry_rejected), static_cast<unsigned long long>(cc.setpoints_refused),
-                static_cast<unsigned long long>(cc.setpoints_scaled), static_cast<unsigned long long>(cc.goals_refused));
+                static_cast<unsigned long long>(cc.setpoints_scaled), static_cast<unsigned long long>(cc.goals_refused),
+                static_cast<unsigned long long>(cc.led_write_failures));
   log_line(line);
 }
 

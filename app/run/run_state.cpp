@@ -42,6 +42,16 @@ HoldCause hold_cause(control::StopReason gate_reason, bool has_goal, const plan:
   return HoldCause::kNone;
 }
 
+bool status_led_on(RunState s, std::int64_t t_ns) {
+  const std::int64_t ms = (t_ns / 1000000) % 1000;
+  switch (s) {
+    case RunState::kRunning: return true;
+    case RunState::kHold: return ms < 500;
+    case RunState::kFault: return ms % 200 < 100;
+    default: return ms < 100;
+  }
+}
+
 void log_line(const char* line) {
   std::fputs(line, stdout);
   std::fputc('\n', stdout);

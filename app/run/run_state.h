@@ -21,6 +21,11 @@ enum class HoldCause : std::uint8_t {
 // reached or only the closest reachable point, no path).
 HoldCause hold_cause(control::StopReason gate_reason, bool has_goal, const plan::NavigatorStatus& nav);
 
+// The status LED's level for a state at time t_ns (monotonic), so that a person next to the robot
+// can tell them apart: RUNNING on; HOLD blinking at 1 Hz; INIT / WAIT_* a 0.1 s flash each
+// second (starting); FAULT blinking at 5 Hz. Off when the run has ended.
+bool status_led_on(RunState s, std::int64_t t_ns);
+
 // One line on stdout (journald reads whole lines; stdout is line-buffered by the loop).
 void log_line(const char* line);
 

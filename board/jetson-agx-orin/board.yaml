@@ -30,6 +30,8 @@ gpio:
   estop_chip: tegra234-gpio
   estop_line: 106
   estop_active_low: true
+  led_chip: tegra234-gpio
+  led_line: 96
 robot:
   radius_m: 0.25
   height_m: 0.6

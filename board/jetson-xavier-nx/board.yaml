@@ -30,6 +30,8 @@ gpio:
   estop_chip: tegra194-gpio
   estop_line: 105
   estop_active_low: true
+  led_chip: tegra194-gpio
+  led_line: 106
 robot:
   radius_m: 0.25
   height_m: 0.6

@@ -157,6 +157,7 @@ struct RunRig {
     drive = std::make_unique<RecordingDrive>(*ports.drive);
     ports.drive = drive.get();
     ports.estop = &estop;
+    if (use_led) ports.status_led = &led;
     if (use_fake_compute) ports.compute = &compute;
     loop = std::make_unique<RunLoop>(board, config, ports, out_dir);
     loop->begin();
@@ -188,6 +189,8 @@ struct RunRig {
   std::unique_ptr<FaultyCamera> camera;
   std::unique_ptr<RecordingDrive> drive;
   hal::FakeDigitalInput estop{false};
+  hal::FakeDigitalOutput led;
+  bool use_led = false;
   FakeCompute compute;
   bool use_fake_compute = false;
   std::string out_dir;

@@ -88,8 +88,9 @@ TEST(RunSetup, BadValuesAreRefusedNamingTheKey) {
   EXPECT_NE(refusal([] { run_config("camera:\n  resume_frames: x\n"); }).find("camera.resume_frames"), std::string::npos);
   EXPECT_NE(refusal([] { run_config("planner:\n  speed: 1\n"); }).find("speed"), std::string::npos);
   EXPECT_NE(refusal([] { board("name: t\nrobot:\n  radius_m: 9\n"); }).find("robot.radius_m"), std::string::npos);
-  // The status LED keys are gone: a board that still has them is told so.
-  EXPECT_NE(refusal([] { board("name: t\ngpio:\n  led_line: 3\n"); }).find("led_line"), std::string::npos);
+  // The status LED needs both its chip and its line.
+  EXPECT_NE(refusal([] { board("name: t\ngpio:\n  led_line: 3\n"); }).find("gpio.led_line"), std::string::npos);
+  EXPECT_NE(refusal([] { board("name: t\ngpio:\n  led_chip: c\n"); }).find("gpio.led_chip"), std::string::npos);
   EXPECT_EQ(refusal([] { run_config("control:\n  rate_hz: 20\n"); }), "");
 }
 
