@@ -96,7 +96,7 @@ int cmd_process(int argc, char** argv) {
 
   CoreConfig cfg;
   const auto height = args.number("camera-height", 0.0, 100.0);
-  Extrinsics ext;
+  cloud::Extrinsics ext;
   ext.height_m = static_cast<float>(height.value_or(0.0));
   ext.pitch_rad = deg_to_rad(static_cast<float>(args.number_or("camera-pitch", 0.0, -90.0, 90.0)));
   ext.roll_rad = deg_to_rad(static_cast<float>(args.number_or("camera-roll", 0.0, -90.0, 90.0)));
@@ -134,13 +134,13 @@ int cmd_process(int argc, char** argv) {
   const bool json = args.has("json");
   const bool allow_degraded = args.has("allow-degraded");
 
-  PointCloud cloud;
+  cloud::PointCloud cloud;
   const io::PcdInfo info = io::read_pcd(*path, cloud);
   cfg.fuse_filter_voxel = !args.has("unfused");
   cfg.max_input_points = std::max<std::size_t>(cloud.size(), 1);
   if (const ConfigError bad = validate(cfg)) throw UsageError(explain(bad));
 
-  const RigidTransform to_robot = optical ? optical_to_robot(ext) : RigidTransform{};
+  const cloud::RigidTransform to_robot = optical ? cloud::optical_to_robot(ext) : cloud::RigidTransform{};
   CorePipeline pipeline(cfg);
   hal::SteadyClock clock;
   ClockStageTimer timer(clock);
@@ -187,7 +187,7 @@ int cmd_process(int argc, char** argv) {
                    to_string(status), kExitDegraded);
     }
   };
-  const Plane floor_in_file = transform_plane(f.floor.plane, to_robot.inverse());
+  const cloud::Plane floor_in_file = cloud::transform_plane(f.floor.plane, to_robot.inverse());
   auto ms = [&](Stage s) { return median_ms(stage_ns[static_cast<std::size_t>(s)]); };
 
   if (!json) {

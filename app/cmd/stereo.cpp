@@ -136,7 +136,7 @@ int cmd_stereo(int argc, char** argv) {
   hal::SteadyClock clock;
   stereo::StereoPipeline pipeline;
   pipeline.init(calib, cfg, &clock);
-  PointCloud cloud(pipeline.points_capacity());
+  cloud::PointCloud cloud(pipeline.points_capacity());
   cv::Mat left_in = left, right_in = right;
   const hal::ImageView lv = stereo::as_view(left_in), rv = stereo::as_view(right_in);
 

@@ -62,7 +62,7 @@ int cmd_synth(int argc, char** argv) {
     throw UsageError("--encoding must be ascii, binary or binary_compressed, not '" + enc + "'");
   }
 
-  PointCloud cloud(static_cast<std::size_t>(cfg.camera.width) * cfg.camera.height);
+  cloud::PointCloud cloud(static_cast<std::size_t>(cfg.camera.width) * cfg.camera.height);
   const sim::SyntheticCloudTruth truth = sim::render_room_cloud(cfg, cloud);
   if (!truth.ok) throw UsageError("the synthetic camera configuration is invalid");
   io::write_pcd(*out, cloud.view(), encoding);

@@ -32,11 +32,11 @@ const char* to_string(PcdEncoding encoding) {
   return "unknown";
 }
 
-PcdInfo parse_pcd(const std::uint8_t* data, std::size_t size, PointCloud& out) {
+PcdInfo parse_pcd(const std::uint8_t* data, std::size_t size, cloud::PointCloud& out) {
   return pcd::Parser("PCD", data, size).run(out);
 }
 
-PcdInfo read_pcd(const std::string& path, PointCloud& out) {
+PcdInfo read_pcd(const std::string& path, cloud::PointCloud& out) {
   std::FILE* f = std::fopen(path.c_str(), "rb");
   if (f == nullptr) throw PcdError(path + ": cannot open: " + std::strerror(errno));
   std::unique_ptr<std::FILE, int (*)(std::FILE*)> closer(f, &std::fclose);

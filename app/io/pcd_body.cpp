@@ -33,7 +33,7 @@ void copy_field(const std::uint8_t* src, std::size_t stride, unsigned size, std:
 
 }  // namespace
 
-void Parser::read_ascii(PointCloud& out) {
+void Parser::read_ascii(cloud::PointCloud& out) {
   const std::size_t remaining = size_ - data_off_;
   // Values per line with and without '_' padding fields: writers disagree on whether padding is
   // printed, so the first data line decides and every later line must match it.
@@ -106,7 +106,7 @@ void Parser::read_ascii(PointCloud& out) {
   }
 }
 
-void Parser::read_binary(PointCloud& out) {
+void Parser::read_binary(cloud::PointCloud& out) {
   const std::size_t remaining = size_ - data_off_;
   const std::uint64_t need = points_ * record_bytes_;  // < 1e8 * 2^24: no overflow
   if (need > remaining) {
@@ -124,7 +124,7 @@ void Parser::read_binary(PointCloud& out) {
   }
 }
 
-void Parser::read_compressed(PointCloud& out) {
+void Parser::read_compressed(cloud::PointCloud& out) {
   const std::size_t remaining = size_ - data_off_;
   if (remaining < 8) fail("truncated: binary_compressed data lacks its 8-byte size header");
   std::uint32_t comp = 0, raw = 0;

@@ -212,7 +212,7 @@ void Parser::check_header() {
   info_.points = static_cast<std::size_t>(points_);
 }
 
-PcdInfo Parser::run(PointCloud& out) {
+PcdInfo Parser::run(cloud::PointCloud& out) {
   if (data_ == nullptr && size_ != 0) fail("null data");
   parse_header();
   for (std::size_t i = 0; i < fields_.size(); ++i) {

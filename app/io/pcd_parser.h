@@ -30,16 +30,16 @@ class Parser {
   Parser(std::string name, const std::uint8_t* data, std::size_t size)
       : name_(std::move(name)), data_(data), size_(size) {}
 
-  PcdInfo run(PointCloud& out);
+  PcdInfo run(cloud::PointCloud& out);
 
  private:
   [[noreturn]] void fail(const std::string& what) const { throw PcdError(name_ + ": " + what); }
 
   void parse_header();
   void check_header();
-  void read_ascii(PointCloud& out);
-  void read_binary(PointCloud& out);
-  void read_compressed(PointCloud& out);
+  void read_ascii(cloud::PointCloud& out);
+  void read_binary(cloud::PointCloud& out);
+  void read_compressed(cloud::PointCloud& out);
 
   std::uint64_t parse_uint(std::string_view key, std::string_view tok) const;
   std::size_t field_index(const char* name) const;

@@ -31,7 +31,7 @@ void append_float(std::string& s, float v) {
 
 }  // namespace
 
-std::string format_pcd(CloudView cloud, PcdEncoding encoding) {
+std::string format_pcd(cloud::CloudView cloud, PcdEncoding encoding) {
   const std::size_t n = cloud.size;
   const std::uint32_t height = cloud.height == 0 ? 1 : cloud.height;
   const std::uint64_t width = (cloud.width == 0 && height == 1) ? n : cloud.width;
@@ -104,7 +104,7 @@ std::string format_pcd(CloudView cloud, PcdEncoding encoding) {
   return s;
 }
 
-void write_pcd(const std::string& path, CloudView cloud, PcdEncoding encoding) {
+void write_pcd(const std::string& path, cloud::CloudView cloud, PcdEncoding encoding) {
   const std::string bytes = format_pcd(cloud, encoding);
   std::FILE* f = std::fopen(path.c_str(), "wb");
   if (f == nullptr) throw PcdError(path + ": cannot open for writing: " + std::strerror(errno));

@@ -81,12 +81,12 @@ struct DisparityView {
 class CoreCompute {
  public:
   virtual ~CoreCompute() = default;
-  virtual Status process(CloudView in, const RigidTransform& sensor_to_robot) = 0;
+  virtual Status process(cloud::CloudView in, const cloud::RigidTransform& sensor_to_robot) = 0;
   // Optional: disparity straight in (reprojection fused on the device). When false the loop
   // reprojects on the CPU and calls process().
   virtual bool takes_disparity() const { return false; }
-  virtual Status process_disparity(const DisparityView& /*d*/, const ReprojectParams& /*params*/,
-                                   const RigidTransform& /*sensor_to_robot*/) {
+  virtual Status process_disparity(const DisparityView& /*d*/, const cloud::ReprojectParams& /*params*/,
+                                   const cloud::RigidTransform& /*sensor_to_robot*/) {
     return Status::kInvalidArgument;
   }
   virtual const CoreFrame& frame() const = 0;
@@ -123,7 +123,7 @@ struct RunPorts {
   float start_x_m = 0.f, start_y_m = 0.f, start_yaw_rad = 0.f;  // odometry origin in the map frame
   bool has_goal = false;  // the scenario's goal (the config's and --goal's take precedence)
   float goal_x_m = 0.f, goal_y_m = 0.f;
-  ReprojectParams reproject;  // the rectified camera model (disparity cameras: disparity -> cloud)
+  cloud::ReprojectParams reproject;  // the rectified camera model (disparity cameras: disparity -> cloud)
   // Stereo-pair cameras: their calibration; the stereo front end (rectify, match, reproject) runs.
   bool has_calibration = false;
   stereo::StereoCalibration calibration;

@@ -44,7 +44,7 @@ class Perception {
   const PerceptionCounters& counters() const { return pc_; }
   std::uint64_t frames_degraded() const { return frames_degraded_; }
   bool on_cpu_fallback() const { return on_cpu_fallback_; }
-  const RigidTransform& sensor_to_robot() const { return sensor_to_robot_; }
+  const cloud::RigidTransform& sensor_to_robot() const { return sensor_to_robot_; }
   map::OccupancyGrid& grid() { return *grid_; }
   const map::StateGrid& states() const { return states_; }
   // The map changed since the navigator last looked (take_map_dirty() clears it).
@@ -66,9 +66,9 @@ class Perception {
   hal::StereoFrame frame_;
   float disparity_scale_ = 16.f;
   std::vector<float> disparity_px_;  // the disparity entry's input (pixels), sized at init
-  PointCloud cloud_;
+  cloud::PointCloud cloud_;
   std::unique_ptr<stereo::StereoPipeline> stereo_front_;  // stereo-pair cameras only
-  RigidTransform sensor_to_robot_;
+  cloud::RigidTransform sensor_to_robot_;
   std::unique_ptr<CorePipeline> pipeline_;  // compute: cpu, and always the fallback
   std::unique_ptr<CoreCompute> gpu_;        // compute: cuda, when a device is usable
   CoreCompute* accel_ = nullptr;            // gpu_, or the test's; null: the CPU

@@ -16,10 +16,10 @@ namespace {
 class GpuCompute final : public CoreCompute {
  public:
   explicit GpuCompute(std::unique_ptr<cuda::GpuPipeline> p) : p_(std::move(p)) {}
-  Status process(CloudView in, const RigidTransform& sensor_to_robot) override { return p_->process(in, sensor_to_robot); }
+  Status process(cloud::CloudView in, const cloud::RigidTransform& sensor_to_robot) override { return p_->process(in, sensor_to_robot); }
   bool takes_disparity() const override { return cuda::GpuPipeline::reprojection_on_gpu(); }
-  Status process_disparity(const DisparityView& d, const ReprojectParams& params,
-                           const RigidTransform& sensor_to_robot) override {
+  Status process_disparity(const DisparityView& d, const cloud::ReprojectParams& params,
+                           const cloud::RigidTransform& sensor_to_robot) override {
     return p_->process_disparity(d.pixels, d.stride, d.width, d.height, params, sensor_to_robot);
   }
   const CoreFrame& frame() const override { return p_->frame(); }
@@ -43,15 +43,15 @@ MotionLimits motion_limits(const BoardConfig& board, const RunConfig& cfg) {
 
 std::int64_t period_ns(const RunConfig& cfg) { return static_cast<std::int64_t>(std::llround(1e9 / cfg.rate_hz)); }
 
-RigidTransform camera_to_robot(const BoardConfig& board) {
-  Extrinsics ext;
+cloud::RigidTransform camera_to_robot(const BoardConfig& board) {
+  cloud::Extrinsics ext;
   ext.height_m = board.camera_height_m;
   ext.pitch_rad = deg_to_rad(board.camera_pitch_deg);
   ext.roll_rad = deg_to_rad(board.camera_roll_deg);
   ext.yaw_rad = deg_to_rad(board.camera_yaw_deg);
   ext.x_m = board.camera_x_m;
   ext.y_m = board.camera_y_m;
-  return optical_to_robot(ext);
+  return cloud::optical_to_robot(ext);
 }
 
 CoreConfig core_config(const BoardConfig& board, std::size_t max_input_points) {

@@ -27,7 +27,7 @@ MotionLimits motion_limits(const BoardConfig& board, const RunConfig& cfg);
 // The control period from control.rate_hz.
 std::int64_t period_ns(const RunConfig& cfg);
 
-RigidTransform camera_to_robot(const BoardConfig& board);
+cloud::RigidTransform camera_to_robot(const BoardConfig& board);
 CoreConfig core_config(const BoardConfig& board, std::size_t max_input_points);
 // The map's extent when neither a recorded map nor the config gives one.
 struct MapExtent {

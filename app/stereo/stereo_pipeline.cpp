@@ -30,7 +30,7 @@ std::size_t StereoPipeline::points_capacity() const {
   return static_cast<std::size_t>(geometry().width) * static_cast<std::size_t>(geometry().height);
 }
 
-Status StereoPipeline::process(const hal::ImageView& left_raw, const hal::ImageView& right_raw, PointCloud& out,
+Status StereoPipeline::process(const hal::ImageView& left_raw, const hal::ImageView& right_raw, cloud::PointCloud& out,
                                StereoTimings* timings) {
   if (out.capacity() < points_capacity()) {
     out.resize(points_capacity());  // refused: bumps the cloud's overflow counter
@@ -51,22 +51,22 @@ bool StereoPipeline::rectify(const hal::ImageView& left_raw, const hal::ImageVie
   return rectifier_.rectify(left_raw, right_raw, as_view(rect_[0]), as_view(rect_[1]));
 }
 
-Status StereoPipeline::reproject(PointCloud& out) {
+Status StereoPipeline::reproject(cloud::PointCloud& out) {
   const cv::Mat& d = matcher_.disparity();
-  return reproject_disparity(d.ptr<std::int16_t>(0), d.step[0] / sizeof(std::int16_t),
+  return cloud::reproject_disparity(d.ptr<std::int16_t>(0), d.step[0] / sizeof(std::int16_t),
                              static_cast<std::uint32_t>(d.cols), static_cast<std::uint32_t>(d.rows),
                              DisparityMatcher::kScale, reproject_, out, &stats_);
 }
 
-Status reproject_camera_disparity(const hal::ImageView& d, float scale, const ReprojectParams& params, PointCloud& out,
-                                  ReprojectStats* stats) {
+Status reproject_camera_disparity(const hal::ImageView& d, float scale, const cloud::ReprojectParams& params, cloud::PointCloud& out,
+                                  cloud::ReprojectStats* stats) {
   if (d.format != hal::PixelFormat::kDisparity16 || d.stride % 2 != 0) return Status::kInvalidArgument;
-  return reproject_disparity(reinterpret_cast<const std::uint16_t*>(d.data), d.stride / 2,
+  return cloud::reproject_disparity(reinterpret_cast<const std::uint16_t*>(d.data), d.stride / 2,
                              static_cast<std::uint32_t>(d.width), static_cast<std::uint32_t>(d.height), scale, params,
                              out, stats);
 }
 
-Status StereoPipeline::process(const hal::StereoFrame& frame, PointCloud& out, StereoTimings* timings) {
+Status StereoPipeline::process(const hal::StereoFrame& frame, cloud::PointCloud& out, StereoTimings* timings) {
   if (frame.disparity.data == nullptr) return process(frame.left, frame.right, out, timings);
   const hal::ImageView& d = frame.disparity;
   if (d.width != geometry().width || d.height != geometry().height) return Status::kInvalidArgument;

@@ -12,7 +12,7 @@ namespace stereonav::sim {
 
 SimCamera::SimCamera(const SimCameraConfig& c, const World& world, const SimRobot& robot, const hal::Clock& clock)
     : config_(c), world_(world), robot_(robot), clock_(clock), scene_(new Scene), dropout_logged_(c.dropouts_s.size(), 0) {
-  robot_from_optical_ = optical_to_robot(c.extrinsics);
+  robot_from_optical_ = cloud::optical_to_robot(c.extrinsics);
 }
 
 bool SimCamera::open(std::string* error) {

@@ -84,7 +84,7 @@ Scene stereo_demo_room() {
 }
 
 Eigen::Isometry3f stereo_demo_pose() {
-  const RigidTransform t = optical_to_robot(Extrinsics{0.8f, deg_to_rad(2.f)});
+  const cloud::RigidTransform t = cloud::optical_to_robot(cloud::Extrinsics{0.8f, deg_to_rad(2.f)});
   Eigen::Isometry3f iso = Eigen::Isometry3f::Identity();
   iso.linear() = t.R;
   iso.translation() = t.t;

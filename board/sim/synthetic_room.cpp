@@ -138,7 +138,7 @@ struct AabbD {
 
 class RoomCaster {
  public:
-  RoomCaster(const RoomScene& scene, const RigidTransform& opt_to_robot) {
+  RoomCaster(const RoomScene& scene, const cloud::RigidTransform& opt_to_robot) {
     for (int r = 0; r < 3; ++r)
       for (int c = 0; c < 3; ++c) R_[r][c] = static_cast<double>(opt_to_robot.R(r, c));
     o_ = {opt_to_robot.t.x(), opt_to_robot.t.y(), opt_to_robot.t.z()};
@@ -265,7 +265,7 @@ void count_point(SyntheticCloudTruth& t, std::uint8_t l, bool obstacle, std::int
 // lines) are placed preferentially on textureless surfaces; a little i.i.d. speckle tops it up.
 class HolePuncher {
  public:
-  HolePuncher(const SyntheticCloudConfig& cfg, const PixelRays& rays, PointCloud& out,
+  HolePuncher(const SyntheticCloudConfig& cfg, const PixelRays& rays, cloud::PointCloud& out,
               SyntheticCloudTruth& truth)
       : w_(cfg.camera.width),
         h_(cfg.camera.height),
@@ -364,7 +364,7 @@ class HolePuncher {
 
   std::uint32_t w_, h_;
   const PixelRays& rays_;
-  PointCloud& out_;
+  cloud::PointCloud& out_;
   SyntheticCloudTruth& truth_;
   SplitMix64 rng_;
   std::uint32_t blob_rx_max_, streak_len_min_, streak_len_max_;
@@ -385,14 +385,14 @@ bool config_valid(const SyntheticCloudConfig& cfg) {
 
 }  // namespace
 
-SyntheticCloudTruth render_room_cloud(const SyntheticCloudConfig& cfg, PointCloud& out,
+SyntheticCloudTruth render_room_cloud(const SyntheticCloudConfig& cfg, cloud::PointCloud& out,
                                       std::uint8_t* labels, std::size_t labels_capacity) {
   SyntheticCloudTruth truth;
-  const RigidTransform opt_to_robot = optical_to_robot(cfg.extrinsics);
-  Plane floor_robot;
+  const cloud::RigidTransform opt_to_robot = cloud::optical_to_robot(cfg.extrinsics);
+  cloud::Plane floor_robot;
   floor_robot.n = Eigen::Vector3f::UnitZ();
   floor_robot.d = -cfg.scene.floor_z_m;
-  truth.floor_optical = transform_plane(floor_robot, opt_to_robot.inverse());
+  truth.floor_optical = cloud::transform_plane(floor_robot, opt_to_robot.inverse());
 
   const std::size_t n = static_cast<std::size_t>(cfg.camera.width) * cfg.camera.height;
   if (!config_valid(cfg) || out.capacity() < n || (labels != nullptr && labels_capacity < n)) {

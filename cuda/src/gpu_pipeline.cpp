@@ -43,7 +43,7 @@ struct PlaneStats {
   double cxx = 0, cxy = 0, cxz = 0, cyy = 0, cyz = 0, czz = 0;
 };
 
-bool orient_and_check(Plane& p, const Eigen::Vector3f& up, float cos_max_tilt) {
+bool orient_and_check(cloud::Plane& p, const Eigen::Vector3f& up, float cos_max_tilt) {
   float c = p.n.dot(up);
   if (c < 0.0f) {
     p.n = -p.n;
@@ -54,7 +54,7 @@ bool orient_and_check(Plane& p, const Eigen::Vector3f& up, float cos_max_tilt) {
 }
 
 // The least-squares plane of the inliers (RansacPlane::refine's last step, on the GPU's sums).
-bool plane_from_stats(const PlaneStats& s, const Eigen::Vector3f& up, float cos_max_tilt, Plane& out) {
+bool plane_from_stats(const PlaneStats& s, const Eigen::Vector3f& up, float cos_max_tilt, cloud::Plane& out) {
   if (s.n < 3) return false;
   Eigen::Matrix3d cov;
   cov << s.cxx, s.cxy, s.cxz, s.cxy, s.cyy, s.cyz, s.cxz, s.cyz, s.czz;
@@ -62,7 +62,7 @@ bool plane_from_stats(const PlaneStats& s, const Eigen::Vector3f& up, float cos_
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
   if (eig.info() != Eigen::Success) return false;
   const Eigen::Vector3d normal = eig.eigenvectors().col(0).normalized();
-  Plane refined;
+  cloud::Plane refined;
   refined.n = normal.cast<float>();
   refined.d = static_cast<float>(-normal.dot(Eigen::Vector3d(s.sx / s.n, s.sy / s.n, s.sz / s.n)));
   if (!orient_and_check(refined, up, cos_max_tilt)) return false;
@@ -108,15 +108,15 @@ struct GpuPipeline::Impl {
   void release();
   // One frame's input: a cloud, or a disparity image (disparity != nullptr).
   struct Input {
-    CloudView cloud;
+    cloud::CloudView cloud;
     const float* disparity = nullptr;
     std::size_t stride = 0;
     std::uint32_t width = 0, height = 0;
-    ReprojectConstants rk;
+    cloud::ReprojectConstants rk;
   };
-  cudaError_t run(const Input& in, const RigidTransform& T, StageTimer* timer, Status& status);
-  Status process(const Input& in, const RigidTransform& T, StageTimer* timer);
-  cudaError_t plane_stats(std::uint32_t n, const Plane& p, PlaneStats& out);
+  cudaError_t run(const Input& in, const cloud::RigidTransform& T, StageTimer* timer, Status& status);
+  Status process(const Input& in, const cloud::RigidTransform& T, StageTimer* timer);
+  cudaError_t plane_stats(std::uint32_t n, const cloud::Plane& p, PlaneStats& out);
   cudaError_t fit_floor(std::uint32_t n, Status& status);
 };
 
@@ -208,7 +208,7 @@ void GpuPipeline::Impl::release() {
   if (stream != nullptr) cudaStreamDestroy(stream);
 }
 
-cudaError_t GpuPipeline::Impl::plane_stats(std::uint32_t n, const Plane& p, PlaneStats& out) {
+cudaError_t GpuPipeline::Impl::plane_stats(std::uint32_t n, const cloud::Plane& p, PlaneStats& out) {
   const float plane[4] = {p.n.x(), p.n.y(), p.n.z(), p.d};
   const float t = cfg.ransac.distance_threshold_m;
   SN_TRY(detail::launch_plane_sums(d_vox_x, d_vox_y, d_vox_z, n, plane, t, d_sums, stream));
@@ -267,7 +267,7 @@ cudaError_t GpuPipeline::Impl::fit_floor(std::uint32_t n, Status& status) {
       pick[pos] = h;
     }
   }
-  Plane plane;
+  cloud::Plane plane;
   PlaneStats st;
   std::uint32_t best_count = 0;
   bool have_plane = false, height_rejected = false;
@@ -275,7 +275,7 @@ cudaError_t GpuPipeline::Impl::fit_floor(std::uint32_t n, Status& status) {
   // plane off the floor height can take every finalist: then no floor, the safe side.
   for (std::uint32_t r = 0; r < npick && !have_plane; ++r) {
     const float* p = h_planes + 4 * pick[r];
-    Plane cand;
+    cloud::Plane cand;
     cand.n = Eigen::Vector3f(p[0], p[1], p[2]);
     cand.d = p[3];
     SN_TRY(plane_stats(n, cand, st));
@@ -295,7 +295,7 @@ cudaError_t GpuPipeline::Impl::fit_floor(std::uint32_t n, Status& status) {
     return cudaSuccess;
   }
   for (std::uint32_t it = 1; it < rc.refine_iterations; ++it) {
-    Plane refined;
+    cloud::Plane refined;
     if (!plane_from_stats(st, rc.up, cos_max_tilt, refined) || !floor_height_plausible(refined, rc)) break;
     PlaneStats rs;
     SN_TRY(plane_stats(n, refined, rs));
@@ -325,8 +325,8 @@ cudaError_t GpuPipeline::Impl::fit_floor(std::uint32_t n, Status& status) {
   return cudaSuccess;
 }
 
-cudaError_t GpuPipeline::Impl::run(const Input& src, const RigidTransform& T, StageTimer* timer, Status& status) {
-  const CloudView& in = src.cloud;
+cudaError_t GpuPipeline::Impl::run(const Input& src, const cloud::RigidTransform& T, StageTimer* timer, Status& status) {
+  const cloud::CloudView& in = src.cloud;
   const auto n = static_cast<std::uint32_t>(src.disparity != nullptr ? std::size_t{src.width} * src.height : in.size);
   const PointFilterKernel k = PointFilterKernel::make(T, cfg.filter);
   const float inv_leaf = 1.0f / cfg.voxel.leaf_m;  // as VoxelGrid's
@@ -450,7 +450,7 @@ GpuPipeline::PinnedInput GpuPipeline::pinned_input() {
   return PinnedInput{impl_->h_in_x, impl_->h_in_y, impl_->h_in_z, impl_->ready ? impl_->max_in : 0};
 }
 
-Status GpuPipeline::process(CloudView in, const RigidTransform& sensor_to_robot, StageTimer* timer) {
+Status GpuPipeline::process(cloud::CloudView in, const cloud::RigidTransform& sensor_to_robot, StageTimer* timer) {
   Impl::Input src;
   src.cloud = in;
   return impl_->process(src, sensor_to_robot, timer);
@@ -459,21 +459,21 @@ Status GpuPipeline::process(CloudView in, const RigidTransform& sensor_to_robot,
 bool GpuPipeline::reprojection_on_gpu() { return detail::reprojection_on_gpu(); }
 
 Status GpuPipeline::process_disparity(const float* disparity, std::size_t stride, std::uint32_t width,
-                                      std::uint32_t height, const ReprojectParams& params,
-                                      const RigidTransform& sensor_to_robot, StageTimer* timer) {
+                                      std::uint32_t height, const cloud::ReprojectParams& params,
+                                      const cloud::RigidTransform& sensor_to_robot, StageTimer* timer) {
   Impl::Input src;
   src.disparity = disparity;
   src.stride = stride;
   src.width = width;
   src.height = height;
-  src.rk = make_reproject_constants(params);
+  src.rk = cloud::make_reproject_constants(params);
   const bool usable = disparity != nullptr && stride >= width && !validate(params) &&
                       detail::reprojection_on_gpu();
   if (!usable) src.cloud.size = impl_->max_in + 1;  // refused below, outputs cleared
   return impl_->process(src, sensor_to_robot, timer);
 }
 
-Status GpuPipeline::Impl::process(const Input& src, const RigidTransform& sensor_to_robot, StageTimer* timer) {
+Status GpuPipeline::Impl::process(const Input& src, const cloud::RigidTransform& sensor_to_robot, StageTimer* timer) {
   Impl& m = *this;
   m.frame.degraded = false;
   m.gstats = GpuFrameStats{};

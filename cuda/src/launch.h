@@ -96,7 +96,7 @@ namespace stereonav::cuda::detail {
 // cloud itself is never written. cudaErrorNotSupported when reproject.h's per-pixel function is not
 // yet marked STEREONAV_HD (then nvcc cannot call it; see docs/cuda.md).
 cudaError_t launch_disparity_voxel(const float* disparity, std::uint32_t width, std::uint32_t height,
-                                   const ReprojectConstants& rk, const PointFilterKernel& k, float inv_leaf,
+                                   const cloud::ReprojectConstants& rk, const PointFilterKernel& k, float inv_leaf,
                                    const VoxelTable& t, FrameCounters* counters, cudaStream_t s);
 bool reprojection_on_gpu();
 

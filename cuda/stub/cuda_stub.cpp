@@ -32,9 +32,9 @@ const CoreConfig& GpuPipeline::config() const { return impl_->cfg; }
 const CoreFrame& GpuPipeline::frame() const { return impl_->frame; }
 const GpuFrameStats& GpuPipeline::gpu_stats() const { return impl_->gstats; }
 GpuPipeline::PinnedInput GpuPipeline::pinned_input() { return PinnedInput{}; }
-Status GpuPipeline::process(CloudView, const RigidTransform&, StageTimer*) { return Status::kInvalidArgument; }
-Status GpuPipeline::process_disparity(const float*, std::size_t, std::uint32_t, std::uint32_t, const ReprojectParams&,
-                                      const RigidTransform&, StageTimer*) {
+Status GpuPipeline::process(cloud::CloudView, const cloud::RigidTransform&, StageTimer*) { return Status::kInvalidArgument; }
+Status GpuPipeline::process_disparity(const float*, std::size_t, std::uint32_t, std::uint32_t, const cloud::ReprojectParams&,
+                                      const cloud::RigidTransform&, StageTimer*) {
   return Status::kInvalidArgument;
 }
 bool GpuPipeline::reprojection_on_gpu() { return false; }

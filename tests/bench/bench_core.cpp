@@ -16,11 +16,11 @@ namespace {
 
 struct Scene {
   sim::SyntheticCloudConfig cfg;
-  PointCloud cloud{1280 * 720};
-  RigidTransform to_robot;
+  cloud::PointCloud cloud{1280 * 720};
+  cloud::RigidTransform to_robot;
   Scene() {
     sim::render_room_cloud(cfg, cloud);
-    to_robot = optical_to_robot(cfg.extrinsics);
+    to_robot = cloud::optical_to_robot(cfg.extrinsics);
   }
 };
 
@@ -30,7 +30,7 @@ const Scene& scene() {
 }
 
 void BM_ReadInputOnce(benchmark::State& state) {
-  const CloudView v = scene().cloud.view();
+  const cloud::CloudView v = scene().cloud.view();
   for (auto _ : state) {
     float sx = 0, sy = 0, sz = 0;
     for (std::size_t i = 0; i < v.size; ++i) {
@@ -46,7 +46,7 @@ BENCHMARK(BM_ReadInputOnce)->Unit(benchmark::kMillisecond);
 
 void BM_FilterOnly(benchmark::State& state) {
   const Scene& s = scene();
-  PointCloud out(s.cloud.size());
+  cloud::PointCloud out(s.cloud.size());
   FilterStats st;
   FilterConfig c;
   for (auto _ : state) {
@@ -65,7 +65,7 @@ void BM_FilterVoxelFused(benchmark::State& state) {
   // more voxels than that, so that run gets a table that fits.
   if (state.range(0) < 50) vc.max_voxels = 1 << 20;
   VoxelGrid grid(vc);
-  PointCloud out(vc.max_voxels);
+  cloud::PointCloud out(vc.max_voxels);
   FilterStats fs;
   VoxelStats vs;
   for (auto _ : state) {
@@ -104,7 +104,7 @@ BENCHMARK(BM_CorePipeline)->Unit(benchmark::kMillisecond);
 
 // The table scene of PCL's test suite (640×480 stereo), when the shared data is present.
 void BM_CorePipelinePclTableScene(benchmark::State& state) {
-  static PointCloud cloud;
+  static cloud::PointCloud cloud;
   static bool loaded = false;
   if (!loaded) {
     try {
@@ -120,9 +120,9 @@ void BM_CorePipelinePclTableScene(benchmark::State& state) {
   cc.ransac.max_tilt_rad = deg_to_rad(20.0f);
   cc.voxel.leaf_m = 0.01f;
   CorePipeline p(cc);
-  Extrinsics e;
+  cloud::Extrinsics e;
   e.pitch_rad = deg_to_rad(33.0f);
-  const RigidTransform T = optical_to_robot(e);
+  const cloud::RigidTransform T = cloud::optical_to_robot(e);
   for (auto _ : state) {
     benchmark::DoNotOptimize(p.process(cloud.view(), T));
     benchmark::DoNotOptimize(p.frame().floor);

@@ -79,7 +79,7 @@ std::uint64_t ours_point_tests(const RansacConfig& rc, const FloorFit& fit, std:
 // selection and the optimisation's selection (one pass each).
 std::uint64_t pcl_point_tests(int iterations, std::size_t n) { return (static_cast<std::uint64_t>(iterations) + 2u) * n; }
 
-pcl::PointCloud<pcl::PointXYZ>::Ptr to_pcl(CloudView v) {
+pcl::PointCloud<pcl::PointXYZ>::Ptr to_pcl(cloud::CloudView v) {
   pcl::PointCloud<pcl::PointXYZ>::Ptr c(new pcl::PointCloud<pcl::PointXYZ>);
   c->resize(v.size);
   c->width = v.width;
@@ -114,8 +114,8 @@ int main(int argc, char** argv) {
   }
 
   // Input: an organized optical-frame cloud and the extrinsics that take it to the robot frame.
-  PointCloud optical;
-  Extrinsics ext;
+  cloud::PointCloud optical;
+  cloud::Extrinsics ext;
   ext.pitch_rad = deg_to_rad(pitch_deg);
   if (pcd.empty()) {
     sim::SyntheticCloudConfig cfg;
@@ -129,10 +129,10 @@ int main(int argc, char** argv) {
     passthrough = height_m >= 0.0f;
     ext.height_m = passthrough ? height_m : 0.0f;
   }
-  const RigidTransform T = optical_to_robot(ext);
+  const cloud::RigidTransform T = cloud::optical_to_robot(ext);
 
   // The robot-frame copy, organized with NaN kept (so both sides see the same input).
-  PointCloud robot(optical.size());
+  cloud::PointCloud robot(optical.size());
   robot.resize(optical.size(), optical.width(), optical.height());
   for (std::size_t i = 0; i < optical.size(); ++i) {
     const Eigen::Vector3f p = T.apply({optical.x()[i], optical.y()[i], optical.z()[i]});
@@ -157,13 +157,13 @@ int main(int argc, char** argv) {
   VoxelStats vs;
   for (;;) {
     VoxelGrid probe(vc);
-    PointCloud probe_out(vc.max_voxels);
+    cloud::PointCloud probe_out(vc.max_voxels);
     filter_and_voxelize(optical.view(), T, fc, probe, probe_out, fs, vs);
     if (vs.overflow_points == 0) break;
     vc.max_voxels *= 2;
   }
   VoxelGrid grid(vc);
-  PointCloud ours_vox(vc.max_voxels);
+  cloud::PointCloud ours_vox(vc.max_voxels);
 
   // ---- stereonav: filter + voxel, fused, from the optical cloud (transform included) ----
   const Timing ours_opt = time_it(repeat, [&] {
@@ -172,7 +172,7 @@ int main(int argc, char** argv) {
   const std::uint32_t ours_voxels_optical = vs.voxels;
   // ---- stereonav: the same on the robot-frame copy (identity transform) ----
   const Timing ours_rob = time_it(repeat, [&] {
-    filter_and_voxelize(robot.view(), RigidTransform{}, fc, grid, ours_vox, fs, vs);
+    filter_and_voxelize(robot.view(), cloud::RigidTransform{}, fc, grid, ours_vox, fs, vs);
   });
   const std::uint32_t ours_voxels_robot = vs.voxels;
 
@@ -207,7 +207,7 @@ int main(int argc, char** argv) {
   const Timing pcl_transform = time_it(repeat, [&] { pcl::transformPointCloud(*pcl_optical, transformed, A); });
 
   // ---- RANSAC floor on the same voxel cloud (PCL's), both sides ----
-  PointCloud seg_in(pcl_vox->size());
+  cloud::PointCloud seg_in(pcl_vox->size());
   for (const auto& p : *pcl_vox) seg_in.push_back(p.x, p.y, p.z);
   RansacConfig rc;
   rc.max_tilt_rad = deg_to_rad(tilt_deg);
@@ -271,8 +271,8 @@ int main(int argc, char** argv) {
     }
   }
   // Both planes back in the input file's frame.
-  const Plane ours_file = transform_plane(fit.plane, T.inverse());
-  const Plane pcl_file = transform_plane(Plane{pcl_n, pcl_d}, T.inverse());
+  const cloud::Plane ours_file = cloud::transform_plane(fit.plane, T.inverse());
+  const cloud::Plane pcl_file = cloud::transform_plane(cloud::Plane{pcl_n, pcl_d}, T.inverse());
 
   const double filter_ratio = pcl_filter.median_ms / ours_opt.median_ms;
   const double ransac_ratio = pcl_ransac.median_ms / ours_ransac.median_ms;

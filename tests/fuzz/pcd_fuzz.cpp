@@ -12,7 +12,7 @@
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   // 1. The parser must either fill a consistent cloud or throw PcdError; any other exception,
   //    crash or sanitizer report is a bug.
-  stereonav::PointCloud cloud;
+  stereonav::cloud::PointCloud cloud;
   try {
     const stereonav::io::PcdInfo info = stereonav::io::parse_pcd(data, size, cloud);
     if (cloud.size() != info.points || std::uint64_t{info.width} * info.height != info.points) std::abort();

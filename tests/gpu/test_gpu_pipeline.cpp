@@ -29,11 +29,11 @@ class Gpu : public ::testing::Test {
 
 struct Room {
   sim::SyntheticCloudConfig cfg;
-  PointCloud cloud{1280 * 720};
-  RigidTransform to_robot;
+  cloud::PointCloud cloud{1280 * 720};
+  cloud::RigidTransform to_robot;
   Room() {
     sim::render_room_cloud(cfg, cloud);
-    to_robot = optical_to_robot(cfg.extrinsics);
+    to_robot = cloud::optical_to_robot(cfg.extrinsics);
   }
 };
 
@@ -43,7 +43,7 @@ const Room& room() {
 }
 
 // Voxels as (key, centroid) sorted by key, the key from the centroid's cell.
-std::vector<std::array<double, 4>> by_cell(const PointCloud& v, float leaf) {
+std::vector<std::array<double, 4>> by_cell(const cloud::PointCloud& v, float leaf) {
   std::vector<std::array<double, 4>> out;
   const float inv = 1.0f / leaf;
   for (std::size_t i = 0; i < v.size(); ++i) {
@@ -115,7 +115,7 @@ TEST_F(Gpu, AwkwardSizesMatchTheCpu) {
     ASSERT_TRUE(gpu.ready()) << gpu.error();
     // The middle rows: floor, boxes and walls, NaN holes included.
     const std::size_t start = 1280 * 300;
-    const CloudView v{room().cloud.x() + start, room().cloud.y() + start, room().cloud.z() + start, n,
+    const cloud::CloudView v{room().cloud.x() + start, room().cloud.y() + start, room().cloud.z() + start, n,
                       static_cast<std::uint32_t>(n), 1};
     const Status sc = cpu.process(v, room().to_robot);
     const Status sg = gpu.process(v, room().to_robot);
@@ -175,7 +175,7 @@ TEST_F(Gpu, PinnedInputGivesTheSameFrame) {
   std::copy_n(room().cloud.x(), room().cloud.size(), pin.x);
   std::copy_n(room().cloud.y(), room().cloud.size(), pin.y);
   std::copy_n(room().cloud.z(), room().cloud.size(), pin.z);
-  const CloudView v{pin.x, pin.y, pin.z, room().cloud.size(), 1280, 720};
+  const cloud::CloudView v{pin.x, pin.y, pin.z, room().cloud.size(), 1280, 720};
   ASSERT_NE(gpu.process(v, room().to_robot), Status::kInvalidArgument);
   EXPECT_EQ(gpu.frame().voxel.voxels, voxels);
 }

@@ -37,7 +37,7 @@
 namespace stereonav::test {
 
 namespace fs = std::filesystem;
-using stereonav::PointCloud;
+using stereonav::cloud::PointCloud;
 using stereonav::io::PcdEncoding;
 
 // ---------------------------------------------------------------------------------------------

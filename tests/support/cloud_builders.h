@@ -10,8 +10,8 @@
 
 namespace stereonav::test {
 
-inline PointCloud cloud_of(const std::vector<Eigen::Vector3f>& pts, std::size_t capacity = 0) {
-  PointCloud c(capacity == 0 ? (pts.empty() ? 1 : pts.size()) : capacity);
+inline cloud::PointCloud cloud_of(const std::vector<Eigen::Vector3f>& pts, std::size_t capacity = 0) {
+  cloud::PointCloud c(capacity == 0 ? (pts.empty() ? 1 : pts.size()) : capacity);
   for (const auto& p : pts) c.push_back(p.x(), p.y(), p.z());
   return c;
 }

@@ -2,7 +2,7 @@
 
 #include <Eigen/Geometry>
 
-namespace stereonav {
+namespace stereonav::cloud {
 
 RigidTransform optical_to_robot(const Extrinsics& e) {
   // Optical axes expressed in the body frame (x fwd, y left, z up): x_opt = -y_body,
@@ -31,4 +31,4 @@ Plane transform_plane(const Plane& plane_in_a, const RigidTransform& a_to_b) {
   return out;
 }
 
-}  // namespace stereonav
+}  // namespace stereonav::cloud

@@ -3,7 +3,7 @@
 
 #include <cmath>
 
-namespace stereonav {
+namespace stereonav::cloud {
 namespace {
 
 bool positive_finite(float v) { return std::isfinite(v) && v > 0.f; }
@@ -89,4 +89,4 @@ Status reproject_disparity(const std::uint16_t* disparity, std::size_t stride, s
   return reproject_any(disparity, stride, width, height, scale, params, out, stats);
 }
 
-}  // namespace stereonav
+}  // namespace stereonav::cloud

@@ -33,8 +33,8 @@ void prepare_block(const PointFilterKernel& k, float inv_leaf, const float* px, 
 }
 
 }  // namespace
-Status filter_and_voxelize(CloudView in, const RigidTransform& sensor_to_robot, const FilterConfig& c,
-                           VoxelGrid& grid, PointCloud& out, FilterStats& fs, VoxelStats& vs) {
+Status filter_and_voxelize(cloud::CloudView in, const cloud::RigidTransform& sensor_to_robot, const FilterConfig& c,
+                           VoxelGrid& grid, cloud::PointCloud& out, FilterStats& fs, VoxelStats& vs) {
   fs = FilterStats{};
   vs = VoxelStats{};
   out.clear();

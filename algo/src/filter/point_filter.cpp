@@ -14,7 +14,7 @@ ConfigError validate(const FilterConfig& c) {
   return nullptr;
 }
 
-PointFilterKernel PointFilterKernel::make(const RigidTransform& T, const FilterConfig& c) {
+PointFilterKernel PointFilterKernel::make(const cloud::RigidTransform& T, const FilterConfig& c) {
   PointFilterKernel k{};
   for (int i = 0; i < 3; ++i) {
     for (int j = 0; j < 3; ++j) k.r[i * 3 + j] = T.R(i, j);
@@ -28,8 +28,8 @@ PointFilterKernel PointFilterKernel::make(const RigidTransform& T, const FilterC
   return k;
 }
 
-Status filter_points(CloudView in, const RigidTransform& sensor_to_robot, const FilterConfig& c,
-                     PointCloud& out, FilterStats& stats) {
+Status filter_points(cloud::CloudView in, const cloud::RigidTransform& sensor_to_robot, const FilterConfig& c,
+                     cloud::PointCloud& out, FilterStats& stats) {
   stats = FilterStats{};
   out.clear();
   if (validate(c)) return Status::kInvalidArgument;

@@ -59,7 +59,7 @@ VoxelGrid::Slot* VoxelGrid::find_or_insert(std::uint64_t key) {
   return &slots_[s];
 }
 
-Status VoxelGrid::finish(PointCloud& out, VoxelStats& stats) const {
+Status VoxelGrid::finish(cloud::PointCloud& out, VoxelStats& stats) const {
   const std::size_t n = used_.size();
   stats = stats_;
   stats.voxels = static_cast<std::uint32_t>(n);
@@ -156,7 +156,7 @@ void VoxelGrid::add_block(Block& blk, RunPair& runs) {
   Eigen::internal::pstore(runs.b, b);
 }
 
-Status VoxelGrid::downsample(CloudView in, PointCloud& out, VoxelStats& stats) {
+Status VoxelGrid::downsample(cloud::CloudView in, cloud::PointCloud& out, VoxelStats& stats) {
   if (in.size > kMaxFramePoints) {
     stats = VoxelStats{};
     out.clear();

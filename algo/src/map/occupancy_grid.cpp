@@ -162,7 +162,7 @@ inline void OccupancyGrid::apply(std::size_t k, const std::int8_t* lut) {
   if (now != state_lut_[static_cast<std::uint8_t>(e)]) note_change(k, now);
 }
 
-Status OccupancyGrid::integrate(CloudView obstacles_robot, CloudView floor_robot, const Pose2& robot_in_map,
+Status OccupancyGrid::integrate(cloud::CloudView obstacles_robot, cloud::CloudView floor_robot, const Pose2& robot_in_map,
                                 float sensor_x_m, float sensor_y_m, float dt_s, UpdateStats* stats) {
   UpdateStats st;
   st.obstacle_points = static_cast<std::uint32_t>(obstacles_robot.size);

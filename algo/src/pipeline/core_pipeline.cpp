@@ -37,7 +37,7 @@ CorePipeline::CorePipeline(const CoreConfig& c)
   frame_.obstacle_points.reserve_at_init(c.voxel.max_voxels);
 }
 
-Status CorePipeline::process(CloudView in, const RigidTransform& sensor_to_robot, StageTimer* timer) {
+Status CorePipeline::process(cloud::CloudView in, const cloud::RigidTransform& sensor_to_robot, StageTimer* timer) {
   frame_.degraded = false;
   Status st = Status::kOk;
   if (config_.fuse_filter_voxel) {

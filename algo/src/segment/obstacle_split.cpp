@@ -8,8 +8,8 @@ ConfigError validate(const ObstacleConfig& c) {
   return nullptr;
 }
 
-Status split_obstacles(CloudView voxels, const FloorFit& floor, const std::uint8_t* inlier_mask,
-                       const ObstacleConfig& c, PointCloud& floor_out, PointCloud& obstacles_out,
+Status split_obstacles(cloud::CloudView voxels, const FloorFit& floor, const std::uint8_t* inlier_mask,
+                       const ObstacleConfig& c, cloud::PointCloud& floor_out, cloud::PointCloud& obstacles_out,
                        SplitStats& stats) {
   stats = SplitStats{};
   floor_out.clear();
@@ -17,7 +17,7 @@ Status split_obstacles(CloudView voxels, const FloorFit& floor, const std::uint8
   if (floor_out.capacity() < voxels.size || obstacles_out.capacity() < voxels.size) {
     return Status::kCapacityExceeded;
   }
-  const Plane plane = floor.found ? floor.plane : Plane{};  // default plane: z = 0
+  const cloud::Plane plane = floor.found ? floor.plane : cloud::Plane{};  // default plane: z = 0
   for (std::size_t i = 0; i < voxels.size; ++i) {
     const float x = voxels.x[i], y = voxels.y[i], z = voxels.z[i];
     if (floor.found && inlier_mask[i] != 0) {

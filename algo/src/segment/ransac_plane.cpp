@@ -10,12 +10,12 @@ namespace stereonav {
 namespace {
 
 struct Candidate {
-  Plane plane;
+  cloud::Plane plane;
   std::uint32_t preview_inliers = 0;
 };
 
 // Orients n toward `up` and checks the tilt; false when the plane is too steep.
-bool orient_and_check(Plane& p, const Eigen::Vector3f& up, float cos_max_tilt) {
+bool orient_and_check(cloud::Plane& p, const Eigen::Vector3f& up, float cos_max_tilt) {
   float c = p.n.dot(up);
   if (c < 0.0f) {
     p.n = -p.n;
@@ -26,7 +26,7 @@ bool orient_and_check(Plane& p, const Eigen::Vector3f& up, float cos_max_tilt) {
 }
 
 // Branch-free count so the compiler vectorises it.
-std::uint32_t count_within(const float* x, const float* y, const float* z, std::size_t n, const Plane& p,
+std::uint32_t count_within(const float* x, const float* y, const float* z, std::size_t n, const cloud::Plane& p,
                            float threshold) {
   const float a = p.n.x(), b = p.n.y(), c = p.n.z(), d = p.d;
   std::uint32_t count = 0;
@@ -61,7 +61,7 @@ RansacPlane::RansacPlane(std::size_t max_points, const RansacConfig& c)
   mask_.reserve_at_init(max_points);
 }
 
-bool floor_height_plausible(const Plane& p, const RansacConfig& c) {
+bool floor_height_plausible(const cloud::Plane& p, const RansacConfig& c) {
   if (std::isinf(c.max_floor_offset_m)) return true;
   const float up = p.n.dot(c.up);  // >= cos(max tilt) > 0 for an oriented candidate
   return std::fabs(p.d) <= c.max_floor_offset_m * up;  // |-d / up| <= offset
@@ -75,13 +75,13 @@ FloorRejection floor_count_rejection(std::uint32_t inliers, std::size_t points, 
   return FloorRejection::kNone;
 }
 
-bool RansacPlane::plausible_height(const Plane& p) const { return floor_height_plausible(p, config_); }
+bool RansacPlane::plausible_height(const cloud::Plane& p) const { return floor_height_plausible(p, config_); }
 
-std::uint32_t RansacPlane::count_inliers(CloudView pts, const Plane& p) const {
+std::uint32_t RansacPlane::count_inliers(cloud::CloudView pts, const cloud::Plane& p) const {
   return count_within(pts.x, pts.y, pts.z, pts.size, p, config_.distance_threshold_m);
 }
 
-void RansacPlane::select_inliers(CloudView pts, const Plane& p) {
+void RansacPlane::select_inliers(cloud::CloudView pts, const cloud::Plane& p) {
   const float a = p.n.x(), b = p.n.y(), c = p.n.z(), d = p.d, t = config_.distance_threshold_m;
   std::uint8_t* m = mask_.data();
   for (std::size_t i = 0; i < pts.size; ++i) {
@@ -93,7 +93,7 @@ void RansacPlane::select_inliers(CloudView pts, const Plane& p) {
 // covariance. Two branch-free passes (mean, then covariance about it) that vectorise: sums are
 // kept in float within blocks of kBlock points and in double across blocks, and centring on the
 // mean first keeps the covariance free of cancellation.
-bool RansacPlane::refine(CloudView pts, Plane& plane) const {
+bool RansacPlane::refine(cloud::CloudView pts, cloud::Plane& plane) const {
   constexpr std::size_t kBlock = 1024;
   const float a = plane.n.x(), b = plane.n.y(), c = plane.n.z(), d = plane.d, t = config_.distance_threshold_m;
   double n = 0, sx = 0, sy = 0, sz = 0;
@@ -143,7 +143,7 @@ bool RansacPlane::refine(CloudView pts, Plane& plane) const {
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
   if (eig.info() != Eigen::Success) return false;
   const Eigen::Vector3d normal = eig.eigenvectors().col(0).normalized();  // eigenvalues ascending
-  Plane refined;
+  cloud::Plane refined;
   refined.n = normal.cast<float>();
   refined.d = static_cast<float>(-normal.dot(Eigen::Vector3d(sx / n, sy / n, sz / n)));
   if (!orient_and_check(refined, config_.up, cos_max_tilt_)) return false;
@@ -151,7 +151,7 @@ bool RansacPlane::refine(CloudView pts, Plane& plane) const {
   return true;
 }
 
-Status RansacPlane::fit(CloudView pts, FloorFit& out) {
+Status RansacPlane::fit(cloud::CloudView pts, FloorFit& out) {
   out = FloorFit{};
   if (pts.size > mask_.capacity()) return Status::kCapacityExceeded;
   mask_.resize(pts.size);
@@ -200,7 +200,7 @@ Status RansacPlane::fit(CloudView pts, FloorFit& out) {
     const float p0[3] = {pts.x[i0], pts.y[i0], pts.z[i0]};
     const float p1[3] = {pts.x[i1], pts.y[i1], pts.z[i1]};
     const float p2[3] = {pts.x[i2], pts.y[i2], pts.z[i2]};
-    Plane h;
+    cloud::Plane h;
     // Degenerate samples (repeated or collinear points) give no plane.
     if (!plane_math::from_points(p0, p1, p2, h.n.data(), h.d)) continue;
     if (!orient_and_check(h, config_.up, cos_max_tilt_)) continue;
@@ -243,7 +243,7 @@ Status RansacPlane::fit(CloudView pts, FloorFit& out) {
   std::uint32_t counts[16];
   for (std::uint32_t i = 0; i < nbest; ++i) counts[i] = count_inliers(pts, best[i].plane);
   std::uint32_t best_count = 0;
-  Plane plane;
+  cloud::Plane plane;
   bool have_plane = false, height_rejected = false;
   for (std::uint32_t round = 0; round < nbest && !have_plane; ++round) {
     std::uint32_t pick = 0;
@@ -267,7 +267,7 @@ Status RansacPlane::fit(CloudView pts, FloorFit& out) {
   }
   // Further rounds re-select the inliers, kept only while they do not lose any.
   for (std::uint32_t it = 1; it < config_.refine_iterations; ++it) {
-    Plane refined = plane;
+    cloud::Plane refined = plane;
     if (!refine(pts, refined) || !plausible_height(refined)) break;
     const std::uint32_t c = count_inliers(pts, refined);
     if (c < best_count) break;

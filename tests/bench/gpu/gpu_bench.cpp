@@ -57,7 +57,7 @@ double number(const char* s, double lo, double hi, const char* opt) {
 
 int run(int argc, char** argv) {
   std::string compute = "cuda", pcd;
-  Extrinsics ext{0.8f, deg_to_rad(12.0f)};
+  cloud::Extrinsics ext{0.8f, deg_to_rad(12.0f)};
   CoreConfig cfg;
   std::size_t repeat = 20;
   bool pinned = false;
@@ -94,7 +94,7 @@ int run(int argc, char** argv) {
   if (compute != "cuda" && compute != "cpu") usage("--compute must be cuda or cpu");
   if (validate(cfg)) usage("invalid configuration");
 
-  PointCloud cloud;
+  cloud::PointCloud cloud;
   std::uint32_t width = 1280, height = 720;
   if (pcd.empty()) {
     sim::SyntheticCloudConfig sc;
@@ -106,7 +106,7 @@ int run(int argc, char** argv) {
     width = info.width;
     height = info.height;
   }
-  const RigidTransform to_robot = optical_to_robot(ext);
+  const cloud::RigidTransform to_robot = cloud::optical_to_robot(ext);
 
   std::string why;
   std::unique_ptr<cuda::GpuPipeline> gpu;
@@ -124,13 +124,13 @@ int run(int argc, char** argv) {
     }
   }
   CorePipeline cpu(cfg);
-  CloudView view = cloud.view();
+  cloud::CloudView view = cloud.view();
   if (gpu && pinned) {
     const auto pin = gpu->pinned_input();
     std::copy_n(cloud.x(), cloud.size(), pin.x);
     std::copy_n(cloud.y(), cloud.size(), pin.y);
     std::copy_n(cloud.z(), cloud.size(), pin.z);
-    view = CloudView{pin.x, pin.y, pin.z, cloud.size(), width, height};
+    view = cloud::CloudView{pin.x, pin.y, pin.z, cloud.size(), width, height};
   }
 
   hal::SteadyClock clock;
@@ -157,7 +157,7 @@ int run(int argc, char** argv) {
     }
   }
   const CoreFrame& f = gpu ? gpu->frame() : cpu.frame();
-  const Plane floor_in_file = transform_plane(f.floor.plane, to_robot.inverse());
+  const cloud::Plane floor_in_file = cloud::transform_plane(f.floor.plane, to_robot.inverse());
   auto ms = [&](Stage s) { return median_ms(stage_ns[static_cast<std::size_t>(s)]); };
 
   std::printf("{\"points_in\": %llu, \"points_valid\": %llu, \"points_kept\": %llu, \"voxels\": %u, ",

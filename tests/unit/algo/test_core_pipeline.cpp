@@ -23,12 +23,12 @@ sim::SyntheticCloudConfig small_room(std::uint32_t w, std::uint32_t h) {
 
 TEST(CorePipeline, FindsTheFloorOfASyntheticRoomAndItsObstacles) {
   const sim::SyntheticCloudConfig cfg = small_room(640, 360);
-  PointCloud cloud(640 * 360);
+  cloud::PointCloud cloud(640 * 360);
   sim::render_room_cloud(cfg, cloud);
   CoreConfig cc;
   ASSERT_FALSE(validate(cc));
   CorePipeline p(cc);
-  const Status st = p.process(cloud.view(), optical_to_robot(cfg.extrinsics));
+  const Status st = p.process(cloud.view(), cloud::optical_to_robot(cfg.extrinsics));
   ASSERT_EQ(st, Status::kOk);
   const CoreFrame& f = p.frame();
   ASSERT_TRUE(f.floor.found);
@@ -46,13 +46,13 @@ TEST(CorePipeline, FindsTheFloorOfASyntheticRoomAndItsObstacles) {
 
 TEST(CorePipeline, FusedAndUnfusedModesAgree) {
   const sim::SyntheticCloudConfig cfg = small_room(320, 180);
-  PointCloud cloud(320 * 180);
+  cloud::PointCloud cloud(320 * 180);
   sim::render_room_cloud(cfg, cloud);
   CoreConfig fused, unfused;
   unfused.fuse_filter_voxel = false;
   unfused.max_input_points = cloud.size();
   CorePipeline a(fused), b(unfused);
-  const RigidTransform T = optical_to_robot(cfg.extrinsics);
+  const cloud::RigidTransform T = cloud::optical_to_robot(cfg.extrinsics);
   ASSERT_EQ(a.process(cloud.view(), T), b.process(cloud.view(), T));
   EXPECT_EQ(a.frame().voxel.voxels, b.frame().voxel.voxels);
   EXPECT_EQ(a.frame().floor.inliers, b.frame().floor.inliers);
@@ -62,14 +62,14 @@ TEST(CorePipeline, FusedAndUnfusedModesAgree) {
 TEST(CorePipeline, OneThousandSteadyStateFramesAllocateNothing) {
   ASSERT_TRUE(hal::alloc_guard::active());
   const sim::SyntheticCloudConfig cfg = small_room(320, 180);
-  PointCloud frames[2] = {PointCloud(320 * 180), PointCloud(320 * 180)};
+  cloud::PointCloud frames[2] = {cloud::PointCloud(320 * 180), cloud::PointCloud(320 * 180)};
   sim::render_room_cloud(cfg, frames[0]);
   sim::SyntheticCloudConfig other = cfg;
   other.seed = 2;
   other.extrinsics.pitch_rad += deg_to_rad(2.0f);
   sim::render_room_cloud(other, frames[1]);
   CorePipeline p(CoreConfig{});
-  const RigidTransform T = optical_to_robot(cfg.extrinsics);
+  const cloud::RigidTransform T = cloud::optical_to_robot(cfg.extrinsics);
   ASSERT_NE(p.process(frames[0].view(), T), Status::kInvalidArgument);  // the first frame may warm up
   hal::alloc_guard::Scope guard;
   std::uint32_t floors = 0, refused = 0;
@@ -95,13 +95,13 @@ TEST(CorePipeline, InvalidConfigNamesTheSectionAndField) {
 
 TEST(CorePipeline, OversizedFrameLeavesNoStaleResult) {
   const sim::SyntheticCloudConfig cfg = small_room(160, 90);
-  PointCloud cloud(160 * 90);
+  cloud::PointCloud cloud(160 * 90);
   sim::render_room_cloud(cfg, cloud);
   CorePipeline p(CoreConfig{});
-  const RigidTransform T = optical_to_robot(cfg.extrinsics);
+  const cloud::RigidTransform T = cloud::optical_to_robot(cfg.extrinsics);
   ASSERT_EQ(p.process(cloud.view(), T), Status::kOk);
   ASSERT_TRUE(p.frame().floor.found);
-  CloudView huge = cloud.view();
+  cloud::CloudView huge = cloud.view();
   huge.size = VoxelGrid::kMaxFramePoints + 1;  // refused before anything is read
   huge.height = 1;
   EXPECT_EQ(p.process(huge, T), Status::kInvalidArgument);

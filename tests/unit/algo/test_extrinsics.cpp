@@ -3,7 +3,7 @@
 
 #include "stereonav/algo/cloud/extrinsics.h"
 
-namespace stereonav {
+namespace stereonav::cloud {
 namespace {
 
 void expect_near(const Eigen::Vector3f& a, const Eigen::Vector3f& b, float tol = 1e-5f) {
@@ -62,4 +62,4 @@ TEST(Extrinsics, PlaneTransformKeepsPointsOnThePlane) {
 }
 
 }  // namespace
-}  // namespace stereonav
+}  // namespace stereonav::cloud

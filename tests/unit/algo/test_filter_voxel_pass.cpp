@@ -12,9 +12,9 @@
 namespace stereonav {
 namespace {
 
-PointCloud noisy_optical_scene(std::size_t w, std::size_t h) {
+cloud::PointCloud noisy_optical_scene(std::size_t w, std::size_t h) {
   test::TestRng rng(11);
-  PointCloud c(w * h);
+  cloud::PointCloud c(w * h);
   c.resize(w * h, static_cast<std::uint32_t>(w), static_cast<std::uint32_t>(h));
   const float nan = std::numeric_limits<float>::quiet_NaN();
   for (std::size_t i = 0; i < w * h; ++i) {
@@ -28,11 +28,11 @@ PointCloud noisy_optical_scene(std::size_t w, std::size_t h) {
 }
 
 TEST(FilterVoxelPass, EqualsFilterThenVoxelGrid) {
-  const PointCloud in = noisy_optical_scene(331, 97);  // awkward size: not a multiple of the block
-  const RigidTransform T = optical_to_robot(Extrinsics{0.9f, deg_to_rad(10.0f), 0.01f});
+  const cloud::PointCloud in = noisy_optical_scene(331, 97);  // awkward size: not a multiple of the block
+  const cloud::RigidTransform T = cloud::optical_to_robot(cloud::Extrinsics{0.9f, deg_to_rad(10.0f), 0.01f});
   const FilterConfig fc;
   VoxelGrid grid_a(VoxelGridConfig{0.05f, 65536}), grid_b(VoxelGridConfig{0.05f, 65536});
-  PointCloud fused(65536), filtered(in.size()), unfused(65536);
+  cloud::PointCloud fused(65536), filtered(in.size()), unfused(65536);
   FilterStats fs_a, fs_b;
   VoxelStats vs_a, vs_b;
   ASSERT_EQ(filter_and_voxelize(in.view(), T, fc, grid_a, fused, fs_a, vs_a), Status::kOk);
@@ -51,14 +51,14 @@ TEST(FilterVoxelPass, EqualsFilterThenVoxelGrid) {
 }
 
 TEST(FilterVoxelPass, OverflowMarksTheFrameDegraded) {
-  const PointCloud in = noisy_optical_scene(64, 64);
+  const cloud::PointCloud in = noisy_optical_scene(64, 64);
   VoxelGrid grid(VoxelGridConfig{0.05f, 100});
-  PointCloud out(100);
+  cloud::PointCloud out(100);
   FilterStats fs;
   VoxelStats vs;
   FilterConfig fc;
   fc.passthrough = false;
-  EXPECT_EQ(filter_and_voxelize(in.view(), RigidTransform{}, fc, grid, out, fs, vs), Status::kCapacityExceeded);
+  EXPECT_EQ(filter_and_voxelize(in.view(), cloud::RigidTransform{}, fc, grid, out, fs, vs), Status::kCapacityExceeded);
   EXPECT_TRUE(vs.degraded());
   EXPECT_EQ(vs.voxels, 100u);
   EXPECT_GT(vs.overflow_points, 0u);
@@ -66,11 +66,11 @@ TEST(FilterVoxelPass, OverflowMarksTheFrameDegraded) {
 }
 
 TEST(FilterVoxelPass, HugeTranslationPointsAreCountedOutOfRange) {
-  const PointCloud in = test::cloud_of({{0, 0, 1}, {0, 0, 2}});
-  RigidTransform T;
+  const cloud::PointCloud in = test::cloud_of({{0, 0, 1}, {0, 0, 2}});
+  cloud::RigidTransform T;
   T.t = Eigen::Vector3f(1e6f, 0, 0);  // 2e7 voxels away: beyond the 21-bit key
   VoxelGrid grid(VoxelGridConfig{0.05f, 16});
-  PointCloud out(16);
+  cloud::PointCloud out(16);
   FilterStats fs;
   VoxelStats vs;
   FilterConfig fc;
@@ -85,7 +85,7 @@ struct RefVoxel {
   double x = 0, y = 0, z = 0;
   int n = 0;
 };
-std::map<std::tuple<int, int, int>, RefVoxel> reference_voxels(CloudView in, const RigidTransform& T,
+std::map<std::tuple<int, int, int>, RefVoxel> reference_voxels(cloud::CloudView in, const cloud::RigidTransform& T,
                                                                const FilterConfig& c, float leaf) {
   std::map<std::tuple<int, int, int>, RefVoxel> m;
   const float inv = 1.0f / leaf;
@@ -110,13 +110,13 @@ std::map<std::tuple<int, int, int>, RefVoxel> reference_voxels(CloudView in, con
 TEST(FilterVoxelPass, MatchesAPointByPointReferenceOnAwkwardShapesAndValues) {
   test::TestRng rng(21);
   const float nan = std::numeric_limits<float>::quiet_NaN(), inf = std::numeric_limits<float>::infinity();
-  const RigidTransform T = optical_to_robot(Extrinsics{0.7f, deg_to_rad(15.0f), deg_to_rad(-2.0f), 0.1f});
+  const cloud::RigidTransform T = cloud::optical_to_robot(cloud::Extrinsics{0.7f, deg_to_rad(15.0f), deg_to_rad(-2.0f), 0.1f});
   FilterConfig fc;
   fc.max_range_m = 8.0f;
   // Organized widths below, at and around the tile/block sizes, and one unorganized cloud.
   for (const auto& [w, h] : {std::pair<std::uint32_t, std::uint32_t>{1, 1}, {3, 5}, {31, 9}, {32, 8}, {33, 17},
                             {257, 3}, {1000, 1}}) {
-    PointCloud c(std::size_t{w} * h);
+    cloud::PointCloud c(std::size_t{w} * h);
     c.resize(std::size_t{w} * h, w, h);
     for (std::size_t i = 0; i < c.size(); ++i) {
       const float u = rng.uniform(0, 1);
@@ -128,7 +128,7 @@ TEST(FilterVoxelPass, MatchesAPointByPointReferenceOnAwkwardShapesAndValues) {
     }
     for (const float leaf : {0.02f, 0.05f, 0.5f}) {
       VoxelGrid grid(VoxelGridConfig{leaf, 1u << 16});
-      PointCloud out(1u << 16);
+      cloud::PointCloud out(1u << 16);
       FilterStats fs;
       VoxelStats vs;
       ASSERT_EQ(filter_and_voxelize(c.view(), T, fc, grid, out, fs, vs), Status::kOk);
@@ -153,12 +153,12 @@ TEST(FilterVoxelPass, MatchesAPointByPointReferenceOnAwkwardShapesAndValues) {
 
 TEST(FilterVoxelPass, FrameLargerThanTheExactCountLimitIsRefusedUnread) {
   float one = 1.0f;
-  CloudView huge{&one, &one, &one, VoxelGrid::kMaxFramePoints + 1, 1, 1};  // never dereferenced past [0]
+  cloud::CloudView huge{&one, &one, &one, VoxelGrid::kMaxFramePoints + 1, 1, 1};  // never dereferenced past [0]
   VoxelGrid grid(VoxelGridConfig{0.05f, 16});
-  PointCloud out(16);
+  cloud::PointCloud out(16);
   FilterStats fs;
   VoxelStats vs;
-  EXPECT_EQ(filter_and_voxelize(huge, RigidTransform{}, FilterConfig{}, grid, out, fs, vs), Status::kInvalidArgument);
+  EXPECT_EQ(filter_and_voxelize(huge, cloud::RigidTransform{}, FilterConfig{}, grid, out, fs, vs), Status::kInvalidArgument);
   EXPECT_EQ(grid.downsample(huge, out, vs), Status::kInvalidArgument);
   EXPECT_EQ(vs.voxels, 0u);
 }

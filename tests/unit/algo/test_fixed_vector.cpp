@@ -66,7 +66,7 @@ TEST(FixedVector, MoveTransfersStorage) {
 }
 
 TEST(PointCloud, OverflowIsRefusedAndCounted) {
-  PointCloud c(2);
+  cloud::PointCloud c(2);
   EXPECT_EQ(c.push_back(1, 2, 3), Status::kOk);
   EXPECT_EQ(c.push_back(4, 5, 6), Status::kOk);
   EXPECT_EQ(c.push_back(7, 8, 9), Status::kCapacityExceeded);
@@ -76,7 +76,7 @@ TEST(PointCloud, OverflowIsRefusedAndCounted) {
 }
 
 TEST(PointCloud, ResizeKeepsOrganizedShape) {
-  PointCloud c(12);
+  cloud::PointCloud c(12);
   ASSERT_EQ(c.resize(12, 4, 3), Status::kOk);
   EXPECT_EQ(c.view().width, 4u);
   EXPECT_EQ(c.view().height, 3u);

@@ -8,11 +8,11 @@ namespace stereonav {
 namespace {
 
 TEST(ObstacleSplit, SeparatesFloorObstaclesAndIgnoresTheRest) {
-  const PointCloud v = test::cloud_of({{1, 0, 0.0f}, {1, 1, 0.03f}, {2, 0, 0.5f}, {2, 0, 1.19f}, {2, 0, 1.5f}});
+  const cloud::PointCloud v = test::cloud_of({{1, 0, 0.0f}, {1, 1, 0.03f}, {2, 0, 0.5f}, {2, 0, 1.19f}, {2, 0, 1.5f}});
   const std::uint8_t mask[] = {1, 0, 0, 0, 0};
   FloorFit floor;
   floor.found = true;
-  PointCloud f(5), o(5);
+  cloud::PointCloud f(5), o(5);
   SplitStats st;
   ASSERT_EQ(split_obstacles(v.view(), floor, mask, ObstacleConfig{}, f, o, st), Status::kOk);
   EXPECT_EQ(st.floor_points, 1u);
@@ -22,21 +22,21 @@ TEST(ObstacleSplit, SeparatesFloorObstaclesAndIgnoresTheRest) {
 
 TEST(ObstacleSplit, HeightIsMeasuredFromTheFittedPlane) {
   // The floor is found 0.3 m below robot z = 0 (e.g. a wrong camera height).
-  const PointCloud v = test::cloud_of({{1, 0, -0.3f}, {1, 0, -0.1f}});
+  const cloud::PointCloud v = test::cloud_of({{1, 0, -0.3f}, {1, 0, -0.1f}});
   const std::uint8_t mask[] = {1, 0};
   FloorFit floor;
   floor.found = true;
   floor.plane.d = 0.3f;
-  PointCloud f(2), o(2);
+  cloud::PointCloud f(2), o(2);
   SplitStats st;
   EXPECT_EQ(split_obstacles(v.view(), floor, mask, ObstacleConfig{}, f, o, st), Status::kOk);
   EXPECT_EQ(st.obstacle_points, 1u);  // 0.2 m above the real floor
 }
 
 TEST(ObstacleSplit, WithoutAFloorEverythingInTheBandIsAnObstacle) {
-  const PointCloud v = test::cloud_of({{1, 0, 0.0f}, {1, 0, 0.3f}});
+  const cloud::PointCloud v = test::cloud_of({{1, 0, 0.0f}, {1, 0, 0.3f}});
   const std::uint8_t mask[] = {1, 1};  // ignored: no floor was found
-  PointCloud f(2), o(2);
+  cloud::PointCloud f(2), o(2);
   SplitStats st;
   EXPECT_EQ(split_obstacles(v.view(), FloorFit{}, mask, ObstacleConfig{}, f, o, st), Status::kOk);
   EXPECT_EQ(st.floor_points, 0u);
@@ -44,9 +44,9 @@ TEST(ObstacleSplit, WithoutAFloorEverythingInTheBandIsAnObstacle) {
 }
 
 TEST(ObstacleSplit, UndersizedOutputsAreRefused) {
-  const PointCloud v = test::cloud_of({{1, 0, 0}, {1, 0, 0.3f}});
+  const cloud::PointCloud v = test::cloud_of({{1, 0, 0}, {1, 0, 0.3f}});
   const std::uint8_t mask[] = {0, 0};
-  PointCloud f(1), o(1);
+  cloud::PointCloud f(1), o(1);
   SplitStats st;
   EXPECT_EQ(split_obstacles(v.view(), FloorFit{}, mask, ObstacleConfig{}, f, o, st), Status::kCapacityExceeded);
 }

@@ -18,20 +18,20 @@ namespace {
 using XY = std::vector<std::pair<float, float>>;
 
 // Points at a fixed obstacle height (z is ignored by the grid).
-PointCloud cloud_xy(const XY& pts) {
+cloud::PointCloud cloud_xy(const XY& pts) {
   std::vector<Eigen::Vector3f> v;
   for (const auto& p : pts) v.emplace_back(p.first, p.second, 0.3f);
   return test::cloud_of(v);
 }
 
-const PointCloud& none() {
-  static const PointCloud empty(1);
+const cloud::PointCloud& none() {
+  static const cloud::PointCloud empty(1);
   return empty;
 }
 
 Status frame(OccupancyGrid& g, const XY& obstacles, const XY& floor, const Pose2& pose = {},
              float sensor_x = 0.0f, float sensor_y = 0.0f, float dt_s = 0.0f, UpdateStats* st = nullptr) {
-  const PointCloud o = cloud_xy(obstacles), f = cloud_xy(floor);
+  const cloud::PointCloud o = cloud_xy(obstacles), f = cloud_xy(floor);
   return g.integrate(o.view(), f.view(), pose, sensor_x, sensor_y, dt_s, st);
 }
 
@@ -484,7 +484,7 @@ TEST(OccupancyGrid, InvalidFrameInputsAreRefusedAndChangeNothing) {
   EXPECT_EQ(frame(g, {{2.0f, 0.0f}}, {}, Pose2{0.0f, 0.0f, INFINITY}), Status::kInvalidArgument);
   EXPECT_EQ(frame(g, {{2.0f, 0.0f}}, {}, {}, nan, 0.0f), Status::kInvalidArgument);
   EXPECT_EQ(frame(g, {{2.0f, 0.0f}}, {}, {}, 0.0f, 0.0f, -0.1f), Status::kInvalidArgument);
-  CloudView no_xy;
+  cloud::CloudView no_xy;
   no_xy.size = 3;
   EXPECT_EQ(g.integrate(no_xy, none().view(), Pose2{}, 0.0f, 0.0f, 0.0f), Status::kInvalidArgument);
   EXPECT_EQ(evidence_copy(g), before);
@@ -562,7 +562,7 @@ TEST(OccupancyGrid, FrameStampsKeepWorkingPastTheirWrap) {
   c.width_m = c.height_m = 1.0f;
   c.origin_x_m = c.origin_y_m = -0.5f;
   OccupancyGrid g(c);
-  const PointCloud o = cloud_xy({{0.25f, 0.05f}, {0.26f, 0.06f}}), f = cloud_xy({{0.45f, 0.05f}});
+  const cloud::PointCloud o = cloud_xy({{0.25f, 0.05f}, {0.26f, 0.06f}}), f = cloud_xy({{0.45f, 0.05f}});
   int want = 0;
   for (int k = 0; k < 70000; ++k) {
     const bool hit = k % 3 == 0;
@@ -583,7 +583,7 @@ TEST(OccupancyGrid, HundredIntegrateAndRecenterCallsAllocateNothing) {
   XY obs, floor;
   for (int k = 0; k < 2000; ++k) obs.emplace_back(rng.uniform(0.5f, 9.0f), rng.uniform(-4.0f, 4.0f));
   for (int k = 0; k < 8000; ++k) floor.emplace_back(rng.uniform(0.3f, 7.0f), rng.uniform(-3.0f, 3.0f));
-  const PointCloud o = cloud_xy(obs), f = cloud_xy(floor);
+  const cloud::PointCloud o = cloud_xy(obs), f = cloud_xy(floor);
   StateGrid states(g.geometry());
   std::uint32_t hits = 0, shifts = 0;
   hal::alloc_guard::Scope guard;

@@ -13,13 +13,13 @@ constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
 constexpr float kInf = std::numeric_limits<float>::infinity();
 
 TEST(PointFilter, DropsNaNInfAndHugeCoordinates) {
-  PointCloud in = test::cloud_of({{kNaN, 0, 1}, {0, kInf, 1}, {0, 0, -kInf}, {1e30f, 0, 1}, {0, 0, 1e30f},
+  cloud::PointCloud in = test::cloud_of({{kNaN, 0, 1}, {0, kInf, 1}, {0, 0, -kInf}, {1e30f, 0, 1}, {0, 0, 1e30f},
                                   {0.5f, 0.2f, 1.0f}});
-  PointCloud out(16);
+  cloud::PointCloud out(16);
   FilterStats st;
   FilterConfig c;
   c.passthrough = false;
-  EXPECT_EQ(filter_points(in.view(), RigidTransform{}, c, out, st), Status::kOk);
+  EXPECT_EQ(filter_points(in.view(), cloud::RigidTransform{}, c, out, st), Status::kOk);
   EXPECT_EQ(st.points_in, 6u);
   EXPECT_EQ(st.points_valid, 1u);
   ASSERT_EQ(out.size(), 1u);
@@ -27,31 +27,31 @@ TEST(PointFilter, DropsNaNInfAndHugeCoordinates) {
 }
 
 TEST(PointFilter, AllNaNGivesEmptyOutput) {
-  PointCloud in(100);
+  cloud::PointCloud in(100);
   in.resize(100, 10, 10);
   for (std::size_t i = 0; i < 100; ++i) in.x()[i] = in.y()[i] = in.z()[i] = kNaN;
-  PointCloud out(100);
+  cloud::PointCloud out(100);
   FilterStats st;
-  EXPECT_EQ(filter_points(in.view(), RigidTransform{}, FilterConfig{}, out, st), Status::kOk);
+  EXPECT_EQ(filter_points(in.view(), cloud::RigidTransform{}, FilterConfig{}, out, st), Status::kOk);
   EXPECT_EQ(st.points_valid, 0u);
   EXPECT_TRUE(out.empty());
 }
 
 TEST(PointFilter, RangeLimitsAreInclusiveOfTheBand) {
-  PointCloud in = test::cloud_of({{0, 0, 0.05f}, {0, 0, 0.1f}, {0, 0, 19.9f}, {0, 0, 20.5f}});
-  PointCloud out(4);
+  cloud::PointCloud in = test::cloud_of({{0, 0, 0.05f}, {0, 0, 0.1f}, {0, 0, 19.9f}, {0, 0, 20.5f}});
+  cloud::PointCloud out(4);
   FilterStats st;
   FilterConfig c;
   c.passthrough = false;
-  EXPECT_EQ(filter_points(in.view(), RigidTransform{}, c, out, st), Status::kOk);
+  EXPECT_EQ(filter_points(in.view(), cloud::RigidTransform{}, c, out, st), Status::kOk);
   EXPECT_EQ(st.points_valid, 2u);
 }
 
 TEST(PointFilter, PassthroughDropsCeilingAndBelowFloorInRobotFrame) {
   // Level camera 1 m up: optical y is down, so optical y = 1 - robot z.
-  const RigidTransform T = optical_to_robot(Extrinsics{1.0f});
-  PointCloud in = test::cloud_of({{0, 1.0f, 2}, {0, -0.1f, 2}, {0, -0.3f, 2}, {0, 1.3f, 2}, {0, 1.1f, 2}});
-  PointCloud out(8);
+  const cloud::RigidTransform T = cloud::optical_to_robot(cloud::Extrinsics{1.0f});
+  cloud::PointCloud in = test::cloud_of({{0, 1.0f, 2}, {0, -0.1f, 2}, {0, -0.3f, 2}, {0, 1.3f, 2}, {0, 1.1f, 2}});
+  cloud::PointCloud out(8);
   FilterStats st;
   FilterConfig c;  // ceiling 1.2 m, floor tolerance 0.15 m
   EXPECT_EQ(filter_points(in.view(), T, c, out, st), Status::kOk);
@@ -65,12 +65,12 @@ TEST(PointFilter, PassthroughDropsCeilingAndBelowFloorInRobotFrame) {
 }
 
 TEST(PointFilter, OutputOverflowIsReportedNotSilent) {
-  PointCloud in = test::cloud_of({{0, 0, 1}, {0, 0, 2}, {0, 0, 3}});
-  PointCloud out(2);
+  cloud::PointCloud in = test::cloud_of({{0, 0, 1}, {0, 0, 2}, {0, 0, 3}});
+  cloud::PointCloud out(2);
   FilterStats st;
   FilterConfig c;
   c.passthrough = false;
-  EXPECT_EQ(filter_points(in.view(), RigidTransform{}, c, out, st), Status::kCapacityExceeded);
+  EXPECT_EQ(filter_points(in.view(), cloud::RigidTransform{}, c, out, st), Status::kCapacityExceeded);
   EXPECT_EQ(st.points_kept, 3u);
   EXPECT_EQ(out.size(), 2u);
 }
@@ -82,9 +82,9 @@ TEST(PointFilter, InvalidConfigIsRejectedByName) {
   c = FilterConfig{};
   c.ceiling_m = -1.0f;
   EXPECT_STREQ(validate(c).field, "ceiling_m");
-  PointCloud in(1), out(1);
+  cloud::PointCloud in(1), out(1);
   FilterStats st;
-  EXPECT_EQ(filter_points(in.view(), RigidTransform{}, c, out, st), Status::kInvalidArgument);
+  EXPECT_EQ(filter_points(in.view(), cloud::RigidTransform{}, c, out, st), Status::kInvalidArgument);
 }
 
 }  // namespace

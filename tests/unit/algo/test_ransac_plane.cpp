@@ -21,7 +21,7 @@ TEST(RansacPlane, FindsNoisyFloorAmongObstacles) {
   test::add_plane(pts, rng, 3000, 0, 6, -3, 3, 0.0f, 0, 0, 0.01f);
   test::add_wall(pts, rng, 1500, 4.0f, -3, 3, 0, 1.2f);
   for (int i = 0; i < 800; ++i) pts.emplace_back(rng.uniform(1, 2), rng.uniform(-0.5f, 0.5f), rng.uniform(0.05f, 0.6f));
-  const PointCloud c = test::cloud_of(pts);
+  const cloud::PointCloud c = test::cloud_of(pts);
   RansacPlane r(c.size(), RansacConfig{});
   FloorFit fit;
   ASSERT_EQ(r.fit(c.view(), fit), Status::kOk);
@@ -40,7 +40,7 @@ TEST(RansacPlane, WallFillingMostOfTheViewIsNeverTheFloor) {
   std::vector<Eigen::Vector3f> pts;
   test::add_wall(pts, rng, 9000, 2.0f, -3, 3, 0, 2.5f);
   test::add_plane(pts, rng, 600, 0, 2, -1, 1, 0.0f, 0, 0, 0.005f);
-  const PointCloud c = test::cloud_of(pts);
+  const cloud::PointCloud c = test::cloud_of(pts);
   RansacPlane r(c.size(), RansacConfig{});
   FloorFit fit;
   ASSERT_EQ(r.fit(c.view(), fit), Status::kOk);
@@ -56,7 +56,7 @@ TEST(RansacPlane, NoFloorInViewIsSaidExplicitly) {
   test::TestRng rng(3);
   std::vector<Eigen::Vector3f> pts;
   test::add_wall(pts, rng, 5000, 2.0f, -3, 3, 0, 2.5f);
-  const PointCloud c = test::cloud_of(pts);
+  const cloud::PointCloud c = test::cloud_of(pts);
   RansacPlane r(c.size(), RansacConfig{});
   FloorFit fit;
   EXPECT_EQ(r.fit(c.view(), fit), Status::kNoFloor);
@@ -64,18 +64,18 @@ TEST(RansacPlane, NoFloorInViewIsSaidExplicitly) {
 }
 
 TEST(RansacPlane, TooFewPointsIsNoFloor) {
-  const PointCloud c = test::cloud_of({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}});
+  const cloud::PointCloud c = test::cloud_of({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}});
   RansacPlane r(10, RansacConfig{});
   FloorFit fit;
   EXPECT_EQ(r.fit(c.view(), fit), Status::kNoFloor);
-  PointCloud empty(1);
+  cloud::PointCloud empty(1);
   EXPECT_EQ(r.fit(empty.view(), fit), Status::kNoFloor);
 }
 
 TEST(RansacPlane, CollinearPointsAreDegenerateNotAPlane) {
   std::vector<Eigen::Vector3f> pts;
   for (int i = 0; i < 500; ++i) pts.emplace_back(i * 0.01f, 0, 0);
-  const PointCloud c = test::cloud_of(pts);
+  const cloud::PointCloud c = test::cloud_of(pts);
   RansacPlane r(c.size(), RansacConfig{});
   FloorFit fit;
   EXPECT_EQ(r.fit(c.view(), fit), Status::kNoFloor);
@@ -88,7 +88,7 @@ TEST(RansacPlane, FloorTiltedJustInsideTheLimitIsFoundJustOutsideIsNot) {
     std::vector<Eigen::Vector3f> pts;
     const float s = std::tan(deg_to_rad(tilt_deg));
     test::add_plane(pts, rng, 4000, 0, 5, -2, 2, 0.0f, s, 0, 0.003f);
-    const PointCloud c = test::cloud_of(pts);
+    const cloud::PointCloud c = test::cloud_of(pts);
     RansacPlane r(c.size(), RansacConfig{});  // limit 15°
     FloorFit fit;
     const Status st = r.fit(c.view(), fit);
@@ -106,7 +106,7 @@ TEST(RansacPlane, SameSeedSameResultDifferentSeedStillFindsFloor) {
   std::vector<Eigen::Vector3f> pts;
   test::add_plane(pts, rng, 2000, 0, 4, -2, 2, 0.0f, 0, 0, 0.01f);
   test::add_wall(pts, rng, 2000, 3.0f, -2, 2, 0, 2);
-  const PointCloud c = test::cloud_of(pts);
+  const cloud::PointCloud c = test::cloud_of(pts);
   RansacConfig cfg;
   RansacPlane a(c.size(), cfg), b(c.size(), cfg);
   FloorFit fa, fb;
@@ -126,7 +126,7 @@ TEST(RansacPlane, AdaptiveCountStopsEarlyOnACleanFloor) {
   test::TestRng rng(6);
   std::vector<Eigen::Vector3f> pts;
   test::add_plane(pts, rng, 5000, 0, 4, -2, 2, 0.0f, 0, 0, 0.002f);
-  const PointCloud c = test::cloud_of(pts);
+  const cloud::PointCloud c = test::cloud_of(pts);
   RansacPlane r(c.size(), RansacConfig{});
   FloorFit fit;
   ASSERT_EQ(r.fit(c.view(), fit), Status::kOk);
@@ -135,7 +135,7 @@ TEST(RansacPlane, AdaptiveCountStopsEarlyOnACleanFloor) {
 
 TEST(RansacPlane, OversizedCloudIsRefusedNotTruncated) {
   std::vector<Eigen::Vector3f> pts(100, Eigen::Vector3f::Zero());
-  const PointCloud c = test::cloud_of(pts);
+  const cloud::PointCloud c = test::cloud_of(pts);
   RansacPlane r(50, RansacConfig{});
   FloorFit fit;
   EXPECT_EQ(r.fit(c.view(), fit), Status::kCapacityExceeded);
@@ -145,7 +145,7 @@ TEST(RansacPlane, FittingAllocatesNothing) {
   test::TestRng rng(8);
   std::vector<Eigen::Vector3f> pts;
   test::add_plane(pts, rng, 3000, 0, 4, -2, 2, 0.0f, 0, 0, 0.01f);
-  const PointCloud c = test::cloud_of(pts);
+  const cloud::PointCloud c = test::cloud_of(pts);
   RansacPlane r(c.size(), RansacConfig{});
   FloorFit fit;
   EXPECT_EQ(r.fit(c.view(), fit), Status::kOk);
@@ -161,7 +161,7 @@ TEST(RansacPlane, PureNoiseIsNoFloor) {
   for (int i = 0; i < 20000; ++i) {
     pts.emplace_back(rng.uniform(0, 6), rng.uniform(-3, 3), rng.uniform(-0.3f, 2.0f));
   }
-  const PointCloud c = test::cloud_of(pts);
+  const cloud::PointCloud c = test::cloud_of(pts);
   RansacPlane r(c.size(), RansacConfig{});
   FloorFit fit;
   EXPECT_EQ(r.fit(c.view(), fit), Status::kNoFloor);
@@ -181,7 +181,7 @@ TEST(RansacPlane, FloorJustAboveTheMinimumFractionIsFoundJustBelowIsNot) {
     std::vector<Eigen::Vector3f> pts;
     test::add_plane(pts, rng, floor_points, 0, 4, -2, 2, 0.0f, 0, 0, 0.003f);
     test::add_wall(pts, rng, 10000 - floor_points, 3.0f, -2, 2, 0.1f, 2.5f);
-    const PointCloud c = test::cloud_of(pts);
+    const cloud::PointCloud c = test::cloud_of(pts);
     RansacPlane r(c.size(), RansacConfig{});
     FloorFit fit;
     const Status st = r.fit(c.view(), fit);
@@ -201,7 +201,7 @@ TEST(RansacPlane, FloorAtAnImplausibleHeightIsNoFloor) {
   test::TestRng rng(11);
   std::vector<Eigen::Vector3f> pts;
   test::add_plane(pts, rng, 4000, 0, 4, -2, 2, 0.5f, 0, 0, 0.003f);
-  const PointCloud c = test::cloud_of(pts);
+  const cloud::PointCloud c = test::cloud_of(pts);
   RansacPlane r(c.size(), RansacConfig{});
   FloorFit fit;
   EXPECT_EQ(r.fit(c.view(), fit), Status::kNoFloor);
@@ -220,7 +220,7 @@ TEST(RansacPlane, LargerTableAboveTheFloorIsNotTakenForIt) {
   std::vector<Eigen::Vector3f> pts;
   test::add_plane(pts, rng, 5000, 1, 3, -1, 1, 0.7f, 0, 0, 0.003f);  // table top, most of the view
   test::add_plane(pts, rng, 2000, 0, 5, -2, 2, 0.0f, 0, 0, 0.005f);  // the floor around it
-  const PointCloud c = test::cloud_of(pts);
+  const cloud::PointCloud c = test::cloud_of(pts);
   RansacPlane r(c.size(), RansacConfig{});
   FloorFit fit;
   ASSERT_EQ(r.fit(c.view(), fit), Status::kOk);

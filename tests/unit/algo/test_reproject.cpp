@@ -10,7 +10,7 @@
 #include "stereonav/algo/cloud/reproject.h"
 #include "stereonav/hal/alloc_guard.h"
 
-namespace stereonav {
+namespace stereonav::cloud {
 namespace {
 
 constexpr std::uint32_t kW = 97, kH = 61;  // awkward sizes
@@ -167,4 +167,4 @@ TEST(Reproject, NeverAllocates) {
 }
 
 }  // namespace
-}  // namespace stereonav
+}  // namespace stereonav::cloud

@@ -37,9 +37,9 @@ TEST(VoxelGrid, MatchesReferenceCountsAndCentroids) {
   test::TestRng rng(7);
   std::vector<Eigen::Vector3f> pts;
   for (int i = 0; i < 20000; ++i) pts.emplace_back(rng.uniform(-3, 3), rng.uniform(-2, 2), rng.uniform(-0.5f, 1.5f));
-  const PointCloud in = test::cloud_of(pts);
+  const cloud::PointCloud in = test::cloud_of(pts);
   VoxelGrid grid(VoxelGridConfig{0.25f, 8192});
-  PointCloud out(8192);
+  cloud::PointCloud out(8192);
   VoxelStats st;
   ASSERT_EQ(grid.downsample(in.view(), out, st), Status::kOk);
   const auto ref = reference(pts, 0.25f);
@@ -70,9 +70,9 @@ TEST(VoxelGrid, IndexIsFloorAlignedToTheOrigin) {
 }
 
 TEST(VoxelGrid, AllPointsInOneVoxelGiveTheirCentroid) {
-  const PointCloud in = test::cloud_of({{0.01f, 0.01f, 0.01f}, {0.03f, 0.01f, 0.01f}, {0.02f, 0.04f, 0.04f}});
+  const cloud::PointCloud in = test::cloud_of({{0.01f, 0.01f, 0.01f}, {0.03f, 0.01f, 0.01f}, {0.02f, 0.04f, 0.04f}});
   VoxelGrid grid(VoxelGridConfig{0.05f, 4});
-  PointCloud out(4);
+  cloud::PointCloud out(4);
   VoxelStats st;
   ASSERT_EQ(grid.downsample(in.view(), out, st), Status::kOk);
   ASSERT_EQ(out.size(), 1u);
@@ -84,9 +84,9 @@ TEST(VoxelGrid, MoreVoxelsThanCapacityIsDegradedAndCountedWithoutOverwrite) {
   std::vector<Eigen::Vector3f> pts;
   for (int i = 0; i < 10; ++i) pts.emplace_back(i * 1.0f + 0.5f, 0.5f, 0.5f);
   pts.emplace_back(0.6f, 0.6f, 0.6f);  // lands in the first voxel, still accepted
-  const PointCloud in = test::cloud_of(pts);
+  const cloud::PointCloud in = test::cloud_of(pts);
   VoxelGrid grid(VoxelGridConfig{1.0f, 4});
-  PointCloud out(4);
+  cloud::PointCloud out(4);
   VoxelStats st;
   EXPECT_EQ(grid.downsample(in.view(), out, st), Status::kCapacityExceeded);
   EXPECT_TRUE(st.degraded());
@@ -97,9 +97,9 @@ TEST(VoxelGrid, MoreVoxelsThanCapacityIsDegradedAndCountedWithoutOverwrite) {
 }
 
 TEST(VoxelGrid, OutOfKeyRangeIsCountedNotWrapped) {
-  const PointCloud in = test::cloud_of({{1e8f, 0, 0}, {0, 0, 0}});
+  const cloud::PointCloud in = test::cloud_of({{1e8f, 0, 0}, {0, 0, 0}});
   VoxelGrid grid(VoxelGridConfig{0.05f, 4});
-  PointCloud out(4);
+  cloud::PointCloud out(4);
   VoxelStats st;
   EXPECT_EQ(grid.downsample(in.view(), out, st), Status::kCapacityExceeded);
   EXPECT_EQ(st.out_of_range_points, 1u);
@@ -107,11 +107,11 @@ TEST(VoxelGrid, OutOfKeyRangeIsCountedNotWrapped) {
 }
 
 TEST(VoxelGrid, EmptyAndNonFiniteInputGiveNoVoxels) {
-  PointCloud empty(1);
+  cloud::PointCloud empty(1);
   const float nan = std::numeric_limits<float>::quiet_NaN();
-  const PointCloud nans = test::cloud_of({{nan, 0, 0}, {0, std::numeric_limits<float>::infinity(), 0}});
+  const cloud::PointCloud nans = test::cloud_of({{nan, 0, 0}, {0, std::numeric_limits<float>::infinity(), 0}});
   VoxelGrid grid(VoxelGridConfig{0.05f, 4});
-  PointCloud out(4);
+  cloud::PointCloud out(4);
   VoxelStats st;
   EXPECT_EQ(grid.downsample(empty.view(), out, st), Status::kOk);
   EXPECT_EQ(st.voxels, 0u);
@@ -124,9 +124,9 @@ TEST(VoxelGrid, FramesAreIndependentAndSteadyStateAllocatesNothing) {
   std::vector<Eigen::Vector3f> a, b;
   for (int i = 0; i < 5000; ++i) a.emplace_back(rng.uniform(0, 2), rng.uniform(0, 2), rng.uniform(0, 1));
   for (int i = 0; i < 5000; ++i) b.emplace_back(rng.uniform(-2, 0), rng.uniform(-2, 0), rng.uniform(0, 1));
-  const PointCloud ca = test::cloud_of(a), cb = test::cloud_of(b);
+  const cloud::PointCloud ca = test::cloud_of(a), cb = test::cloud_of(b);
   VoxelGrid grid(VoxelGridConfig{0.1f, 20000});
-  PointCloud out(20000);
+  cloud::PointCloud out(20000);
   VoxelStats st_a, st_b, st_a2;
   EXPECT_EQ(grid.downsample(ca.view(), out, st_a), Status::kOk);
   hal::alloc_guard::Scope guard;

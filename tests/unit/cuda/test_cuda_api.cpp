@@ -31,8 +31,8 @@ TEST(CudaApi, PipelineWithoutDeviceRefusesFramesWithAReason) {
   EXPECT_FALSE(p.ready());
   EXPECT_FALSE(p.error().empty());
   const float x[1] = {1.0f};
-  const CloudView v{x, x, x, 1, 1, 1};
-  EXPECT_EQ(p.process(v, RigidTransform{}), Status::kInvalidArgument);
+  const cloud::CloudView v{x, x, x, 1, 1, 1};
+  EXPECT_EQ(p.process(v, cloud::RigidTransform{}), Status::kInvalidArgument);
   EXPECT_EQ(p.frame().voxels.size(), 0u);
   EXPECT_EQ(p.pinned_input().capacity, 0u);
 }

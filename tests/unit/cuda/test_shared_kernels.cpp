@@ -96,13 +96,13 @@ TEST(VoxelKey, VoxelGridUsesTheSharedFunctions) {
 }
 
 PointFilterKernel tilted_kernel(bool passthrough) {
-  Extrinsics e;
+  cloud::Extrinsics e;
   e.height_m = 0.8f;
   e.pitch_rad = deg_to_rad(12.0f);
   e.roll_rad = deg_to_rad(1.5f);
   FilterConfig c;
   c.passthrough = passthrough;
-  return PointFilterKernel::make(optical_to_robot(e), c);
+  return PointFilterKernel::make(cloud::optical_to_robot(e), c);
 }
 
 TEST(PreparePoint, MatchesTheKernelsPerPointTests) {

@@ -142,7 +142,7 @@ struct Geometry {
   double within_3pc = 0;      // of the points where the renderer has depth: within 3 % of it
 };
 
-Geometry geometry(const PointCloud& cloud, const std::vector<float>& depth) {
+Geometry geometry(const cloud::PointCloud& cloud, const std::vector<float>& depth) {
   std::size_t valid = 0, with_truth = 0, good = 0;
   for (std::size_t i = 0; i < cloud.size(); ++i) {
     const float z = cloud.z()[i];
@@ -203,7 +203,7 @@ TEST(GigeToCloud, SideBySideFramesReachTheCloudWithTheRenderedGeometry) {
 
   stereo::StereoPipeline pipeline;
   pipeline.init(test::calibration_for(truth->cam), fixed_bm());
-  PointCloud cloud(pipeline.points_capacity());
+  cloud::PointCloud cloud(pipeline.points_capacity());
 
   // Under emulation the first frame after start is often lost whole (134 packets): the emulated
   // stream thread is still setting up while the fake camera sends it. Counted from after it there.
@@ -272,7 +272,7 @@ TEST(GigeToCloud, WithFivePercentPacketLossOnlyWholeFramesReachThePipeline) {
   stereo::StereoPipelineConfig cfg = fixed_bm();
   cfg.matcher.block_size = 9;  // a 15 px block at 320x240 smears depth edges over many pixels
   pipeline.init(test::calibration_for(truth->cam), cfg);
-  PointCloud cloud(pipeline.points_capacity());
+  cloud::PointCloud cloud(pipeline.points_capacity());
 
   constexpr int kGrabs = 120;
   int ok = 0, incomplete = 0, timeout = 0, processed = 0, geometry_good = 0;

@@ -28,8 +28,8 @@ void PrintTo(PcdEncoding e, std::ostream* os) { *os << to_string(e); }
 namespace {
 
 namespace fs = std::filesystem;
-using stereonav::CloudView;
-using stereonav::PointCloud;
+using stereonav::cloud::CloudView;
+using stereonav::cloud::PointCloud;
 using stereonav::io::format_pcd;
 using stereonav::io::kPcdMaxPoints;
 using stereonav::io::lzf_compress;

@@ -28,7 +28,7 @@ map::OccupancyConfig room_config() {
 
 // What the robot at (-3, 0) facing +x sees: a wall 3 m ahead (robot x = 3) across y in [-4, 4)
 // with a gap |y| < gap/2, and the floor in front of it. The wall spans the whole map.
-void observe_wall(float gap_m, PointCloud* obstacles, PointCloud* floor) {
+void observe_wall(float gap_m, cloud::PointCloud* obstacles, cloud::PointCloud* floor) {
   obstacles->resize(0);
   floor->resize(0);
   for (float y = -4.0f; y < 4.0f; y += 0.02f) {
@@ -51,7 +51,7 @@ class RecordedMap : public ::testing::Test {
 };
 
 TEST_F(RecordedMap, SavedGridIsTheNextRunsPriorAndGlobalMap) {
-  PointCloud obstacles(4096), floor(8192);
+  cloud::PointCloud obstacles(4096), floor(8192);
   observe_wall(1.2f, &obstacles, &floor);
   map::OccupancyGrid run1(room_config());
   for (int k = 0; k < 3; ++k) {

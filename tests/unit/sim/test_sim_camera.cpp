@@ -27,7 +27,7 @@ struct Rig {
 
 SimCameraConfig level_camera() {
   SimCameraConfig c;
-  c.extrinsics = Extrinsics{0.5f, 0.f};  // level: the centre pixel looks straight ahead
+  c.extrinsics = cloud::Extrinsics{0.5f, 0.f};  // level: the centre pixel looks straight ahead
   c.fps = 10.0;
   c.dropouts_s = {{1.0, 1.5}};
   return c;

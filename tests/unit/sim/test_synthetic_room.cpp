@@ -14,7 +14,7 @@ namespace stereonav::sim {
 namespace {
 
 struct Rendered {
-  PointCloud cloud;
+  cloud::PointCloud cloud;
   std::vector<std::uint8_t> labels;
   SyntheticCloudTruth truth;
 };
@@ -51,22 +51,22 @@ SyntheticCloudConfig scaled(std::uint32_t w, std::uint32_t h, SyntheticCloudConf
 // Most properties don't need 720p; a quarter of the pixels keeps the sanitizer build quick.
 SyntheticCloudConfig half(SyntheticCloudConfig cfg = {}) { return scaled(640, 360, cfg); }
 
-std::size_t count_valid(const PointCloud& c) {
+std::size_t count_valid(const cloud::PointCloud& c) {
   std::size_t n = 0;
   for (std::size_t i = 0; i < c.size(); ++i) n += std::isnan(c.z()[i]) ? 0 : 1;
   return n;
 }
 
-bool same_bits(const PointCloud& a, const PointCloud& b) {
+bool same_bits(const cloud::PointCloud& a, const cloud::PointCloud& b) {
   const std::size_t bytes = a.size() * sizeof(float);
   return a.size() == b.size() && std::memcmp(a.x(), b.x(), bytes) == 0 &&
          std::memcmp(a.y(), b.y(), bytes) == 0 && std::memcmp(a.z(), b.z(), bytes) == 0;
 }
 
-Eigen::Vector3f point(const PointCloud& c, std::size_t i) { return {c.x()[i], c.y()[i], c.z()[i]}; }
+Eigen::Vector3f point(const cloud::PointCloud& c, std::size_t i) { return {c.x()[i], c.y()[i], c.z()[i]}; }
 
 // FNV-1a over the raw bytes of the three coordinate arrays.
-[[maybe_unused]] std::uint64_t cloud_hash(const PointCloud& c) {
+[[maybe_unused]] std::uint64_t cloud_hash(const cloud::PointCloud& c) {
   std::uint64_t h = 1469598103934665603ull;
   for (const float* arr : {c.x(), c.y(), c.z()}) {
     const auto* bytes = reinterpret_cast<const unsigned char*>(arr);
@@ -156,7 +156,7 @@ TEST(SyntheticRoom, TruthCountsMatchTheLabelledCloud) {
     return c;
   }();
   const Rendered r = render(cfg);
-  const RigidTransform T = optical_to_robot(cfg.extrinsics);
+  const cloud::RigidTransform T = cloud::optical_to_robot(cfg.extrinsics);
   std::size_t floor = 0, ceiling = 0, walls = 0, boxes = 0, obstacles = 0;
   for (std::size_t i = 0; i < r.cloud.size(); ++i) {
     if (std::isnan(r.cloud.z()[i])) continue;
@@ -180,7 +180,7 @@ TEST(SyntheticRoom, TruthFloorPlaneHasUnitUpNormalAndCameraHeightOffset) {
   SyntheticCloudConfig cfg = half();
   cfg.extrinsics.pitch_rad = deg_to_rad(20.f);
   const Rendered r = render(cfg);
-  const Plane& p = r.truth.floor_optical;
+  const cloud::Plane& p = r.truth.floor_optical;
   EXPECT_NEAR(p.n.norm(), 1.f, 1e-6f);
   EXPECT_NEAR(p.signed_distance(Eigen::Vector3f::Zero()), 0.8f, 1e-6f);  // camera 0.8 m above
   // Looking down 20 deg: "up" points against image-down (-y) and slightly back toward the camera (-z).
@@ -259,7 +259,7 @@ TEST(SyntheticRoom, PixelOnAKnownBoxFaceMapsBackIntoThatBox) {
     // Centre of the face looking at the camera (the box's near x face).
     const Eigen::Vector3f face(box.min_m.x(), 0.5f * (box.min_m.y() + box.max_m.y()),
                                0.5f * (box.min_m.z() + box.max_m.z()));
-    const RigidTransform T = optical_to_robot(cfg.extrinsics);
+    const cloud::RigidTransform T = cloud::optical_to_robot(cfg.extrinsics);
     const Eigen::Vector3f opt = T.inverse().apply(face);
     const auto u =
         static_cast<std::uint32_t>(std::lround(cfg.camera.fx * opt.x() / opt.z() + cfg.camera.cx));
@@ -362,11 +362,11 @@ TEST(SyntheticRoom, DepthBeyondMaxDepthIsNaN) {
 
 TEST(SyntheticRoom, TooSmallCapacityIsReportedAndLeavesTheCloudEmpty) {
   const SyntheticCloudConfig cfg = scaled(31, 17);
-  PointCloud small(31 * 17 - 1);
+  cloud::PointCloud small(31 * 17 - 1);
   EXPECT_FALSE(render_room_cloud(cfg, small).ok);
   EXPECT_EQ(small.size(), 0u);
 
-  PointCloud exact(31 * 17);
+  cloud::PointCloud exact(31 * 17);
   std::vector<std::uint8_t> labels(31 * 17 - 1);
   EXPECT_FALSE(render_room_cloud(cfg, exact, labels.data(), labels.size()).ok);
   EXPECT_TRUE(render_room_cloud(cfg, exact).ok);  // exact capacity, no labels: fine
@@ -374,7 +374,7 @@ TEST(SyntheticRoom, TooSmallCapacityIsReportedAndLeavesTheCloudEmpty) {
 }
 
 TEST(SyntheticRoom, InvalidConfigIsRejected) {
-  PointCloud cloud(1280 * 720);
+  cloud::PointCloud cloud(1280 * 720);
   SyntheticCloudConfig zero_size;
   zero_size.camera.width = 0;
   EXPECT_FALSE(render_room_cloud(zero_size, cloud).ok);
@@ -412,7 +412,7 @@ TEST(SyntheticRoom, TinyAndOddImageSizesRenderOrganizedClouds) {
 TEST(SyntheticRoom, RenderingDoesNotAllocate) {
   if (!hal::alloc_guard::active()) GTEST_SKIP() << "allocation guard not linked";
   const SyntheticCloudConfig cfg;
-  PointCloud cloud(1280 * 720);
+  cloud::PointCloud cloud(1280 * 720);
   std::vector<std::uint8_t> labels(1280 * 720);
   const hal::alloc_guard::Scope scope;
   const SyntheticCloudTruth t = render_room_cloud(cfg, cloud, labels.data(), labels.size());

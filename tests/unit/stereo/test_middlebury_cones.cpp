@@ -31,7 +31,7 @@ Score score(MatcherKind kind, const cv::Mat& left, const cv::Mat& right, const c
   cfg.matcher.num_disparities = 64;
   StereoPipeline p;
   p.init(stereonav::test::ideal_calibration(left.cols, left.rows, 1000), cfg);
-  PointCloud cloud(p.points_capacity());
+  cloud::PointCloud cloud(p.points_capacity());
   cv::Mat l = left.clone(), r = right.clone();
   EXPECT_EQ(p.process(as_view(l), as_view(r), cloud), Status::kOk);
   const cv::Mat& disp = p.disparity();

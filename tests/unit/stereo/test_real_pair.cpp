@@ -87,7 +87,7 @@ TEST(RealStereoPair, EveryMatcherProducesAConsistentCloud) {
                           hal::PixelFormat::kMono8};
   const hal::ImageView rv{right.pixels.data(), right.width, right.height, static_cast<std::size_t>(right.width),
                           hal::PixelFormat::kMono8};
-  PointCloud clouds[4];
+  cloud::PointCloud clouds[4];
   const MatcherKind kinds[4] = {MatcherKind::kBm, MatcherKind::kSgbm3Way, MatcherKind::kFixedBm, MatcherKind::kSgm};
   for (int k = 0; k < 4; ++k) {
     StereoPipelineConfig cfg;

@@ -18,7 +18,7 @@ struct Accuracy {
   double within_3pc = 0;         // of valid points, those within 3 % of the true depth
 };
 
-Accuracy accuracy(const PointCloud& cloud, const std::vector<float>& truth) {
+Accuracy accuracy(const cloud::PointCloud& cloud, const std::vector<float>& truth) {
   std::size_t valid = 0, good = 0;
   for (std::size_t i = 0; i < cloud.size(); ++i) {
     const float z = cloud.z()[i];
@@ -56,7 +56,7 @@ void expect_acceptance(MatcherKind kind, const test::RenderedPair& pair) {
   cfg.matcher.kind = kind;
   StereoPipeline p;
   p.init(test::calibration_for(sim::PinholeCamera{}), cfg);
-  PointCloud cloud(p.points_capacity());
+  cloud::PointCloud cloud(p.points_capacity());
   ASSERT_EQ(p.process(pair.left.view(), pair.right.view(), cloud), Status::kOk);
   ASSERT_EQ(cloud.width(), 1280u);
   ASSERT_EQ(cloud.height(), 720u);
@@ -89,7 +89,7 @@ StereoCalibration distorted_for(const sim::PinholeCamera& cam) {
 TEST_F(SyntheticPair, RectifyAndReprojectNeverAllocatePerFrame) {
   StereoPipeline p;
   p.init(distorted_for(sim::PinholeCamera{}), StereoPipelineConfig{});
-  PointCloud cloud(p.points_capacity());
+  cloud::PointCloud cloud(p.points_capacity());
   ASSERT_EQ(p.process(pair_->left.view(), pair_->right.view(), cloud), Status::kOk);  // warm-up
   for (int frame = 0; frame < 3; ++frame) {
     hal::alloc_guard::ProcessScope rectify_guard;
@@ -108,7 +108,7 @@ TEST_F(SyntheticPair, AWholeFrameWithTheFixedBlockMatcherNeverAllocates) {
   cfg.matcher.kind = MatcherKind::kFixedBm;
   StereoPipeline p;
   p.init(distorted_for(sim::PinholeCamera{}), cfg);
-  PointCloud cloud(p.points_capacity());
+  cloud::PointCloud cloud(p.points_capacity());
   hal::alloc_guard::ProcessScope guard;  // the first frame too: everything was sized at init
   for (int frame = 0; frame < 3; ++frame) {
     ASSERT_EQ(p.process(pair_->left.view(), pair_->right.view(), cloud), Status::kOk);
@@ -123,7 +123,7 @@ TEST_F(SyntheticPair, AWholeFrameWithTheSemiGlobalMatcherNeverAllocates) {
   cfg.matcher.threads = 2;  // the workers are started at init
   StereoPipeline p;
   p.init(distorted_for(sim::PinholeCamera{}), cfg);
-  PointCloud cloud(p.points_capacity());
+  cloud::PointCloud cloud(p.points_capacity());
   hal::alloc_guard::ProcessScope guard;  // the first frame too: everything was sized at init
   for (int frame = 0; frame < 2; ++frame) {
     ASSERT_EQ(p.process(pair_->left.view(), pair_->right.view(), cloud), Status::kOk);
@@ -162,7 +162,7 @@ TEST_F(SyntheticPair, TimingsComeFromTheInjectedClock) {
   } clock;
   StereoPipeline p;
   p.init(test::calibration_for(sim::PinholeCamera{}), StereoPipelineConfig{}, &clock);
-  PointCloud cloud(p.points_capacity());
+  cloud::PointCloud cloud(p.points_capacity());
   StereoTimings t;
   ASSERT_EQ(p.process(pair_->left.view(), pair_->right.view(), cloud, &t), Status::kOk);
   EXPECT_EQ(t.rectify_ns, 1'000'000);
@@ -174,10 +174,10 @@ TEST_F(SyntheticPair, TimingsComeFromTheInjectedClock) {
 TEST_F(SyntheticPair, RefusesASmallCloudAndWrongViews) {
   StereoPipeline p;
   p.init(test::calibration_for(sim::PinholeCamera{}), StereoPipelineConfig{});
-  PointCloud small(100);
+  cloud::PointCloud small(100);
   EXPECT_EQ(p.process(pair_->left.view(), pair_->right.view(), small), Status::kCapacityExceeded);
   EXPECT_EQ(small.overflow(), 1u);
-  PointCloud cloud(p.points_capacity());
+  cloud::PointCloud cloud(p.points_capacity());
   hal::ImageBuffer tiny(64, 48, hal::PixelFormat::kMono8);
   EXPECT_EQ(p.process(tiny.view(), tiny.view(), cloud), Status::kInvalidArgument);
 }
@@ -190,7 +190,7 @@ TEST_F(SyntheticPair, ACameraDisparityFrameIsReprojectedDirectly) {
   r.render_disparity(test::stereo_test_room(), test::stereo_test_pose(), disp.view(), 16.f);
   StereoPipeline p;
   p.init(test::calibration_for(cam), StereoPipelineConfig{});
-  PointCloud cloud(p.points_capacity());
+  cloud::PointCloud cloud(p.points_capacity());
   hal::StereoFrame frame;
   frame.disparity = disp.view();
   ASSERT_EQ(p.process(frame, cloud), Status::kOk);

@@ -44,14 +44,14 @@ class GpuPipeline {
 
   // As CorePipeline::process. kInvalidArgument also for a frame over max_input_points or when not
   // ready(). The timer sees host wall time per stage (the stream is synchronised at stage ends).
-  Status process(CloudView in, const RigidTransform& sensor_to_robot, StageTimer* timer = nullptr);
+  Status process(cloud::CloudView in, const cloud::RigidTransform& sensor_to_robot, StageTimer* timer = nullptr);
 
   // Disparity straight to voxels (float pixels, `stride` elements between row starts, the left
   // rectified optical frame): eq. 1–2 (reproject_pixel) fused with the filter and the voxel hash;
   // the rest as process(). points_in counts pixels. kInvalidArgument for unusable params, more
   // pixels than max_input_points, or a build without GPU reprojection (reprojection_on_gpu()).
   Status process_disparity(const float* disparity, std::size_t stride, std::uint32_t width, std::uint32_t height,
-                           const ReprojectParams& params, const RigidTransform& sensor_to_robot,
+                           const cloud::ReprojectParams& params, const cloud::RigidTransform& sensor_to_robot,
                            StageTimer* timer = nullptr);
   // True in CUDA builds (reproject.h's per-pixel function is STEREONAV_HD); false in the stub.
   static bool reprojection_on_gpu();

@@ -70,19 +70,19 @@ class FaultyCamera final : public hal::StereoCamera {
 class FakeCompute final : public CoreCompute {
  public:
   FakeCompute() : cpu_(config()), cloud_(320 * 240) {}
-  Status process(CloudView in, const RigidTransform& sensor_to_robot) override {
+  Status process(cloud::CloudView in, const cloud::RigidTransform& sensor_to_robot) override {
     ++calls;
     if (die) dead_ = true;
     if (dead_ || fail) return Status::kInvalidArgument;
     return cpu_.process(in, sensor_to_robot);
   }
   bool takes_disparity() const override { return disparity_entry; }
-  Status process_disparity(const DisparityView& d, const ReprojectParams& params,
-                           const RigidTransform& sensor_to_robot) override {
+  Status process_disparity(const DisparityView& d, const cloud::ReprojectParams& params,
+                           const cloud::RigidTransform& sensor_to_robot) override {
     ++disparity_calls;
     if (die) dead_ = true;
     if (dead_ || fail) return Status::kInvalidArgument;
-    const Status s = reproject_disparity(d.pixels, d.stride, d.width, d.height, params, cloud_);
+    const Status s = cloud::reproject_disparity(d.pixels, d.stride, d.width, d.height, params, cloud_);
     if (s != Status::kOk) return s;
     return cpu_.process(cloud_.view(), sensor_to_robot);
   }
@@ -104,7 +104,7 @@ class FakeCompute final : public CoreCompute {
   }
   bool dead_ = false;
   CorePipeline cpu_;
-  PointCloud cloud_;
+  cloud::PointCloud cloud_;
 };
 
 // What the loop asked of the drive, in order (capacity reserved: recording allocates nothing).

@@ -76,7 +76,7 @@ TEST(RunSetup, BoardValuesLandInTheStageConfigs) {
   const CoreConfig core = core_config(b, 1000);
   EXPECT_FLOAT_EQ(core.obstacle.ceiling_m, 1.2f);  // the robot's height and a margin
   EXPECT_EQ(core.max_input_points, 1000u);
-  const RigidTransform t = camera_to_robot(b);
+  const cloud::RigidTransform t = camera_to_robot(b);
   EXPECT_NEAR(t.t.z(), 0.7, 1e-6);
   const plan::NavigatorConfig nc = navigator_config(b, RunConfig{}, motion_limits(b, RunConfig{}), 0.1, 100);
   EXPECT_FLOAT_EQ(nc.inflation.robot_radius_m, 0.3f);

@@ -6,7 +6,9 @@
 
 #include <Eigen/Core>
 
-namespace stereonav {
+#include "stereonav/algo/common/angle.h"  // deg_to_rad: the mounting angles are configured in degrees
+
+namespace stereonav::cloud {
 
 struct Extrinsics {
   float height_m = 0.0f;   // camera centre above the floor
@@ -44,7 +46,4 @@ RigidTransform optical_to_robot(const Extrinsics& e);
 // A plane given in frame A, expressed in frame B, where p_B = T * p_A.
 Plane transform_plane(const Plane& plane_in_a, const RigidTransform& a_to_b);
 
-constexpr float deg_to_rad(float deg) { return deg * 0.017453292519943295f; }
-constexpr float rad_to_deg(float rad) { return rad * 57.29577951308232f; }
-
-}  // namespace stereonav
+}  // namespace stereonav::cloud

@@ -7,7 +7,7 @@
 
 #include "stereonav/algo/fixed/fixed_vector.h"
 
-namespace stereonav {
+namespace stereonav::cloud {
 
 // A read-only view of a cloud owned elsewhere; valid only for the duration of a call.
 struct CloudView {
@@ -85,4 +85,4 @@ class PointCloud {
   std::uint64_t overflow_ = 0;
 };
 
-}  // namespace stereonav
+}  // namespace stereonav::cloud

@@ -17,7 +17,7 @@
 #include "stereonav/algo/common/hd.h"
 #include "stereonav/algo/fixed/status.h"
 
-namespace stereonav {
+namespace stereonav::cloud {
 
 struct ReprojectParams {
   float f_px = 0.f;         // rectified focal length (fx of the left rectified camera), pixels
@@ -91,4 +91,4 @@ Status reproject_disparity(const std::uint16_t* disparity, std::size_t stride, s
                            std::uint32_t height, float scale, const ReprojectParams& params, PointCloud& out,
                            ReprojectStats* stats = nullptr);
 
-}  // namespace stereonav
+}  // namespace stereonav::cloud

@@ -11,8 +11,8 @@ namespace stereonav {
 // Writes voxel centroids (robot frame) to `out`. kCapacityExceeded: the frame is degraded
 // (see voxel_stats); kInvalidArgument: the filter config is unusable or the frame has more than
 // VoxelGrid::kMaxFramePoints points.
-Status filter_and_voxelize(CloudView in, const RigidTransform& sensor_to_robot, const FilterConfig& c,
-                           VoxelGrid& grid, PointCloud& out, FilterStats& filter_stats,
+Status filter_and_voxelize(cloud::CloudView in, const cloud::RigidTransform& sensor_to_robot, const FilterConfig& c,
+                           VoxelGrid& grid, cloud::PointCloud& out, FilterStats& filter_stats,
                            VoxelStats& voxel_stats);
 
 }  // namespace stereonav

@@ -33,7 +33,7 @@ struct FilterStats {
 
 // Unfused filter: writes the kept points, in the robot frame, to `out`. Points beyond out's
 // capacity are refused and counted (kCapacityExceeded), never silently dropped.
-Status filter_points(CloudView in, const RigidTransform& sensor_to_robot, const FilterConfig& c,
-                     PointCloud& out, FilterStats& stats);
+Status filter_points(cloud::CloudView in, const cloud::RigidTransform& sensor_to_robot, const FilterConfig& c,
+                     cloud::PointCloud& out, FilterStats& stats);
 
 }  // namespace stereonav

@@ -11,7 +11,9 @@
 
 namespace stereonav {
 
+namespace cloud {
 struct RigidTransform;
+}  // namespace cloud
 struct FilterConfig;
 
 // Precomputed constants for the per-point test; build once per frame (cheap).
@@ -21,7 +23,7 @@ struct PointFilterKernel {
   float min_r2, max_r2;
   float z_min, z_max;  // passthrough band in robot z; ±inf when passthrough is off
 
-  static PointFilterKernel make(const RigidTransform& T, const FilterConfig& c);
+  static PointFilterKernel make(const cloud::RigidTransform& T, const FilterConfig& c);
 
   // Valid: finite and within range. NaN and Inf fail the comparisons, and so do
   // coordinates whose square overflows (e.g. 1e30), so one test covers them all.

@@ -111,10 +111,10 @@ class VoxelGrid {
   }
 
   // Writes the centroids (out's capacity must be >= max_voxels) and the frame's stats.
-  Status finish(PointCloud& out, VoxelStats& stats) const;
+  Status finish(cloud::PointCloud& out, VoxelStats& stats) const;
 
   // Convenience: begin_frame + add every finite point + finish.
-  Status downsample(CloudView in, PointCloud& out, VoxelStats& stats);
+  Status downsample(cloud::CloudView in, cloud::PointCloud& out, VoxelStats& stats);
 
   float inverse_leaf() const { return inv_leaf_; }
   std::uint32_t voxel_count() const { return static_cast<std::uint32_t>(used_.size()); }

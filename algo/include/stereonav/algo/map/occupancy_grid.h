@@ -94,7 +94,7 @@ class OccupancyGrid {
   // at most once per frame and a hit wins over every miss of the same frame. kInvalidArgument for a
   // non-finite pose, sensor position or dt, a negative dt, or a non-empty view without x/y: nothing
   // changes then.
-  Status integrate(CloudView obstacles_robot, CloudView floor_robot, const Pose2& robot_in_map,
+  Status integrate(cloud::CloudView obstacles_robot, cloud::CloudView floor_robot, const Pose2& robot_in_map,
                    float sensor_x_m, float sensor_y_m, float dt_s, UpdateStats* stats = nullptr);
 
   // Rolling window: moves the window by whole cells so the robot's cell is the centre cell

@@ -55,9 +55,9 @@ struct CoreFrame {
   // The voxel table overflowed, a point fell outside the voxel key range, or the filtered cloud
   // overflowed its buffer (unfused mode): the results are partial, do not trust them fully.
   bool degraded = false;
-  PointCloud voxels;          // robot frame
-  PointCloud floor_points;    // robot frame, floor inliers (free-space evidence)
-  PointCloud obstacle_points; // robot frame
+  cloud::PointCloud voxels;          // robot frame
+  cloud::PointCloud floor_points;    // robot frame, floor inliers (free-space evidence)
+  cloud::PointCloud obstacle_points; // robot frame
 };
 
 class CorePipeline {
@@ -70,7 +70,7 @@ class CorePipeline {
   // kOk; kNoFloor (obstacles still extracted against the predicted floor); kCapacityExceeded
   // (frame degraded, results partial but consistent); kInvalidArgument (bad filter config or a
   // frame over VoxelGrid::kMaxFramePoints: the frame's outputs are then empty).
-  Status process(CloudView in, const RigidTransform& sensor_to_robot, StageTimer* timer = nullptr);
+  Status process(cloud::CloudView in, const cloud::RigidTransform& sensor_to_robot, StageTimer* timer = nullptr);
 
   const CoreFrame& frame() const { return frame_; }
 
@@ -78,7 +78,7 @@ class CorePipeline {
   CoreConfig config_;
   VoxelGrid grid_;
   RansacPlane ransac_;
-  PointCloud filtered_;  // unfused mode only
+  cloud::PointCloud filtered_;  // unfused mode only
   CoreFrame frame_;
 };
 

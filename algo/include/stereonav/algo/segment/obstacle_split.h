@@ -27,8 +27,8 @@ struct SplitStats {
 
 // Height above the floor is the distance to the fitted plane when there is one, else robot z
 // (the floor the extrinsics predict). Outputs must each hold as many points as `voxels`.
-Status split_obstacles(CloudView voxels, const FloorFit& floor, const std::uint8_t* inlier_mask,
-                       const ObstacleConfig& c, PointCloud& floor_out, PointCloud& obstacles_out,
+Status split_obstacles(cloud::CloudView voxels, const FloorFit& floor, const std::uint8_t* inlier_mask,
+                       const ObstacleConfig& c, cloud::PointCloud& floor_out, cloud::PointCloud& obstacles_out,
                        SplitStats& stats);
 
 }  // namespace stereonav

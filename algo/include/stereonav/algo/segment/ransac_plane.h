@@ -64,14 +64,14 @@ ConfigError validate(const RansacConfig& c);
 
 // The plausibility tests of a fit, shared by RansacPlane and the GPU pipeline's fit.
 // The plane's height at the origin along c.up is within c.max_floor_offset_m (n oriented up).
-bool floor_height_plausible(const Plane& p, const RansacConfig& c);
+bool floor_height_plausible(const cloud::Plane& p, const RansacConfig& c);
 // `inliers` of `points` is at least c.min_inliers and c.min_inlier_fraction; else why not.
 FloorRejection floor_count_rejection(std::uint32_t inliers, std::size_t points, const RansacConfig& c);
 
 struct FloorFit {
   bool found = false;
   FloorRejection rejected = FloorRejection::kNone;  // why not, when !found
-  Plane plane;                    // n·p + d = 0, unit n with n·up > 0
+  cloud::Plane plane;                    // n·p + d = 0, unit n with n·up > 0
   std::uint32_t inliers = 0;      // of the points given; 0 when !found
   std::uint32_t candidate_inliers = 0;  // the best plane's inliers, also when it was rejected for too few
   std::uint32_t hypotheses = 0;   // samples that passed the degeneracy and tilt tests
@@ -115,7 +115,7 @@ class RansacPlane {
   // Fits the floor. kNoFloor when no plane within the tilt and height limits has min_inliers and
   // min_inlier_fraction (FloorFit::rejected says which);
   // kCapacityExceeded when the cloud is larger than max_points (nothing is fitted).
-  Status fit(CloudView pts, FloorFit& out);
+  Status fit(cloud::CloudView pts, FloorFit& out);
 
   // 1 for each inlier of the last successful fit (indices of the cloud given to fit()).
   const std::uint8_t* inlier_mask() const { return mask_.data(); }
@@ -123,11 +123,11 @@ class RansacPlane {
  private:
   static constexpr std::uint32_t kLocalSpan = 48;  // points either side of a local sample's first
 
-  std::uint32_t count_inliers(CloudView pts, const Plane& p) const;
-  bool refine(CloudView pts, Plane& plane) const;
+  std::uint32_t count_inliers(cloud::CloudView pts, const cloud::Plane& p) const;
+  bool refine(cloud::CloudView pts, cloud::Plane& plane) const;
   // The plane's height at the origin along `up` is within max_floor_offset_m (n oriented up).
-  bool plausible_height(const Plane& p) const;
-  void select_inliers(CloudView pts, const Plane& p);
+  bool plausible_height(const cloud::Plane& p) const;
+  void select_inliers(cloud::CloudView pts, const cloud::Plane& p);
   std::uint32_t local_index(std::uint32_t i0, std::uint32_t n) {
     const std::uint32_t lo = i0 > kLocalSpan ? i0 - kLocalSpan : 0;
     const std::uint32_t hi = (i0 + kLocalSpan < n) ? i0 + kLocalSpan : n - 1;

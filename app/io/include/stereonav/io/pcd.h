@@ -37,20 +37,20 @@ class PcdError : public std::runtime_error {
 // allocates). Organized clouds keep width/height; NaN points are kept as NaN. x/y/z may be F4 or
 // F8 (converted to float); other fields are skipped. Throws PcdError naming the file and the
 // problem on any bad input; `out` is unspecified after a throw.
-PcdInfo read_pcd(const std::string& path, PointCloud& out);
+PcdInfo read_pcd(const std::string& path, cloud::PointCloud& out);
 
 // The same from a file already in memory (the fuzz target's entry point). Error messages start with
 // "PCD: " instead of the file name.
-PcdInfo parse_pcd(const std::uint8_t* data, std::size_t size, PointCloud& out);
+PcdInfo parse_pcd(const std::uint8_t* data, std::size_t size, cloud::PointCloud& out);
 
 // Writes the view as FIELDS x y z, SIZE 4 4 4, TYPE F F F, COUNT 1 1 1, VIEWPOINT 0 0 0 1 0 0 0,
 // keeping its width/height (a view with width 0 and height <= 1 is written as unorganized). NaN
 // points are written as they are. Throws PcdError when the file cannot be written or the view's
 // width * height is not its size.
-void write_pcd(const std::string& path, CloudView cloud, PcdEncoding encoding);
+void write_pcd(const std::string& path, cloud::CloudView cloud, PcdEncoding encoding);
 
 // The bytes write_pcd would put in the file (for tests and callers that write elsewhere).
-std::string format_pcd(CloudView cloud, PcdEncoding encoding);
+std::string format_pcd(cloud::CloudView cloud, PcdEncoding encoding);
 
 const char* to_string(PcdEncoding encoding);
 

@@ -39,8 +39,8 @@ struct StereoTimings {
 // A camera's Disparity16 image (unsigned, value / scale pixels, 0 = no match) -> `out`, organized:
 // the one path of a disparity camera's frame on the CPU (process(StereoFrame) and the run loop).
 // kInvalidArgument for another format or an odd stride; else as reproject_disparity.
-Status reproject_camera_disparity(const hal::ImageView& d, float scale, const ReprojectParams& params, PointCloud& out,
-                                  ReprojectStats* stats = nullptr);
+Status reproject_camera_disparity(const hal::ImageView& d, float scale, const cloud::ReprojectParams& params, cloud::PointCloud& out,
+                                  cloud::ReprojectStats* stats = nullptr);
 
 class StereoPipeline {
  public:
@@ -52,15 +52,15 @@ class StereoPipeline {
 
   // A raw (unrectified) Mono8 pair of the calibration size -> `out`. kInvalidArgument for views of
   // another size/format, kCapacityExceeded for a cloud too small (counted on the cloud).
-  Status process(const hal::ImageView& left_raw, const hal::ImageView& right_raw, PointCloud& out,
+  Status process(const hal::ImageView& left_raw, const hal::ImageView& right_raw, cloud::PointCloud& out,
                  StereoTimings* timings = nullptr);
   // A camera frame: a raw pair (left/right), or a camera-matched Disparity16 image (`disparity`,
   // already rectified to this calibration's rectified geometry) which is reprojected directly.
-  Status process(const hal::StereoFrame& frame, PointCloud& out, StereoTimings* timings = nullptr);
+  Status process(const hal::StereoFrame& frame, cloud::PointCloud& out, StereoTimings* timings = nullptr);
 
   const RectifiedGeometry& geometry() const { return rectifier_.geometry(); }
-  const ReprojectParams& reproject_params() const { return reproject_; }
-  const ReprojectStats& last_stats() const { return stats_; }
+  const cloud::ReprojectParams& reproject_params() const { return reproject_; }
+  const cloud::ReprojectStats& last_stats() const { return stats_; }
   const cv::Mat& rectified_left() const { return rect_[0]; }
   const cv::Mat& rectified_right() const { return rect_[1]; }
   const cv::Mat& disparity() const { return matcher_.disparity(); }  // CV_16S, 1/16 pixel
@@ -70,7 +70,7 @@ class StereoPipeline {
   // match(): OpenCV's compute() allocates internally (docs/stereo.md).
   bool rectify(const hal::ImageView& left_raw, const hal::ImageView& right_raw);  // false: bad views
   void match() { matcher_.compute(rect_[0], rect_[1]); }
-  Status reproject(PointCloud& out);
+  Status reproject(cloud::PointCloud& out);
 
  private:
   std::int64_t now() const { return clock_ != nullptr ? clock_->now_ns() : 0; }
@@ -80,8 +80,8 @@ class StereoPipeline {
   Rectifier rectifier_;
   DisparityMatcher matcher_;
   cv::Mat rect_[2];  // rectified left, right (CV_8U)
-  ReprojectParams reproject_;
-  ReprojectStats stats_;
+  cloud::ReprojectParams reproject_;
+  cloud::ReprojectStats stats_;
 };
 
 }  // namespace stereonav::stereo

@@ -23,7 +23,7 @@ namespace stereonav::sim {
 
 struct SimCameraConfig {
   PinholeCamera camera{320, 240, 160.f, 160.f, 159.5f, 119.5f, 0.12f};
-  Extrinsics extrinsics{0.5f, deg_to_rad(15.f)};  // camera on the robot
+  cloud::Extrinsics extrinsics{0.5f, deg_to_rad(15.f)};  // camera on the robot
   bool pair_mode = false;   // false: disparity mode
   double fps = 10.0;        // of the injected clock's time
   float disparity_scale = 16.f;
@@ -61,7 +61,7 @@ class SimCamera final : public hal::StereoCamera {
   hal::CameraInfo info_;
   StereoRenderer renderer_;
   std::unique_ptr<Scene> scene_;  // large (kMaxBoxes): on the heap, once
-  RigidTransform robot_from_optical_;
+  cloud::RigidTransform robot_from_optical_;
   bool opened_ = false, streaming_ = false;
   std::int64_t next_frame_ns_ = 0;
   std::uint64_t sequence_ = 0;

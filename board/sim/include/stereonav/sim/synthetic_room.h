@@ -5,7 +5,7 @@
 // applied in disparity, so the error grows as z^2 / (f B) * sigma_d along each ray, and holes come
 // in blobs and scanline streaks (more on textureless walls/ceiling) like stereo matching failures.
 // The scene is given in the ROBOT frame (x forward, y left, z up); the two are tied by
-// stereonav::optical_to_robot.
+// stereonav::cloud::optical_to_robot.
 //
 // Same config (seed included) -> bit-identical cloud. The random stream is an integer hash and the
 // Gaussian uses only + - * / sqrt, so no libm or standard-library distribution can change it; only
@@ -55,7 +55,7 @@ RoomScene default_room();
 
 struct SyntheticCloudConfig {
   PinholeCamera camera;
-  Extrinsics extrinsics{/*height_m=*/0.8f, /*pitch_rad=*/deg_to_rad(12.f)};
+  cloud::Extrinsics extrinsics{/*height_m=*/0.8f, /*pitch_rad=*/deg_to_rad(12.f)};
   RoomScene scene = default_room();
   float disparity_noise_px = 0.1f;  // sigma of the disparity error; 0 = exact geometry
   float hole_fraction = 0.08f;  // fraction of all pixels blanked (NaN) by the hole model, [0, 1]
@@ -82,7 +82,7 @@ constexpr bool is_box(std::uint8_t l) { return l >= kBoxBase; }
 // What the renderer knows about the cloud it produced. Point counts are of valid (non-NaN) points.
 struct SyntheticCloudTruth {
   bool ok = false;      // false: config invalid or a capacity too small; `out` then empty
-  Plane floor_optical;  // n·p + d = 0 in the optical frame, unit n pointing up (d > 0 when
+  cloud::Plane floor_optical;  // n·p + d = 0 in the optical frame, unit n pointing up (d > 0 when
                         // the camera is above the floor)
   std::size_t valid_points = 0;
   std::size_t floor_points = 0;
@@ -101,7 +101,7 @@ struct SyntheticCloudTruth {
 // noise with baseline <= 0, negative noise, hole_fraction outside [0, 1], max depth <= 0). `labels`,
 // when given, receives the surface each pixel's ray hit, also for pixels that are holes or out of
 // range. Never allocates.
-SyntheticCloudTruth render_room_cloud(const SyntheticCloudConfig& cfg, PointCloud& out,
+SyntheticCloudTruth render_room_cloud(const SyntheticCloudConfig& cfg, cloud::PointCloud& out,
                                       std::uint8_t* labels = nullptr,
                                       std::size_t labels_capacity = 0);
 
