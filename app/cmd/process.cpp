@@ -94,7 +94,7 @@ int cmd_process(int argc, char** argv) {
     }
   }
 
-  CoreConfig cfg;
+  pipeline::CoreConfig cfg;
   const auto height = args.number("camera-height", 0.0, 100.0);
   cloud::Extrinsics ext;
   ext.height_m = static_cast<float>(height.value_or(0.0));
@@ -141,7 +141,7 @@ int cmd_process(int argc, char** argv) {
   if (const ConfigError bad = validate(cfg)) throw UsageError(explain(bad));
 
   const cloud::RigidTransform to_robot = optical ? cloud::optical_to_robot(ext) : cloud::RigidTransform{};
-  CorePipeline pipeline(cfg);
+  pipeline::CorePipeline pipeline(cfg);
   hal::SteadyClock clock;
   ClockStageTimer timer(clock);
   std::array<std::vector<std::int64_t>, ClockStageTimer::kStages> stage_ns;
@@ -162,7 +162,7 @@ int cmd_process(int argc, char** argv) {
     if (i > 0) allocations_after_first += guard.allocations();
     std::int64_t total = 0;
     for (std::size_t s = 0; s < ClockStageTimer::kStages; ++s) {
-      const std::int64_t ns = timer.ns(static_cast<Stage>(s));
+      const std::int64_t ns = timer.ns(static_cast<pipeline::Stage>(s));
       stage_ns[s].push_back(ns);
       total += ns;
     }
@@ -172,10 +172,10 @@ int cmd_process(int argc, char** argv) {
   // the pipeline's point limit.
   if (status == Status::kInvalidArgument) {
     throw std::runtime_error("the cloud has more points than one frame may hold (" +
-                             std::to_string(VoxelGrid::kMaxFramePoints) + ")");
+                             std::to_string(filter::VoxelGrid::kMaxFramePoints) + ")");
   }
 
-  const CoreFrame& f = pipeline.frame();
+  const pipeline::CoreFrame& f = pipeline.frame();
   // Allocations are counted in frames 2..N only: with one frame nothing was measured.
   const bool allocations_measured = repeat > 1;
   const int exit_code = (f.degraded || status == Status::kCapacityExceeded) && !allow_degraded ? kExitDegraded : 0;
@@ -188,7 +188,7 @@ int cmd_process(int argc, char** argv) {
     }
   };
   const cloud::Plane floor_in_file = cloud::transform_plane(f.floor.plane, to_robot.inverse());
-  auto ms = [&](Stage s) { return median_ms(stage_ns[static_cast<std::size_t>(s)]); };
+  auto ms = [&](pipeline::Stage s) { return median_ms(stage_ns[static_cast<std::size_t>(s)]); };
 
   if (!json) {
     std::printf("%s: %zu points (%ux%u), %llu valid, %llu kept, %u voxels%s\n", path->c_str(), cloud.size(),
@@ -206,7 +206,7 @@ int cmd_process(int argc, char** argv) {
                                                          : std::string("not measured (--repeat 1)");
     std::printf("median ms over %zu: filter %.3f, voxel %.3f, ransac %.3f, total %.3f; heap allocations after the "
                 "first frame: %s\n",
-                repeat, ms(Stage::kFilter), ms(Stage::kVoxel), ms(Stage::kRansac), median_ms(total_ns),
+                repeat, ms(pipeline::Stage::kFilter), ms(pipeline::Stage::kVoxel), ms(pipeline::Stage::kRansac), median_ms(total_ns),
                 allocations.c_str());
     report_degraded();
     return exit_code;
@@ -239,10 +239,10 @@ int cmd_process(int argc, char** argv) {
   w.value("obstacle_points", static_cast<std::uint64_t>(f.split.obstacle_points));
   w.value("floor_points", static_cast<std::uint64_t>(f.split.floor_points));
   w.begin_object("timings_ms");
-  w.value("filter", ms(Stage::kFilter));
-  w.value("voxel", ms(Stage::kVoxel));
-  w.value("ransac", ms(Stage::kRansac));
-  w.value("split", ms(Stage::kSplit));
+  w.value("filter", ms(pipeline::Stage::kFilter));
+  w.value("voxel", ms(pipeline::Stage::kVoxel));
+  w.value("ransac", ms(pipeline::Stage::kRansac));
+  w.value("split", ms(pipeline::Stage::kSplit));
   w.value("total", median_ms(total_ns));
   w.end_object();
   if (allocations_measured) {

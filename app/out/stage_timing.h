@@ -14,18 +14,18 @@
 namespace stereonav {
 
 // Stage durations of one frame, measured with the injected clock.
-class ClockStageTimer final : public StageTimer {
+class ClockStageTimer final : public pipeline::StageTimer {
  public:
-  static constexpr std::size_t kStages = static_cast<std::size_t>(Stage::kCount);
+  static constexpr std::size_t kStages = static_cast<std::size_t>(pipeline::Stage::kCount);
 
   explicit ClockStageTimer(const hal::Clock& c) : clock_(c) {}
   void reset() { ns_.fill(0); }
-  void stage_begin(Stage s) override { start_[static_cast<std::size_t>(s)] = clock_.now_ns(); }
-  void stage_end(Stage s) override {
+  void stage_begin(pipeline::Stage s) override { start_[static_cast<std::size_t>(s)] = clock_.now_ns(); }
+  void stage_end(pipeline::Stage s) override {
     const auto i = static_cast<std::size_t>(s);
     ns_[i] += clock_.now_ns() - start_[i];
   }
-  std::int64_t ns(Stage s) const { return ns_[static_cast<std::size_t>(s)]; }
+  std::int64_t ns(pipeline::Stage s) const { return ns_[static_cast<std::size_t>(s)]; }
 
  private:
   const hal::Clock& clock_;

@@ -89,7 +89,7 @@ class CoreCompute {
                                    const cloud::RigidTransform& /*sensor_to_robot*/) {
     return Status::kInvalidArgument;
   }
-  virtual const CoreFrame& frame() const = 0;
+  virtual const pipeline::CoreFrame& frame() const = 0;
   // False once the device failed for good (a CUDA fault): the loop switches to the CPU pipeline.
   virtual bool usable() const = 0;
   virtual const char* error() const = 0;  // why not usable; "" otherwise

@@ -40,7 +40,7 @@ void Perception::init(const hal::CameraInfo& info, const RunPorts& ports, const 
   }
 
   sensor_to_robot_ = camera_to_robot(board);
-  const CoreConfig core = core_config(board, cloud_.capacity());
+  const pipeline::CoreConfig core = core_config(board, cloud_.capacity());
   if (ports.compute != nullptr) {
     accel_ = ports.compute;
   } else if (cfg.compute == "cuda") {
@@ -58,7 +58,7 @@ void Perception::init(const hal::CameraInfo& info, const RunPorts& ports, const 
     disparity_px_.assign(cloud_.capacity(), 0.f);  // the disparity entry's pixels, sized here
   }
   // Always sized here: the fallback when the GPU dies mid-run, so switching allocates nothing.
-  pipeline_ = std::make_unique<CorePipeline>(core);
+  pipeline_ = std::make_unique<pipeline::CorePipeline>(core);
 }
 
 void Perception::init_map(const map::OccupancyConfig& occ, const map::StateGrid* prior, std::uint32_t* prior_cells) {
@@ -127,7 +127,7 @@ void Perception::fall_back(double t_s) {
 
 // A disparity frame to the compute's disparity entry (pixels converted into the buffer sized at
 // init). Null when it went through (*out set), else the failed step; *out null: the CPU redoes it.
-const char* Perception::disparity_to_core(const CoreFrame** out, Status* s, double t_s) {
+const char* Perception::disparity_to_core(const pipeline::CoreFrame** out, Status* s, double t_s) {
   const hal::ImageView& d = frame_.disparity;
   const std::size_t n = static_cast<std::size_t>(d.width) * static_cast<std::size_t>(d.height);
   if (d.width <= 0 || d.height <= 0 || n > disparity_px_.size() || d.stride % 2 != 0) {
@@ -158,7 +158,7 @@ const char* Perception::disparity_to_core(const CoreFrame** out, Status* s, doub
 // Returns nullptr when the frame went through, else the step that failed (counted here).
 const char* Perception::perceive(std::int64_t now_ns, double t_s, const Pose2& pose) {
   Status s = Status::kOk;
-  const CoreFrame* f = nullptr;
+  const pipeline::CoreFrame* f = nullptr;
   if (stereo_front_) {
     if (stereo_front_->process(frame_, cloud_) != Status::kOk) {
       ++pc_.failed_stereo;

@@ -56,7 +56,7 @@ class Perception {
 
  private:
   const char* perceive(std::int64_t now_ns, double t_s, const Pose2& pose);  // null: went through
-  const char* disparity_to_core(const CoreFrame** out, Status* s, double t_s);
+  const char* disparity_to_core(const pipeline::CoreFrame** out, Status* s, double t_s);
   void failed(std::int64_t now_ns, double t_s, const char* what);
   bool accel_alive() const { return accel_ != nullptr && !on_cpu_fallback_; }
   void fall_back(double t_s);
@@ -69,7 +69,7 @@ class Perception {
   cloud::PointCloud cloud_;
   std::unique_ptr<stereo::StereoPipeline> stereo_front_;  // stereo-pair cameras only
   cloud::RigidTransform sensor_to_robot_;
-  std::unique_ptr<CorePipeline> pipeline_;  // compute: cpu, and always the fallback
+  std::unique_ptr<pipeline::CorePipeline> pipeline_;  // compute: cpu, and always the fallback
   std::unique_ptr<CoreCompute> gpu_;        // compute: cuda, when a device is usable
   CoreCompute* accel_ = nullptr;            // gpu_, or the test's; null: the CPU
   bool on_cpu_fallback_ = false;

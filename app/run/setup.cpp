@@ -22,7 +22,7 @@ class GpuCompute final : public CoreCompute {
                            const cloud::RigidTransform& sensor_to_robot) override {
     return p_->process_disparity(d.pixels, d.stride, d.width, d.height, params, sensor_to_robot);
   }
-  const CoreFrame& frame() const override { return p_->frame(); }
+  const pipeline::CoreFrame& frame() const override { return p_->frame(); }
   bool usable() const override { return p_->ready(); }
   const char* error() const override { return p_->error().c_str(); }
 
@@ -54,8 +54,8 @@ cloud::RigidTransform camera_to_robot(const BoardConfig& board) {
   return cloud::optical_to_robot(ext);
 }
 
-CoreConfig core_config(const BoardConfig& board, std::size_t max_input_points) {
-  CoreConfig core;
+pipeline::CoreConfig core_config(const BoardConfig& board, std::size_t max_input_points) {
+  pipeline::CoreConfig core;
   core.filter.max_range_m = 12.f;
   core.obstacle.ceiling_m = board.robot_height_m + 0.2f;
   core.filter.ceiling_m = core.obstacle.ceiling_m;
@@ -142,7 +142,7 @@ control::GateConfig gate_config(const RunConfig& cfg, const MotionLimits& lim, d
   return g;
 }
 
-std::unique_ptr<CoreCompute> make_gpu_compute(const CoreConfig& core, std::size_t max_input_points, std::string* why) {
+std::unique_ptr<CoreCompute> make_gpu_compute(const pipeline::CoreConfig& core, std::size_t max_input_points, std::string* why) {
   if (!cuda::available(why)) return nullptr;
   auto p = std::make_unique<cuda::GpuPipeline>(core, max_input_points);
   if (!p->ready()) {

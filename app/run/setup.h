@@ -28,7 +28,7 @@ MotionLimits motion_limits(const BoardConfig& board, const RunConfig& cfg);
 std::int64_t period_ns(const RunConfig& cfg);
 
 cloud::RigidTransform camera_to_robot(const BoardConfig& board);
-CoreConfig core_config(const BoardConfig& board, std::size_t max_input_points);
+pipeline::CoreConfig core_config(const BoardConfig& board, std::size_t max_input_points);
 // The map's extent when neither a recorded map nor the config gives one.
 struct MapExtent {
   float min_x_m = -20.f, min_y_m = -20.f, max_x_m = 20.f, max_y_m = 20.f;
@@ -41,6 +41,6 @@ control::DiffDriveConfig kinematics_config(const BoardConfig& board);
 control::GateConfig gate_config(const RunConfig& cfg, const MotionLimits& lim, double period_s);
 
 // compute: cuda -> the GPU pipeline when a device is usable, else null and *why says why.
-std::unique_ptr<CoreCompute> make_gpu_compute(const CoreConfig& core, std::size_t max_input_points, std::string* why);
+std::unique_ptr<CoreCompute> make_gpu_compute(const pipeline::CoreConfig& core, std::size_t max_input_points, std::string* why);
 
 }  // namespace stereonav::app

@@ -11,7 +11,7 @@ namespace {
 constexpr unsigned kThreads = 256;
 
 __global__ void filter_voxel_kernel(const float* __restrict__ x, const float* __restrict__ y,
-                                    const float* __restrict__ z, std::uint32_t n, PointFilterKernel k,
+                                    const float* __restrict__ z, std::uint32_t n, filter::PointFilterKernel k,
                                     float inv_leaf, VoxelTable t, FrameCounters* counters) {
   const std::uint32_t i = blockIdx.x * blockDim.x + threadIdx.x;
   const bool active = i < n;
@@ -22,7 +22,7 @@ __global__ void filter_voxel_kernel(const float* __restrict__ x, const float* __
 }  // namespace
 
 cudaError_t launch_filter_voxel(const float* x, const float* y, const float* z, std::uint32_t n,
-                                const PointFilterKernel& k, float inv_leaf, const VoxelTable& t,
+                                const filter::PointFilterKernel& k, float inv_leaf, const VoxelTable& t,
                                 FrameCounters* counters, cudaStream_t s) {
   if (n == 0) return cudaSuccess;
   const unsigned blocks = (n + kThreads - 1) / kThreads;

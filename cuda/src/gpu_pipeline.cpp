@@ -25,7 +25,7 @@ std::uint32_t log2_ceil(std::uint64_t n) {
 }
 
 struct ScopedStage {
-  ScopedStage(StageTimer* t, Stage s) : timer(t), stage(s) {
+  ScopedStage(pipeline::StageTimer* t, pipeline::Stage s) : timer(t), stage(s) {
     if (timer != nullptr) timer->stage_begin(stage);
   }
   ~ScopedStage() {
@@ -33,8 +33,8 @@ struct ScopedStage {
   }
   ScopedStage(const ScopedStage&) = delete;
   ScopedStage& operator=(const ScopedStage&) = delete;
-  StageTimer* timer;
-  Stage stage;
+  pipeline::StageTimer* timer;
+  pipeline::Stage stage;
 };
 
 // Inlier statistics of one plane (launch_plane_sums).
@@ -73,12 +73,12 @@ bool plane_from_stats(const PlaneStats& s, const Eigen::Vector3f& up, float cos_
 }  // namespace
 
 struct GpuPipeline::Impl {
-  CoreConfig cfg;
+  pipeline::CoreConfig cfg;
   std::size_t max_in = 0;
   std::string error;
   bool ready = false;
   float cos_max_tilt = 1.0f;
-  CoreFrame frame;
+  pipeline::CoreFrame frame;
   GpuFrameStats gstats;
 
   cudaStream_t stream = nullptr;
@@ -114,8 +114,8 @@ struct GpuPipeline::Impl {
     std::uint32_t width = 0, height = 0;
     cloud::ReprojectConstants rk;
   };
-  cudaError_t run(const Input& in, const cloud::RigidTransform& T, StageTimer* timer, Status& status);
-  Status process(const Input& in, const cloud::RigidTransform& T, StageTimer* timer);
+  cudaError_t run(const Input& in, const cloud::RigidTransform& T, pipeline::StageTimer* timer, Status& status);
+  Status process(const Input& in, const cloud::RigidTransform& T, pipeline::StageTimer* timer);
   cudaError_t plane_stats(std::uint32_t n, const cloud::Plane& p, PlaneStats& out);
   cudaError_t fit_floor(std::uint32_t n, Status& status);
 };
@@ -223,13 +223,13 @@ cudaError_t GpuPipeline::Impl::plane_stats(std::uint32_t n, const cloud::Plane& 
 // then the best finalists refined as on the CPU (first refinement taken, further ones while they
 // keep every inlier).
 cudaError_t GpuPipeline::Impl::fit_floor(std::uint32_t n, Status& status) {
-  FloorFit& out = frame.floor;
-  out = FloorFit{};
+  segment::FloorFit& out = frame.floor;
+  out = segment::FloorFit{};
   status = Status::kNoFloor;
   std::memset(h_mask, 0, n);
-  const RansacConfig& rc = cfg.ransac;
+  const segment::RansacConfig& rc = cfg.ransac;
   if (n < rc.min_inliers || n < 3) {
-    out.rejected = FloorRejection::kNoPlane;
+    out.rejected = segment::FloorRejection::kNoPlane;
     return cudaSuccess;
   }
   const std::uint32_t samples = std::min<std::uint32_t>(kMaxSamples, std::max<std::uint32_t>(2 * rc.max_iterations, 64));
@@ -280,7 +280,7 @@ cudaError_t GpuPipeline::Impl::fit_floor(std::uint32_t n, Status& status) {
     cand.d = p[3];
     SN_TRY(plane_stats(n, cand, st));
     have_plane = plane_from_stats(st, rc.up, cos_max_tilt, plane);
-    if (have_plane && !floor_height_plausible(plane, rc)) {
+    if (have_plane && !segment::floor_height_plausible(plane, rc)) {
       have_plane = false;
       height_rejected = true;
     }
@@ -290,13 +290,13 @@ cudaError_t GpuPipeline::Impl::fit_floor(std::uint32_t n, Status& status) {
     }
   }
   if (!have_plane) {
-    out.rejected = height_rejected ? FloorRejection::kHeight : FloorRejection::kNoPlane;
+    out.rejected = height_rejected ? segment::FloorRejection::kHeight : segment::FloorRejection::kNoPlane;
     cudaEventRecord(ev[3], stream);
     return cudaSuccess;
   }
   for (std::uint32_t it = 1; it < rc.refine_iterations; ++it) {
     cloud::Plane refined;
-    if (!plane_from_stats(st, rc.up, cos_max_tilt, refined) || !floor_height_plausible(refined, rc)) break;
+    if (!plane_from_stats(st, rc.up, cos_max_tilt, refined) || !segment::floor_height_plausible(refined, rc)) break;
     PlaneStats rs;
     SN_TRY(plane_stats(n, refined, rs));
     const auto c = static_cast<std::uint32_t>(rs.n);
@@ -308,8 +308,8 @@ cudaError_t GpuPipeline::Impl::fit_floor(std::uint32_t n, Status& status) {
     if (converged) break;
   }
   out.candidate_inliers = best_count;
-  out.rejected = floor_count_rejection(best_count, n, rc);
-  if (out.rejected != FloorRejection::kNone) {
+  out.rejected = segment::floor_count_rejection(best_count, n, rc);
+  if (out.rejected != segment::FloorRejection::kNone) {
     cudaEventRecord(ev[3], stream);
     return cudaSuccess;
   }
@@ -325,14 +325,14 @@ cudaError_t GpuPipeline::Impl::fit_floor(std::uint32_t n, Status& status) {
   return cudaSuccess;
 }
 
-cudaError_t GpuPipeline::Impl::run(const Input& src, const cloud::RigidTransform& T, StageTimer* timer, Status& status) {
+cudaError_t GpuPipeline::Impl::run(const Input& src, const cloud::RigidTransform& T, pipeline::StageTimer* timer, Status& status) {
   const cloud::CloudView& in = src.cloud;
   const auto n = static_cast<std::uint32_t>(src.disparity != nullptr ? std::size_t{src.width} * src.height : in.size);
-  const PointFilterKernel k = PointFilterKernel::make(T, cfg.filter);
+  const filter::PointFilterKernel k = filter::PointFilterKernel::make(T, cfg.filter);
   const float inv_leaf = 1.0f / cfg.voxel.leaf_m;  // as VoxelGrid's
   std::uint32_t nvox = 0;
   {
-    ScopedStage s(timer, Stage::kVoxel);
+    ScopedStage s(timer, pipeline::Stage::kVoxel);
     if (src.disparity != nullptr) {
       // The disparity image travels in the x buffers (max_input_points floats), rows packed.
       if (src.disparity != h_in_x || src.stride != src.width) {
@@ -392,13 +392,13 @@ cudaError_t GpuPipeline::Impl::run(const Input& src, const cloud::RigidTransform
   }
   Status floor_status = Status::kNoFloor;
   {
-    ScopedStage s(timer, Stage::kRansac);
+    ScopedStage s(timer, pipeline::Stage::kRansac);
     SN_TRY(fit_floor(nvox, floor_status));
   }
   {
-    ScopedStage s(timer, Stage::kSplit);
+    ScopedStage s(timer, pipeline::Stage::kSplit);
     // Refused only when the outputs hold fewer points than the voxels (sized so at init): degraded.
-    if (split_obstacles(frame.voxels.view(), frame.floor, h_mask, cfg.obstacle, frame.floor_points,
+    if (segment::split_obstacles(frame.voxels.view(), frame.floor, h_mask, cfg.obstacle, frame.floor_points,
                         frame.obstacle_points, frame.split) != Status::kOk) {
       frame.degraded = true;
     }
@@ -414,7 +414,7 @@ cudaError_t GpuPipeline::Impl::run(const Input& src, const cloud::RigidTransform
   return cudaSuccess;
 }
 
-GpuPipeline::GpuPipeline(const CoreConfig& c, std::size_t max_input_points) : impl_(new Impl) {
+GpuPipeline::GpuPipeline(const pipeline::CoreConfig& c, std::size_t max_input_points) : impl_(new Impl) {
   Impl& m = *impl_;
   m.cfg = c;
   m.max_in = max_input_points;
@@ -426,7 +426,7 @@ GpuPipeline::GpuPipeline(const CoreConfig& c, std::size_t max_input_points) : im
     m.error = "invalid configuration";
     return;
   }
-  if (max_input_points > VoxelGrid::kMaxFramePoints) {
+  if (max_input_points > filter::VoxelGrid::kMaxFramePoints) {
     m.error = "max_input_points over VoxelGrid::kMaxFramePoints";
     return;
   }
@@ -442,15 +442,15 @@ GpuPipeline::~GpuPipeline() { impl_->release(); }
 
 bool GpuPipeline::ready() const { return impl_->ready; }
 const std::string& GpuPipeline::error() const { return impl_->error; }
-const CoreConfig& GpuPipeline::config() const { return impl_->cfg; }
-const CoreFrame& GpuPipeline::frame() const { return impl_->frame; }
+const pipeline::CoreConfig& GpuPipeline::config() const { return impl_->cfg; }
+const pipeline::CoreFrame& GpuPipeline::frame() const { return impl_->frame; }
 const GpuFrameStats& GpuPipeline::gpu_stats() const { return impl_->gstats; }
 
 GpuPipeline::PinnedInput GpuPipeline::pinned_input() {
   return PinnedInput{impl_->h_in_x, impl_->h_in_y, impl_->h_in_z, impl_->ready ? impl_->max_in : 0};
 }
 
-Status GpuPipeline::process(cloud::CloudView in, const cloud::RigidTransform& sensor_to_robot, StageTimer* timer) {
+Status GpuPipeline::process(cloud::CloudView in, const cloud::RigidTransform& sensor_to_robot, pipeline::StageTimer* timer) {
   Impl::Input src;
   src.cloud = in;
   return impl_->process(src, sensor_to_robot, timer);
@@ -460,7 +460,7 @@ bool GpuPipeline::reprojection_on_gpu() { return detail::reprojection_on_gpu(); 
 
 Status GpuPipeline::process_disparity(const float* disparity, std::size_t stride, std::uint32_t width,
                                       std::uint32_t height, const cloud::ReprojectParams& params,
-                                      const cloud::RigidTransform& sensor_to_robot, StageTimer* timer) {
+                                      const cloud::RigidTransform& sensor_to_robot, pipeline::StageTimer* timer) {
   Impl::Input src;
   src.disparity = disparity;
   src.stride = stride;
@@ -473,17 +473,17 @@ Status GpuPipeline::process_disparity(const float* disparity, std::size_t stride
   return impl_->process(src, sensor_to_robot, timer);
 }
 
-Status GpuPipeline::Impl::process(const Input& src, const cloud::RigidTransform& sensor_to_robot, StageTimer* timer) {
+Status GpuPipeline::Impl::process(const Input& src, const cloud::RigidTransform& sensor_to_robot, pipeline::StageTimer* timer) {
   Impl& m = *this;
   m.frame.degraded = false;
   m.gstats = GpuFrameStats{};
   const std::size_t n_in = src.disparity != nullptr ? std::size_t{src.width} * src.height : src.cloud.size;
   if (!m.ready || n_in > m.max_in || src.cloud.size > m.max_in || validate(m.cfg.filter)) {
-    m.frame.filter = FilterStats{};
-    m.frame.voxel = VoxelStats{};
+    m.frame.filter = filter::FilterStats{};
+    m.frame.voxel = filter::VoxelStats{};
     m.frame.voxels.clear();
-    m.frame.floor = FloorFit{};
-    m.frame.split = SplitStats{};
+    m.frame.floor = segment::FloorFit{};
+    m.frame.split = segment::SplitStats{};
     m.frame.floor_points.clear();
     m.frame.obstacle_points.clear();
     return Status::kInvalidArgument;
@@ -495,7 +495,7 @@ Status GpuPipeline::Impl::process(const Input& src, const cloud::RigidTransform&
     m.error = std::string("CUDA: ") + cudaGetErrorString(e);
     m.ready = false;
     m.frame.voxels.clear();
-    m.frame.floor = FloorFit{};
+    m.frame.floor = segment::FloorFit{};
     m.frame.floor_points.clear();
     m.frame.obstacle_points.clear();
     return Status::kInvalidArgument;

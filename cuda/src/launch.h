@@ -17,14 +17,14 @@ namespace stereonav::cuda::detail {
 // Sums are fixed point: the fraction of each coordinate inside its voxel in units of 2^-24 voxel,
 // added with 64-bit integer atomics, so they are exact and independent of thread order.
 struct VoxelTable {
-  unsigned long long* keys = nullptr;  // voxel_key::kEmpty when free
+  unsigned long long* keys = nullptr;  // filter::voxel_key::kEmpty when free
   unsigned long long* qx = nullptr;    // Σ fraction · 2^24 per axis
   unsigned long long* qy = nullptr;
   unsigned long long* qz = nullptr;
   unsigned int* count = nullptr;       // points in the voxel
   unsigned int* first = nullptr;       // smallest input index in the voxel (output order)
   std::uint32_t slots = 0;             // a power of two
-  std::uint32_t shift = 0;             // 64 - log2(slots), for voxel_key::home_slot
+  std::uint32_t shift = 0;             // 64 - log2(slots), for filter::voxel_key::home_slot
 };
 
 // Per-frame counters, summed by the kernels (reset by launch_voxel_reset).
@@ -42,7 +42,7 @@ constexpr float kFixedScale = 16777216.0f;  // 2^24
 
 // filter_voxel.cu — points (sensor frame, SoA) → transform, range, passthrough → voxel insert.
 cudaError_t launch_filter_voxel(const float* x, const float* y, const float* z, std::uint32_t n,
-                                const PointFilterKernel& k, float inv_leaf, const VoxelTable& t,
+                                const filter::PointFilterKernel& k, float inv_leaf, const VoxelTable& t,
                                 FrameCounters* counters, cudaStream_t s);
 
 // voxel_hash.cu
@@ -96,7 +96,7 @@ namespace stereonav::cuda::detail {
 // cloud itself is never written. cudaErrorNotSupported when reproject.h's per-pixel function is not
 // yet marked STEREONAV_HD (then nvcc cannot call it; see docs/cuda.md).
 cudaError_t launch_disparity_voxel(const float* disparity, std::uint32_t width, std::uint32_t height,
-                                   const cloud::ReprojectConstants& rk, const PointFilterKernel& k, float inv_leaf,
+                                   const cloud::ReprojectConstants& rk, const filter::PointFilterKernel& k, float inv_leaf,
                                    const VoxelTable& t, FrameCounters* counters, cudaStream_t s);
 bool reprojection_on_gpu();
 

@@ -1,6 +1,6 @@
 // Stage: RANSAC for the floor on the GPU. Hypotheses are drawn in parallel (one PCG32 stream per
 // sample, every other sample local in index order as on the CPU), built with the CPU's own
-// plane_math::from_points, oriented and tilt-tested; then every hypothesis is scored on every point
+// segment::plane_math::from_points, oriented and tilt-tested; then every hypothesis is scored on every point
 // in one pass over the points; the refinement's inlier sums are block-reduced in double.
 #include <cmath>
 
@@ -59,7 +59,7 @@ __global__ void hypotheses_kernel(const float* __restrict__ x, const float* __re
   const float p2[3] = {x[i2], y[i2], z[i2]};
   float nrm[3], d = 0.0f;
   float4 out = make_float4(0.0f, 0.0f, 0.0f, INFINITY);  // no point is within any threshold of it
-  if (plane_math::from_points(p0, p1, p2, nrm, d)) {
+  if (segment::plane_math::from_points(p0, p1, p2, nrm, d)) {
     float cosang = nrm[0] * c.up[0] + nrm[1] * c.up[1] + nrm[2] * c.up[2];
     if (cosang < 0.0f) {
       nrm[0] = -nrm[0];
@@ -95,7 +95,7 @@ __global__ void score_kernel(const float* __restrict__ x, const float* __restric
     __syncthreads();
     for (std::uint32_t h = 0; h < chunk; ++h) {
       const float4 p = sh_plane[h];
-      const bool in = have && plane_math::inlier(p.x, p.y, p.z, p.w, threshold, px, py, pz);
+      const bool in = have && segment::plane_math::inlier(p.x, p.y, p.z, p.w, threshold, px, py, pz);
       const unsigned int votes = __popc(__ballot_sync(0xFFFFFFFFu, in));
       if (lane == 0 && votes != 0) atomicAdd(&sh_count[h], votes);
     }
@@ -132,7 +132,7 @@ __global__ void mean_sums_kernel(const float* __restrict__ x, const float* __res
                                  double* sums) {
   const std::uint32_t i = blockIdx.x * blockDim.x + threadIdx.x;
   double v[4] = {0.0, 0.0, 0.0, 0.0};
-  if (i < n && plane_math::inlier(p.a, p.b, p.c, p.d, threshold, x[i], y[i], z[i])) {
+  if (i < n && segment::plane_math::inlier(p.a, p.b, p.c, p.d, threshold, x[i], y[i], z[i])) {
     v[0] = 1.0;
     v[1] = x[i];
     v[2] = y[i];
@@ -151,7 +151,7 @@ __global__ void covariance_sums_kernel(const float* __restrict__ x, const float*
   const float mz = cnt > 0.0 ? static_cast<float>(sums[3] / cnt) : 0.0f;
   const std::uint32_t i = blockIdx.x * blockDim.x + threadIdx.x;
   double v[6] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
-  if (i < n && plane_math::inlier(p.a, p.b, p.c, p.d, threshold, x[i], y[i], z[i])) {
+  if (i < n && segment::plane_math::inlier(p.a, p.b, p.c, p.d, threshold, x[i], y[i], z[i])) {
     const double qx = x[i] - mx, qy = y[i] - my, qz = z[i] - mz;
     v[0] = qx * qx;
     v[1] = qx * qy;
@@ -167,7 +167,7 @@ __global__ void mask_kernel(const float* __restrict__ x, const float* __restrict
                             std::uint32_t n, PlaneArg p, float threshold, std::uint8_t* mask) {
   const std::uint32_t i = blockIdx.x * blockDim.x + threadIdx.x;
   if (i >= n) return;
-  mask[i] = plane_math::inlier(p.a, p.b, p.c, p.d, threshold, x[i], y[i], z[i]) ? 1 : 0;
+  mask[i] = segment::plane_math::inlier(p.a, p.b, p.c, p.d, threshold, x[i], y[i], z[i]) ? 1 : 0;
 }
 
 }  // namespace

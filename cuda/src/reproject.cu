@@ -14,7 +14,7 @@ namespace {
 constexpr unsigned kThreads = 256;
 
 __global__ void disparity_voxel_kernel(const float* __restrict__ disparity, std::uint32_t width, std::uint32_t n,
-                                       cloud::ReprojectConstants rk, PointFilterKernel k, float inv_leaf, VoxelTable t,
+                                       cloud::ReprojectConstants rk, filter::PointFilterKernel k, float inv_leaf, VoxelTable t,
                                        FrameCounters* counters) {
   const std::uint32_t i = blockIdx.x * blockDim.x + threadIdx.x;
   float x = 0.0f, y = 0.0f, z = 0.0f;
@@ -30,7 +30,7 @@ __global__ void disparity_voxel_kernel(const float* __restrict__ disparity, std:
 bool reprojection_on_gpu() { return true; }
 
 cudaError_t launch_disparity_voxel(const float* disparity, std::uint32_t width, std::uint32_t height,
-                                   const cloud::ReprojectConstants& rk, const PointFilterKernel& k, float inv_leaf,
+                                   const cloud::ReprojectConstants& rk, const filter::PointFilterKernel& k, float inv_leaf,
                                    const VoxelTable& t, FrameCounters* counters, cudaStream_t s) {
   const std::uint32_t n = width * height;
   if (n == 0) return cudaSuccess;
@@ -45,7 +45,7 @@ cudaError_t launch_disparity_voxel(const float* disparity, std::uint32_t width, 
 bool reprojection_on_gpu() { return false; }
 
 cudaError_t launch_disparity_voxel(const float*, std::uint32_t, std::uint32_t, const cloud::ReprojectConstants&,
-                                   const PointFilterKernel&, float, const VoxelTable&, FrameCounters*, cudaStream_t) {
+                                   const filter::PointFilterKernel&, float, const VoxelTable&, FrameCounters*, cudaStream_t) {
   return cudaErrorNotSupported;
 }
 

@@ -17,15 +17,15 @@ unsigned blocks_for(std::uint32_t n) { return (n + kThreads - 1) / kThreads; }
 __global__ void compact_kernel(VoxelTable t, unsigned int* sort_keys, unsigned int* sort_slots,
                                unsigned int* n_out) {
   const std::uint32_t s = blockIdx.x * blockDim.x + threadIdx.x;
-  if (s >= t.slots || t.keys[s] == voxel_key::kEmpty) return;
+  if (s >= t.slots || t.keys[s] == filter::voxel_key::kEmpty) return;
   const unsigned int pos = atomicAdd(n_out, 1u);
   sort_keys[pos] = t.first[s];
   sort_slots[pos] = s;
 }
 
 __device__ std::int32_t unpack_axis(unsigned long long key, int shift) {
-  constexpr unsigned long long kMask = (1ull << voxel_key::kKeyBits) - 1;
-  return static_cast<std::int32_t>((key >> shift) & kMask) - voxel_key::kKeyBias;
+  constexpr unsigned long long kMask = (1ull << filter::voxel_key::kKeyBits) - 1;
+  return static_cast<std::int32_t>((key >> shift) & kMask) - filter::voxel_key::kKeyBias;
 }
 
 __global__ void centroid_kernel(VoxelTable t, const unsigned int* sorted_slots, std::uint32_t n,
@@ -41,7 +41,7 @@ __global__ void centroid_kernel(VoxelTable t, const unsigned int* sorted_slots, 
   }
   const unsigned long long key = t.keys[s];
   const double inv_n = 1.0 / (static_cast<double>(c) * static_cast<double>(kFixedScale));
-  const int kb = voxel_key::kKeyBits;
+  const int kb = filter::voxel_key::kKeyBits;
   out_x[v] = static_cast<float>((unpack_axis(key, 2 * kb) + static_cast<double>(t.qx[s]) * inv_n) * leaf);
   out_y[v] = static_cast<float>((unpack_axis(key, kb) + static_cast<double>(t.qy[s]) * inv_n) * leaf);
   out_z[v] = static_cast<float>((unpack_axis(key, 0) + static_cast<double>(t.qz[s]) * inv_n) * leaf);

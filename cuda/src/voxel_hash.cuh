@@ -12,14 +12,14 @@ namespace stereonav::cuda::detail {
 // false when every slot is taken by other voxels (the caller counts it as overflow).
 __device__ inline bool voxel_insert(const VoxelTable& t, std::int32_t ix, std::int32_t iy, std::int32_t iz,
                                     float fx, float fy, float fz, unsigned int index, unsigned int* claimed) {
-  const unsigned long long key = voxel_key::pack(ix, iy, iz);
+  const unsigned long long key = filter::voxel_key::pack(ix, iy, iz);
   const std::uint32_t mask = t.slots - 1;
-  std::uint32_t s = static_cast<std::uint32_t>(voxel_key::home_slot(key, t.shift));
+  std::uint32_t s = static_cast<std::uint32_t>(filter::voxel_key::home_slot(key, t.shift));
   for (std::uint32_t probe = 0; probe < t.slots; ++probe, s = (s + 1) & mask) {
     unsigned long long k = t.keys[s];
-    if (k == voxel_key::kEmpty) {
-      k = atomicCAS(&t.keys[s], voxel_key::kEmpty, key);
-      if (k == voxel_key::kEmpty) {
+    if (k == filter::voxel_key::kEmpty) {
+      k = atomicCAS(&t.keys[s], filter::voxel_key::kEmpty, key);
+      if (k == filter::voxel_key::kEmpty) {
         atomicAdd(claimed, 1u);
         k = key;
       }
@@ -42,11 +42,11 @@ __device__ inline bool voxel_insert(const VoxelTable& t, std::int32_t ix, std::i
 // insert, and the block's counts added once per block to the frame counters. Every thread of the
 // block calls it (the counts synchronise the block); `active` is false past the end of the input.
 __device__ inline void filter_voxel_point(bool active, float x, float y, float z, std::uint32_t index,
-                                          const PointFilterKernel& k, float inv_leaf, const VoxelTable& t,
+                                          const filter::PointFilterKernel& k, float inv_leaf, const VoxelTable& t,
                                           FrameCounters* counters) {
   bool valid = false, kept = false, oor = false, refused = false;
   if (active) {
-    const PreparedPoint p = prepare_point<true>(k, inv_leaf, x, y, z);
+    const filter::PreparedPoint p = filter::prepare_point<true>(k, inv_leaf, x, y, z);
     valid = p.valid;
     kept = p.kept;
     oor = p.kept && !p.in_key;

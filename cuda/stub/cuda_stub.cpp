@@ -18,23 +18,23 @@ bool available(std::string* why) {
 std::string device_summary() { return kWhy; }
 
 struct GpuPipeline::Impl {
-  CoreConfig cfg;
+  pipeline::CoreConfig cfg;
   std::string error = kWhy;
-  CoreFrame frame;
+  pipeline::CoreFrame frame;
   GpuFrameStats gstats;
 };
 
-GpuPipeline::GpuPipeline(const CoreConfig& c, std::size_t) : impl_(new Impl) { impl_->cfg = c; }
+GpuPipeline::GpuPipeline(const pipeline::CoreConfig& c, std::size_t) : impl_(new Impl) { impl_->cfg = c; }
 GpuPipeline::~GpuPipeline() = default;
 bool GpuPipeline::ready() const { return false; }
 const std::string& GpuPipeline::error() const { return impl_->error; }
-const CoreConfig& GpuPipeline::config() const { return impl_->cfg; }
-const CoreFrame& GpuPipeline::frame() const { return impl_->frame; }
+const pipeline::CoreConfig& GpuPipeline::config() const { return impl_->cfg; }
+const pipeline::CoreFrame& GpuPipeline::frame() const { return impl_->frame; }
 const GpuFrameStats& GpuPipeline::gpu_stats() const { return impl_->gstats; }
 GpuPipeline::PinnedInput GpuPipeline::pinned_input() { return PinnedInput{}; }
-Status GpuPipeline::process(cloud::CloudView, const cloud::RigidTransform&, StageTimer*) { return Status::kInvalidArgument; }
+Status GpuPipeline::process(cloud::CloudView, const cloud::RigidTransform&, pipeline::StageTimer*) { return Status::kInvalidArgument; }
 Status GpuPipeline::process_disparity(const float*, std::size_t, std::uint32_t, std::uint32_t, const cloud::ReprojectParams&,
-                                      const cloud::RigidTransform&, StageTimer*) {
+                                      const cloud::RigidTransform&, pipeline::StageTimer*) {
   return Status::kInvalidArgument;
 }
 bool GpuPipeline::reprojection_on_gpu() { return false; }

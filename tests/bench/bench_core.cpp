@@ -47,10 +47,10 @@ BENCHMARK(BM_ReadInputOnce)->Unit(benchmark::kMillisecond);
 void BM_FilterOnly(benchmark::State& state) {
   const Scene& s = scene();
   cloud::PointCloud out(s.cloud.size());
-  FilterStats st;
-  FilterConfig c;
+  filter::FilterStats st;
+  filter::FilterConfig c;
   for (auto _ : state) {
-    benchmark::DoNotOptimize(filter_points(s.cloud.view(), s.to_robot, c, out, st));
+    benchmark::DoNotOptimize(filter::filter_points(s.cloud.view(), s.to_robot, c, out, st));
     benchmark::DoNotOptimize(out.x());
   }
   state.counters["kept"] = static_cast<double>(st.points_kept);
@@ -59,17 +59,17 @@ BENCHMARK(BM_FilterOnly)->Unit(benchmark::kMillisecond);
 
 void BM_FilterVoxelFused(benchmark::State& state) {
   const Scene& s = scene();
-  VoxelGridConfig vc;
+  filter::VoxelGridConfig vc;
   vc.leaf_m = static_cast<float>(state.range(0)) / 1000.0f;
   // The product's default capacity (the table's size is part of the cost); at 2 cm the room has
   // more voxels than that, so that run gets a table that fits.
   if (state.range(0) < 50) vc.max_voxels = 1 << 20;
-  VoxelGrid grid(vc);
+  filter::VoxelGrid grid(vc);
   cloud::PointCloud out(vc.max_voxels);
-  FilterStats fs;
-  VoxelStats vs;
+  filter::FilterStats fs;
+  filter::VoxelStats vs;
   for (auto _ : state) {
-    benchmark::DoNotOptimize(filter_and_voxelize(s.cloud.view(), s.to_robot, FilterConfig{}, grid, out, fs, vs));
+    benchmark::DoNotOptimize(filter::filter_and_voxelize(s.cloud.view(), s.to_robot, filter::FilterConfig{}, grid, out, fs, vs));
     benchmark::DoNotOptimize(out.x());
   }
   state.counters["voxels"] = vs.voxels;
@@ -78,11 +78,11 @@ BENCHMARK(BM_FilterVoxelFused)->Arg(20)->Arg(50)->Arg(100)->Arg(1000)->Unit(benc
 
 void BM_Ransac(benchmark::State& state) {
   const Scene& s = scene();
-  CoreConfig cc;
-  CorePipeline p(cc);
+  pipeline::CoreConfig cc;
+  pipeline::CorePipeline p(cc);
   benchmark::DoNotOptimize(p.process(s.cloud.view(), s.to_robot));
-  RansacPlane r(cc.voxel.max_voxels, cc.ransac);
-  FloorFit fit;
+  segment::RansacPlane r(cc.voxel.max_voxels, cc.ransac);
+  segment::FloorFit fit;
   for (auto _ : state) {
     benchmark::DoNotOptimize(r.fit(p.frame().voxels.view(), fit));
     benchmark::DoNotOptimize(fit);
@@ -94,7 +94,7 @@ BENCHMARK(BM_Ransac)->Unit(benchmark::kMillisecond);
 
 void BM_CorePipeline(benchmark::State& state) {
   const Scene& s = scene();
-  CorePipeline p(CoreConfig{});
+  pipeline::CorePipeline p(pipeline::CoreConfig{});
   for (auto _ : state) {
     benchmark::DoNotOptimize(p.process(s.cloud.view(), s.to_robot));
     benchmark::DoNotOptimize(p.frame().floor);
@@ -115,11 +115,11 @@ void BM_CorePipelinePclTableScene(benchmark::State& state) {
       return;
     }
   }
-  CoreConfig cc;
+  pipeline::CoreConfig cc;
   cc.filter.passthrough = false;
   cc.ransac.max_tilt_rad = deg_to_rad(20.0f);
   cc.voxel.leaf_m = 0.01f;
-  CorePipeline p(cc);
+  pipeline::CorePipeline p(cc);
   cloud::Extrinsics e;
   e.pitch_rad = deg_to_rad(33.0f);
   const cloud::RigidTransform T = cloud::optical_to_robot(e);

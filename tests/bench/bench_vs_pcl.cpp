@@ -70,7 +70,7 @@ struct SacIterations : pcl::SampleConsensus<pcl::PointXYZ> {
 // Point tests of one RansacPlane::fit, an upper bound: every hypothesis on the preview, every
 // finalist on all points, and each refinement round's passes (mean, covariance, recount) plus the
 // final inlier selection on all points.
-std::uint64_t ours_point_tests(const RansacConfig& rc, const FloorFit& fit, std::size_t n) {
+std::uint64_t ours_point_tests(const segment::RansacConfig& rc, const segment::FloorFit& fit, std::size_t n) {
   const std::uint64_t np = std::min<std::uint64_t>(n, rc.preview_points);
   return std::uint64_t{fit.hypotheses} * np + (std::uint64_t{rc.finalists} + 3u * rc.refine_iterations + 1u) * n;
 }
@@ -143,36 +143,36 @@ int main(int argc, char** argv) {
   std::size_t valid = 0;
   for (std::size_t i = 0; i < optical.size(); ++i) valid += std::isfinite(optical.z()[i]) ? 1 : 0;
 
-  FilterConfig fc;
+  filter::FilterConfig fc;
   fc.passthrough = passthrough;
   fc.min_range_m = 0.0f;     // PCL's chain has no range limit: keep every finite point
   fc.max_range_m = 1.0e5f;
   // The product's capacity (VoxelGridConfig's default, as `stereonav process` runs), or --max-voxels;
   // doubled before timing only if this input does not fit it. The table's size is part of the cost:
   // a 16x larger one (128 MiB) was 16-70 % slower per frame (docs/performance.md).
-  VoxelGridConfig vc;
+  filter::VoxelGridConfig vc;
   vc.leaf_m = leaf;
   if (max_voxels != 0) vc.max_voxels = max_voxels;
-  FilterStats fs;
-  VoxelStats vs;
+  filter::FilterStats fs;
+  filter::VoxelStats vs;
   for (;;) {
-    VoxelGrid probe(vc);
+    filter::VoxelGrid probe(vc);
     cloud::PointCloud probe_out(vc.max_voxels);
-    filter_and_voxelize(optical.view(), T, fc, probe, probe_out, fs, vs);
+    filter::filter_and_voxelize(optical.view(), T, fc, probe, probe_out, fs, vs);
     if (vs.overflow_points == 0) break;
     vc.max_voxels *= 2;
   }
-  VoxelGrid grid(vc);
+  filter::VoxelGrid grid(vc);
   cloud::PointCloud ours_vox(vc.max_voxels);
 
   // ---- stereonav: filter + voxel, fused, from the optical cloud (transform included) ----
   const Timing ours_opt = time_it(repeat, [&] {
-    filter_and_voxelize(optical.view(), T, fc, grid, ours_vox, fs, vs);
+    filter::filter_and_voxelize(optical.view(), T, fc, grid, ours_vox, fs, vs);
   });
   const std::uint32_t ours_voxels_optical = vs.voxels;
   // ---- stereonav: the same on the robot-frame copy (identity transform) ----
   const Timing ours_rob = time_it(repeat, [&] {
-    filter_and_voxelize(robot.view(), cloud::RigidTransform{}, fc, grid, ours_vox, fs, vs);
+    filter::filter_and_voxelize(robot.view(), cloud::RigidTransform{}, fc, grid, ours_vox, fs, vs);
   });
   const std::uint32_t ours_voxels_robot = vs.voxels;
 
@@ -209,12 +209,12 @@ int main(int argc, char** argv) {
   // ---- RANSAC floor on the same voxel cloud (PCL's), both sides ----
   cloud::PointCloud seg_in(pcl_vox->size());
   for (const auto& p : *pcl_vox) seg_in.push_back(p.x, p.y, p.z);
-  RansacConfig rc;
+  segment::RansacConfig rc;
   rc.max_tilt_rad = deg_to_rad(tilt_deg);
   // As `stereonav process`: the floor height is only checked where the extrinsics give it.
   if (!passthrough) rc.max_floor_offset_m = std::numeric_limits<float>::infinity();
-  RansacPlane ransac(seg_in.size(), rc);
-  FloorFit fit;
+  segment::RansacPlane ransac(seg_in.size(), rc);
+  segment::FloorFit fit;
   const Timing ours_ransac = time_it(repeat, [&] { ransac.fit(seg_in.view(), fit); });
 
   pcl::ModelCoefficients coeff;
@@ -250,10 +250,10 @@ int main(int argc, char** argv) {
       repeat, [&] { pcl_segment(budget_iterations, coeff_budget, inliers_budget, pcl_budget_iterations); });
   const std::uint64_t pcl_budget_tests = pcl_point_tests(pcl_budget_iterations, nseg);
   // (b) ours scoring every hypothesis on every point (the preview as large as the cloud).
-  RansacConfig rc_full = rc;
+  segment::RansacConfig rc_full = rc;
   rc_full.preview_points = static_cast<std::uint32_t>(std::max<std::size_t>(nseg, 16));
-  RansacPlane ransac_full(nseg, rc_full);
-  FloorFit fit_full;
+  segment::RansacPlane ransac_full(nseg, rc_full);
+  segment::FloorFit fit_full;
   const Timing ours_full = time_it(repeat, [&] { ransac_full.fit(seg_in.view(), fit_full); });
   const std::uint64_t ours_full_tests = ours_point_tests(rc_full, fit_full, nseg);
   auto ns_per_test = [](const Timing& t, std::uint64_t tests) {

@@ -54,7 +54,7 @@ std::vector<std::array<double, 4>> by_cell(const cloud::PointCloud& v, float lea
   return out;
 }
 
-void expect_same_frame(const CoreFrame& cpu, const CoreFrame& gpu, float leaf, bool compare_floor) {
+void expect_same_frame(const pipeline::CoreFrame& cpu, const pipeline::CoreFrame& gpu, float leaf, bool compare_floor) {
   EXPECT_EQ(gpu.filter.points_in, cpu.filter.points_in);
   EXPECT_EQ(gpu.filter.points_valid, cpu.filter.points_valid);
   EXPECT_EQ(gpu.filter.points_kept, cpu.filter.points_kept);
@@ -93,10 +93,10 @@ void expect_same_frame(const CoreFrame& cpu, const CoreFrame& gpu, float leaf, b
 
 TEST_F(Gpu, Room1280x720MatchesTheCpu) {
   for (float leaf : {0.05f, 0.02f, 0.1f, 0.037f}) {
-    CoreConfig cfg;
+    pipeline::CoreConfig cfg;
     cfg.voxel.leaf_m = leaf;
     cfg.voxel.max_voxels = 262144;
-    CorePipeline cpu(cfg);
+    pipeline::CorePipeline cpu(cfg);
     cuda::GpuPipeline gpu(cfg, room().cloud.size());
     ASSERT_TRUE(gpu.ready()) << gpu.error();
     const Status sc = cpu.process(room().cloud.view(), room().to_robot);
@@ -109,8 +109,8 @@ TEST_F(Gpu, Room1280x720MatchesTheCpu) {
 TEST_F(Gpu, AwkwardSizesMatchTheCpu) {
   for (std::size_t n : {std::size_t{0}, std::size_t{1}, std::size_t{31}, std::size_t{257}, std::size_t{4097},
                         std::size_t{100003}}) {
-    CoreConfig cfg;
-    CorePipeline cpu(cfg);
+    pipeline::CoreConfig cfg;
+    pipeline::CorePipeline cpu(cfg);
     cuda::GpuPipeline gpu(cfg, 100003);
     ASSERT_TRUE(gpu.ready()) << gpu.error();
     // The middle rows: floor, boxes and walls, NaN holes included.
@@ -125,9 +125,9 @@ TEST_F(Gpu, AwkwardSizesMatchTheCpu) {
 }
 
 TEST_F(Gpu, CapacityOverflowDegradesLikeTheCpu) {
-  CoreConfig cfg;
+  pipeline::CoreConfig cfg;
   cfg.voxel.max_voxels = 5000;
-  CorePipeline cpu(cfg);
+  pipeline::CorePipeline cpu(cfg);
   cuda::GpuPipeline gpu(cfg, room().cloud.size());
   ASSERT_TRUE(gpu.ready()) << gpu.error();
   EXPECT_EQ(cpu.process(room().cloud.view(), room().to_robot), Status::kCapacityExceeded);
@@ -139,10 +139,10 @@ TEST_F(Gpu, CapacityOverflowDegradesLikeTheCpu) {
 }
 
 TEST_F(Gpu, TinyLeafOutOfKeyRangeIsCounted) {
-  CoreConfig cfg;
+  pipeline::CoreConfig cfg;
   cfg.voxel.leaf_m = 1.0e-4f;  // 20 m / 0.1 mm > 2^20 voxels: far points leave the key
   cfg.voxel.max_voxels = 1 << 22;
-  CorePipeline cpu(cfg);
+  pipeline::CorePipeline cpu(cfg);
   cuda::GpuPipeline gpu(cfg, room().cloud.size());
   ASSERT_TRUE(gpu.ready()) << gpu.error();
   EXPECT_NE(cpu.process(room().cloud.view(), room().to_robot), Status::kInvalidArgument);
@@ -153,7 +153,7 @@ TEST_F(Gpu, TinyLeafOutOfKeyRangeIsCounted) {
 }
 
 TEST_F(Gpu, NoAllocationAfterTheFirstFrame) {
-  CoreConfig cfg;
+  pipeline::CoreConfig cfg;
   cuda::GpuPipeline gpu(cfg, room().cloud.size());
   ASSERT_TRUE(gpu.ready()) << gpu.error();
   ASSERT_NE(gpu.process(room().cloud.view(), room().to_robot), Status::kInvalidArgument);
@@ -165,7 +165,7 @@ TEST_F(Gpu, NoAllocationAfterTheFirstFrame) {
 }
 
 TEST_F(Gpu, PinnedInputGivesTheSameFrame) {
-  CoreConfig cfg;
+  pipeline::CoreConfig cfg;
   cuda::GpuPipeline gpu(cfg, room().cloud.size());
   ASSERT_TRUE(gpu.ready()) << gpu.error();
   ASSERT_NE(gpu.process(room().cloud.view(), room().to_robot), Status::kInvalidArgument);

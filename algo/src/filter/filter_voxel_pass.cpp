@@ -4,7 +4,7 @@
 #include <cstddef>
 #include <cstdint>
 
-namespace stereonav {
+namespace stereonav::filter {
 namespace {
 
 struct BlockCounts {
@@ -77,4 +77,4 @@ Status filter_and_voxelize(cloud::CloudView in, const cloud::RigidTransform& sen
   return (st == Status::kOk && !vs.degraded()) ? Status::kOk : Status::kCapacityExceeded;
 }
 
-}  // namespace stereonav
+}  // namespace stereonav::filter

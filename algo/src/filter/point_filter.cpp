@@ -2,7 +2,7 @@
 
 #include <limits>
 
-namespace stereonav {
+namespace stereonav::filter {
 
 ConfigError validate(const FilterConfig& c) {
   if (!(c.min_range_m >= 0.0f)) return "min_range_m";
@@ -48,4 +48,4 @@ Status filter_points(cloud::CloudView in, const cloud::RigidTransform& sensor_to
   return status;
 }
 
-}  // namespace stereonav
+}  // namespace stereonav::filter

@@ -8,7 +8,7 @@
 // accumulators must stay in vector registers. PacketBlock<__m128> trips this GCC warning.
 #pragma GCC diagnostic ignored "-Wignored-attributes"
 
-namespace stereonav {
+namespace stereonav::filter {
 namespace {
 
 constexpr float kMaxFinite = std::numeric_limits<float>::max();
@@ -196,4 +196,4 @@ Status VoxelGrid::downsample(cloud::CloudView in, cloud::PointCloud& out, VoxelS
   return finish(out, stats);
 }
 
-}  // namespace stereonav
+}  // namespace stereonav::filter

@@ -2,7 +2,7 @@
 
 #include "stereonav/algo/filter/filter_voxel_pass.h"
 
-namespace stereonav {
+namespace stereonav::pipeline {
 namespace {
 
 struct ScopedStage {
@@ -42,12 +42,12 @@ Status CorePipeline::process(cloud::CloudView in, const cloud::RigidTransform& s
   Status st = Status::kOk;
   if (config_.fuse_filter_voxel) {
     ScopedStage s(timer, Stage::kVoxel);
-    st = filter_and_voxelize(in, sensor_to_robot, config_.filter, grid_, frame_.voxels, frame_.filter,
+    st = filter::filter_and_voxelize(in, sensor_to_robot, config_.filter, grid_, frame_.voxels, frame_.filter,
                              frame_.voxel);
   } else {
     {
       ScopedStage s(timer, Stage::kFilter);
-      st = filter_points(in, sensor_to_robot, config_.filter, filtered_, frame_.filter);
+      st = filter::filter_points(in, sensor_to_robot, config_.filter, filtered_, frame_.filter);
     }
     ScopedStage s(timer, Stage::kVoxel);
     // Points that did not fit the filtered buffer are lost for voxelisation: degraded.
@@ -57,8 +57,8 @@ Status CorePipeline::process(cloud::CloudView in, const cloud::RigidTransform& s
   if (st == Status::kInvalidArgument) {
     // Nothing of this frame is valid: leave no stale result of the previous one behind.
     frame_.voxels.clear();
-    frame_.floor = FloorFit{};
-    frame_.split = SplitStats{};
+    frame_.floor = segment::FloorFit{};
+    frame_.split = segment::SplitStats{};
     frame_.floor_points.clear();
     frame_.obstacle_points.clear();
     return st;
@@ -73,7 +73,7 @@ Status CorePipeline::process(cloud::CloudView in, const cloud::RigidTransform& s
   {
     ScopedStage s(timer, Stage::kSplit);
     // Refused only when the outputs hold fewer points than the voxels (sized so at init): degraded.
-    if (split_obstacles(frame_.voxels.view(), frame_.floor, ransac_.inlier_mask(), config_.obstacle,
+    if (segment::split_obstacles(frame_.voxels.view(), frame_.floor, ransac_.inlier_mask(), config_.obstacle,
                         frame_.floor_points, frame_.obstacle_points, frame_.split) != Status::kOk) {
       frame_.degraded = true;
     }
@@ -82,4 +82,4 @@ Status CorePipeline::process(cloud::CloudView in, const cloud::RigidTransform& s
   return floor_status == Status::kOk ? Status::kOk : Status::kNoFloor;
 }
 
-}  // namespace stereonav
+}  // namespace stereonav::pipeline

@@ -1,6 +1,6 @@
 #include "stereonav/algo/segment/obstacle_split.h"
 
-namespace stereonav {
+namespace stereonav::segment {
 
 ConfigError validate(const ObstacleConfig& c) {
   if (!(c.min_obstacle_height_m >= 0.0f) || !(c.min_obstacle_height_m < 10.0f)) return "min_obstacle_height_m";
@@ -36,4 +36,4 @@ Status split_obstacles(cloud::CloudView voxels, const FloorFit& floor, const std
   return Status::kOk;
 }
 
-}  // namespace stereonav
+}  // namespace stereonav::segment

@@ -6,7 +6,7 @@
 #include <algorithm>
 #include <cmath>
 
-namespace stereonav {
+namespace stereonav::segment {
 namespace {
 
 struct Candidate {
@@ -287,4 +287,4 @@ Status RansacPlane::fit(cloud::CloudView pts, FloorFit& out) {
   return Status::kOk;
 }
 
-}  // namespace stereonav
+}  // namespace stereonav::segment

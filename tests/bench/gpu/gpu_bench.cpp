@@ -58,7 +58,7 @@ double number(const char* s, double lo, double hi, const char* opt) {
 int run(int argc, char** argv) {
   std::string compute = "cuda", pcd;
   cloud::Extrinsics ext{0.8f, deg_to_rad(12.0f)};
-  CoreConfig cfg;
+  pipeline::CoreConfig cfg;
   std::size_t repeat = 20;
   bool pinned = false;
   for (int i = 1; i < argc; ++i) {
@@ -123,7 +123,7 @@ int run(int argc, char** argv) {
       compute = "cpu";
     }
   }
-  CorePipeline cpu(cfg);
+  pipeline::CorePipeline cpu(cfg);
   cloud::CloudView view = cloud.view();
   if (gpu && pinned) {
     const auto pin = gpu->pinned_input();
@@ -147,8 +147,8 @@ int run(int argc, char** argv) {
     if (i > 0) allocations_after_first += guard.allocations();
     std::int64_t total = 0;
     for (std::size_t s = 0; s < ClockStageTimer::kStages; ++s) {
-      stage_ns[s].push_back(timer.ns(static_cast<Stage>(s)));
-      total += timer.ns(static_cast<Stage>(s));
+      stage_ns[s].push_back(timer.ns(static_cast<pipeline::Stage>(s)));
+      total += timer.ns(static_cast<pipeline::Stage>(s));
     }
     total_ns.push_back(total);
     if (gpu) {
@@ -156,9 +156,9 @@ int run(int argc, char** argv) {
       dev_ransac.push_back(gpu->gpu_stats().device_ms_ransac);
     }
   }
-  const CoreFrame& f = gpu ? gpu->frame() : cpu.frame();
+  const pipeline::CoreFrame& f = gpu ? gpu->frame() : cpu.frame();
   const cloud::Plane floor_in_file = cloud::transform_plane(f.floor.plane, to_robot.inverse());
-  auto ms = [&](Stage s) { return median_ms(stage_ns[static_cast<std::size_t>(s)]); };
+  auto ms = [&](pipeline::Stage s) { return median_ms(stage_ns[static_cast<std::size_t>(s)]); };
 
   std::printf("{\"points_in\": %llu, \"points_valid\": %llu, \"points_kept\": %llu, \"voxels\": %u, ",
               static_cast<unsigned long long>(f.filter.points_in), static_cast<unsigned long long>(f.filter.points_valid),
@@ -172,7 +172,7 @@ int run(int argc, char** argv) {
   std::printf("\"inliers\": %u, \"hypotheses\": %u}, ", f.floor.inliers, f.floor.hypotheses);
   std::printf("\"obstacle_points\": %u, \"floor_points\": %u, ", f.split.obstacle_points, f.split.floor_points);
   std::printf("\"timings_ms\": {\"filter\": %.4f, \"voxel\": %.4f, \"ransac\": %.4f, \"split\": %.4f, \"total\": %.4f",
-              ms(Stage::kFilter), ms(Stage::kVoxel), ms(Stage::kRansac), ms(Stage::kSplit), median_ms(total_ns));
+              ms(pipeline::Stage::kFilter), ms(pipeline::Stage::kVoxel), ms(pipeline::Stage::kRansac), ms(pipeline::Stage::kSplit), median_ms(total_ns));
   if (gpu) std::printf(", \"device_voxel\": %.4f, \"device_ransac\": %.4f", median_f(dev_voxel), median_f(dev_ransac));
   std::printf("}, \"heap_allocations\": %llu, \"degraded\": %s, \"voxel_overflow_points\": %llu, \"fused\": true, ",
               static_cast<unsigned long long>(allocations_after_first), f.degraded ? "true" : "false",

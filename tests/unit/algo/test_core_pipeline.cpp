@@ -8,7 +8,7 @@
 #include "stereonav/hal/alloc_guard.h"
 #include "stereonav/sim/synthetic_room.h"
 
-namespace stereonav {
+namespace stereonav::pipeline {
 namespace {
 
 sim::SyntheticCloudConfig small_room(std::uint32_t w, std::uint32_t h) {
@@ -102,7 +102,7 @@ TEST(CorePipeline, OversizedFrameLeavesNoStaleResult) {
   ASSERT_EQ(p.process(cloud.view(), T), Status::kOk);
   ASSERT_TRUE(p.frame().floor.found);
   cloud::CloudView huge = cloud.view();
-  huge.size = VoxelGrid::kMaxFramePoints + 1;  // refused before anything is read
+  huge.size = filter::VoxelGrid::kMaxFramePoints + 1;  // refused before anything is read
   huge.height = 1;
   EXPECT_EQ(p.process(huge, T), Status::kInvalidArgument);
   EXPECT_FALSE(p.frame().floor.found);
@@ -111,4 +111,4 @@ TEST(CorePipeline, OversizedFrameLeavesNoStaleResult) {
 }
 
 }  // namespace
-}  // namespace stereonav
+}  // namespace stereonav::pipeline

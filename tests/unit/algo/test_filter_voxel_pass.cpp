@@ -9,7 +9,7 @@
 #include "cloud_builders.h"
 #include "stereonav/algo/filter/filter_voxel_pass.h"
 
-namespace stereonav {
+namespace stereonav::filter {
 namespace {
 
 cloud::PointCloud noisy_optical_scene(std::size_t w, std::size_t h) {
@@ -164,4 +164,4 @@ TEST(FilterVoxelPass, FrameLargerThanTheExactCountLimitIsRefusedUnread) {
 }
 
 }  // namespace
-}  // namespace stereonav
+}  // namespace stereonav::filter

@@ -4,7 +4,7 @@
 #include "cloud_builders.h"
 #include "stereonav/algo/segment/obstacle_split.h"
 
-namespace stereonav {
+namespace stereonav::segment {
 namespace {
 
 TEST(ObstacleSplit, SeparatesFloorObstaclesAndIgnoresTheRest) {
@@ -52,4 +52,4 @@ TEST(ObstacleSplit, UndersizedOutputsAreRefused) {
 }
 
 }  // namespace
-}  // namespace stereonav
+}  // namespace stereonav::segment

@@ -6,7 +6,7 @@
 #include "cloud_builders.h"
 #include "stereonav/algo/filter/point_filter.h"
 
-namespace stereonav {
+namespace stereonav::filter {
 namespace {
 
 constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
@@ -88,4 +88,4 @@ TEST(PointFilter, InvalidConfigIsRejectedByName) {
 }
 
 }  // namespace
-}  // namespace stereonav
+}  // namespace stereonav::filter

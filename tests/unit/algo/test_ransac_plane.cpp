@@ -8,7 +8,7 @@
 #include "stereonav/algo/segment/ransac_plane.h"
 #include "stereonav/hal/alloc_guard.h"
 
-namespace stereonav {
+namespace stereonav::segment {
 namespace {
 
 float angle_deg(const Eigen::Vector3f& a, const Eigen::Vector3f& b) {
@@ -251,4 +251,4 @@ TEST(RansacPlane, RejectsUnusableConfig) {
 }
 
 }  // namespace
-}  // namespace stereonav
+}  // namespace stereonav::segment

@@ -753,7 +753,7 @@ TEST(TebPlanner, PassableClutterIsDrivenToTheGoal) {
 TEST(TebPlanner, ClutteredScenesNeverCollideReverseOrSpinAndAlwaysEndWithAReason) {
   int goals = 0, runs = 0;
   for (std::uint64_t seed = 1; seed <= 12; ++seed) {
-    Pcg32 rng(seed);
+    segment::Pcg32 rng(seed);
     auto uniform = [&rng]() { return static_cast<float>(rng.next()) / 4294967296.0f; };
     PostScene sc;
     sc.amp = 1.6f * (uniform() - 0.5f);

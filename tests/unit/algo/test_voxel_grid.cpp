@@ -9,7 +9,7 @@
 #include "stereonav/algo/filter/voxel_grid.h"
 #include "stereonav/hal/alloc_guard.h"
 
-namespace stereonav {
+namespace stereonav::filter {
 namespace {
 
 using Key = std::tuple<int, int, int>;
@@ -144,4 +144,4 @@ TEST(VoxelGrid, RejectsUnusableConfig) {
 }
 
 }  // namespace
-}  // namespace stereonav
+}  // namespace stereonav::filter

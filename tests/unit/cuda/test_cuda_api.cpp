@@ -27,7 +27,7 @@ TEST(CudaApi, AvailableExplainsWhyNot) {
 
 TEST(CudaApi, PipelineWithoutDeviceRefusesFramesWithAReason) {
   if (cuda::available()) GTEST_SKIP() << "a CUDA device is present (covered by the gpu tests)";
-  cuda::GpuPipeline p(CoreConfig{}, 1000);
+  cuda::GpuPipeline p(pipeline::CoreConfig{}, 1000);
   EXPECT_FALSE(p.ready());
   EXPECT_FALSE(p.error().empty());
   const float x[1] = {1.0f};

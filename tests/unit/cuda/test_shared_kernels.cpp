@@ -44,22 +44,22 @@ TEST(VoxelKey, FloorToIntIsStdFloor) {
   Rng rng{1};
   const float specials[] = {0.0f, -0.0f, 1.0f, -1.0f, 0.5f, -0.5f, 1e-30f, -1e-30f, 1048575.9f, -1048576.0f,
                             std::nextafter(1.0f, 0.0f), std::nextafter(-1.0f, 0.0f), 2.0e9f, -2.0e9f};
-  for (float v : specials) EXPECT_EQ(voxel_key::floor_to_int(v), static_cast<std::int32_t>(std::floor(v))) << v;
+  for (float v : specials) EXPECT_EQ(filter::voxel_key::floor_to_int(v), static_cast<std::int32_t>(std::floor(v))) << v;
   for (int i = 0; i < 200000; ++i) {
     const float v = rng.uniform(-3.0e6f, 3.0e6f) * (i % 3 == 0 ? 1e-3f : 1.0f);
-    ASSERT_EQ(voxel_key::floor_to_int(v), static_cast<std::int32_t>(std::floor(v))) << v;
+    ASSERT_EQ(filter::voxel_key::floor_to_int(v), static_cast<std::int32_t>(std::floor(v))) << v;
   }
 }
 
 TEST(VoxelKey, PackIsInjectiveAndNeverEmpty) {
-  const std::int32_t lim = voxel_key::kKeyBias;
+  const std::int32_t lim = filter::voxel_key::kKeyBias;
   const std::int32_t edges[] = {-lim, -lim + 1, -1, 0, 1, lim - 2, lim - 1};
   std::set<std::uint64_t> keys;
   for (std::int32_t x : edges) {
     for (std::int32_t y : edges) {
       for (std::int32_t z : edges) {
-        const std::uint64_t k = voxel_key::pack(x, y, z);
-        EXPECT_NE(k, voxel_key::kEmpty);
+        const std::uint64_t k = filter::voxel_key::pack(x, y, z);
+        EXPECT_NE(k, filter::voxel_key::kEmpty);
         EXPECT_LT(k, std::uint64_t{1} << 63);
         keys.insert(k);
       }
@@ -71,47 +71,47 @@ TEST(VoxelKey, PackIsInjectiveAndNeverEmpty) {
 TEST(VoxelKey, IndexOfRefusesNanAndOutOfRange) {
   std::int32_t ix = 7, iy = 7, iz = 7;
   const float nan = std::numeric_limits<float>::quiet_NaN();
-  EXPECT_FALSE(voxel_key::index_of(20.0f, nan, 0.0f, 0.0f, ix, iy, iz));
-  EXPECT_FALSE(voxel_key::index_of(20.0f, 0.0f, 1.0e6f, 0.0f, ix, iy, iz));  // 2e7 voxels > 2^20
+  EXPECT_FALSE(filter::voxel_key::index_of(20.0f, nan, 0.0f, 0.0f, ix, iy, iz));
+  EXPECT_FALSE(filter::voxel_key::index_of(20.0f, 0.0f, 1.0e6f, 0.0f, ix, iy, iz));  // 2e7 voxels > 2^20
   EXPECT_EQ(ix, 7);
-  ASSERT_TRUE(voxel_key::index_of(20.0f, -0.01f, 0.05f, 0.0499f, ix, iy, iz));
+  ASSERT_TRUE(filter::voxel_key::index_of(20.0f, -0.01f, 0.05f, 0.0499f, ix, iy, iz));
   EXPECT_EQ(ix, -1);
   EXPECT_EQ(iy, 1);
   EXPECT_EQ(iz, 0);
 }
 
 TEST(VoxelKey, VoxelGridUsesTheSharedFunctions) {
-  VoxelGrid grid(VoxelGridConfig{0.05f, 1024});
+  filter::VoxelGrid grid(filter::VoxelGridConfig{0.05f, 1024});
   Rng rng{2};
   for (int i = 0; i < 10000; ++i) {
     const float x = rng.uniform(-30, 30), y = rng.uniform(-30, 30), z = rng.uniform(-3, 3);
     std::int32_t a[3], b[3];
     ASSERT_TRUE(grid.index_of(x, y, z, a[0], a[1], a[2]));
-    ASSERT_TRUE(voxel_key::index_of(grid.inverse_leaf(), x, y, z, b[0], b[1], b[2]));
+    ASSERT_TRUE(filter::voxel_key::index_of(grid.inverse_leaf(), x, y, z, b[0], b[1], b[2]));
     EXPECT_EQ(a[0], b[0]);
     EXPECT_EQ(a[1], b[1]);
     EXPECT_EQ(a[2], b[2]);
-    EXPECT_EQ(VoxelGrid::pack(a[0], a[1], a[2]), voxel_key::pack(b[0], b[1], b[2]));
+    EXPECT_EQ(filter::VoxelGrid::pack(a[0], a[1], a[2]), filter::voxel_key::pack(b[0], b[1], b[2]));
   }
 }
 
-PointFilterKernel tilted_kernel(bool passthrough) {
+filter::PointFilterKernel tilted_kernel(bool passthrough) {
   cloud::Extrinsics e;
   e.height_m = 0.8f;
   e.pitch_rad = deg_to_rad(12.0f);
   e.roll_rad = deg_to_rad(1.5f);
-  FilterConfig c;
+  filter::FilterConfig c;
   c.passthrough = passthrough;
-  return PointFilterKernel::make(cloud::optical_to_robot(e), c);
+  return filter::PointFilterKernel::make(cloud::optical_to_robot(e), c);
 }
 
 TEST(PreparePoint, MatchesTheKernelsPerPointTests) {
   for (bool passthrough : {true, false}) {
-    const PointFilterKernel k = tilted_kernel(passthrough);
+    const filter::PointFilterKernel k = tilted_kernel(passthrough);
     Rng rng{3};
     for (int i = 0; i < 100000; ++i) {
       const float x = rng.uniform(-25, 25), y = rng.uniform(-5, 5), z = rng.uniform(-1, 25);
-      const PreparedPoint p = prepare_point<true>(k, 20.0f, x, y, z);
+      const filter::PreparedPoint p = filter::prepare_point<true>(k, 20.0f, x, y, z);
       float rx, ry, rz;
       k.to_robot(x, y, z, rx, ry, rz);
       ASSERT_EQ(p.valid, k.valid(x, y, z));
@@ -121,7 +121,7 @@ TEST(PreparePoint, MatchesTheKernelsPerPointTests) {
       ASSERT_EQ(bits_of(p.z), bits_of(rz));
       ASSERT_TRUE(p.in_key);
       std::int32_t ix, iy, iz;
-      ASSERT_TRUE(voxel_key::index_of(20.0f, rx, ry, rz, ix, iy, iz));
+      ASSERT_TRUE(filter::voxel_key::index_of(20.0f, rx, ry, rz, ix, iy, iz));
       ASSERT_EQ(p.ix, ix);
       ASSERT_EQ(p.iy, iy);
       ASSERT_EQ(p.iz, iz);
@@ -130,11 +130,11 @@ TEST(PreparePoint, MatchesTheKernelsPerPointTests) {
 }
 
 TEST(PreparePoint, KeyRangeCheckOnlyMattersOutsideTheKey) {
-  const PointFilterKernel k = tilted_kernel(false);
+  const filter::PointFilterKernel k = tilted_kernel(false);
   Rng rng{4};
   for (int i = 0; i < 20000; ++i) {
     const float x = rng.uniform(-19, 19), y = rng.uniform(-19, 19), z = rng.uniform(-19, 19);
-    const PreparedPoint a = prepare_point<true>(k, 20.0f, x, y, z), b = prepare_point<false>(k, 20.0f, x, y, z);
+    const filter::PreparedPoint a = filter::prepare_point<true>(k, 20.0f, x, y, z), b = filter::prepare_point<false>(k, 20.0f, x, y, z);
     ASSERT_EQ(a.kept && a.in_key, b.kept && b.in_key);
     if (a.kept) {
       ASSERT_EQ(a.ix, b.ix);
@@ -143,18 +143,18 @@ TEST(PreparePoint, KeyRangeCheckOnlyMattersOutsideTheKey) {
     }
   }
   // A kept point beyond the 21-bit key (tiny leaf): kept, not in the key, indices zeroed.
-  const PreparedPoint far = prepare_point<true>(k, 1.0e5f, 0.0f, 0.0f, 15.0f);
+  const filter::PreparedPoint far = filter::prepare_point<true>(k, 1.0e5f, 0.0f, 0.0f, 15.0f);
   EXPECT_TRUE(far.kept);
   EXPECT_FALSE(far.in_key);
   EXPECT_EQ(far.ix, 0);
 }
 
 TEST(PreparePoint, NanAndInfAreNeverValid) {
-  const PointFilterKernel k = tilted_kernel(true);
+  const filter::PointFilterKernel k = tilted_kernel(true);
   const float nan = std::numeric_limits<float>::quiet_NaN(), inf = std::numeric_limits<float>::infinity();
   for (const auto& p : {std::vector<float>{nan, 0, 1}, {0, nan, 1}, {0, 0, nan}, {inf, 0, 1}, {0, -inf, 1},
                         {1e30f, 0, 1}}) {
-    const PreparedPoint q = prepare_point<true>(k, 20.0f, p[0], p[1], p[2]);
+    const filter::PreparedPoint q = filter::prepare_point<true>(k, 20.0f, p[0], p[1], p[2]);
     EXPECT_FALSE(q.valid);
     EXPECT_FALSE(q.kept);
   }
@@ -182,7 +182,7 @@ TEST(PlaneMath, FromPointsMatchesEigen) {
     const Eigen::Vector3f nrm = (p1 - p0).cross(p2 - p0);
     const float len = nrm.norm();
     float n[3], d = 0.0f;
-    const bool ok = plane_math::from_points(p[0], p[1], p[2], n, d);
+    const bool ok = segment::plane_math::from_points(p[0], p[1], p[2], n, d);
     ASSERT_EQ(ok, len > 1e-6f);
     if (!ok) continue;
     ++planes;
@@ -214,14 +214,14 @@ TEST(PlaneMath, FromPointsMatchesEigen) {
 
 TEST(PlaneMath, InlierTest) {
   // z = 0.5: n = (0, 0, 1), d = -0.5.
-  EXPECT_TRUE(plane_math::inlier(0, 0, 1, -0.5f, 0.02f, 3.0f, -2.0f, 0.51f));
-  EXPECT_TRUE(plane_math::inlier(0, 0, 1, -0.5f, 0.25f, 0.0f, 0.0f, 0.25f));   // exactly on the threshold
-  EXPECT_TRUE(plane_math::inlier(0, 0, 1, -0.5f, 0.25f, 0.0f, 0.0f, 0.75f));
-  EXPECT_FALSE(plane_math::inlier(0, 0, 1, -0.5f, 0.02f, 0.0f, 0.0f, 0.53f));
-  EXPECT_FALSE(plane_math::inlier(0, 0, 1, -0.5f, 0.02f, 0.0f, 0.0f, std::numeric_limits<float>::quiet_NaN()));
+  EXPECT_TRUE(segment::plane_math::inlier(0, 0, 1, -0.5f, 0.02f, 3.0f, -2.0f, 0.51f));
+  EXPECT_TRUE(segment::plane_math::inlier(0, 0, 1, -0.5f, 0.25f, 0.0f, 0.0f, 0.25f));   // exactly on the threshold
+  EXPECT_TRUE(segment::plane_math::inlier(0, 0, 1, -0.5f, 0.25f, 0.0f, 0.0f, 0.75f));
+  EXPECT_FALSE(segment::plane_math::inlier(0, 0, 1, -0.5f, 0.02f, 0.0f, 0.0f, 0.53f));
+  EXPECT_FALSE(segment::plane_math::inlier(0, 0, 1, -0.5f, 0.02f, 0.0f, 0.0f, std::numeric_limits<float>::quiet_NaN()));
   // The "no plane" marker the GPU gives unusable samples has no inliers at all.
-  EXPECT_FALSE(plane_math::inlier(0, 0, 0, std::numeric_limits<float>::infinity(), 1.0f, 0, 0, 0));
-  EXPECT_FLOAT_EQ(plane_math::signed_distance(0.6f, 0.8f, 0.0f, 1.0f, 1.0f, 1.0f, 9.0f), 2.4f);
+  EXPECT_FALSE(segment::plane_math::inlier(0, 0, 0, std::numeric_limits<float>::infinity(), 1.0f, 0, 0, 0));
+  EXPECT_FLOAT_EQ(segment::plane_math::signed_distance(0.6f, 0.8f, 0.0f, 1.0f, 1.0f, 1.0f, 9.0f), 2.4f);
 }
 
 // The CPU's masked walk for rays with both ends inside (OccupancyGrid::cast_ray), as a reference.

@@ -1,5 +1,5 @@
 // The core pipeline (filter → voxel → RANSAC floor → obstacles) with the per-point stages on a CUDA
-// GPU: the same inputs and outputs as stereonav::CorePipeline (algo/), so the app can pick either
+// GPU: the same inputs and outputs as stereonav::pipeline::CorePipeline (algo/), so the app can pick either
 // from its `compute: cuda|cpu` setting. Host-only header: no CUDA types.
 //
 // Every device buffer, pinned host buffer, the stream and the events are created in the constructor;
@@ -33,18 +33,18 @@ class GpuPipeline {
   // Sizes every buffer for frames of up to `max_input_points` (and c.voxel.max_voxels voxels).
   // `c` must validate. On failure (no device, out of device memory, built without CUDA) ready()
   // is false and error() says why; process() then returns kInvalidArgument.
-  GpuPipeline(const CoreConfig& c, std::size_t max_input_points);
+  GpuPipeline(const pipeline::CoreConfig& c, std::size_t max_input_points);
   ~GpuPipeline();
   GpuPipeline(const GpuPipeline&) = delete;
   GpuPipeline& operator=(const GpuPipeline&) = delete;
 
   bool ready() const;
   const std::string& error() const;
-  const CoreConfig& config() const;
+  const pipeline::CoreConfig& config() const;
 
   // As CorePipeline::process. kInvalidArgument also for a frame over max_input_points or when not
   // ready(). The timer sees host wall time per stage (the stream is synchronised at stage ends).
-  Status process(cloud::CloudView in, const cloud::RigidTransform& sensor_to_robot, StageTimer* timer = nullptr);
+  Status process(cloud::CloudView in, const cloud::RigidTransform& sensor_to_robot, pipeline::StageTimer* timer = nullptr);
 
   // Disparity straight to voxels (float pixels, `stride` elements between row starts, the left
   // rectified optical frame): eq. 1–2 (reproject_pixel) fused with the filter and the voxel hash;
@@ -52,11 +52,11 @@ class GpuPipeline {
   // pixels than max_input_points, or a build without GPU reprojection (reprojection_on_gpu()).
   Status process_disparity(const float* disparity, std::size_t stride, std::uint32_t width, std::uint32_t height,
                            const cloud::ReprojectParams& params, const cloud::RigidTransform& sensor_to_robot,
-                           StageTimer* timer = nullptr);
+                           pipeline::StageTimer* timer = nullptr);
   // True in CUDA builds (reproject.h's per-pixel function is STEREONAV_HD); false in the stub.
   static bool reprojection_on_gpu();
 
-  const CoreFrame& frame() const;
+  const pipeline::CoreFrame& frame() const;
   const GpuFrameStats& gpu_stats() const;
 
   // Pinned host memory for one input frame (SoA, max_input_points each). A frame written here and

@@ -86,7 +86,7 @@ class FakeCompute final : public CoreCompute {
     if (s != Status::kOk) return s;
     return cpu_.process(cloud_.view(), sensor_to_robot);
   }
-  const CoreFrame& frame() const override { return cpu_.frame(); }
+  const pipeline::CoreFrame& frame() const override { return cpu_.frame(); }
   bool usable() const override { return !dead_; }
   const char* error() const override { return dead_ ? "fake device fault" : ""; }
 
@@ -94,8 +94,8 @@ class FakeCompute final : public CoreCompute {
   std::uint64_t calls = 0, disparity_calls = 0;
 
  private:
-  static CoreConfig config() {
-    CoreConfig c;
+  static pipeline::CoreConfig config() {
+    pipeline::CoreConfig c;
     c.filter.max_range_m = 12.f;
     c.obstacle.ceiling_m = 0.8f;
     c.filter.ceiling_m = 0.8f;
@@ -103,7 +103,7 @@ class FakeCompute final : public CoreCompute {
     return c;
   }
   bool dead_ = false;
-  CorePipeline cpu_;
+  pipeline::CorePipeline cpu_;
   cloud::PointCloud cloud_;
 };
 

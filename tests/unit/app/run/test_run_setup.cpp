@@ -73,7 +73,7 @@ TEST(RunSetup, BoardValuesLandInTheStageConfigs) {
   const control::DiffDriveConfig k = kinematics_config(b);
   EXPECT_DOUBLE_EQ(k.track_width_m, 0.5f);
   EXPECT_DOUBLE_EQ(k.wheel_radius_m, 0.1f);
-  const CoreConfig core = core_config(b, 1000);
+  const pipeline::CoreConfig core = core_config(b, 1000);
   EXPECT_FLOAT_EQ(core.obstacle.ceiling_m, 1.2f);  // the robot's height and a margin
   EXPECT_EQ(core.max_input_points, 1000u);
   const cloud::RigidTransform t = camera_to_robot(b);

@@ -6,7 +6,7 @@
 #include "stereonav/algo/filter/point_filter.h"
 #include "stereonav/algo/filter/voxel_grid.h"
 
-namespace stereonav {
+namespace stereonav::filter {
 
 // Writes voxel centroids (robot frame) to `out`. kCapacityExceeded: the frame is degraded
 // (see voxel_stats); kInvalidArgument: the filter config is unusable or the frame has more than
@@ -15,4 +15,4 @@ Status filter_and_voxelize(cloud::CloudView in, const cloud::RigidTransform& sen
                            VoxelGrid& grid, cloud::PointCloud& out, FilterStats& filter_stats,
                            VoxelStats& voxel_stats);
 
-}  // namespace stereonav
+}  // namespace stereonav::filter

@@ -10,7 +10,7 @@
 #include "stereonav/algo/filter/point_filter_kernel.h"
 #include "stereonav/algo/fixed/status.h"
 
-namespace stereonav {
+namespace stereonav::filter {
 
 struct FilterConfig {
   float min_range_m = 0.1f;   // distance from the sensor origin, input frame; nearer is dropped
@@ -36,4 +36,4 @@ struct FilterStats {
 Status filter_points(cloud::CloudView in, const cloud::RigidTransform& sensor_to_robot, const FilterConfig& c,
                      cloud::PointCloud& out, FilterStats& stats);
 
-}  // namespace stereonav
+}  // namespace stereonav::filter

@@ -9,11 +9,12 @@
 #include "stereonav/algo/common/hd.h"
 #include "stereonav/algo/filter/voxel_key.h"
 
-namespace stereonav {
-
-namespace cloud {
+namespace stereonav::cloud {
 struct RigidTransform;
-}  // namespace cloud
+}  // namespace stereonav::cloud
+
+namespace stereonav::filter {
+
 struct FilterConfig;
 
 // Precomputed constants for the per-point test; build once per frame (cheap).
@@ -77,4 +78,4 @@ STEREONAV_HD inline PreparedPoint prepare_point(const PointFilterKernel& k, floa
   return p;
 }
 
-}  // namespace stereonav
+}  // namespace stereonav::filter

@@ -14,7 +14,7 @@
 #include "stereonav/algo/fixed/fixed_vector.h"
 #include "stereonav/algo/fixed/status.h"
 
-namespace stereonav {
+namespace stereonav::filter {
 
 struct VoxelGridConfig {
   float leaf_m = 0.05f;               // cube edge
@@ -144,4 +144,4 @@ class VoxelGrid {
   VoxelStats stats_;
 };
 
-}  // namespace stereonav
+}  // namespace stereonav::filter

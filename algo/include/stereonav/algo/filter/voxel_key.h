@@ -7,7 +7,7 @@
 
 #include "stereonav/algo/common/hd.h"
 
-namespace stereonav::voxel_key {
+namespace stereonav::filter::voxel_key {
 
 constexpr std::int32_t kKeyBits = 21;  // per axis: ±2^20 voxels (±52 km at 5 cm)
 constexpr std::int32_t kKeyBias = 1 << (kKeyBits - 1);
@@ -46,4 +46,4 @@ STEREONAV_HD inline std::uint64_t home_slot(std::uint64_t key, std::uint32_t shi
   return (key * 0x9E3779B97F4A7C15ull) >> shift;
 }
 
-}  // namespace stereonav::voxel_key
+}  // namespace stereonav::filter::voxel_key

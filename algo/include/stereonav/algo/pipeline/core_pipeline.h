@@ -12,13 +12,13 @@
 #include "stereonav/algo/segment/obstacle_split.h"
 #include "stereonav/algo/segment/ransac_plane.h"
 
-namespace stereonav {
+namespace stereonav::pipeline {
 
 struct CoreConfig {
-  FilterConfig filter;
-  VoxelGridConfig voxel;
-  RansacConfig ransac;  // runs in the robot frame: `up` is +z
-  ObstacleConfig obstacle;
+  filter::FilterConfig filter;
+  filter::VoxelGridConfig voxel;
+  segment::RansacConfig ransac;  // runs in the robot frame: `up` is +z
+  segment::ObstacleConfig obstacle;
   bool fuse_filter_voxel = true;            // one pass over the input (fast path)
   std::size_t max_input_points = 1280 * 720;  // only used unfused: the filtered-cloud buffer
 };
@@ -48,10 +48,10 @@ class StageTimer {
 };
 
 struct CoreFrame {
-  FilterStats filter;
-  VoxelStats voxel;
-  FloorFit floor;
-  SplitStats split;
+  filter::FilterStats filter;
+  filter::VoxelStats voxel;
+  segment::FloorFit floor;
+  segment::SplitStats split;
   // The voxel table overflowed, a point fell outside the voxel key range, or the filtered cloud
   // overflowed its buffer (unfused mode): the results are partial, do not trust them fully.
   bool degraded = false;
@@ -76,10 +76,10 @@ class CorePipeline {
 
  private:
   CoreConfig config_;
-  VoxelGrid grid_;
-  RansacPlane ransac_;
+  filter::VoxelGrid grid_;
+  segment::RansacPlane ransac_;
   cloud::PointCloud filtered_;  // unfused mode only
   CoreFrame frame_;
 };
 
-}  // namespace stereonav
+}  // namespace stereonav::pipeline

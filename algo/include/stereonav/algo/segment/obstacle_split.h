@@ -8,7 +8,7 @@
 #include "stereonav/algo/common/config_error.h"
 #include "stereonav/algo/segment/ransac_plane.h"
 
-namespace stereonav {
+namespace stereonav::segment {
 
 struct ObstacleConfig {
   float min_obstacle_height_m = 0.05f;  // lower bumps are driven over
@@ -31,4 +31,4 @@ Status split_obstacles(cloud::CloudView voxels, const FloorFit& floor, const std
                        const ObstacleConfig& c, cloud::PointCloud& floor_out, cloud::PointCloud& obstacles_out,
                        SplitStats& stats);
 
-}  // namespace stereonav
+}  // namespace stereonav::segment

@@ -9,7 +9,7 @@
 
 #include "stereonav/algo/common/hd.h"
 
-namespace stereonav::plane_math {
+namespace stereonav::segment::plane_math {
 
 // Signed distance of (x, y, z) to n·p + d = 0 (n = (a, b, c), unit).
 STEREONAV_HD inline float signed_distance(float a, float b, float c, float d, float x, float y, float z) {
@@ -44,4 +44,4 @@ STEREONAV_HD inline bool from_points(const float p0[3], const float p1[3], const
   return true;
 }
 
-}  // namespace stereonav::plane_math
+}  // namespace stereonav::segment::plane_math

@@ -19,7 +19,7 @@
 #include "stereonav/algo/fixed/fixed_vector.h"
 #include "stereonav/algo/fixed/status.h"
 
-namespace stereonav {
+namespace stereonav::segment {
 
 struct RansacConfig {
   float distance_threshold_m = 0.02f;       // eq. 8 distance for an inlier
@@ -141,4 +141,4 @@ class RansacPlane {
   FixedVector<std::uint8_t> mask_;
 };
 
-}  // namespace stereonav
+}  // namespace stereonav::segment
