@@ -16,13 +16,13 @@ namespace {
 class GpuCompute final : public CoreCompute {
  public:
   explicit GpuCompute(std::unique_ptr<cuda::GpuPipeline> p) : p_(std::move(p)) {}
-  Status process(CloudView in, const RigidTransform& sensor_to_robot) override { return p_->process(in, sensor_to_robot); }
+  Status process(cloud::CloudView in, const cloud::RigidTransform& sensor_to_robot) override { return p_->process(in, sensor_to_robot); }
   bool takes_disparity() const override { return cuda::GpuPipeline::reprojection_on_gpu(); }
-  Status process_disparity(const DisparityView& d, const ReprojectParams& params,
-                           const RigidTransform& sensor_to_robot) override {
+  Status process_disparity(const DisparityView& d, const cloud::ReprojectParams& params,
+                           const cloud::RigidTransform& sensor_to_robot) override {
     return p_->process_disparity(d.pixels, d.stride, d.width, d.height, params, sensor_to_robot);
   }
-  const CoreFrame& frame() const override { return p_->frame(); }
+  const pipeline::CoreFrame& frame() const override { return p_->frame(); }
   bool usable() const override { return p_->ready(); }
   const char* error() const override { return p_->error().c_str(); }
 
@@ -43,19 +43,19 @@ MotionLimits motion_limits(const BoardConfig& board, const RunConfig& cfg) {
 
 std::int64_t period_ns(const RunConfig& cfg) { return static_cast<std::int64_t>(std::llround(1e9 / cfg.rate_hz)); }
 
-RigidTransform camera_to_robot(const BoardConfig& board) {
-  Extrinsics ext;
+cloud::RigidTransform camera_to_robot(const BoardConfig& board) {
+  cloud::Extrinsics ext;
   ext.height_m = board.camera_height_m;
   ext.pitch_rad = deg_to_rad(board.camera_pitch_deg);
   ext.roll_rad = deg_to_rad(board.camera_roll_deg);
   ext.yaw_rad = deg_to_rad(board.camera_yaw_deg);
   ext.x_m = board.camera_x_m;
   ext.y_m = board.camera_y_m;
-  return optical_to_robot(ext);
+  return cloud::optical_to_robot(ext);
 }
 
-CoreConfig core_config(const BoardConfig& board, std::size_t max_input_points) {
-  CoreConfig core;
+pipeline::CoreConfig core_config(const BoardConfig& board, std::size_t max_input_points) {
+  pipeline::CoreConfig core;
   core.filter.max_range_m = 12.f;
   core.obstacle.ceiling_m = board.robot_height_m + 0.2f;
   core.filter.ceiling_m = core.obstacle.ceiling_m;
@@ -142,7 +142,7 @@ control::GateConfig gate_config(const RunConfig& cfg, const MotionLimits& lim, d
   return g;
 }
 
-std::unique_ptr<CoreCompute> make_gpu_compute(const CoreConfig& core, std::size_t max_input_points, std::string* why) {
+std::unique_ptr<CoreCompute> make_gpu_compute(const pipeline::CoreConfig& core, std::size_t max_input_points, std::string* why) {
   if (!cuda::available(why)) return nullptr;
   auto p = std::make_unique<cuda::GpuPipeline>(core, max_input_points);
   if (!p->ready()) {

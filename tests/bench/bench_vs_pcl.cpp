@@ -70,7 +70,7 @@ struct SacIterations : pcl::SampleConsensus<pcl::PointXYZ> {
 // Point tests of one RansacPlane::fit, an upper bound: every hypothesis on the preview, every
 // finalist on all points, and each refinement round's passes (mean, covariance, recount) plus the
 // final inlier selection on all points.
-std::uint64_t ours_point_tests(const RansacConfig& rc, const FloorFit& fit, std::size_t n) {
+std::uint64_t ours_point_tests(const segment::RansacConfig& rc, const segment::FloorFit& fit, std::size_t n) {
   const std::uint64_t np = std::min<std::uint64_t>(n, rc.preview_points);
   return std::uint64_t{fit.hypotheses} * np + (std::uint64_t{rc.finalists} + 3u * rc.refine_iterations + 1u) * n;
 }
@@ -79,7 +79,7 @@ std::uint64_t ours_point_tests(const RansacConfig& rc, const FloorFit& fit, std:
 // selection and the optimisation's selection (one pass each).
 std::uint64_t pcl_point_tests(int iterations, std::size_t n) { return (static_cast<std::uint64_t>(iterations) + 2u) * n; }
 
-pcl::PointCloud<pcl::PointXYZ>::Ptr to_pcl(CloudView v) {
+pcl::PointCloud<pcl::PointXYZ>::Ptr to_pcl(cloud::CloudView v) {
   pcl::PointCloud<pcl::PointXYZ>::Ptr c(new pcl::PointCloud<pcl::PointXYZ>);
   c->resize(v.size);
   c->width = v.width;
@@ -114,8 +114,8 @@ int main(int argc, char** argv) {
   }
 
   // Input: an organized optical-frame cloud and the extrinsics that take it to the robot frame.
-  PointCloud optical;
-  Extrinsics ext;
+  cloud::PointCloud optical;
+  cloud::Extrinsics ext;
   ext.pitch_rad = deg_to_rad(pitch_deg);
   if (pcd.empty()) {
     sim::SyntheticCloudConfig cfg;
@@ -129,10 +129,10 @@ int main(int argc, char** argv) {
     passthrough = height_m >= 0.0f;
     ext.height_m = passthrough ? height_m : 0.0f;
   }
-  const RigidTransform T = optical_to_robot(ext);
+  const cloud::RigidTransform T = cloud::optical_to_robot(ext);
 
   // The robot-frame copy, organized with NaN kept (so both sides see the same input).
-  PointCloud robot(optical.size());
+  cloud::PointCloud robot(optical.size());
   robot.resize(optical.size(), optical.width(), optical.height());
   for (std::size_t i = 0; i < optical.size(); ++i) {
     const Eigen::Vector3f p = T.apply({optical.x()[i], optical.y()[i], optical.z()[i]});
@@ -143,36 +143,36 @@ int main(int argc, char** argv) {
   std::size_t valid = 0;
   for (std::size_t i = 0; i < optical.size(); ++i) valid += std::isfinite(optical.z()[i]) ? 1 : 0;
 
-  FilterConfig fc;
+  filter::FilterConfig fc;
   fc.passthrough = passthrough;
   fc.min_range_m = 0.0f;     // PCL's chain has no range limit: keep every finite point
   fc.max_range_m = 1.0e5f;
   // The product's capacity (VoxelGridConfig's default, as `stereonav process` runs), or --max-voxels;
   // doubled before timing only if this input does not fit it. The table's size is part of the cost:
   // a 16x larger one (128 MiB) was 16-70 % slower per frame (docs/performance.md).
-  VoxelGridConfig vc;
+  filter::VoxelGridConfig vc;
   vc.leaf_m = leaf;
   if (max_voxels != 0) vc.max_voxels = max_voxels;
-  FilterStats fs;
-  VoxelStats vs;
+  filter::FilterStats fs;
+  filter::VoxelStats vs;
   for (;;) {
-    VoxelGrid probe(vc);
-    PointCloud probe_out(vc.max_voxels);
-    filter_and_voxelize(optical.view(), T, fc, probe, probe_out, fs, vs);
+    filter::VoxelGrid probe(vc);
+    cloud::PointCloud probe_out(vc.max_voxels);
+    filter::filter_and_voxelize(optical.view(), T, fc, probe, probe_out, fs, vs);
     if (vs.overflow_points == 0) break;
     vc.max_voxels *= 2;
   }
-  VoxelGrid grid(vc);
-  PointCloud ours_vox(vc.max_voxels);
+  filter::VoxelGrid grid(vc);
+  cloud::PointCloud ours_vox(vc.max_voxels);
 
   // ---- stereonav: filter + voxel, fused, from the optical cloud (transform included) ----
   const Timing ours_opt = time_it(repeat, [&] {
-    filter_and_voxelize(optical.view(), T, fc, grid, ours_vox, fs, vs);
+    filter::filter_and_voxelize(optical.view(), T, fc, grid, ours_vox, fs, vs);
   });
   const std::uint32_t ours_voxels_optical = vs.voxels;
   // ---- stereonav: the same on the robot-frame copy (identity transform) ----
   const Timing ours_rob = time_it(repeat, [&] {
-    filter_and_voxelize(robot.view(), RigidTransform{}, fc, grid, ours_vox, fs, vs);
+    filter::filter_and_voxelize(robot.view(), cloud::RigidTransform{}, fc, grid, ours_vox, fs, vs);
   });
   const std::uint32_t ours_voxels_robot = vs.voxels;
 
@@ -207,14 +207,14 @@ int main(int argc, char** argv) {
   const Timing pcl_transform = time_it(repeat, [&] { pcl::transformPointCloud(*pcl_optical, transformed, A); });
 
   // ---- RANSAC floor on the same voxel cloud (PCL's), both sides ----
-  PointCloud seg_in(pcl_vox->size());
+  cloud::PointCloud seg_in(pcl_vox->size());
   for (const auto& p : *pcl_vox) seg_in.push_back(p.x, p.y, p.z);
-  RansacConfig rc;
+  segment::RansacConfig rc;
   rc.max_tilt_rad = deg_to_rad(tilt_deg);
   // As `stereonav process`: the floor height is only checked where the extrinsics give it.
   if (!passthrough) rc.max_floor_offset_m = std::numeric_limits<float>::infinity();
-  RansacPlane ransac(seg_in.size(), rc);
-  FloorFit fit;
+  segment::RansacPlane ransac(seg_in.size(), rc);
+  segment::FloorFit fit;
   const Timing ours_ransac = time_it(repeat, [&] { ransac.fit(seg_in.view(), fit); });
 
   pcl::ModelCoefficients coeff;
@@ -250,10 +250,10 @@ int main(int argc, char** argv) {
       repeat, [&] { pcl_segment(budget_iterations, coeff_budget, inliers_budget, pcl_budget_iterations); });
   const std::uint64_t pcl_budget_tests = pcl_point_tests(pcl_budget_iterations, nseg);
   // (b) ours scoring every hypothesis on every point (the preview as large as the cloud).
-  RansacConfig rc_full = rc;
+  segment::RansacConfig rc_full = rc;
   rc_full.preview_points = static_cast<std::uint32_t>(std::max<std::size_t>(nseg, 16));
-  RansacPlane ransac_full(nseg, rc_full);
-  FloorFit fit_full;
+  segment::RansacPlane ransac_full(nseg, rc_full);
+  segment::FloorFit fit_full;
   const Timing ours_full = time_it(repeat, [&] { ransac_full.fit(seg_in.view(), fit_full); });
   const std::uint64_t ours_full_tests = ours_point_tests(rc_full, fit_full, nseg);
   auto ns_per_test = [](const Timing& t, std::uint64_t tests) {
@@ -271,8 +271,8 @@ int main(int argc, char** argv) {
     }
   }
   // Both planes back in the input file's frame.
-  const Plane ours_file = transform_plane(fit.plane, T.inverse());
-  const Plane pcl_file = transform_plane(Plane{pcl_n, pcl_d}, T.inverse());
+  const cloud::Plane ours_file = cloud::transform_plane(fit.plane, T.inverse());
+  const cloud::Plane pcl_file = cloud::transform_plane(cloud::Plane{pcl_n, pcl_d}, T.inverse());
 
   const double filter_ratio = pcl_filter.median_ms / ours_opt.median_ms;
   const double ransac_ratio = pcl_ransac.median_ms / ours_ransac.median_ms;

@@ -4,7 +4,7 @@
 #include <cstddef>
 #include <cstdint>
 
-namespace stereonav {
+namespace stereonav::filter {
 namespace {
 
 struct BlockCounts {
@@ -33,8 +33,8 @@ void prepare_block(const PointFilterKernel& k, float inv_leaf, const float* px, 
 }
 
 }  // namespace
-Status filter_and_voxelize(CloudView in, const RigidTransform& sensor_to_robot, const FilterConfig& c,
-                           VoxelGrid& grid, PointCloud& out, FilterStats& fs, VoxelStats& vs) {
+Status filter_and_voxelize(cloud::CloudView in, const cloud::RigidTransform& sensor_to_robot, const FilterConfig& c,
+                           VoxelGrid& grid, cloud::PointCloud& out, FilterStats& fs, VoxelStats& vs) {
   fs = FilterStats{};
   vs = VoxelStats{};
   out.clear();
@@ -77,4 +77,4 @@ Status filter_and_voxelize(CloudView in, const RigidTransform& sensor_to_robot, 
   return (st == Status::kOk && !vs.degraded()) ? Status::kOk : Status::kCapacityExceeded;
 }
 
-}  // namespace stereonav
+}  // namespace stereonav::filter

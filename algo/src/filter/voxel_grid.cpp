@@ -8,7 +8,7 @@
 // accumulators must stay in vector registers. PacketBlock<__m128> trips this GCC warning.
 #pragma GCC diagnostic ignored "-Wignored-attributes"
 
-namespace stereonav {
+namespace stereonav::filter {
 namespace {
 
 constexpr float kMaxFinite = std::numeric_limits<float>::max();
@@ -59,7 +59,7 @@ VoxelGrid::Slot* VoxelGrid::find_or_insert(std::uint64_t key) {
   return &slots_[s];
 }
 
-Status VoxelGrid::finish(PointCloud& out, VoxelStats& stats) const {
+Status VoxelGrid::finish(cloud::PointCloud& out, VoxelStats& stats) const {
   const std::size_t n = used_.size();
   stats = stats_;
   stats.voxels = static_cast<std::uint32_t>(n);
@@ -156,7 +156,7 @@ void VoxelGrid::add_block(Block& blk, RunPair& runs) {
   Eigen::internal::pstore(runs.b, b);
 }
 
-Status VoxelGrid::downsample(CloudView in, PointCloud& out, VoxelStats& stats) {
+Status VoxelGrid::downsample(cloud::CloudView in, cloud::PointCloud& out, VoxelStats& stats) {
   if (in.size > kMaxFramePoints) {
     stats = VoxelStats{};
     out.clear();
@@ -196,4 +196,4 @@ Status VoxelGrid::downsample(CloudView in, PointCloud& out, VoxelStats& stats) {
   return finish(out, stats);
 }
 
-}  // namespace stereonav
+}  // namespace stereonav::filter

@@ -27,12 +27,12 @@ TEST(CudaApi, AvailableExplainsWhyNot) {
 
 TEST(CudaApi, PipelineWithoutDeviceRefusesFramesWithAReason) {
   if (cuda::available()) GTEST_SKIP() << "a CUDA device is present (covered by the gpu tests)";
-  cuda::GpuPipeline p(CoreConfig{}, 1000);
+  cuda::GpuPipeline p(pipeline::CoreConfig{}, 1000);
   EXPECT_FALSE(p.ready());
   EXPECT_FALSE(p.error().empty());
   const float x[1] = {1.0f};
-  const CloudView v{x, x, x, 1, 1, 1};
-  EXPECT_EQ(p.process(v, RigidTransform{}), Status::kInvalidArgument);
+  const cloud::CloudView v{x, x, x, 1, 1, 1};
+  EXPECT_EQ(p.process(v, cloud::RigidTransform{}), Status::kInvalidArgument);
   EXPECT_EQ(p.frame().voxels.size(), 0u);
   EXPECT_EQ(p.pinned_input().capacity, 0u);
 }

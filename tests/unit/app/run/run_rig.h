@@ -70,23 +70,23 @@ class FaultyCamera final : public hal::StereoCamera {
 class FakeCompute final : public CoreCompute {
  public:
   FakeCompute() : cpu_(config()), cloud_(320 * 240) {}
-  Status process(CloudView in, const RigidTransform& sensor_to_robot) override {
+  Status process(cloud::CloudView in, const cloud::RigidTransform& sensor_to_robot) override {
     ++calls;
     if (die) dead_ = true;
     if (dead_ || fail) return Status::kInvalidArgument;
     return cpu_.process(in, sensor_to_robot);
   }
   bool takes_disparity() const override { return disparity_entry; }
-  Status process_disparity(const DisparityView& d, const ReprojectParams& params,
-                           const RigidTransform& sensor_to_robot) override {
+  Status process_disparity(const DisparityView& d, const cloud::ReprojectParams& params,
+                           const cloud::RigidTransform& sensor_to_robot) override {
     ++disparity_calls;
     if (die) dead_ = true;
     if (dead_ || fail) return Status::kInvalidArgument;
-    const Status s = reproject_disparity(d.pixels, d.stride, d.width, d.height, params, cloud_);
+    const Status s = cloud::reproject_disparity(d.pixels, d.stride, d.width, d.height, params, cloud_);
     if (s != Status::kOk) return s;
     return cpu_.process(cloud_.view(), sensor_to_robot);
   }
-  const CoreFrame& frame() const override { return cpu_.frame(); }
+  const pipeline::CoreFrame& frame() const override { return cpu_.frame(); }
   bool usable() const override { return !dead_; }
   const char* error() const override { return dead_ ? "fake device fault" : ""; }
 
@@ -94,8 +94,8 @@ class FakeCompute final : public CoreCompute {
   std::uint64_t calls = 0, disparity_calls = 0;
 
  private:
-  static CoreConfig config() {
-    CoreConfig c;
+  static pipeline::CoreConfig config() {
+    pipeline::CoreConfig c;
     c.filter.max_range_m = 12.f;
     c.obstacle.ceiling_m = 0.8f;
     c.filter.ceiling_m = 0.8f;
@@ -103,8 +103,8 @@ class FakeCompute final : public CoreCompute {
     return c;
   }
   bool dead_ = false;
-  CorePipeline cpu_;
-  PointCloud cloud_;
+  pipeline::CorePipeline cpu_;
+  cloud::PointCloud cloud_;
 };
 
 // What the loop asked of the drive, in order (capacity reserved: recording allocates nothing).

@@ -12,13 +12,13 @@
 #include "stereonav/algo/segment/obstacle_split.h"
 #include "stereonav/algo/segment/ransac_plane.h"
 
-namespace stereonav {
+namespace stereonav::pipeline {
 
 struct CoreConfig {
-  FilterConfig filter;
-  VoxelGridConfig voxel;
-  RansacConfig ransac;  // runs in the robot frame: `up` is +z
-  ObstacleConfig obstacle;
+  filter::FilterConfig filter;
+  filter::VoxelGridConfig voxel;
+  segment::RansacConfig ransac;  // runs in the robot frame: `up` is +z
+  segment::ObstacleConfig obstacle;
   bool fuse_filter_voxel = true;            // one pass over the input (fast path)
   std::size_t max_input_points = 1280 * 720;  // only used unfused: the filtered-cloud buffer
 };
@@ -48,16 +48,16 @@ class StageTimer {
 };
 
 struct CoreFrame {
-  FilterStats filter;
-  VoxelStats voxel;
-  FloorFit floor;
-  SplitStats split;
+  filter::FilterStats filter;
+  filter::VoxelStats voxel;
+  segment::FloorFit floor;
+  segment::SplitStats split;
   // The voxel table overflowed, a point fell outside the voxel key range, or the filtered cloud
   // overflowed its buffer (unfused mode): the results are partial, do not trust them fully.
   bool degraded = false;
-  PointCloud voxels;          // robot frame
-  PointCloud floor_points;    // robot frame, floor inliers (free-space evidence)
-  PointCloud obstacle_points; // robot frame
+  cloud::PointCloud voxels;          // robot frame
+  cloud::PointCloud floor_points;    // robot frame, floor inliers (free-space evidence)
+  cloud::PointCloud obstacle_points; // robot frame
 };
 
 class CorePipeline {
@@ -70,16 +70,16 @@ class CorePipeline {
   // kOk; kNoFloor (obstacles still extracted against the predicted floor); kCapacityExceeded
   // (frame degraded, results partial but consistent); kInvalidArgument (bad filter config or a
   // frame over VoxelGrid::kMaxFramePoints: the frame's outputs are then empty).
-  Status process(CloudView in, const RigidTransform& sensor_to_robot, StageTimer* timer = nullptr);
+  Status process(cloud::CloudView in, const cloud::RigidTransform& sensor_to_robot, StageTimer* timer = nullptr);
 
   const CoreFrame& frame() const { return frame_; }
 
  private:
   CoreConfig config_;
-  VoxelGrid grid_;
-  RansacPlane ransac_;
-  PointCloud filtered_;  // unfused mode only
+  filter::VoxelGrid grid_;
+  segment::RansacPlane ransac_;
+  cloud::PointCloud filtered_;  // unfused mode only
   CoreFrame frame_;
 };
 
-}  // namespace stereonav
+}  // namespace stereonav::pipeline
