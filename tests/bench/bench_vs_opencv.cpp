@@ -23,6 +23,11 @@ namespace {
 using namespace stereonav;
 using Clock = std::chrono::steady_clock;
 
+[[noreturn]] void fail(const char* what) {
+  std::fprintf(stderr, "bench_vs_opencv: ours %s failed\n", what);
+  std::exit(1);
+}
+
 template <typename F>
 double median_ms(int repeat, F f) {
   std::vector<double> t;
@@ -50,7 +55,7 @@ void compare(const char* name, const map::StateGrid& g, int repeat) {
   map::Grid<float> ours(geo);
   cv::Mat theirs;
   const double t_ours = median_ms(repeat, [&] {
-    dt.squared(blocked.data(), geo, plan::DistanceTo::kCellCentres, false, &ours);
+    if (dt.squared(blocked.data(), geo, plan::DistanceTo::kCellCentres, false, &ours) != Status::kOk) fail("distance transform");
     for (std::size_t k = 0; k < ours.size(); ++k) ours[k] = std::sqrt(ours[k]);
   });
   const double t_cv = median_ms(repeat, [&] { cv::distanceTransform(src, theirs, cv::DIST_L2, cv::DIST_MASK_PRECISE); });
@@ -61,7 +66,9 @@ void compare(const char* name, const map::StateGrid& g, int repeat) {
     }
   }
   const double t_sq = median_ms(repeat, [&] {
-    dt.squared(blocked.data(), geo, plan::DistanceTo::kCellSquares, true, &ours, 1.35f / geo.resolution_m);
+    if (dt.squared(blocked.data(), geo, plan::DistanceTo::kCellSquares, true, &ours, 1.35f / geo.resolution_m) != Status::kOk) {
+      fail("distance transform (squares)");
+    }
   });
   std::printf("%-28s %5dx%-5d  EDT centre metric: stereonav %7.3f ms, OpenCV %7.3f ms, ratio %.2fx "
               "(max |diff| %.2g cells); square metric capped (costmap): %7.3f ms\n",

@@ -57,6 +57,13 @@ Timing time_it(int repeat, const std::function<void()>& fn) {
   return Timing{ms[ms.size() / 2], allocs};
 }
 
+// A stage that did not return kOk is said on stderr (the timings of a failed stage mean little).
+stereonav::Status g_last = stereonav::Status::kOk;
+void note(stereonav::Status s, const char* what) {
+  if (s != stereonav::Status::kOk && s != g_last) std::fprintf(stderr, "bench_vs_pcl: ours %s: status %d\n", what, static_cast<int>(s));
+  g_last = s;
+}
+
 double angle_deg(Eigen::Vector3f a, Eigen::Vector3f b) {
   return std::acos(std::min(1.0f, std::fabs(a.normalized().dot(b.normalized())))) * 57.29578;
 }
@@ -158,8 +165,12 @@ int main(int argc, char** argv) {
   for (;;) {
     filter::VoxelGrid probe(vc);
     cloud::PointCloud probe_out(vc.max_voxels);
-    filter::filter_and_voxelize(optical.view(), T, fc, probe, probe_out, fs, vs);
-    if (vs.overflow_points == 0) break;
+    const Status s = filter::filter_and_voxelize(optical.view(), T, fc, probe, probe_out, fs, vs);
+    if (s == Status::kOk && vs.overflow_points == 0) break;
+    if (s != Status::kOk && s != Status::kCapacityExceeded) {
+      note(s, "filter + voxel");
+      return 1;
+    }
     vc.max_voxels *= 2;
   }
   filter::VoxelGrid grid(vc);
@@ -167,12 +178,12 @@ int main(int argc, char** argv) {
 
   // ---- stereonav: filter + voxel, fused, from the optical cloud (transform included) ----
   const Timing ours_opt = time_it(repeat, [&] {
-    filter::filter_and_voxelize(optical.view(), T, fc, grid, ours_vox, fs, vs);
+    note(filter::filter_and_voxelize(optical.view(), T, fc, grid, ours_vox, fs, vs), "filter + voxel (optical)");
   });
   const std::uint32_t ours_voxels_optical = vs.voxels;
   // ---- stereonav: the same on the robot-frame copy (identity transform) ----
   const Timing ours_rob = time_it(repeat, [&] {
-    filter::filter_and_voxelize(robot.view(), cloud::RigidTransform{}, fc, grid, ours_vox, fs, vs);
+    note(filter::filter_and_voxelize(robot.view(), cloud::RigidTransform{}, fc, grid, ours_vox, fs, vs), "filter + voxel (robot)");
   });
   const std::uint32_t ours_voxels_robot = vs.voxels;
 
@@ -215,7 +226,7 @@ int main(int argc, char** argv) {
   if (!passthrough) rc.max_floor_offset_m = std::numeric_limits<float>::infinity();
   segment::RansacPlane ransac(seg_in.size(), rc);
   segment::FloorFit fit;
-  const Timing ours_ransac = time_it(repeat, [&] { ransac.fit(seg_in.view(), fit); });
+  const Timing ours_ransac = time_it(repeat, [&] { note(ransac.fit(seg_in.view(), fit), "RANSAC"); });
 
   pcl::ModelCoefficients coeff;
   pcl::PointIndices inliers;
@@ -254,7 +265,7 @@ int main(int argc, char** argv) {
   rc_full.preview_points = static_cast<std::uint32_t>(std::max<std::size_t>(nseg, 16));
   segment::RansacPlane ransac_full(nseg, rc_full);
   segment::FloorFit fit_full;
-  const Timing ours_full = time_it(repeat, [&] { ransac_full.fit(seg_in.view(), fit_full); });
+  const Timing ours_full = time_it(repeat, [&] { note(ransac_full.fit(seg_in.view(), fit_full), "RANSAC (full)"); });
   const std::uint64_t ours_full_tests = ours_point_tests(rc_full, fit_full, nseg);
   auto ns_per_test = [](const Timing& t, std::uint64_t tests) {
     return tests == 0 ? 0.0 : t.median_ms * 1e6 / static_cast<double>(tests);
