@@ -3,6 +3,8 @@
 // running loop's socket becomes its goal.
 #include <gtest/gtest.h>
 
+#include <cerrno>
+
 #include <fcntl.h>
 #include <sys/socket.h>
 #include <sys/stat.h>
@@ -46,7 +48,7 @@ std::string temp_dir(const char* name) {
 
 void send_datagram(const std::string& path, const char* text) {
   const int fd = ::socket(AF_UNIX, SOCK_DGRAM, 0);
-  ASSERT_GE(fd, 0);
+  ASSERT_NE(fd, -1) << std::strerror(errno);
   sockaddr_un addr{};
   addr.sun_family = AF_UNIX;
   std::snprintf(addr.sun_path, sizeof addr.sun_path, "%s", path.c_str());

@@ -2,6 +2,9 @@
 // twist it cannot convert is never driven), the persisted e-stop latch, the systemd watchdog.
 #include <gtest/gtest.h>
 
+#include <cerrno>
+#include <cstring>
+
 #include <sys/socket.h>
 #include <sys/un.h>
 #include <unistd.h>
@@ -122,7 +125,7 @@ TEST(LatchStore, AStateDirThatCannotBeCreatedNamesTheKey) {
 TEST(SystemdWatchdog, ReadyThenWatchdogEveryInterval) {
   const std::string path = temp_dir("watchdog") + "/notify";
   const int fd = ::socket(AF_UNIX, SOCK_DGRAM | SOCK_NONBLOCK, 0);
-  ASSERT_GE(fd, 0);
+  ASSERT_NE(fd, -1) << std::strerror(errno);
   sockaddr_un addr{};
   addr.sun_family = AF_UNIX;
   std::snprintf(addr.sun_path, sizeof addr.sun_path, "%s", path.c_str());
