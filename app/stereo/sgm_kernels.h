@@ -24,10 +24,31 @@ constexpr int kMaxP2 = 255 - kBorderCost;
 // Lp + P1 and min_prev + P2 saturate at 255, which never changes the minimum (Lp[d] <= 255 is in it).
 using StepFn = int (*)(const std::uint8_t* lp, const std::uint8_t* c, std::uint8_t* l, const std::int16_t* acc_in,
                        std::int16_t* acc_out, int nd, int p1, int p2, int min_prev);
+// The same step in buffers without sentinels (4-path route: the volume, a block's paths from above,
+// a row's left-to-right path): the terms Lp[-1] + P1 and Lp[nd] + P1 are left out (as if 255).
+// lp[-1] and lp[nd] must be readable; their values are ignored.
+using Step8Fn = int (*)(const std::uint8_t* lp, const std::uint8_t* c, std::uint8_t* l, int nd, int p1, int p2,
+                        int min_prev);
+// That step as the last path of a pixel: out[d] = a[d] + b[d] + e[d] + L[d] (int16), the pixel's
+// complete sums with 4 paths (a, b, e: the other three paths' bytes).
+using FinishFn = int (*)(const std::uint8_t* lp, const std::uint8_t* c, std::uint8_t* l, const std::uint8_t* a,
+                         const std::uint8_t* b, const std::uint8_t* e, std::int16_t* out, int nd, int p1, int p2,
+                         int min_prev);
+// One row's census as the cost kernels read it: the left and right words, and the right words'
+// bytes in planes, each reversed (plane k at index width - 1 - x holds byte k of r[x]), so that the
+// right pixels x - d for d = 0, 1, ... lie at ascending addresses (SIMD kernels count bits per byte).
+// Each plane row is followed by zero bytes up to index width + round_up(nd, 64) - 1, so a kernel may
+// read the bytes of d > x (no right pixel) and replace their counts by kBorderCost.
+struct CensusRow {
+  const std::uint32_t* l;
+  const std::uint32_t* r;
+  const std::uint8_t* rrev[4];
+  int planes;  // bytes per census word that hold bits: 3 (5x5, 24 bits) or 4 (9x7, 31 bits)
+  int width;
+};
 // Hamming costs of one row's left pixels [x0, x1): cost[(x - x0) * nd + d] = popcount(l[x] ^ r[x - d])
 // for d <= x, kBorderCost for d > x.
-using CostRowFn = void (*)(const std::uint32_t* l, const std::uint32_t* r, int x0, int x1, int nd,
-                           std::uint8_t* cost);
+using CostRowFn = void (*)(const CensusRow& row, int x0, int x1, int nd, std::uint8_t* cost);
 
 // The selection at one pixel over its sums s[0..n): best = min s, bd = the first d with s[d] = best,
 // rivals = how many d have s[d] <= rival_max(best) (the caller discounts bd and its neighbours);
@@ -47,12 +68,15 @@ struct Kernels {
   StepFn step;
   CostRowFn cost_row;
   PickFn pick;
+  Step8Fn step8;
+  FinishFn finish;
 };
 
 const Kernels& scalar_kernels();
 // Null where this build has no such version (the CPU check is sgm_simd_available()).
 const Kernels* sse2_kernels();
 const Kernels* avx2_kernels();
+const Kernels* avx512_kernels();
 const Kernels* neon_kernels();
 
 // The census transform of one row (the windows: SgmCensus). rows[0..6]: the source rows y-3..y+3

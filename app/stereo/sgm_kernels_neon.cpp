@@ -43,14 +43,32 @@ int step_neon(const std::uint8_t* lp, const std::uint8_t* c, std::uint8_t* l, co
   return mn;
 }
 
-// Hamming costs: GCC turns __builtin_popcount into NEON's cnt + addv on aarch64.
-void cost_row_neon(const std::uint32_t* l, const std::uint32_t* r, int x0, int x1, int nd, std::uint8_t* cost) {
+// Hamming costs, 16 disparities at a time: per census byte plane, the reversed right bytes XOR the
+// left byte, counted by cnt and added as bytes; lanes with d > x (no right pixel: the planes' zero
+// padding was read) become kBorderCost.
+void cost_row_neon(const CensusRow& row, int x0, int x1, int nd, std::uint8_t* cost) {
+  static const std::uint8_t kLanes[16] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15};
+  const uint8x16_t lanes = vld1q_u8(kLanes), border = vdupq_n_u8(kBorderCost);
+  const std::uint32_t *l = row.l, *r = row.r;
   for (int x = x0; x < x1; ++x) {
     std::uint8_t* c = cost + static_cast<std::ptrdiff_t>(x - x0) * nd;
-    const int dmax = std::min(nd - 1, x);
     const std::uint32_t lx = l[x];
-    for (int d = 0; d <= dmax; ++d) c[d] = static_cast<std::uint8_t>(__builtin_popcount(lx ^ r[x - d]));
-    for (int d = dmax + 1; d < nd; ++d) c[d] = kBorderCost;
+    const std::ptrdiff_t base = row.width - 1 - x;
+    uint8x16_t lb[4];
+    for (int k = 0; k < row.planes; ++k) lb[k] = vdupq_n_u8(static_cast<std::uint8_t>((lx >> (8 * k)) & 0xFF));
+    int d = 0;
+    for (; d + 16 <= nd; d += 16) {
+      uint8x16_t acc = vdupq_n_u8(0);
+      for (int k = 0; k < row.planes; ++k) acc = vaddq_u8(acc, vcntq_u8(veorq_u8(vld1q_u8(row.rrev[k] + base + d), lb[k])));
+      const int t = x - d;  // lanes above t have no right pixel
+      if (t < 0) {
+        acc = border;
+      } else if (t < 15) {
+        acc = vbslq_u8(vcgtq_u8(lanes, vdupq_n_u8(static_cast<std::uint8_t>(t))), border, acc);
+      }
+      vst1q_u8(c + d, acc);
+    }
+    for (; d < nd; ++d) c[d] = d <= x ? static_cast<std::uint8_t>(__builtin_popcount(lx ^ r[x - d])) : kBorderCost;
   }
 }
 
@@ -97,10 +115,64 @@ Pick pick_neon(const std::int16_t* s, int n, int uniqueness, std::int16_t* rc, s
   return p;
 }
 
+// step8 / finish: the edge terms (d - 1 < 0, d + 1 >= nd) forced to 255 in the first and last
+// vectors instead of sentinels in memory; the scalar tail does the same.
+template <bool kSums>
+int step8_neon_impl(const std::uint8_t* lp, const std::uint8_t* c, std::uint8_t* l, const std::uint8_t* a,
+                    const std::uint8_t* b, const std::uint8_t* e, std::int16_t* out, int nd, int p1, int p2,
+                    int min_prev) {
+  static const std::uint8_t kFirst[16] = {255, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0};
+  static const std::uint8_t kLast[16] = {0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 255};
+  const int base = std::min(min_prev + p2, 255);
+  const uint8x16_t vp1 = vdupq_n_u8(static_cast<std::uint8_t>(p1));
+  const uint8x16_t vbase = vdupq_n_u8(static_cast<std::uint8_t>(base));
+  const uint8x16_t vprev = vdupq_n_u8(static_cast<std::uint8_t>(min_prev));
+  const uint8x16_t first = vld1q_u8(kFirst), last = vld1q_u8(kLast);
+  uint8x16_t vmn = vdupq_n_u8(255);
+  int d = 0;
+  for (; d + 16 <= nd; d += 16) {
+    const uint8x16_t va = vld1q_u8(lp + d);
+    uint8x16_t lo = vqaddq_u8(vld1q_u8(lp + d - 1), vp1);
+    uint8x16_t hi = vqaddq_u8(vld1q_u8(lp + d + 1), vp1);
+    if (d == 0) lo = vorrq_u8(lo, first);
+    if (d + 16 == nd) hi = vorrq_u8(hi, last);
+    const uint8x16_t m = vminq_u8(vminq_u8(va, lo), vminq_u8(hi, vbase));
+    const uint8x16_t v = vaddq_u8(vsubq_u8(m, vprev), vld1q_u8(c + d));
+    vst1q_u8(l + d, v);
+    if constexpr (kSums) {
+      const uint8x16_t x = vld1q_u8(a + d), y = vld1q_u8(b + d), z = vld1q_u8(e + d);
+      const uint16x8_t s0 = vaddq_u16(vaddl_u8(vget_low_u8(x), vget_low_u8(y)), vaddl_u8(vget_low_u8(z), vget_low_u8(v)));
+      const uint16x8_t s1 =
+          vaddq_u16(vaddl_u8(vget_high_u8(x), vget_high_u8(y)), vaddl_u8(vget_high_u8(z), vget_high_u8(v)));
+      vst1q_s16(out + d, vreinterpretq_s16_u16(s0));
+      vst1q_s16(out + d + 8, vreinterpretq_s16_u16(s1));
+    }
+    vmn = vminq_u8(vmn, v);
+  }
+  int mn = vminvq_u8(vmn);
+  for (; d < nd; ++d) {
+    const int lo = d > 0 ? std::min(lp[d - 1] + p1, 255) : 255;
+    const int hi = d + 1 < nd ? std::min(lp[d + 1] + p1, 255) : 255;
+    const int v = c[d] + (std::min(std::min(static_cast<int>(lp[d]), lo), std::min(hi, base)) - min_prev);
+    l[d] = static_cast<std::uint8_t>(v);
+    if constexpr (kSums) out[d] = static_cast<std::int16_t>(a[d] + b[d] + e[d] + v);
+    mn = std::min(mn, v);
+  }
+  return mn;
+}
+
+int step8_neon(const std::uint8_t* lp, const std::uint8_t* c, std::uint8_t* l, int nd, int p1, int p2, int min_prev) {
+  return step8_neon_impl<false>(lp, c, l, nullptr, nullptr, nullptr, nullptr, nd, p1, p2, min_prev);
+}
+int finish_neon(const std::uint8_t* lp, const std::uint8_t* c, std::uint8_t* l, const std::uint8_t* a,
+                const std::uint8_t* b, const std::uint8_t* e, std::int16_t* out, int nd, int p1, int p2, int min_prev) {
+  return step8_neon_impl<true>(lp, c, l, a, b, e, out, nd, p1, p2, min_prev);
+}
+
 }  // namespace
 
 const Kernels* neon_kernels() {
-  static const Kernels k{step_neon, cost_row_neon, pick_neon};
+  static const Kernels k{step_neon, cost_row_neon, pick_neon, step8_neon, finish_neon};
   return &k;
 }
 

@@ -22,7 +22,35 @@ int step_scalar(const std::uint8_t* lp, const std::uint8_t* c, std::uint8_t* l, 
   return mn;
 }
 
-void cost_row_scalar(const std::uint32_t* l, const std::uint32_t* r, int x0, int x1, int nd, std::uint8_t* cost) {
+// step8 and finish: one loop, the sums only when out is given.
+int step8_scalar_impl(const std::uint8_t* lp, const std::uint8_t* c, std::uint8_t* l, const std::uint8_t* a,
+                      const std::uint8_t* b, const std::uint8_t* e, std::int16_t* out, int nd, int p1, int p2,
+                      int min_prev) {
+  const int base = std::min(min_prev + p2, 255);
+  int mn = 255;
+  for (int d = 0; d < nd; ++d) {
+    const int lo = d > 0 ? std::min(lp[d - 1] + p1, 255) : 255;
+    const int hi = d + 1 < nd ? std::min(lp[d + 1] + p1, 255) : 255;
+    const int v = c[d] + (std::min(std::min(static_cast<int>(lp[d]), lo), std::min(hi, base)) - min_prev);
+    l[d] = static_cast<std::uint8_t>(v);
+    if (out != nullptr) out[d] = static_cast<std::int16_t>(a[d] + b[d] + e[d] + v);
+    mn = std::min(mn, v);
+  }
+  return mn;
+}
+
+int step8_scalar(const std::uint8_t* lp, const std::uint8_t* c, std::uint8_t* l, int nd, int p1, int p2, int min_prev) {
+  return step8_scalar_impl(lp, c, l, nullptr, nullptr, nullptr, nullptr, nd, p1, p2, min_prev);
+}
+
+int finish_scalar(const std::uint8_t* lp, const std::uint8_t* c, std::uint8_t* l, const std::uint8_t* a,
+                  const std::uint8_t* b, const std::uint8_t* e, std::int16_t* out, int nd, int p1, int p2,
+                  int min_prev) {
+  return step8_scalar_impl(lp, c, l, a, b, e, out, nd, p1, p2, min_prev);
+}
+
+void cost_row_scalar(const CensusRow& row, int x0, int x1, int nd, std::uint8_t* cost) {
+  const std::uint32_t *l = row.l, *r = row.r;
   for (int x = x0; x < x1; ++x) {
     std::uint8_t* c = cost + static_cast<std::ptrdiff_t>(x - x0) * nd;
     const int dmax = std::min(nd - 1, x);
@@ -51,7 +79,7 @@ Pick pick_scalar(const std::int16_t* s, int n, int uniqueness, std::int16_t* rc,
 }  // namespace
 
 const Kernels& scalar_kernels() {
-  static const Kernels k{step_scalar, cost_row_scalar, pick_scalar};
+  static const Kernels k{step_scalar, cost_row_scalar, pick_scalar, step8_scalar, finish_scalar};
   return k;
 }
 
@@ -85,6 +113,7 @@ void census_row(const std::uint8_t* const rows[7], int width, SgmCensus window, 
 #if !defined(__x86_64__) || !defined(__GNUC__)
 const Kernels* sse2_kernels() { return nullptr; }
 const Kernels* avx2_kernels() { return nullptr; }
+const Kernels* avx512_kernels() { return nullptr; }
 #endif
 #if !defined(__aarch64__)
 const Kernels* neon_kernels() { return nullptr; }

@@ -65,7 +65,8 @@ int step_sse2(const std::uint8_t* lp, const std::uint8_t* c, std::uint8_t* l, co
   return step_tail(lp, c, l, acc_in, acc_out, d, nd, p1, base, min_prev, hmin_epu8(vmn));
 }
 
-void cost_row_generic(const std::uint32_t* l, const std::uint32_t* r, int x0, int x1, int nd, std::uint8_t* cost) {
+void cost_row_generic(const CensusRow& row, int x0, int x1, int nd, std::uint8_t* cost) {
+  const std::uint32_t *l = row.l, *r = row.r;
   for (int x = x0; x < x1; ++x) {
     std::uint8_t* c = cost + static_cast<std::ptrdiff_t>(x - x0) * nd;
     const int dmax = std::min(nd - 1, x);
@@ -103,45 +104,48 @@ __attribute__((target("avx2"))) int step_avx2(const std::uint8_t* lp, const std:
   return step_tail(lp, c, l, acc_in, acc_out, d, nd, p1, base, min_prev, mn);
 }
 
-// Popcount of eight 32-bit lanes: a nibble table per byte (pshufb), then bytes summed per lane.
-__attribute__((target("avx2"))) inline __m256i popcount32_avx2(__m256i v) {
+// Hamming costs, 32 disparities at a time: per census byte plane, the reversed right bytes XOR the
+// left byte, bits counted with a nibble table (pshufb), the planes' counts added as bytes (at most
+// 32); lanes with d > x (no right pixel: the planes' zero padding was read) become kBorderCost.
+template <int kPlanes>
+__attribute__((target("avx2,popcnt"))) void cost_row_avx2_planes(const CensusRow& row, int x0, int x1, int nd,
+                                                                 std::uint8_t* cost) {
   const __m256i lut = _mm256_setr_epi8(0, 1, 1, 2, 1, 2, 2, 3, 1, 2, 2, 3, 2, 3, 3, 4, 0, 1, 1, 2, 1, 2, 2, 3, 1, 2, 2, 3,
                                        2, 3, 3, 4);
+  const __m256i lanes = _mm256_setr_epi8(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21,
+                                         22, 23, 24, 25, 26, 27, 28, 29, 30, 31);
   const __m256i low = _mm256_set1_epi8(0x0F);
-  const __m256i bytes = _mm256_add_epi8(_mm256_shuffle_epi8(lut, _mm256_and_si256(v, low)),
-                                        _mm256_shuffle_epi8(lut, _mm256_and_si256(_mm256_srli_epi16(v, 4), low)));
-  return _mm256_madd_epi16(_mm256_maddubs_epi16(bytes, _mm256_set1_epi8(1)), _mm256_set1_epi16(1));
-}
-
-// Hamming costs: 16 disparities at a time where every right pixel exists (x >= nd - 1), the right
-// census read backwards (eight words, reversed in the register); POPCNT elsewhere.
-__attribute__((target("avx2,popcnt"))) void cost_row_avx2(const std::uint32_t* l, const std::uint32_t* r, int x0,
-                                                          int x1, int nd, std::uint8_t* cost) {
-  const __m256i reverse = _mm256_setr_epi32(7, 6, 5, 4, 3, 2, 1, 0);
+  const __m256i border = _mm256_set1_epi8(static_cast<char>(kBorderCost));
+  const std::uint32_t *l = row.l, *r = row.r;
   for (int x = x0; x < x1; ++x) {
     std::uint8_t* c = cost + static_cast<std::ptrdiff_t>(x - x0) * nd;
-    const int dmax = std::min(nd - 1, x);
     const std::uint32_t lx = l[x];
+    const std::ptrdiff_t base = row.width - 1 - x;
+    __m256i lb[kPlanes];
+    for (int k = 0; k < kPlanes; ++k) lb[k] = _mm256_set1_epi8(static_cast<char>((lx >> (8 * k)) & 0xFF));
     int d = 0;
-    if (dmax == nd - 1) {
-      const __m256i vl = _mm256_set1_epi32(static_cast<int>(lx));
-      for (; d + 16 <= nd; d += 16) {
-        // r[x - d - 7 .. x - d] reversed = r[x - d], r[x - d - 1], ...
-        const __m256i a = _mm256_permutevar8x32_epi32(
-            _mm256_loadu_si256(reinterpret_cast<const __m256i*>(r + x - d - 7)), reverse);
-        const __m256i b = _mm256_permutevar8x32_epi32(
-            _mm256_loadu_si256(reinterpret_cast<const __m256i*>(r + x - d - 15)), reverse);
-        const __m256i pa = popcount32_avx2(_mm256_xor_si256(vl, a));
-        const __m256i pb = popcount32_avx2(_mm256_xor_si256(vl, b));
-        // packs interleaves the 128-bit halves: a0-3 b0-3 a4-7 b4-7 -> a0-7 b0-7; then to bytes
-        // (packus doubles each half: quads 0 and 2 hold the 16 values).
-        const __m256i packed = _mm256_permute4x64_epi64(_mm256_packs_epi32(pa, pb), 0xD8);
-        const __m256i bytes = _mm256_permute4x64_epi64(_mm256_packus_epi16(packed, packed), 0x08);
-        _mm_storeu_si128(reinterpret_cast<__m128i*>(c + d), _mm256_castsi256_si128(bytes));
+    for (; d + 32 <= nd; d += 32) {
+      __m256i acc = _mm256_setzero_si256();
+      for (int k = 0; k < kPlanes; ++k) {
+        const __m256i v =
+            _mm256_xor_si256(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(row.rrev[k] + base + d)), lb[k]);
+        acc = _mm256_add_epi8(acc, _mm256_add_epi8(_mm256_shuffle_epi8(lut, _mm256_and_si256(v, low)),
+                                                   _mm256_shuffle_epi8(lut, _mm256_and_si256(_mm256_srli_epi16(v, 4), low))));
       }
+      const int t = x - d;  // lanes above t have no right pixel
+      if (t < 31) acc = _mm256_blendv_epi8(acc, border, _mm256_cmpgt_epi8(lanes, _mm256_set1_epi8(static_cast<char>(t < 0 ? -1 : t))));
+      _mm256_storeu_si256(reinterpret_cast<__m256i*>(c + d), acc);
     }
-    for (; d <= dmax; ++d) c[d] = static_cast<std::uint8_t>(__builtin_popcount(lx ^ r[x - d]));
-    for (; d < nd; ++d) c[d] = kBorderCost;
+    for (; d < nd; ++d) c[d] = d <= x ? static_cast<std::uint8_t>(__builtin_popcount(lx ^ r[x - d])) : kBorderCost;
+  }
+}
+
+__attribute__((target("avx2,popcnt"))) void cost_row_avx2(const CensusRow& row, int x0, int x1, int nd,
+                                                          std::uint8_t* cost) {
+  if (row.planes == 3) {
+    cost_row_avx2_planes<3>(row, x0, x1, nd, cost);
+  } else {
+    cost_row_avx2_planes<4>(row, x0, x1, nd, cost);
   }
 }
 
@@ -238,14 +242,130 @@ __attribute__((target("avx2,popcnt,bmi"))) Pick pick_avx2(const std::int16_t* s,
   return p;
 }
 
+// step8 / finish: the edge terms (d - 1 < 0, d + 1 >= nd) forced to 255 in the first and last
+// vectors instead of sentinels in memory; the scalar tail does the same.
+inline int step8_tail(const std::uint8_t* lp, const std::uint8_t* c, std::uint8_t* l, const std::uint8_t* a,
+                      const std::uint8_t* b, const std::uint8_t* e, std::int16_t* out, int d0, int nd, int p1,
+                      int base, int min_prev, int mn) {
+  for (int d = d0; d < nd; ++d) {
+    const int lo = d > 0 ? std::min(lp[d - 1] + p1, 255) : 255;
+    const int hi = d + 1 < nd ? std::min(lp[d + 1] + p1, 255) : 255;
+    const int v = c[d] + (std::min(std::min(static_cast<int>(lp[d]), lo), std::min(hi, base)) - min_prev);
+    l[d] = static_cast<std::uint8_t>(v);
+    if (out != nullptr) out[d] = static_cast<std::int16_t>(a[d] + b[d] + e[d] + v);
+    mn = std::min(mn, v);
+  }
+  return mn;
+}
+
+template <bool kSums>
+inline int step8_sse2_impl(const std::uint8_t* lp, const std::uint8_t* c, std::uint8_t* l, const std::uint8_t* a,
+                           const std::uint8_t* b, const std::uint8_t* e, std::int16_t* out, int nd, int p1, int p2,
+                           int min_prev) {
+  const int base = std::min(min_prev + p2, 255);
+  const __m128i vp1 = _mm_set1_epi8(static_cast<char>(p1));
+  const __m128i vbase = _mm_set1_epi8(static_cast<char>(base));
+  const __m128i vprev = _mm_set1_epi8(static_cast<char>(min_prev));
+  const __m128i first = _mm_setr_epi8(-1, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0);
+  const __m128i last = _mm_setr_epi8(0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, -1);
+  const __m128i zero = _mm_setzero_si128();
+  __m128i vmn = _mm_set1_epi8(static_cast<char>(255));
+  int d = 0;
+  for (; d + 16 <= nd; d += 16) {
+    const __m128i va = _mm_loadu_si128(reinterpret_cast<const __m128i*>(lp + d));
+    __m128i lo = _mm_adds_epu8(_mm_loadu_si128(reinterpret_cast<const __m128i*>(lp + d - 1)), vp1);
+    __m128i hi = _mm_adds_epu8(_mm_loadu_si128(reinterpret_cast<const __m128i*>(lp + d + 1)), vp1);
+    if (d == 0) lo = _mm_or_si128(lo, first);
+    if (d + 16 == nd) hi = _mm_or_si128(hi, last);
+    const __m128i m = _mm_min_epu8(_mm_min_epu8(va, lo), _mm_min_epu8(hi, vbase));
+    const __m128i v = _mm_add_epi8(_mm_subs_epu8(m, vprev), _mm_loadu_si128(reinterpret_cast<const __m128i*>(c + d)));
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(l + d), v);
+    if constexpr (kSums) {
+      const __m128i x = _mm_loadu_si128(reinterpret_cast<const __m128i*>(a + d));
+      const __m128i y = _mm_loadu_si128(reinterpret_cast<const __m128i*>(b + d));
+      const __m128i z = _mm_loadu_si128(reinterpret_cast<const __m128i*>(e + d));
+      const __m128i s0 = _mm_add_epi16(_mm_add_epi16(_mm_unpacklo_epi8(x, zero), _mm_unpacklo_epi8(y, zero)),
+                                       _mm_add_epi16(_mm_unpacklo_epi8(z, zero), _mm_unpacklo_epi8(v, zero)));
+      const __m128i s1 = _mm_add_epi16(_mm_add_epi16(_mm_unpackhi_epi8(x, zero), _mm_unpackhi_epi8(y, zero)),
+                                       _mm_add_epi16(_mm_unpackhi_epi8(z, zero), _mm_unpackhi_epi8(v, zero)));
+      _mm_storeu_si128(reinterpret_cast<__m128i*>(out + d), s0);
+      _mm_storeu_si128(reinterpret_cast<__m128i*>(out + d + 8), s1);
+    }
+    vmn = _mm_min_epu8(vmn, v);
+  }
+  return step8_tail(lp, c, l, a, b, e, kSums ? out : nullptr, d, nd, p1, base, min_prev, hmin_epu8(vmn));
+}
+
+int step8_sse2(const std::uint8_t* lp, const std::uint8_t* c, std::uint8_t* l, int nd, int p1, int p2, int min_prev) {
+  return step8_sse2_impl<false>(lp, c, l, nullptr, nullptr, nullptr, nullptr, nd, p1, p2, min_prev);
+}
+int finish_sse2(const std::uint8_t* lp, const std::uint8_t* c, std::uint8_t* l, const std::uint8_t* a,
+                const std::uint8_t* b, const std::uint8_t* e, std::int16_t* out, int nd, int p1, int p2, int min_prev) {
+  return step8_sse2_impl<true>(lp, c, l, a, b, e, out, nd, p1, p2, min_prev);
+}
+
+__attribute__((target("avx2"))) inline __m256i widen(const std::uint8_t* p) {
+  return _mm256_cvtepu8_epi16(_mm_loadu_si128(reinterpret_cast<const __m128i*>(p)));
+}
+
+template <bool kSums>
+__attribute__((target("avx2"))) inline int step8_avx2_impl(const std::uint8_t* lp, const std::uint8_t* c,
+                                                           std::uint8_t* l, const std::uint8_t* a,
+                                                           const std::uint8_t* b, const std::uint8_t* e,
+                                                           std::int16_t* out, int nd, int p1, int p2, int min_prev) {
+  const int base = std::min(min_prev + p2, 255);
+  const __m256i vp1 = _mm256_set1_epi8(static_cast<char>(p1));
+  const __m256i vbase = _mm256_set1_epi8(static_cast<char>(base));
+  const __m256i vprev = _mm256_set1_epi8(static_cast<char>(min_prev));
+  const __m256i first = _mm256_setr_epi8(-1, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0,
+                                         0, 0, 0, 0, 0, 0, 0);
+  const __m256i last = _mm256_setr_epi8(0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0,
+                                        0, 0, 0, 0, 0, -1);
+  __m256i vmn = _mm256_set1_epi8(static_cast<char>(255));
+  int d = 0;
+  for (; d + 32 <= nd; d += 32) {
+    const __m256i va = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(lp + d));
+    __m256i lo = _mm256_adds_epu8(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(lp + d - 1)), vp1);
+    __m256i hi = _mm256_adds_epu8(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(lp + d + 1)), vp1);
+    if (d == 0) lo = _mm256_or_si256(lo, first);
+    if (d + 32 == nd) hi = _mm256_or_si256(hi, last);
+    const __m256i m = _mm256_min_epu8(_mm256_min_epu8(va, lo), _mm256_min_epu8(hi, vbase));
+    const __m256i v =
+        _mm256_add_epi8(_mm256_subs_epu8(m, vprev), _mm256_loadu_si256(reinterpret_cast<const __m256i*>(c + d)));
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(l + d), v);
+    if constexpr (kSums) {
+      const __m256i s0 = _mm256_add_epi16(_mm256_add_epi16(widen(a + d), widen(b + d)),
+                                          _mm256_add_epi16(widen(e + d), _mm256_cvtepu8_epi16(_mm256_castsi256_si128(v))));
+      const __m256i s1 =
+          _mm256_add_epi16(_mm256_add_epi16(widen(a + d + 16), widen(b + d + 16)),
+                           _mm256_add_epi16(widen(e + d + 16), _mm256_cvtepu8_epi16(_mm256_extracti128_si256(v, 1))));
+      _mm256_storeu_si256(reinterpret_cast<__m256i*>(out + d), s0);
+      _mm256_storeu_si256(reinterpret_cast<__m256i*>(out + d + 16), s1);
+    }
+    vmn = _mm256_min_epu8(vmn, v);
+  }
+  const int mn = hmin_epu8(_mm_min_epu8(_mm256_castsi256_si128(vmn), _mm256_extracti128_si256(vmn, 1)));
+  return step8_tail(lp, c, l, a, b, e, kSums ? out : nullptr, d, nd, p1, base, min_prev, mn);
+}
+
+__attribute__((target("avx2"))) int step8_avx2(const std::uint8_t* lp, const std::uint8_t* c, std::uint8_t* l, int nd,
+                                               int p1, int p2, int min_prev) {
+  return step8_avx2_impl<false>(lp, c, l, nullptr, nullptr, nullptr, nullptr, nd, p1, p2, min_prev);
+}
+__attribute__((target("avx2"))) int finish_avx2(const std::uint8_t* lp, const std::uint8_t* c, std::uint8_t* l,
+                                                const std::uint8_t* a, const std::uint8_t* b, const std::uint8_t* e,
+                                                std::int16_t* out, int nd, int p1, int p2, int min_prev) {
+  return step8_avx2_impl<true>(lp, c, l, a, b, e, out, nd, p1, p2, min_prev);
+}
+
 }  // namespace
 
 const Kernels* sse2_kernels() {
-  static const Kernels k{step_sse2, cost_row_generic, pick_sse2};
+  static const Kernels k{step_sse2, cost_row_generic, pick_sse2, step8_sse2, finish_sse2};
   return &k;
 }
 const Kernels* avx2_kernels() {
-  static const Kernels k{step_avx2, cost_row_avx2, pick_avx2};
+  static const Kernels k{step_avx2, cost_row_avx2, pick_avx2, step8_avx2, finish_avx2};
   return &k;
 }
 

@@ -43,6 +43,7 @@ const char* to_string(SgmSimd simd) {
     case SgmSimd::kScalar: return "scalar";
     case SgmSimd::kSse2: return "sse2";
     case SgmSimd::kAvx2: return "avx2";
+    case SgmSimd::kAvx512: return "avx512";
     case SgmSimd::kNeon: return "neon";
   }
   return "unknown";
@@ -59,6 +60,14 @@ bool sgm_simd_available(SgmSimd simd) {
 #else
       return false;
 #endif
+    case SgmSimd::kAvx512:
+#if defined(__x86_64__) && defined(__GNUC__)
+      return sgm::avx512_kernels() != nullptr && __builtin_cpu_supports("avx512f") &&
+             __builtin_cpu_supports("avx512bw") && __builtin_cpu_supports("avx512vl") &&
+             __builtin_cpu_supports("popcnt") && __builtin_cpu_supports("bmi2");
+#else
+      return false;
+#endif
     case SgmSimd::kNeon: return sgm::neon_kernels() != nullptr;
   }
   return false;
@@ -69,11 +78,21 @@ std::size_t SgmMatcher::memory_bytes(const SgmConfig& c, int width, int height) 
   const std::size_t nd = static_cast<std::size_t>(std::max(c.num_disparities, 0));
   const std::size_t ds = (nd + 15) / 16 * 16 + 16;
   const std::size_t threads = static_cast<std::size_t>(c.threads > 0 ? c.threads : 1);
-  std::size_t bytes = w * h * nd * 2;                      // volume
-  bytes += 2 * 3 * w * ds + 2 * 3 * w * 2;                 // vertical path rows (bytes) and their minima
+  const std::size_t block = sgm::kRowBlock * w * nd, pad = 2 * sgm::kPadBytes;
+  std::size_t bytes = 2 * 3 * w * 2;                       // vertical paths' minima
   bytes += 2 * w * h * 4 + 2 * (w + 2 * sgm::kPad) * h;    // census images, padded views
+  bytes += (c.census == SgmCensus::k5x5 ? 3 : 4) * h * (w + (nd + 63) / 64 * 64);  // the right census in byte planes
   bytes += w * h * 2;                                      // result before the median
-  bytes += threads * (sgm::kRowBlock * w * nd * 3 + nd * 2 + 4 * ds + 2 * w * 2);  // per thread: costs, sums, paths, LR
+  bytes += threads * (block + sgm::kRowBlock * (nd * 2 + 2 * ds + 2 * w * 2) + 4 * 128);  // per thread: costs, sums, paths, LR
+  if (c.paths == 4) {
+    bytes += w * h * nd + pad;                                                    // byte volume
+    bytes += threads * (block + pad + sgm::kRowBlock * w * 2);  // per thread: paths from above and their minima
+    bytes += threads * sgm::kRowBlock * (w * nd + pad);  // left-to-right paths
+  } else {
+    bytes += w * h * nd * 2;                   // int16 volume
+    bytes += 2 * 3 * w * ds;                   // vertical path rows
+    bytes += threads * block * 2;              // per thread: a block's sums
+  }
   return bytes;
 }
 
@@ -107,26 +126,48 @@ void SgmMatcher::init(const SgmConfig& c, int width, int height) {
   if (need > c.max_bytes) {
     throw std::invalid_argument("sgm: " + std::to_string(width) + "x" + std::to_string(height) + " with " +
                                 std::to_string(nd) + " disparities needs " + mib(need) + " of working memory (cost volume " +
-                                mib(static_cast<std::size_t>(width) * height * nd * 2) + "), more than max_bytes " +
+                                mib(static_cast<std::size_t>(width) * height * nd * (c.paths == 4 ? 1 : 2)) +
+                                "), more than max_bytes " +
                                 mib(c.max_bytes));
   }
   simd_ = c.simd;
   if (simd_ == SgmSimd::kAuto) {
-    simd_ = sgm_simd_available(SgmSimd::kAvx2)   ? SgmSimd::kAvx2
+    simd_ = sgm_simd_available(SgmSimd::kAvx512) ? SgmSimd::kAvx512
+            : sgm_simd_available(SgmSimd::kAvx2)   ? SgmSimd::kAvx2
             : sgm_simd_available(SgmSimd::kNeon) ? SgmSimd::kNeon
             : sgm_simd_available(SgmSimd::kSse2) ? SgmSimd::kSse2
                                                  : SgmSimd::kScalar;
   }
   width_ = width;
   height_ = height;
+  planes_ = c.census == SgmCensus::k5x5 ? 3 : 4;
   nd_ = nd;
   dstride_ = (nd + 15) / 16 * 16 + 16;
   const std::size_t w = static_cast<std::size_t>(width), h = static_cast<std::size_t>(height);
+  census_rrev_.assign(static_cast<std::size_t>(planes_) * h * plane_stride(), 0);  // the padding stays 0
   const std::size_t t = static_cast<std::size_t>(threads_), ds = static_cast<std::size_t>(dstride_);
   census_l_.assign(w * h, 0);
   census_r_.assign(w * h, 0);
   pad_.assign(2 * (w + 2 * sgm::kPad) * h, 0);
-  volume_.assign(w * h * static_cast<std::size_t>(nd), 0);
+  const std::size_t block = static_cast<std::size_t>(sgm::kRowBlock) * w * static_cast<std::size_t>(nd);
+  const std::size_t pad = 2 * static_cast<std::size_t>(sgm::kPadBytes);
+  // One route's buffers only; the other's are released.
+  const bool bytes = c.paths == 4;
+  std::vector<std::int16_t>().swap(volume_);
+  std::vector<std::int16_t>().swap(sums_);
+  std::vector<std::uint8_t>().swap(volume8_);
+  std::vector<std::uint8_t>().swap(down_);
+  std::vector<std::uint8_t>().swap(lr_);
+  std::vector<std::int16_t>().swap(down_min_);
+  if (bytes) {
+    volume8_.assign(w * h * static_cast<std::size_t>(nd) + pad, 0);
+    down_.assign(t * block + pad, 0);
+    down_min_.assign(t * sgm::kRowBlock * w, 0);
+    lr_.assign(t * sgm::kRowBlock * (w * static_cast<std::size_t>(nd) + pad), 0);
+  } else {
+    volume_.assign(w * h * static_cast<std::size_t>(nd), 0);
+    sums_.assign(t * block, 0);
+  }
   // Path slots: sentinels around the values, set once (the kernels never write them).
   auto init_slots = [&](std::vector<std::uint8_t>& v, std::size_t slots) {
     v.assign(slots * ds, 0);
@@ -135,16 +176,23 @@ void SgmMatcher::init(const SgmConfig& c, int width, int height) {
       v[s * ds + sgm::kSlotOff + static_cast<std::size_t>(nd)] = sgm::kSentinel;
     }
   };
-  init_slots(vbuf_, 2 * 3 * w);
+  init_slots(vbuf_, bytes ? 0 : 2 * 3 * w);
   vmin_.assign(2 * 3 * w, 0);
   init_slots(zero_path_, 1);
-  init_slots(hbuf_, 4 * t);
+  // Per thread: two ping-pong pairs (8 paths) or a pair per block row (4 paths), apart from the next thread's.
+  hbuf_.assign(t * per_thread(kHbSlots * ds), 0);
+  for (std::size_t part = 0; part < t; ++part) {
+    for (std::size_t slot = 0; slot < kHbSlots; ++slot) {
+      std::uint8_t* v = hb_slot(static_cast<int>(part), static_cast<int>(slot));
+      v[-1] = sgm::kSentinel;
+      v[nd] = sgm::kSentinel;
+    }
+  }
   zeros_.assign(static_cast<std::size_t>(nd), 0);
-  cost_.assign(t * sgm::kRowBlock * w * static_cast<std::size_t>(nd), 0);
-  sums_.assign(t * sgm::kRowBlock * w * static_cast<std::size_t>(nd), 0);
-  pick_.assign(t * static_cast<std::size_t>(nd), 0);
-  right_cost_.assign(t * w, 0);
-  right_disp_.assign(t * w, 0);
+  cost_.assign(t * block, 0);
+  pick_.assign(t * per_thread(sgm::kRowBlock * static_cast<std::size_t>(nd) * 2) / 2, 0);
+  right_cost_.assign(t * per_thread(sgm::kRowBlock * w * 2) / 2, 0);
+  right_disp_.assign(t * per_thread(sgm::kRowBlock * w * 2) / 2, 0);
   raw_.assign(w * h, 0);
   p2_lut_.assign(256, 0);
   for (int g = 0; g < 256; ++g) {

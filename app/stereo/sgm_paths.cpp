@@ -11,18 +11,24 @@
 #include "stereonav/stereo/sgm_matcher.h"
 
 namespace stereonav::stereo {
-namespace {
 
-const sgm::Kernels& kernels_for(SgmSimd simd) {
-  switch (simd) {
+const sgm::Kernels& SgmMatcher::kernels() const {
+  static_assert(kPad8 == sgm::kPadBytes && kBlock8 == sgm::kRowBlock && sgm::kSlotOff == 8);
+  switch (simd_) {
     case SgmSimd::kSse2: return *sgm::sse2_kernels();
     case SgmSimd::kAvx2: return *sgm::avx2_kernels();
+    case SgmSimd::kAvx512: return *sgm::avx512_kernels();
     case SgmSimd::kNeon: return *sgm::neon_kernels();
     default: return sgm::scalar_kernels();
   }
 }
 
-}  // namespace
+sgm::CensusRow SgmMatcher::census_at(int y) const {
+  const std::size_t at = static_cast<std::size_t>(y) * width_, ps = plane_stride();
+  sgm::CensusRow row{census_l_.data() + at, census_r_.data() + at, {nullptr, nullptr, nullptr, nullptr}, planes_, width_};
+  for (int k = 0; k < planes_; ++k) row.rrev[k] = census_rrev_.data() + (static_cast<std::size_t>(k) * height_ + y) * ps;
+  return row;
+}
 
 void SgmMatcher::census_rows(int part) {
   const int w = width_, h = height_, pw = w + 2 * sgm::kPad;
@@ -49,6 +55,16 @@ void SgmMatcher::census_rows(int part) {
       sgm::census_row(rows, w, config_.census, dst + static_cast<std::size_t>(y) * w);
     }
   }
+  // The right census in reversed byte planes (sgm::CensusRow), for the SIMD cost kernels.
+  const std::size_t ps = plane_stride();
+  for (int y = part; y < h; y += threads_) {
+    const std::uint32_t* r = census_r_.data() + static_cast<std::size_t>(y) * w;
+    for (int k = 0; k < planes_; ++k) {
+      std::uint8_t* out = census_rrev_.data() + (static_cast<std::size_t>(k) * h + y) * ps + (w - 1);
+      const int shift = 8 * k;
+      for (int x = 0; x < w; ++x) out[-x] = static_cast<std::uint8_t>(r[x] >> shift);
+    }
+  }
 }
 
 // Paths from below, their sum into the volume. Direction k reads its predecessor at column
@@ -60,7 +76,7 @@ void SgmMatcher::up_pass(int part) {
   const int dirs = config_.paths == 8 ? 3 : 1;
   const int x0 = static_cast<int>(static_cast<long long>(w) * part / threads_);
   const int x1 = static_cast<int>(static_cast<long long>(w) * (part + 1) / threads_);
-  const sgm::Kernels& k = kernels_for(simd_);
+  const sgm::Kernels& k = kernels();
   std::uint8_t* cost = cost_.data() + static_cast<std::size_t>(part) * sgm::kRowBlock * w * nd;
   const std::uint8_t* zero = zero_path_.data() + sgm::kSlotOff;
   auto slot = [&](int parity, int dir, int x) {
@@ -73,8 +89,7 @@ void SgmMatcher::up_pass(int part) {
     const int y = h - 1 - i, yp = y + 1;
     const int cur = i & 1, prev = cur ^ 1;
     if (x0 < x1) {
-      k.cost_row(census_l_.data() + static_cast<std::size_t>(y) * w, census_r_.data() + static_cast<std::size_t>(y) * w,
-                 x0, x1, nd, cost);
+      k.cost_row(census_at(y), x0, x1, nd, cost);
     }
     const std::uint8_t* row = left_ + static_cast<std::size_t>(y) * left_stride_;
     const std::uint8_t* prow = i > 0 ? left_ + static_cast<std::size_t>(yp) * left_stride_ : row;
@@ -98,13 +113,13 @@ void SgmMatcher::up_pass(int part) {
 void SgmMatcher::row_pass(int part) {
   const int w = width_, h = height_, nd = nd_, ds = dstride_;
   const int dirs = config_.paths == 8 ? 3 : 1;
-  const sgm::Kernels& k = kernels_for(simd_);
+  const sgm::Kernels& k = kernels();
   const std::size_t block = static_cast<std::size_t>(sgm::kRowBlock) * w * nd;
   std::uint8_t* costs = cost_.data() + static_cast<std::size_t>(part) * block;
   std::int16_t* sums_block = sums_.data() + static_cast<std::size_t>(part) * block;
-  std::uint8_t* hb = hbuf_.data() + static_cast<std::size_t>(part) * 4 * ds + sgm::kSlotOff;
-  std::int16_t* rc = right_cost_.data() + static_cast<std::size_t>(part) * w;
-  std::int16_t* rd = right_disp_.data() + static_cast<std::size_t>(part) * w;
+  std::uint8_t* hb = hb_slot(part, 0);  // four slots: two ping-pong pairs
+  std::int16_t* rc = right_cost(part, 0);
+  std::int16_t* rd = right_disp(part, 0);
   const std::uint8_t* zero = zero_path_.data() + sgm::kSlotOff;
   std::int16_t* dst_base = config_.median ? raw_.data() : out_;
   const std::size_t dst_stride = config_.median ? static_cast<std::size_t>(w) : out_stride_;
@@ -119,15 +134,11 @@ void SgmMatcher::row_pass(int part) {
     const int y1 = std::min(y0 + sgm::kRowBlock, h);
     // Paths from above: the previous block's last row must be complete (two row slots: row y + 1
     // overwrites y - 1's only after the block holding y has published, i.e. finished reading them).
-    if (threads_ > 1 && y0 > 0) {
-      std::unique_lock<std::mutex> lock(mutex_);
-      changed_.wait(lock, [&] { return rows_down_ >= y0; });
-    }
+    if (threads_ > 1 && y0 > 0) wait_rows_down(y0);
     for (int y = y0; y < y1; ++y) {
       std::uint8_t* cost = costs + static_cast<std::size_t>(y - y0) * row_elems;
       std::int16_t* sums = sums_block + static_cast<std::size_t>(y - y0) * row_elems;
-      k.cost_row(census_l_.data() + static_cast<std::size_t>(y) * w, census_r_.data() + static_cast<std::size_t>(y) * w,
-                 0, w, nd, cost);
+      k.cost_row(census_at(y), 0, w, nd, cost);
       const std::uint8_t* row = left_ + static_cast<std::size_t>(y) * left_stride_;
       const std::uint8_t* prow = y > 0 ? left_ + static_cast<std::size_t>(y - 1) * left_stride_ : row;
       const std::int16_t* vol = volume_.data() + static_cast<std::size_t>(y) * row_elems;
@@ -147,13 +158,7 @@ void SgmMatcher::row_pass(int part) {
         }
       }
     }
-    if (threads_ > 1) {
-      {
-        std::lock_guard<std::mutex> lock(mutex_);
-        rows_down_ = y1;
-      }
-      changed_.notify_all();
-    }
+    if (threads_ > 1) publish_rows_down(y1);
     for (int y = y0; y < y1; ++y) {
       const std::uint8_t* cost = costs + static_cast<std::size_t>(y - y0) * row_elems;
       std::int16_t* sums = sums_block + static_cast<std::size_t>(y - y0) * row_elems;
@@ -169,7 +174,7 @@ void SgmMatcher::row_pass(int part) {
       }
       // Right to left, each pixel's complete sums into a small scratch (stays in L1) and picked there.
       std::uint8_t* rl = hb + 2 * static_cast<std::size_t>(ds);
-      std::int16_t* final_sums = pick_.data() + static_cast<std::size_t>(part) * nd;
+      std::int16_t* final_sums = pick_sums(part, 0);
       std::int16_t* dst = dst_base + static_cast<std::size_t>(y) * dst_stride;
       std::fill(rc, rc + w, std::int16_t{32767});
       std::fill(rd, rd + w, std::int16_t{-1});

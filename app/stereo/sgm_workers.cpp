@@ -77,11 +77,49 @@ void SgmMatcher::barrier() {
   changed_.wait(lock, [&] { return barrier_gen_ != gen; });
 }
 
+namespace {
+
+inline void cpu_relax() {
+#if defined(__x86_64__) || defined(__i386__)
+  __builtin_ia32_pause();
+#elif defined(__aarch64__)
+  asm volatile("yield");
+#endif
+}
+
+}  // namespace
+
+void SgmMatcher::wait_rows_down(int y0) {
+  // The block above is normally a few microseconds from done: poll (about 0.1 ms of pause
+  // instructions), then yield the core (others may run; a while of this covers a preempted
+  // neighbour), and only then sleep: waking a sleeping thread costs 0.1 ms or more per hand-off
+  // in a VM, and a frame has hundreds of hand-offs.
+  auto ready = [&] { return rows_down_.load(std::memory_order_acquire) >= y0; };
+  for (int i = 0; i < 4096; ++i) {
+    if (ready()) return;
+    cpu_relax();
+  }
+  for (int i = 0; i < 20000; ++i) {
+    if (ready()) return;
+    std::this_thread::yield();
+  }
+  std::unique_lock<std::mutex> lock(mutex_);
+  changed_.wait(lock, ready);
+}
+
+void SgmMatcher::publish_rows_down(int y1) {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);  // a waiter between its check and its sleep holds it
+    rows_down_.store(y1, std::memory_order_release);
+  }
+  changed_.notify_all();
+}
+
 void SgmMatcher::do_job(Job job, int part) {
   switch (job) {
     case Job::kCensus: census_rows(part); break;
-    case Job::kUp: up_pass(part); break;
-    case Job::kRows: row_pass(part); break;
+    case Job::kUp: config_.paths == 4 ? up_pass_bytes(part) : up_pass(part); break;
+    case Job::kRows: config_.paths == 4 ? row_pass_bytes(part) : row_pass(part); break;
     case Job::kMedian: median_rows(part); break;
     case Job::kNone: break;
   }

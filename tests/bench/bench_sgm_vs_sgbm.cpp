@@ -5,7 +5,10 @@
 // its default threads, sgm its `threads` (default: the cores). Prints medians, the ratio, and the
 // heap allocations per frame of each (all threads). A timing binary, not a test: nothing asserts.
 //   bench_sgm_vs_sgbm [--width 1280] [--height 720] [--disparities 128] [--frames 10] [--paths 4]
-//                     [--threads 0] [--simd auto|scalar|sse2|avx2|neon]
+//                     [--threads 0] [--simd auto|scalar|sse2|avx2|avx512|neon] [--opencv-threads N]
+// Besides wall-clock medians it prints each matcher's CPU time on the calling thread
+// (CLOCK_THREAD_CPUTIME_ID): with --threads 1 --opencv-threads 1 that is all of each one's work,
+// a comparison that other load on the machine does not distort (preemption is not counted).
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -13,6 +16,8 @@
 #include <cstring>
 #include <string>
 #include <vector>
+
+#include <time.h>
 
 #include <opencv2/core.hpp>
 
@@ -26,6 +31,12 @@ namespace {
 using namespace stereonav;
 using Clock = std::chrono::steady_clock;
 
+double thread_cpu_ms() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) * 1e3 + static_cast<double>(ts.tv_nsec) * 1e-6;
+}
+
 double median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
   return v.empty() ? 0.0 : v[v.size() / 2];
@@ -34,7 +45,7 @@ double median(std::vector<double> v) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  int width = 1280, height = 720, nd = 128, frames = 10, paths = 4, threads = 0;
+  int width = 1280, height = 720, nd = 128, frames = 10, paths = 4, threads = 0, cv_threads = -1;
   stereo::SgmSimd simd = stereo::SgmSimd::kAuto;
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string k = argv[i];
@@ -45,9 +56,10 @@ int main(int argc, char** argv) {
     else if (k == "--frames") frames = std::max(1, std::atoi(v));
     else if (k == "--paths") paths = std::atoi(v);
     else if (k == "--threads") threads = std::atoi(v);
+    else if (k == "--opencv-threads") cv_threads = std::atoi(v);
     else if (k == "--simd") {
       for (stereo::SgmSimd s : {stereo::SgmSimd::kAuto, stereo::SgmSimd::kScalar, stereo::SgmSimd::kSse2,
-                                stereo::SgmSimd::kAvx2, stereo::SgmSimd::kNeon}) {
+                                stereo::SgmSimd::kAvx2, stereo::SgmSimd::kAvx512, stereo::SgmSimd::kNeon}) {
         if (std::strcmp(v, stereo::to_string(s)) == 0) simd = s;
       }
     } else {
@@ -55,6 +67,7 @@ int main(int argc, char** argv) {
       return 2;
     }
   }
+  if (cv_threads >= 0) cv::setNumThreads(cv_threads);
   sim::PinholeCamera cam;  // the 1280x720 rig's field of view, scaled to the size asked for
   const float scale = static_cast<float>(width) / static_cast<float>(cam.width);
   cam.width = static_cast<std::uint32_t>(width);
@@ -90,21 +103,25 @@ int main(int argc, char** argv) {
   }
   sgbm.compute(left, right);
 
-  std::vector<double> t_sgm, t_sgbm;
+  std::vector<double> t_sgm, t_sgbm, c_sgm, c_sgbm;
   std::uint64_t a_sgm = 0, a_sgbm = 0;
   for (int f = 0; f < frames; ++f) {
     {
       stereonav::hal::alloc_guard::ProcessScope guard;
+      const double c0 = thread_cpu_ms();
       const auto t0 = Clock::now();
       sgm.compute(left, right);
       t_sgm.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+      c_sgm.push_back(thread_cpu_ms() - c0);
       a_sgm += guard.allocations();
     }
     {
       stereonav::hal::alloc_guard::ProcessScope guard;
+      const double c0 = thread_cpu_ms();
       const auto t0 = Clock::now();
       sgbm.compute(left, right);
       t_sgbm.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+      c_sgbm.push_back(thread_cpu_ms() - c0);
       a_sgbm += guard.allocations();
     }
   }
@@ -119,5 +136,7 @@ int main(int argc, char** argv) {
   std::printf("OpenCV SGBM 3-way, block 5:  median %.1f ms, heap allocations per frame %.1f\n", ms_sgbm,
               static_cast<double>(a_sgbm) / frames);
   std::printf("ratio sgm / sgbm: %.3f\n", ms_sgm / ms_sgbm);
+  std::printf("CPU time on the calling thread (OpenCV threads: %d): sgm %.1f ms, sgbm %.1f ms, ratio %.3f\n",
+              cv::getNumThreads(), median(c_sgm), median(c_sgbm), median(c_sgm) / median(c_sgbm));
   return 0;
 }

@@ -132,7 +132,7 @@ TEST(SgmMatcher, SimdKernelsAreBitIdenticalToTheScalarReference) {
     c.threads = 2;
     c.simd = SgmSimd::kScalar;
     const std::vector<std::int16_t> reference = run(c, p);
-    for (SgmSimd s : {SgmSimd::kSse2, SgmSimd::kAvx2, SgmSimd::kNeon}) {
+    for (SgmSimd s : {SgmSimd::kSse2, SgmSimd::kAvx2, SgmSimd::kAvx512, SgmSimd::kNeon}) {
       if (!sgm_simd_available(s)) continue;
       c.simd = s;
       EXPECT_EQ(run(c, p), reference) << to_string(s) << " " << k.w << "x" << k.h << " nd " << k.nd << " paths "

@@ -13,6 +13,7 @@
 // reference and SIMD versions (SSE2 / AVX2 on x86-64, NEON on aarch64) that give identical integers.
 #pragma once
 
+#include <atomic>
 #include <condition_variable>
 #include <cstddef>
 #include <cstdint>
@@ -24,9 +25,10 @@ namespace stereonav::stereo {
 
 namespace sgm {
 struct Kernels;
+struct CensusRow;
 }
 
-enum class SgmSimd { kAuto, kScalar, kSse2, kAvx2, kNeon };
+enum class SgmSimd { kAuto, kScalar, kSse2, kAvx2, kNeon, kAvx512 };
 // The census window: k5x5 = the 24 neighbours compared with the centre (Zabih & Woodfill 1994);
 // kCs9x7 = the 31 centre-symmetric pairs of a 9x7 window (libSGM's default). 5x5 fattens
 // foreground edges less (docs/stereo.md has both measured on the Middlebury pair).
@@ -78,17 +80,52 @@ class SgmMatcher {
   SgmSimd simd() const { return simd_; }  // the kernels in use (kAuto resolved)
 
  private:
+  static constexpr std::size_t kPad8 = 64, kBlock8 = 2;  // = sgm::kPadBytes, sgm::kRowBlock (static_assert)
   enum class Job { kNone, kCensus, kUp, kRows, kMedian };
   void run(Job job);
   void do_job(Job job, int part);
   void census_rows(int part);
   void up_pass(int part);
   void row_pass(int part);
+  void up_pass_bytes(int part);   // 4 paths: every path in bytes (sgm_paths_bytes.cpp)
+  void row_pass_bytes(int part);
+  const sgm::Kernels& kernels() const;
+  sgm::CensusRow census_at(int y) const;  // row y's census for the cost kernels
+  // 4-path route: the byte volume at (y, x); a block row's paths from above in thread part's buffer.
+  std::uint8_t* volume_bytes(int y, int x) {
+    return volume8_.data() + kPad8 + (static_cast<std::size_t>(y) * width_ + x) * nd_;
+  }
+  std::uint8_t* down_bytes(int part, int r, int x) {
+    return down_.data() + kPad8 + ((static_cast<std::size_t>(part) * kBlock8 + r) * width_ + x) * nd_;
+  }
+  std::uint8_t* lr_row(int part, int r) {  // block row r of thread part: its left-to-right path
+    return lr_.data() + kPad8 + (static_cast<std::size_t>(part) * kBlock8 + r) * (static_cast<std::size_t>(width_) * nd_ + 2 * kPad8);
+  }
+  // Per-thread scratch of the row pass, each thread's region kGap bytes apart from the next
+  // (two threads writing one cache line would slow both).
+  static constexpr std::size_t kGap = 128;
+  std::size_t per_thread(std::size_t bytes) const { return (bytes + kGap + 63) / 64 * 64; }
+  std::uint8_t* hb_slot(int part, int slot) {  // dstride_ bytes each, sentinels around the values
+    return hbuf_.data() + part * per_thread(kHbSlots * static_cast<std::size_t>(dstride_)) +
+           static_cast<std::size_t>(slot) * dstride_ + 8;
+  }
+  std::int16_t* right_cost(int part, int r) { return scratch16(right_cost_, width_, part, r); }
+  std::int16_t* right_disp(int part, int r) { return scratch16(right_disp_, width_, part, r); }
+  std::int16_t* pick_sums(int part, int r) { return scratch16(pick_, nd_, part, r); }
+  std::int16_t* scratch16(std::vector<std::int16_t>& v, int n, int part, int r) {
+    return v.data() + part * per_thread(kBlock8 * static_cast<std::size_t>(n) * 2) / 2 + static_cast<std::size_t>(r) * n;
+  }
+  static constexpr std::size_t kHbSlots = 2 * kBlock8 > 4 ? 2 * kBlock8 : 4;  // 4-path: a pair per block row; 8-path: 4
+  std::int16_t* down_min(int part, int r) {
+    return down_min_.data() + (static_cast<std::size_t>(part) * kBlock8 + r) * width_;
+  }
   std::int16_t pick_pixel(const sgm::Kernels& k, int x, const std::int16_t* sums, std::int16_t* rc,
                           std::int16_t* rd) const;
   void check_left_right(const std::int16_t* rd, std::int16_t* dst) const;
   void median_rows(int part);
   void barrier();
+  void wait_rows_down(int y0);
+  void publish_rows_down(int y1);
   void worker_loop(int part);
   void stop_workers();
 
@@ -97,8 +134,15 @@ class SgmMatcher {
   int width_ = 0, height_ = 0, nd_ = 0, dstride_ = 0;  // dstride_: int16 per pixel in path buffers
   int threads_ = 1;
   std::vector<std::uint32_t> census_l_, census_r_;  // width * height
+  std::vector<std::uint8_t> census_rrev_;           // [planes][height][plane_stride()]: the right words' bytes, rows reversed
+  std::size_t plane_stride() const { return static_cast<std::size_t>(width_) + (static_cast<std::size_t>(nd_) + 63) / 64 * 64; }
+  int planes_ = 3;
   std::vector<std::uint8_t> pad_;                   // per thread: two padded source rows
-  std::vector<std::int16_t> volume_;                // width * height * nd: sum of the upward paths
+  std::vector<std::int16_t> volume_;                // 8 paths: width * height * nd, sum of the upward paths
+  // 4 paths: the path from below in bytes (width * height * nd); per thread a block of rows' paths
+  // from above and left-to-right paths of a block of rows (kRowBlock * width * nd each) and the minima.
+  std::vector<std::uint8_t> volume8_, down_, lr_;
+  std::vector<std::int16_t> down_min_;
   std::vector<std::uint8_t> vbuf_;                  // vertical paths: [2 rows][3 dirs][width][dstride]
   std::vector<std::int16_t> vmin_;                  // [2 rows][3 dirs][width]: min over d of vbuf
   std::vector<std::uint8_t> zero_path_;             // dstride zeros with sentinels: a path's start
@@ -131,8 +175,10 @@ class SgmMatcher {
   // Barrier (8 paths: the diagonals read neighbour columns of the previous row).
   int barrier_count_ = 0;
   std::uint64_t barrier_gen_ = 0;
-  // Row pass: rows whose downward paths are complete (row y waits for y - 1).
-  int rows_down_ = 0;
+  // Row pass: rows whose downward paths are complete (row y waits for y - 1). Waiters spin briefly
+  // before they sleep: the next block is usually ready within microseconds, and waking a sleeping
+  // thread costs more than that (sgm_workers.cpp).
+  std::atomic<int> rows_down_{0};
 };
 
 }  // namespace stereonav::stereo
