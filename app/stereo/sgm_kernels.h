@@ -5,17 +5,16 @@
 
 #include <cstdint>
 
+#include "stereonav/algo/stereo/sgm_pixel.h"
 #include "stereonav/stereo/sgm_matcher.h"
 
 namespace stereonav::stereo::sgm {
 
-// Path costs and matching costs are bytes: a path value is at most C + P2 <= 32 + 223 = 255 (P2 <=
-// 223 is enforced), so 8-bit lanes hold them exactly (32 per AVX2 register); the sums are int16.
-// A path buffer's entries just outside [0, nd): never below a real value, and x + P1 saturates at it.
-constexpr std::uint8_t kSentinel = 255;
-// The cost of a disparity whose right pixel lies left of the image (d > x): above any Hamming cost.
-constexpr std::uint8_t kBorderCost = 32;
-constexpr int kMaxP2 = 255 - kBorderCost;
+// Path costs and matching costs are bytes (int16 sums); the constants and per-pixel rules are
+// algo's, shared with the CUDA kernels (stereonav/algo/stereo/sgm_pixel.h).
+constexpr std::uint8_t kSentinel = sgm_pixel::kSentinel;
+constexpr std::uint8_t kBorderCost = sgm_pixel::kBorderCost;
+constexpr int kMaxP2 = sgm_pixel::kMaxP2;
 
 // One step along a path (Hirschmüller 2008, eq. 13), for d in [0, nd):
 //   L[d] = C[d] + min(Lp[d], Lp[d-1] + P1, Lp[d+1] + P1, min_prev + P2) - min_prev
@@ -37,11 +36,7 @@ struct Pick {
 };
 using PickFn = Pick (*)(const std::int16_t* s, int n, int uniqueness, std::int16_t* rc, std::int16_t* rd);
 
-// s is a rival of the best when s * (100 - u) < best * 100, i.e. s <= (best * 100 - 1) / (100 - u)
-// (s >= 0); -1 (nothing) for best = 0 or u = 0.
-inline int rival_max(int best, int uniqueness) {
-  return uniqueness > 0 && best > 0 ? (best * 100 - 1) / (100 - uniqueness) : -1;
-}
+using sgm_pixel::rival_max;  // the uniqueness bound (sgm_pixel.h)
 
 struct Kernels {
   StepFn step;

@@ -8,13 +8,10 @@ namespace {
 
 int step_scalar(const std::uint8_t* lp, const std::uint8_t* c, std::uint8_t* l, const std::int16_t* acc_in,
                 std::int16_t* acc_out, int nd, int p1, int p2, int min_prev) {
-  const int base = std::min(min_prev + p2, 255);
+  const int base = sgm_pixel::path_base(min_prev, p2);
   int mn = 255;
   for (int d = 0; d < nd; ++d) {
-    const int a = lp[d];
-    const int b = std::min(lp[d - 1] + p1, 255);
-    const int e = std::min(lp[d + 1] + p1, 255);
-    const int v = c[d] + (std::min(std::min(a, b), std::min(e, base)) - min_prev);
+    const int v = sgm_pixel::path_step(c[d], lp[d - 1], lp[d], lp[d + 1], p1, base, min_prev);
     l[d] = static_cast<std::uint8_t>(v);
     acc_out[d] = static_cast<std::int16_t>(acc_in[d] + v);
     mn = std::min(mn, v);
@@ -25,27 +22,20 @@ int step_scalar(const std::uint8_t* lp, const std::uint8_t* c, std::uint8_t* l, 
 void cost_row_scalar(const std::uint32_t* l, const std::uint32_t* r, int x0, int x1, int nd, std::uint8_t* cost) {
   for (int x = x0; x < x1; ++x) {
     std::uint8_t* c = cost + static_cast<std::ptrdiff_t>(x - x0) * nd;
-    const int dmax = std::min(nd - 1, x);
-    for (int d = 0; d <= dmax; ++d) c[d] = static_cast<std::uint8_t>(__builtin_popcount(l[x] ^ r[x - d]));
-    for (int d = dmax + 1; d < nd; ++d) c[d] = kBorderCost;
+    for (int d = 0; d < nd; ++d) c[d] = static_cast<std::uint8_t>(sgm_pixel::matching_cost(l[x], r, x, d));
   }
 }
 
 Pick pick_scalar(const std::int16_t* s, int n, int uniqueness, std::int16_t* rc, std::int16_t* rd) {
-  Pick p{32767, 0, 0};
   for (int d = 0; d < n; ++d) {
-    if (s[d] < p.best) {
-      p.best = s[d];
-      p.bd = d;
-    }
-    if (s[d] < rc[d]) {
+    // Offers arrive by decreasing d (pick_pixel walks x down), so the tie rule never fires here.
+    if (sgm_pixel::right_offer_wins(s[d], d, rc[d], rd[d])) {
       rc[d] = s[d];
       rd[d] = static_cast<std::int16_t>(d);
     }
   }
-  const int thr = rival_max(p.best, uniqueness);
-  for (int d = 0; d < n; ++d) p.rivals += s[d] <= thr ? 1 : 0;
-  return p;
+  const sgm_pixel::SumScan scan = sgm_pixel::scan_sums(s, n, uniqueness);
+  return Pick{scan.best, scan.bd, scan.rivals};
 }
 
 }  // namespace
@@ -57,28 +47,14 @@ const Kernels& scalar_kernels() {
 
 void census_row(const std::uint8_t* const rows[7], int width, SgmCensus window, std::uint32_t* out) {
   for (int x = 0; x < width; ++x) out[x] = 0;
-  int bit = 0;
-  if (window == SgmCensus::k5x5) {
-    // The 24 neighbours of the 5x5 window against the centre: bit set where I(p + o) < I(p).
-    const std::uint8_t* centre = rows[3];
-    for (int dy = -2; dy <= 2; ++dy) {
-      for (int dx = -2; dx <= 2; ++dx) {
-        if (dy == 0 && dx == 0) continue;
-        const std::uint8_t* a = rows[3 + dy] + dx;
-        for (int x = 0; x < width; ++x) out[x] |= static_cast<std::uint32_t>(a[x] < centre[x]) << bit;
-        ++bit;
-      }
-    }
-    return;
-  }
-  // Centre-symmetric 9x7: o = (dy, dx) over the upper half of the window: dy = 0 with dx = 1..4,
-  // then dy = 1..3 with dx = -4..4 (31 pairs); bit set where I(p - o) < I(p + o).
-  for (int dy = 0; dy <= 3; ++dy) {
-    for (int dx = dy == 0 ? 1 : -4; dx <= 4; ++dx, ++bit) {
-      const std::uint8_t* a = rows[3 - dy] - dx;
-      const std::uint8_t* b = rows[3 + dy] + dx;
-      for (int x = 0; x < width; ++x) out[x] |= static_cast<std::uint32_t>(a[x] < b[x]) << bit;
-    }
+  // Bit rules: sgm_pixel::census_pair (I(p + a) < I(p + b)); the row loops run over x.
+  const sgm_pixel::CensusWindow w =
+      window == SgmCensus::k5x5 ? sgm_pixel::CensusWindow::k5x5 : sgm_pixel::CensusWindow::kCs9x7;
+  for (int bit = 0; bit < sgm_pixel::census_bits(w); ++bit) {
+    const sgm_pixel::CensusPair q = sgm_pixel::census_pair(w, bit);
+    const std::uint8_t* a = rows[3 + q.ay] + q.ax;
+    const std::uint8_t* b = rows[3 + q.by] + q.bx;
+    for (int x = 0; x < width; ++x) out[x] |= static_cast<std::uint32_t>(a[x] < b[x]) << bit;
   }
 }
 

@@ -5,6 +5,7 @@
 
 #include <Eigen/Geometry>
 #include <cstddef>
+#include <cstdint>
 #include <vector>
 
 #include "stereonav/hal/camera.h"
@@ -14,6 +15,19 @@ namespace stereonav::test {
 
 inline sim::Scene stereo_test_room() { return sim::stereo_demo_room(); }
 inline Eigen::Isometry3f stereo_test_pose() { return sim::stereo_demo_pose(); }
+
+// The default camera scaled to `width` pixels (height 9/16 of it, odd sizes kept), seeing the same
+// room: for tests at several image sizes.
+inline sim::PinholeCamera scaled_camera(int width) {
+  sim::PinholeCamera cam;
+  const float s = static_cast<float>(width) / static_cast<float>(cam.width);
+  cam.width = static_cast<std::uint32_t>(width);
+  cam.height = static_cast<std::uint32_t>(width * 9 / 16);
+  cam.fx = cam.fy = cam.fx * s;
+  cam.cx = (static_cast<float>(cam.width) - 1.f) / 2.f;
+  cam.cy = (static_cast<float>(cam.height) - 1.f) / 2.f;
+  return cam;
+}
 
 // A rendered pair with its truth (depth per left pixel, NaN = nothing hit).
 struct RenderedPair {
