@@ -66,6 +66,8 @@ gpu-test: deps
 	$(CUDA_BUILD)/tests/bench/gpu/stereonav_gpu_bench --compute cuda --repeat 50
 	$(CUDA_BUILD)/tests/bench/gpu/stereonav_gpu_bench --compute cuda --repeat 50 --pinned
 	$(CUDA_BUILD)/tests/bench/gpu/stereonav_gpu_bench --compute cpu --repeat 20
+	$(CUDA_BUILD)/tests/bench/gpu/stereonav_gpu_sgm_bench --repeat 20
+	$(CUDA_BUILD)/tests/bench/gpu/stereonav_gpu_sgm_bench --repeat 20 --paths 8
 
 # Cross-compiled deployment to Jetson (docs/deploy.md): arm64 sysroot from Debian's packages (cached),
 # cross build, the unit tests under qemu-aarch64 (label cross), the .deb, and a deploy dry run.

@@ -14,8 +14,8 @@ if(STEREONAV_CUDA_ENABLED)
   endforeach()
   set_property(DIRECTORY PROPERTY COMPILE_OPTIONS "${_cxx_only}")
   add_library(stereonav_cuda STATIC
-    src/reproject.cu src/filter_voxel.cu src/voxel_hash.cu src/ransac.cu
-    src/gpu_pipeline.cpp src/device_info.cpp)
+    src/reproject.cu src/filter_voxel.cu src/voxel_hash.cu src/ransac.cu src/sgm.cu
+    src/gpu_pipeline.cpp src/gpu_sgm.cpp src/gpu_sgm_limits.cpp src/device_info.cpp)
   # Device code is C++17 within CUDA 11.4's API (JetPack 5, Xavier) although CUDA 13 builds it here.
   set_target_properties(stereonav_cuda PROPERTIES CUDA_STANDARD 17 CUDA_STANDARD_REQUIRED ON
                         CUDA_EXTENSIONS OFF POSITION_INDEPENDENT_CODE ON)
@@ -29,10 +29,10 @@ if(STEREONAV_CUDA_ENABLED)
   target_compile_definitions(stereonav_cuda PRIVATE STEREONAV_REPROJECT_ON_GPU=1)
   target_link_libraries(stereonav_cuda PUBLIC stereonav_algo PRIVATE CUDA::cudart_static)
   # The C++ side (orchestration) gets the project's warnings; nvcc's host pass gets them above.
-  set_source_files_properties(src/gpu_pipeline.cpp src/device_info.cpp PROPERTIES
+  set_source_files_properties(src/gpu_pipeline.cpp src/gpu_sgm.cpp src/gpu_sgm_limits.cpp src/device_info.cpp PROPERTIES
                               COMPILE_OPTIONS "-Wall;-Wextra;-Werror;-Wshadow;-Wnon-virtual-dtor")
 else()
-  add_library(stereonav_cuda STATIC stub/cuda_stub.cpp)
+  add_library(stereonav_cuda STATIC stub/cuda_stub.cpp src/gpu_sgm_limits.cpp)
   target_link_libraries(stereonav_cuda PUBLIC stereonav_algo PRIVATE stereonav_warnings)
 endif()
 add_library(stereonav::cuda ALIAS stereonav_cuda)

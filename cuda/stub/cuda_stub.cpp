@@ -2,6 +2,7 @@
 // "built without CUDA", so the app falls back to the CPU pipeline with that message.
 #include "stereonav/cuda/cuda.h"
 #include "stereonav/cuda/gpu_pipeline.h"
+#include "stereonav/cuda/gpu_sgm.h"
 
 namespace stereonav::cuda {
 namespace {
@@ -38,5 +39,26 @@ Status GpuPipeline::process_disparity(const float*, std::size_t, std::uint32_t, 
   return Status::kInvalidArgument;
 }
 bool GpuPipeline::reprojection_on_gpu() { return false; }
+
+// GpuSgm: refusals and sizes as in the CUDA build (gpu_sgm_limits.cpp); init() always fails.
+struct GpuSgm::Impl {
+  GpuSgmConfig cfg;
+  std::string error = kWhy;
+};
+GpuSgm::GpuSgm() : impl_(new Impl) {}
+GpuSgm::~GpuSgm() = default;
+bool GpuSgm::init(const GpuSgmConfig& c, int width, int height) {
+  impl_->cfg = c;
+  const std::string why = refusal(c, width, height);
+  impl_->error = why.empty() ? std::string("gpu sgm: ") + kWhy : why;
+  return false;
+}
+bool GpuSgm::ready() const { return false; }
+const std::string& GpuSgm::error() const { return impl_->error; }
+const GpuSgmConfig& GpuSgm::config() const { return impl_->cfg; }
+float GpuSgm::last_device_ms() const { return 0.0f; }
+Status GpuSgm::compute(const std::uint8_t*, std::size_t, const std::uint8_t*, std::size_t, std::int16_t*, std::size_t) {
+  return Status::kInvalidArgument;
+}
 
 }  // namespace stereonav::cuda

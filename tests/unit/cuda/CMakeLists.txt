@@ -2,6 +2,7 @@
 # the kernels, and the host API's no-device behaviour.
 stereonav_unit_test(test_shared_kernels SOURCES test_shared_kernels.cpp LIBS stereonav_algo)
 stereonav_unit_test(test_cuda_api SOURCES test_cuda_api.cpp LIBS stereonav_cuda stereonav_algo)
+stereonav_unit_test(test_gpu_sgm_host SOURCES test_gpu_sgm_host.cpp LIBS stereonav_cuda stereonav_algo)
 
 if(STEREONAV_CUDA_ENABLED)
   # The library holds device code for Jetson Orin (sm_87): `cuobjdump --list-elf` on the archive, or

@@ -16,6 +16,7 @@
 
 #include <opencv2/imgcodecs.hpp>
 
+#include "sgm_test_cases.h"
 #include "shared_data.h"
 #include "stereo_test_scene.h"
 #include "stereonav/algo/stereo/sgm_pixel.h"
@@ -278,9 +279,7 @@ std::vector<std::int16_t> cpu(const SgmConfig& c, const Views& v) {
   return out;
 }
 
-void expect_model_matches_cpu(SgmConfig c, const Views& v, const std::string& what) {
-  c.simd = SgmSimd::kScalar;
-  c.threads = 1;
+void expect_model_matches_cpu(const SgmConfig& c, const Views& v, const std::string& what) {
   const std::vector<std::int16_t> a = cpu(c, v), b = gpu_model(c, v);
   std::size_t differ = 0, valid = 0, first = a.size();
   for (std::size_t i = 0; i < a.size(); ++i) {
@@ -293,23 +292,7 @@ void expect_model_matches_cpu(SgmConfig c, const Views& v, const std::string& wh
 }
 
 TEST(SgmGpuModel, MatchesTheCpuMatcherOnTheRenderedRoom) {
-  // Odd sizes, disparity counts that are not multiples of 32, both windows, 4 and 8 paths, and the
-  // selection's switches (median, uniqueness and left-right check off or strict).
-  auto config = [](int nd, int paths, SgmCensus census, bool median, int uniqueness, int lr) {
-    SgmConfig c;
-    c.num_disparities = nd;
-    c.paths = paths;
-    c.census = census;
-    c.median = median;
-    c.uniqueness_ratio = uniqueness;
-    c.disp12_max_diff = lr;
-    return c;
-  };
-  const std::pair<int, SgmConfig> cases[] = {{333, config(45, 4, SgmCensus::k5x5, true, 5, 1)},
-                                             {333, config(45, 8, SgmCensus::kCs9x7, true, 5, 1)},
-                                             {320, config(32, 8, SgmCensus::k5x5, false, 0, -1)},
-                                             {641, config(70, 4, SgmCensus::kCs9x7, true, 15, 0)}};
-  for (const auto& [w, c] : cases) {
+  for (const auto& [w, c] : test::sgm_room_cases()) {
     const test::RenderedPair p = test::render_test_pair(test::scaled_camera(w));
     const hal::ImageView l = p.left.view(), r = p.right.view();
     expect_model_matches_cpu(c, Views{l.width, l.height, l.data, r.data, l.stride},
@@ -325,11 +308,8 @@ TEST(SgmGpuModel, MatchesTheCpuMatcherOnMiddleburyCones) {
   ASSERT_FALSE(l.empty());
   ASSERT_FALSE(r.empty());
   ASSERT_EQ(l.step, r.step);
-  for (int paths : {4, 8}) {
-    SgmConfig c;
-    c.paths = paths;
-    c.census = paths == 4 ? SgmCensus::k5x5 : SgmCensus::kCs9x7;
-    expect_model_matches_cpu(c, Views{l.cols, l.rows, l.data, r.data, l.step}, "cones, paths " + std::to_string(paths));
+  for (const SgmConfig& c : {test::sgm_case(64, 4, SgmCensus::k5x5), test::sgm_case(64, 8, SgmCensus::kCs9x7)}) {
+    expect_model_matches_cpu(c, Views{l.cols, l.rows, l.data, r.data, l.step}, "cones, paths " + std::to_string(c.paths));
   }
 }
 
