@@ -134,7 +134,7 @@ TEST(SgmPixel, SelectionRefusesTheEndOfTheRangeAndRivals) {
   EXPECT_EQ(px::select_at(s, 100, 6, 0), 2 * 16 + px::subpixel16(40, 10, 30));  // uniqueness off
 }
 
-TEST(SgmPixel, RightDisparityTakesTheLowestOfferAndOnTiesTheLargestD) {
+TEST(SgmPixel, RightDisparityTakesTheLowestOfferTiesToTheLargestDAndTheCheckRoundsD) {
   const int w = 4, nd = 3;
   std::vector<std::int16_t> row(static_cast<std::size_t>(w) * nd, 100);
   // Right pixel 1 is offered S(1, 0), S(2, 1), S(3, 2).
