@@ -35,7 +35,7 @@ inline std::vector<SgmRoomCase> sgm_room_cases() {
   return {{333, sgm_case(45, 4, SgmCensus::k5x5)},
           {333, sgm_case(45, 8, SgmCensus::kCs9x7)},
           {320, sgm_case(32, 8, SgmCensus::k5x5, false, 0, -1)},
-          {641, sgm_case(70, 4, SgmCensus::kCs9x7, true, 15, 0)}};
+          {417, sgm_case(70, 4, SgmCensus::kCs9x7, true, 15, 0)}};
 }
 
 }  // namespace stereonav::test
