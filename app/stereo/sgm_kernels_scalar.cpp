@@ -23,12 +23,12 @@ int step_scalar(const std::uint8_t* lp, const std::uint8_t* c, std::uint8_t* l, 
 int step8_scalar_impl(const std::uint8_t* lp, const std::uint8_t* c, std::uint8_t* l, const std::uint8_t* a,
                       const std::uint8_t* b, const std::uint8_t* e, std::int16_t* out, int nd, int p1, int p2,
                       int min_prev) {
-  const int base = std::min(min_prev + p2, 255);
+  const int base = sgm_pixel::path_base(min_prev, p2);
   int mn = 255;
   for (int d = 0; d < nd; ++d) {
-    const int lo = d > 0 ? std::min(lp[d - 1] + p1, 255) : 255;
-    const int hi = d + 1 < nd ? std::min(lp[d + 1] + p1, 255) : 255;
-    const int v = c[d] + (std::min(std::min(static_cast<int>(lp[d]), lo), std::min(hi, base)) - min_prev);
+    // No neighbour beyond the range: 255, as a sentinel would be.
+    const int v = sgm_pixel::path_step(c[d], d > 0 ? lp[d - 1] : 255, lp[d], d + 1 < nd ? lp[d + 1] : 255, p1, base,
+                                       min_prev);
     l[d] = static_cast<std::uint8_t>(v);
     if (out != nullptr) out[d] = static_cast<std::int16_t>(a[d] + b[d] + e[d] + v);
     mn = std::min(mn, v);

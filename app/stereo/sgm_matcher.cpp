@@ -196,8 +196,7 @@ void SgmMatcher::init(const SgmConfig& c, int width, int height) {
   raw_.assign(w * h, 0);
   p2_lut_.assign(256, 0);
   for (int g = 0; g < 256; ++g) {
-    const int p2 = c.p2_gradient_k > 0 ? c.p2 * c.p2_gradient_k / (c.p2_gradient_k + g) : c.p2;
-    p2_lut_[static_cast<std::size_t>(g)] = static_cast<std::int16_t>(std::max(c.p1 + 1, p2));
+    p2_lut_[static_cast<std::size_t>(g)] = static_cast<std::int16_t>(sgm_pixel::adapted_p2(c.p1, c.p2, c.p2_gradient_k, g));
   }
   job_ = Job::kNone;
   running_ = 0;
