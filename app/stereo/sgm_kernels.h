@@ -3,6 +3,7 @@
 // compared in tests. All integer arithmetic: every version computes exactly the same values.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 
 #include "stereonav/algo/stereo/sgm_pixel.h"
@@ -45,6 +46,27 @@ struct CensusRow {
   int planes;  // bytes per census word that hold bits: 3 (5x5, 24 bits) or 4 (9x7, 31 bits)
   int width;
 };
+// step8 for the pixels x in [0, n) of a row along a vertical path, each independent of the
+// others: lp = lp_row + x * lp_stride (0: one start vector for all), c = c_row + x * nd,
+// l = l_row + x * nd, P2 = p2_lut[|row[x] - prow[x]|], min_prev = prev_min[x]; cur_min[x] = the
+// step's minimum. One call per row, so the steps overlap in the core.
+using Step8ColumnsFn = void (*)(const std::uint8_t* lp_row, std::size_t lp_stride, const std::uint8_t* c_row,
+                                std::uint8_t* l_row, const std::int16_t* prev_min, std::int16_t* cur_min,
+                                const std::uint8_t* row, const std::uint8_t* prow, const std::int16_t* p2_lut, int n,
+                                int nd, int p1);
+// The loop of every Step8ColumnsFn, around that version's step8.
+template <typename Step>
+inline void step8_columns(Step step, const std::uint8_t* lp_row, std::size_t lp_stride, const std::uint8_t* c_row,
+                          std::uint8_t* l_row, const std::int16_t* prev_min, std::int16_t* cur_min,
+                          const std::uint8_t* row, const std::uint8_t* prow, const std::int16_t* p2_lut, int n, int nd,
+                          int p1) {
+  for (int x = 0; x < n; ++x) {
+    const std::size_t at = static_cast<std::size_t>(x) * static_cast<std::size_t>(nd);
+    const int g = row[x] > prow[x] ? row[x] - prow[x] : prow[x] - row[x];
+    cur_min[x] = static_cast<std::int16_t>(step(lp_row + x * lp_stride, c_row + at, l_row + at, nd, p1, p2_lut[g], prev_min[x]));
+  }
+}
+
 // Hamming costs of one row's left pixels [x0, x1): cost[(x - x0) * nd + d] = popcount(l[x] ^ r[x - d])
 // for d <= x, kBorderCost for d > x.
 using CostRowFn = void (*)(const CensusRow& row, int x0, int x1, int nd, std::uint8_t* cost);
@@ -65,6 +87,7 @@ struct Kernels {
   PickFn pick;
   Step8Fn step8;
   FinishFn finish;
+  Step8ColumnsFn step8_columns;
 };
 
 const Kernels& scalar_kernels();

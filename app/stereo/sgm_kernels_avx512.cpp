@@ -21,14 +21,12 @@ namespace {
 SGM_AVX512 inline __mmask64 mask64(int n) { return n >= 64 ? ~0ull : (1ull << n) - 1; }
 SGM_AVX512 inline __mmask32 mask32(int n) { return n >= 32 ? ~0u : (1u << n) - 1; }
 
+// Bytes paired into 16-bit lanes, then SSE4.1's phminposuw for the minimum of eight.
 SGM_AVX512 inline int hmin_epu8_512(__m512i v) {
-  __m256i h = _mm256_min_epu8(_mm512_castsi512_si256(v), _mm512_extracti64x4_epi64(v, 1));
+  const __m256i h = _mm256_min_epu8(_mm512_castsi512_si256(v), _mm512_extracti64x4_epi64(v, 1));
   __m128i q = _mm_min_epu8(_mm256_castsi256_si128(h), _mm256_extracti128_si256(h, 1));
-  q = _mm_min_epu8(q, _mm_srli_si128(q, 8));
-  q = _mm_min_epu8(q, _mm_srli_si128(q, 4));
-  q = _mm_min_epu8(q, _mm_srli_si128(q, 2));
-  q = _mm_min_epu8(q, _mm_srli_si128(q, 1));
-  return _mm_cvtsi128_si32(q) & 0xFF;
+  q = _mm_min_epu8(q, _mm_srli_epi16(q, 8));
+  return _mm_cvtsi128_si32(_mm_minpos_epu16(_mm_and_si128(q, _mm_set1_epi16(0x00FF)))) & 0xFF;
 }
 
 SGM_AVX512 inline int hmin_epi16_512(__m512i v) {
@@ -208,10 +206,20 @@ SGM_AVX512 Pick pick_avx512(const std::int16_t* s, int n, int uniqueness, std::i
   return p;
 }
 
+SGM_AVX512 void step8_columns_avx512(const std::uint8_t* lp_row, std::size_t lp_stride, const std::uint8_t* c_row,
+                                     std::uint8_t* l_row, const std::int16_t* prev_min, std::int16_t* cur_min,
+                                     const std::uint8_t* row, const std::uint8_t* prow, const std::int16_t* p2_lut, int n,
+                                     int nd, int p1) {
+  auto step = [](const std::uint8_t* lp, const std::uint8_t* c, std::uint8_t* l, int d, int q1, int q2, int m) SGM_AVX512 {
+    return step512<true, 0>(lp, c, l, nullptr, nullptr, nullptr, nullptr, nullptr, d, q1, q2, m);
+  };
+  step8_columns(step, lp_row, lp_stride, c_row, l_row, prev_min, cur_min, row, prow, p2_lut, n, nd, p1);
+}
+
 }  // namespace
 
 const Kernels* avx512_kernels() {
-  static const Kernels k{step_avx512, cost_row_avx512, pick_avx512, step8_avx512, finish_avx512};
+  static const Kernels k{step_avx512, cost_row_avx512, pick_avx512, step8_avx512, finish_avx512, step8_columns_avx512};
   return &k;
 }
 

@@ -169,10 +169,16 @@ int finish_neon(const std::uint8_t* lp, const std::uint8_t* c, std::uint8_t* l, 
   return step8_neon_impl<true>(lp, c, l, a, b, e, out, nd, p1, p2, min_prev);
 }
 
+void step8_columns_neon(const std::uint8_t* lp_row, std::size_t lp_stride, const std::uint8_t* c_row,
+                        std::uint8_t* l_row, const std::int16_t* prev_min, std::int16_t* cur_min, const std::uint8_t* row,
+                        const std::uint8_t* prow, const std::int16_t* p2_lut, int n, int nd, int p1) {
+  step8_columns(step8_neon, lp_row, lp_stride, c_row, l_row, prev_min, cur_min, row, prow, p2_lut, n, nd, p1);
+}
+
 }  // namespace
 
 const Kernels* neon_kernels() {
-  static const Kernels k{step_neon, cost_row_neon, pick_neon, step8_neon, finish_neon};
+  static const Kernels k{step_neon, cost_row_neon, pick_neon, step8_neon, finish_neon, step8_columns_neon};
   return &k;
 }
 

@@ -46,6 +46,12 @@ int finish_scalar(const std::uint8_t* lp, const std::uint8_t* c, std::uint8_t* l
   return step8_scalar_impl(lp, c, l, a, b, e, out, nd, p1, p2, min_prev);
 }
 
+void step8_columns_scalar(const std::uint8_t* lp_row, std::size_t lp_stride, const std::uint8_t* c_row,
+                          std::uint8_t* l_row, const std::int16_t* prev_min, std::int16_t* cur_min, const std::uint8_t* row,
+                          const std::uint8_t* prow, const std::int16_t* p2_lut, int n, int nd, int p1) {
+  step8_columns(step8_scalar, lp_row, lp_stride, c_row, l_row, prev_min, cur_min, row, prow, p2_lut, n, nd, p1);
+}
+
 void cost_row_scalar(const CensusRow& row, int x0, int x1, int nd, std::uint8_t* cost) {
   const std::uint32_t *l = row.l, *r = row.r;
   for (int x = x0; x < x1; ++x) {
@@ -69,7 +75,7 @@ Pick pick_scalar(const std::int16_t* s, int n, int uniqueness, std::int16_t* rc,
 }  // namespace
 
 const Kernels& scalar_kernels() {
-  static const Kernels k{step_scalar, cost_row_scalar, pick_scalar, step8_scalar, finish_scalar};
+  static const Kernels k{step_scalar, cost_row_scalar, pick_scalar, step8_scalar, finish_scalar, step8_columns_scalar};
   return k;
 }
 

@@ -33,6 +33,13 @@ inline int hmin_epu8(__m128i v) {
   return _mm_cvtsi128_si32(v) & 0xFF;
 }
 
+// The same with SSE4.1's phminposuw (AVX2 CPUs have it): bytes paired into 16-bit lanes, then one
+// instruction for the minimum of eight; a shorter chain (the left-to-right path waits on it).
+__attribute__((target("avx2"))) inline int hmin_epu8_minpos(__m128i v) {
+  v = _mm_min_epu8(v, _mm_srli_epi16(v, 8));
+  return _mm_cvtsi128_si32(_mm_minpos_epu16(_mm_and_si128(v, _mm_set1_epi16(0x00FF)))) & 0xFF;
+}
+
 inline int hmin_sse2(__m128i v) {
   v = _mm_min_epi16(v, _mm_shuffle_epi32(v, _MM_SHUFFLE(1, 0, 3, 2)));
   v = _mm_min_epi16(v, _mm_shuffle_epi32(v, _MM_SHUFFLE(2, 3, 0, 1)));
@@ -100,7 +107,7 @@ __attribute__((target("avx2"))) int step_avx2(const std::uint8_t* lp, const std:
                         _mm256_add_epi16(in1, _mm256_cvtepu8_epi16(_mm256_extracti128_si256(v, 1))));
     vmn = _mm256_min_epu8(vmn, v);
   }
-  const int mn = hmin_epu8(_mm_min_epu8(_mm256_castsi256_si128(vmn), _mm256_extracti128_si256(vmn, 1)));
+  const int mn = hmin_epu8_minpos(_mm_min_epu8(_mm256_castsi256_si128(vmn), _mm256_extracti128_si256(vmn, 1)));
   return step_tail(lp, c, l, acc_in, acc_out, d, nd, p1, base, min_prev, mn);
 }
 
@@ -344,7 +351,7 @@ __attribute__((target("avx2"))) inline int step8_avx2_impl(const std::uint8_t* l
     }
     vmn = _mm256_min_epu8(vmn, v);
   }
-  const int mn = hmin_epu8(_mm_min_epu8(_mm256_castsi256_si128(vmn), _mm256_extracti128_si256(vmn, 1)));
+  const int mn = hmin_epu8_minpos(_mm_min_epu8(_mm256_castsi256_si128(vmn), _mm256_extracti128_si256(vmn, 1)));
   return step8_tail(lp, c, l, a, b, e, kSums ? out : nullptr, d, nd, p1, base, min_prev, mn);
 }
 
@@ -358,14 +365,29 @@ __attribute__((target("avx2"))) int finish_avx2(const std::uint8_t* lp, const st
   return step8_avx2_impl<true>(lp, c, l, a, b, e, out, nd, p1, p2, min_prev);
 }
 
+void step8_columns_sse2(const std::uint8_t* lp_row, std::size_t lp_stride, const std::uint8_t* c_row,
+                        std::uint8_t* l_row, const std::int16_t* prev_min, std::int16_t* cur_min, const std::uint8_t* row,
+                        const std::uint8_t* prow, const std::int16_t* p2_lut, int n, int nd, int p1) {
+  step8_columns(step8_sse2, lp_row, lp_stride, c_row, l_row, prev_min, cur_min, row, prow, p2_lut, n, nd, p1);
+}
+__attribute__((target("avx2"))) void step8_columns_avx2(const std::uint8_t* lp_row, std::size_t lp_stride,
+                                                        const std::uint8_t* c_row, std::uint8_t* l_row,
+                                                        const std::int16_t* prev_min, std::int16_t* cur_min,
+                                                        const std::uint8_t* row, const std::uint8_t* prow,
+                                                        const std::int16_t* p2_lut, int n, int nd, int p1) {
+  auto step = [](const std::uint8_t* lp, const std::uint8_t* c, std::uint8_t* l, int d, int q1, int q2, int m)
+      __attribute__((target("avx2"))) { return step8_avx2_impl<false>(lp, c, l, nullptr, nullptr, nullptr, nullptr, d, q1, q2, m); };
+  step8_columns(step, lp_row, lp_stride, c_row, l_row, prev_min, cur_min, row, prow, p2_lut, n, nd, p1);
+}
+
 }  // namespace
 
 const Kernels* sse2_kernels() {
-  static const Kernels k{step_sse2, cost_row_generic, pick_sse2, step8_sse2, finish_sse2};
+  static const Kernels k{step_sse2, cost_row_generic, pick_sse2, step8_sse2, finish_sse2, step8_columns_sse2};
   return &k;
 }
 const Kernels* avx2_kernels() {
-  static const Kernels k{step_avx2, cost_row_avx2, pick_avx2, step8_avx2, finish_avx2};
+  static const Kernels k{step_avx2, cost_row_avx2, pick_avx2, step8_avx2, finish_avx2, step8_columns_avx2};
   return &k;
 }
 

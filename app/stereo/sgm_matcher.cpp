@@ -188,7 +188,7 @@ void SgmMatcher::init(const SgmConfig& c, int width, int height) {
       v[nd] = sgm::kSentinel;
     }
   }
-  zeros_.assign(static_cast<std::size_t>(nd), 0);
+  zeros_.assign(std::max(w, static_cast<std::size_t>(nd)), 0);  // a path sum's start; a row of minima 0
   cost_.assign(t * block, 0);
   pick_.assign(t * per_thread(sgm::kRowBlock * static_cast<std::size_t>(nd) * 2) / 2, 0);
   right_cost_.assign(t * per_thread(sgm::kRowBlock * w * 2) / 2, 0);

@@ -29,15 +29,12 @@ void SgmMatcher::up_pass_bytes(int part) {
     const std::int16_t* prev_min = mins[(i & 1) ^ 1];
     k.cost_row(census_at(y), x0, x1, nd, cost);
     const std::uint8_t* row = left_ + static_cast<std::size_t>(y) * left_stride_;
-    const std::uint8_t* prow = left_ + static_cast<std::size_t>(i > 0 ? yp : y) * left_stride_;
-    for (int x = x0; x < x1; ++x) {
-      const bool start = i == 0;
-      const std::uint8_t* lp = start ? zero : volume_bytes(yp, x);
-      const int p2 = start ? config_.p2 : p2_lut_[static_cast<std::size_t>(std::abs(row[x] - prow[x]))];
-      cur_min[x] = static_cast<std::int16_t>(k.step8(lp, cost + static_cast<std::size_t>(x - x0) * nd,
-                                                     volume_bytes(y, x), nd, config_.p1, p2,
-                                                     start ? 0 : prev_min[x]));
-    }
+    // The bottom row starts every path: the zero vector, minimum 0, and P2 itself (|dI| = 0).
+    const bool start = i == 0;
+    const std::uint8_t* prow = left_ + static_cast<std::size_t>(start ? y : yp) * left_stride_;
+    k.step8_columns(start ? zero : volume_bytes(yp, x0), start ? 0 : static_cast<std::size_t>(nd), cost,
+                    volume_bytes(y, x0), start ? zeros_.data() : prev_min + x0, cur_min + x0, row + x0, prow + x0,
+                    p2_lut_.data(), x1 - x0, nd, config_.p1);
   }
 }
 
@@ -61,17 +58,12 @@ void SgmMatcher::row_pass_bytes(int part) {
       std::uint8_t* cost = costs + static_cast<std::size_t>(r) * row_elems;
       k.cost_row(census_at(y), 0, w, nd, cost);
       const std::uint8_t* row = left_ + static_cast<std::size_t>(y) * left_stride_;
-      const std::uint8_t* prow = y > 0 ? left_ + static_cast<std::size_t>(y - 1) * left_stride_ : row;
+      const bool top = y == 0;  // starts every path (as the bottom row in the upward pass)
+      const std::uint8_t* prow = top ? row : left_ + static_cast<std::size_t>(y - 1) * left_stride_;
       const int pp = r > 0 ? part : prev_part, pr = r > 0 ? r - 1 : sgm::kRowBlock - 1;
-      const std::int16_t* prev_min = down_min(pp, pr);
-      std::int16_t* cur_min = down_min(part, r);
-      for (int x = 0; x < w; ++x) {
-        const bool top = y == 0;
-        const int p2 = top ? config_.p2 : p2_lut_[static_cast<std::size_t>(std::abs(row[x] - prow[x]))];
-        cur_min[x] = static_cast<std::int16_t>(k.step8(top ? zero : down_bytes(pp, pr, x),
-                                                       cost + static_cast<std::size_t>(x) * nd, down_bytes(part, r, x),
-                                                       nd, config_.p1, p2, top ? 0 : prev_min[x]));
-      }
+      k.step8_columns(top ? zero : down_bytes(pp, pr, 0), top ? 0 : static_cast<std::size_t>(nd), cost,
+                      down_bytes(part, r, 0), top ? zeros_.data() : down_min(pp, pr), down_min(part, r), row, prow,
+                      p2_lut_.data(), w, nd, config_.p1);
     }
     if (threads_ > 1) publish_rows_down(y0 + n);
     const std::uint8_t* row[sgm::kRowBlock];

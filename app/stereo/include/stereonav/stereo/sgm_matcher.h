@@ -146,7 +146,7 @@ class SgmMatcher {
   std::vector<std::uint8_t> vbuf_;                  // vertical paths: [2 rows][3 dirs][width][dstride]
   std::vector<std::int16_t> vmin_;                  // [2 rows][3 dirs][width]: min over d of vbuf
   std::vector<std::uint8_t> zero_path_;             // dstride zeros with sentinels: a path's start
-  std::vector<std::int16_t> zeros_;                 // nd zeros (a path sum's start)
+  std::vector<std::int16_t> zeros_;                 // max(width, nd) zeros: a path sum's start, a row of minima
   std::vector<std::uint8_t> cost_;                  // per thread: 8 rows * width * nd Hamming costs
   std::vector<std::int16_t> sums_;                  // per thread: 8 rows * width * nd, the paths' sums
   std::vector<std::int16_t> pick_;                  // per thread: nd, one pixel's complete sums
