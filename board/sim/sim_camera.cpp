@@ -1,6 +1,7 @@
 // Simulated stereo camera on simulated time.
 #include "stereonav/sim/sim_camera.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 
@@ -26,6 +27,7 @@ bool SimCamera::open(std::string* error) {
     return false;
   }
   renderer_.init(cam);
+  renderer_.set_sensor(config_.sensor);
   info_.kind = config_.pair_mode ? hal::FrameKind::kStereoPair : hal::FrameKind::kDisparity;
   info_.width = static_cast<int>(cam.width);
   info_.height = static_cast<int>(cam.height);
@@ -62,13 +64,18 @@ void SimCamera::fill_scene() {
   s.floor_z_m = sc.floor_z_m;
   s.has_ceiling = sc.has_ceiling;
   s.ceiling_z_m = sc.ceiling_z_m;
+  s.floor_texture_strength = sc.floor_texture_strength;
+  s.ceiling_texture_strength = sc.ceiling_texture_strength;
   std::size_t n = 0;
   for (std::size_t k = 0; k < world_.box_count() && n < Scene::kMaxBoxes; ++k) {
     s.boxes[n].box = world_.boxes()[k].box;
     s.boxes[n].texture_seed = world_.boxes()[k].texture_seed;
+    s.boxes[n].texture_strength = world_.boxes()[k].texture_strength;
     ++n;
   }
   s.box_count = n;
+  s.floor_patch_count = std::min(sc.floor_patches.size(), Scene::kMaxFloorPatches);
+  for (std::size_t k = 0; k < s.floor_patch_count; ++k) s.floor_patches[k] = sc.floor_patches[k];
 }
 
 hal::FrameStatus SimCamera::grab(hal::StereoFrame& frame, std::int64_t /*timeout_ns*/) {
@@ -116,7 +123,7 @@ hal::FrameStatus SimCamera::grab_frame(hal::StereoFrame& frame) {
   robot_from_optical.translation() = robot_from_optical_.t;
   const Eigen::Isometry3f world_from_optical = world_from_robot * robot_from_optical;
   if (config_.pair_mode) {
-    renderer_.render_pair(*scene_, world_from_optical, frame.left, frame.right);
+    renderer_.render_pair(*scene_, world_from_optical, frame.left, frame.right, sequence_);
   } else {
     renderer_.render_disparity(*scene_, world_from_optical, frame.disparity, config_.disparity_scale);
   }

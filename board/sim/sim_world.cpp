@@ -74,6 +74,7 @@ void World::update(double t_s) {
     b.box.max_m = {cx + 0.5f * m.size_x_m, cy + 0.5f * m.size_y_m, scenario_.floor_z_m + m.height_m};
     b.appear_s = 0.0;
     b.texture_seed = m.texture_seed;
+    b.texture_strength = m.texture_strength;
   }
   active_count_ = n;
 }

@@ -53,6 +53,16 @@ float value_noise(float s, float t, std::uint32_t seed) {
   return top + (bottom - top) * b;
 }
 
+// A standard normal deviate per (stream, frame, pixel): four 16-bit uniforms of two integer hashes
+// summed (Irwin-Hall, variance 1/3) and rescaled to variance 1; bounded at +-3.46 sigma. No state,
+// no libm: the same numbers on every target.
+float gaussian(std::uint32_t stream, std::uint32_t frame, std::uint32_t pixel) {
+  const std::uint32_t a = hash3(stream, frame, pixel);
+  const std::uint32_t b = hash3(a, pixel + 0x68E31DA4u, frame ^ 0xB5297A4Du);
+  const float sum = static_cast<float>((a & 0xFFFFu) + (a >> 16) + (b & 0xFFFFu) + (b >> 16));
+  return (sum * (1.f / 65536.f) - 2.f) * 1.7320508f;
+}
+
 std::uint32_t surface_seed(const Scene& scene, std::uint32_t surface) {
   if (surface == kFloorSurface) return 0x0F100Fu;
   if (surface == kCeilingSurface) return 0xCE111Bu;
@@ -143,9 +153,23 @@ StereoRenderer::Hit StereoRenderer::cast(const Scene& scene, const Eigen::Vector
   return h;
 }
 
+float StereoRenderer::texture_strength(const Scene& scene, std::uint32_t surface, const Eigen::Vector3f& p) const {
+  if (surface == kCeilingSurface) return scene.ceiling_texture_strength;
+  if (surface == kFloorSurface) {
+    const std::size_t n = std::min(scene.floor_patch_count, Scene::kMaxFloorPatches);
+    for (std::size_t k = 0; k < n; ++k) {
+      const FloorPatch& f = scene.floor_patches[k];
+      if (p.x() >= f.min_x_m && p.x() <= f.max_x_m && p.y() >= f.min_y_m && p.y() <= f.max_y_m) return f.texture_strength;
+    }
+    return scene.floor_texture_strength;
+  }
+  return scene.boxes[(surface - kBoxSurfaceBase) / 8].texture_strength;
+}
+
 float StereoRenderer::texture(const Scene& scene, std::uint32_t surface, const Eigen::Vector3f& p,
                               float depth_m) const {
   if (surface == kNoSurface) return 0.f;
+  const float strength = texture_strength(scene, surface, p);
   float s = p.x(), t = p.y();  // floor and ceiling: world x, y
   if (surface >= kBoxSurfaceBase) {
     const int axis = static_cast<int>((surface - kBoxSurfaceBase) % 8) / 2;
@@ -165,21 +189,32 @@ float StereoRenderer::texture(const Scene& scene, std::uint32_t surface, const E
     weight2 += w * w;
   }
   // Normalised by the octaves' combined amplitude so contrast does not drop with more octaves.
-  const float g = 127.5f + 255.f * kContrast * sum / std::sqrt(weight2);
+  const float g = 127.5f + 255.f * kContrast * strength * sum / std::sqrt(weight2);
   return std::clamp(g, 1.f, 255.f);
 }
 
 void StereoRenderer::render_view(const Scene& scene, const Eigen::Isometry3f& world_from_optical,
-                                 hal::ImageView view) const {
+                                 hal::ImageView view, int eye, std::uint64_t frame) const {
   const Eigen::Matrix3f R = world_from_optical.linear();
   const Eigen::Vector3f o = world_from_optical.translation();
+  const bool ideal = sensor_.ideal();
+  const float gain = eye == 0 ? 1.f : sensor_.right_gain, offset = eye == 0 ? 0.f : sensor_.right_offset_dn;
+  const float read2 = sensor_.read_noise_dn * sensor_.read_noise_dn;
+  const float shot = sensor_.electrons_per_dn > 0.f ? 1.f / sensor_.electrons_per_dn : 0.f;
+  const std::uint32_t stream = hash3(sensor_.seed, static_cast<std::uint32_t>(eye) + 1u, 0x51A7u);
+  const auto frame32 = static_cast<std::uint32_t>(frame ^ (frame >> 32));
   for (std::uint32_t v = 0; v < camera_.height; ++v) {
     std::uint8_t* row = view.data + v * view.stride;
     for (std::uint32_t u = 0; u < camera_.width; ++u) {
       const Eigen::Vector3f d = R * Eigen::Vector3f(ray_x_[u], ray_y_[v], 1.f);
       const Hit h = cast(scene, o, d);
-      const float g = h.surface == kNoSurface ? 0.f : texture(scene, h.surface, o + h.t * d, h.t);
-      row[u] = static_cast<std::uint8_t>(g + 0.5f);
+      float g = h.surface == kNoSurface ? 0.f : texture(scene, h.surface, o + h.t * d, h.t);
+      if (!ideal) {
+        g = g * gain + offset;
+        const float sigma = std::sqrt(read2 + std::max(g, 0.f) * shot);
+        g += sigma * gaussian(stream, frame32, v * camera_.width + u);
+      }
+      row[u] = static_cast<std::uint8_t>(std::clamp(g, 0.f, 255.f) + 0.5f);
     }
   }
 }
@@ -196,18 +231,32 @@ void StereoRenderer::render_depth(const Scene& scene, const Eigen::Isometry3f& w
   }
 }
 
+void StereoRenderer::render_texture_strength(const Scene& scene, const Eigen::Isometry3f& world_from_left_optical,
+                                             float* strength) const {
+  const Eigen::Matrix3f R = world_from_left_optical.linear();
+  const Eigen::Vector3f o = world_from_left_optical.translation();
+  for (std::uint32_t v = 0; v < camera_.height; ++v) {
+    for (std::uint32_t u = 0; u < camera_.width; ++u) {
+      const Eigen::Vector3f d = R * Eigen::Vector3f(ray_x_[u], ray_y_[v], 1.f);
+      const Hit h = cast(scene, o, d);
+      strength[static_cast<std::size_t>(v) * camera_.width + u] =
+          h.surface == kNoSurface ? kNaN : texture_strength(scene, h.surface, o + h.t * d);
+    }
+  }
+}
+
 void StereoRenderer::render_pair(const Scene& scene, const Eigen::Isometry3f& world_from_left_optical,
-                                 hal::ImageView left, hal::ImageView right) const {
+                                 hal::ImageView left, hal::ImageView right, std::uint64_t frame) const {
   auto fits = [this](const hal::ImageView& im) {
     return im.data != nullptr && im.format == hal::PixelFormat::kMono8 &&
            im.width == static_cast<int>(camera_.width) && im.height == static_cast<int>(camera_.height) &&
            im.stride >= camera_.width;
   };
   if (!fits(left) || !fits(right)) return;
-  render_view(scene, world_from_left_optical, left);
+  render_view(scene, world_from_left_optical, left, 0, frame);
   Eigen::Isometry3f world_from_right = world_from_left_optical;
   world_from_right.translation() += world_from_left_optical.linear() * Eigen::Vector3f(camera_.baseline_m, 0.f, 0.f);
-  render_view(scene, world_from_right, right);
+  render_view(scene, world_from_right, right, 1, frame);
 }
 
 void StereoRenderer::render_disparity(const Scene& scene, const Eigen::Isometry3f& world_from_left_optical,

@@ -1,7 +1,9 @@
 // The simulated camera: frames on simulated time at its rate, scripted dropouts, disparity of the
-// world from the robot's pose, no allocation per grab.
+// world from the robot's pose, no allocation per grab; pair mode through the module's sensor
+// (reproducible per seed) with the scenario's texture strengths.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "stereonav/hal/alloc_guard.h"
@@ -80,6 +82,86 @@ TEST(SimCamera, DisparityShowsTheWallAtItsDistanceAndGrabsWithoutAllocating) {
   rig.clock.set_ns(100000000LL);
   ASSERT_EQ(cam.grab(f, 0), hal::FrameStatus::kOk);
   EXPECT_EQ(row[u], 0u);
+}
+
+// Pair mode: grab `frames` frames 0.1 s apart; the last pair into left / right.
+void grab_pairs(SimCamera& cam, hal::FakeClock& clock, int frames, hal::ImageBuffer& left, hal::ImageBuffer& right) {
+  std::string err;
+  ASSERT_TRUE(cam.open(&err) && cam.start(&err)) << err;
+  ASSERT_EQ(cam.info().kind, hal::FrameKind::kStereoPair);
+  left.allocate(cam.info().width, cam.info().height, hal::PixelFormat::kMono8);
+  right.allocate(cam.info().width, cam.info().height, hal::PixelFormat::kMono8);
+  hal::StereoFrame f;
+  f.left = left.view();
+  f.right = right.view();
+  for (int k = 0; k < frames; ++k) {
+    clock.set_ns(k * 100000000LL);
+    ASSERT_EQ(cam.grab(f, 0), hal::FrameStatus::kOk);
+  }
+}
+
+bool same(const hal::ImageBuffer& a, const hal::ImageBuffer& b) {
+  const std::size_t n = static_cast<std::size_t>(a.view().stride) * a.view().height;
+  return std::equal(a.view().data, a.view().data + n, b.view().data);
+}
+
+TEST(SimCamera, PairFramesAreReproducibleForASeedAndNoisyFrameToFrame) {
+  SimCameraConfig c = level_camera();
+  c.pair_mode = true;
+  c.dropouts_s.clear();
+  hal::ImageBuffer l[4], r[4];
+  {
+    Rig rig;
+    SimCamera cam(c, rig.world, rig.robot, rig.clock);
+    grab_pairs(cam, rig.clock, 2, l[0], r[0]);
+  }
+  {
+    Rig rig;
+    SimCamera cam(c, rig.world, rig.robot, rig.clock);
+    grab_pairs(cam, rig.clock, 2, l[1], r[1]);
+  }
+  {
+    Rig rig;  // one frame fewer: frame 0's noise
+    SimCamera cam(c, rig.world, rig.robot, rig.clock);
+    grab_pairs(cam, rig.clock, 1, l[2], r[2]);
+  }
+  c.sensor.seed = 99;
+  {
+    Rig rig;
+    SimCamera cam(c, rig.world, rig.robot, rig.clock);
+    grab_pairs(cam, rig.clock, 2, l[3], r[3]);
+  }
+  EXPECT_TRUE(same(l[0], l[1]) && same(r[0], r[1]));
+  EXPECT_FALSE(same(l[0], l[2]));  // the same view, the next frame's noise
+  EXPECT_FALSE(same(l[0], l[3]));  // another seed
+}
+
+TEST(SimCamera, PairModeRendersTheScenariosTextureStrengths) {
+  // The wall filling the view without texture: what the left eye sees is the sensor's noise alone.
+  Scenario flat = Rig::scenario();
+  flat.boxes[0].texture_strength = 0.f;
+  SimCameraConfig c = level_camera();
+  c.pair_mode = true;
+  c.dropouts_s.clear();
+  c.extrinsics = cloud::Extrinsics{1.0f, 0.f};  // level at the wall's middle height: all wall
+  c.camera.fx = c.camera.fy = 400.f;             // narrow enough for the wall to fill the view
+  World world(flat);
+  SimRobot robot(RobotGeometry{}, {0.f, 0.f, 0.f});
+  hal::FakeClock clock;
+  SimCamera cam(c, world, robot, clock);
+  hal::ImageBuffer left, right;
+  grab_pairs(cam, clock, 1, left, right);
+  const hal::ImageView& v = left.view();
+  double s = 0, s2 = 0;
+  const std::size_t n = static_cast<std::size_t>(v.width) * v.height;
+  for (std::size_t i = 0; i < n; ++i) {
+    s += v.data[i];
+    s2 += static_cast<double>(v.data[i]) * v.data[i];
+  }
+  const double mean = s / n, sd = std::sqrt(s2 / n - mean * mean);
+  EXPECT_NEAR(mean, 127.5, 0.5);
+  EXPECT_LT(sd, 3.0);  // ~2.3 DN of noise; the textured wall spreads over ~100 DN
+  EXPECT_GT(sd, 1.5);
 }
 
 }  // namespace

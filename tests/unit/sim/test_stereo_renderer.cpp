@@ -1,12 +1,15 @@
 // The stereo renderer: exact plane depth, disparity = f B / Z, left/right intensity consistency,
-// texture contrast, range limit, and no allocation per frame.
+// texture contrast and its per-surface strength, the sensor model (noise sigma, the eyes' gain and
+// offset, reproducible per seed and frame), range limit, and no allocation per frame.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <vector>
 
 #include "stereonav/hal/alloc_guard.h"
+#include "stereonav/sim/sim_camera.h"  // module_sensor()
 #include "stereonav/sim/stereo_renderer.h"
 
 namespace stereonav::sim {
@@ -153,19 +156,142 @@ TEST(StereoRenderer, BoxesOccludeTheFloorAndBeyondRangeIsEmpty) {
   EXPECT_TRUE(std::isnan(depth[(static_cast<std::size_t>(c.cy) + 2) * c.width]));
 }
 
+// Mean and standard deviation of a Mono8 view.
+void mean_std(const hal::ImageBuffer& im, double* mean, double* sd) {
+  const std::uint8_t* p = im.view().data;
+  const std::size_t n = static_cast<std::size_t>(im.view().width) * im.view().height;
+  double s = 0, s2 = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    s += p[i];
+    s2 += static_cast<double>(p[i]) * p[i];
+  }
+  *mean = s / n;
+  *sd = std::sqrt(std::max(0.0, s2 / n - *mean * *mean));
+}
+
+struct Pair {
+  explicit Pair(const PinholeCamera& c)
+      : left(static_cast<int>(c.width), static_cast<int>(c.height), hal::PixelFormat::kMono8),
+        right(static_cast<int>(c.width), static_cast<int>(c.height), hal::PixelFormat::kMono8) {}
+  bool operator==(const Pair& o) const {
+    const std::size_t n = static_cast<std::size_t>(left.view().stride) * left.view().height;
+    return std::equal(left.view().data, left.view().data + n, o.left.view().data) &&
+           std::equal(right.view().data, right.view().data + n, o.right.view().data);
+  }
+  hal::ImageBuffer left, right;
+};
+
+TEST(StereoRenderer, SensorNoiseHasTheModelsSigmaAndTheRightEyeItsGainAndOffset) {
+  StereoRenderer r;
+  const PinholeCamera c = small_camera();
+  r.init(c);
+  const SensorModel m = module_sensor();
+  r.set_sensor(m);
+  Scene s = wall_at(2.f);
+  s.boxes[0].texture_strength = 0.f;  // uniform mid grey: what remains is the sensor
+  Pair p(c);
+  r.render_pair(s, looking_forward(1.f), p.left.view(), p.right.view(), 3);
+  double mean = 0, sd = 0;
+  mean_std(p.left, &mean, &sd);
+  EXPECT_NEAR(mean, 127.5, 0.3);
+  const double sigma_left = std::sqrt(m.read_noise_dn * m.read_noise_dn + 127.5 / m.electrons_per_dn);  // 2.33
+  EXPECT_NEAR(sd, sigma_left, 0.1 * sigma_left);
+  mean_std(p.right, &mean, &sd);
+  const double right_level = 127.5 * m.right_gain + m.right_offset_dn;  // 135.6
+  EXPECT_NEAR(mean, right_level, 0.3);
+  const double sigma_right = std::sqrt(m.read_noise_dn * m.read_noise_dn + right_level / m.electrons_per_dn);
+  EXPECT_NEAR(sd, sigma_right, 0.1 * sigma_right);
+}
+
+TEST(StereoRenderer, NoiseIsTheSameForTheSameSeedAndFrameAndDiffersOtherwise) {
+  StereoRenderer r;
+  const PinholeCamera c = small_camera();
+  r.init(c);
+  r.set_sensor(module_sensor());
+  const Scene s = wall_at(2.f);
+  Pair a(c), b(c), other_frame(c), other_seed(c);
+  r.render_pair(s, looking_forward(1.f), a.left.view(), a.right.view(), 5);
+  r.render_pair(s, looking_forward(1.f), b.left.view(), b.right.view(), 5);
+  r.render_pair(s, looking_forward(1.f), other_frame.left.view(), other_frame.right.view(), 6);
+  SensorModel m = module_sensor();
+  m.seed = 2;
+  r.set_sensor(m);
+  r.render_pair(s, looking_forward(1.f), other_seed.left.view(), other_seed.right.view(), 5);
+  EXPECT_TRUE(a == b);
+  EXPECT_FALSE(a == other_frame);
+  EXPECT_FALSE(a == other_seed);
+  // The ideal sensor (the default) adds nothing: frames do not differ.
+  r.set_sensor(SensorModel{});
+  r.render_pair(s, looking_forward(1.f), a.left.view(), a.right.view(), 5);
+  r.render_pair(s, looking_forward(1.f), b.left.view(), b.right.view(), 6);
+  EXPECT_TRUE(a == b);
+}
+
+// Mean absolute difference of horizontal neighbours 3 px apart inside rows [v0, v1).
+double local_contrast(const hal::ImageBuffer& im, std::uint32_t v0, std::uint32_t v1) {
+  const hal::ImageView& w = im.view();
+  double sum = 0;
+  int n = 0;
+  for (std::uint32_t v = v0; v < v1; ++v)
+    for (int u = 3; u < w.width; ++u, ++n) sum += std::abs(w.data[v * w.stride + u] - w.data[v * w.stride + u - 3]);
+  return sum / n;
+}
+
+TEST(StereoRenderer, TextureStrengthScalesTheContrastOfBoxesAndFloorPatches) {
+  StereoRenderer r;
+  const PinholeCamera c = small_camera();
+  r.init(c);
+  Pair p(c);
+  Scene s = wall_at(2.f);
+  r.render_pair(s, looking_forward(1.f), p.left.view(), p.right.view());
+  const double strong = local_contrast(p.left, 0, c.height);
+  s.boxes[0].texture_strength = 0.03f;
+  r.render_pair(s, looking_forward(1.f), p.left.view(), p.right.view());
+  const double weak = local_contrast(p.left, 0, c.height);
+  EXPECT_GT(strong, 10.0);
+  EXPECT_LT(weak, 0.1 * strong);
+  EXPECT_GT(weak, 0.0);  // weak, not flat
+  // A floor patch under the lowest rows (the floor from 2.5 m to 5 m ahead) is as weak; the rows
+  // above it (beyond 5 m) keep the floor's texture.
+  Scene f;
+  f.max_range_m = 1000.f;
+  f.floor_patches[0] = FloorPatch{2.f, -50.f, 5.f, 50.f, 0.03f};
+  f.floor_patch_count = 1;
+  r.render_pair(f, looking_forward(1.f), p.left.view(), p.right.view());
+  const auto row_at = [&c](float x_m) {  // the row whose ray drops 1 m at x_m ahead (inside the image)
+    const auto v = static_cast<std::uint32_t>(c.cy + c.fy / x_m);
+    EXPECT_LT(v, c.height);
+    return std::min(v, c.height - 1);
+  };
+  const double in_patch = local_contrast(p.left, row_at(4.8f), row_at(2.6f));
+  const double beyond = local_contrast(p.left, row_at(12.f), row_at(5.5f));
+  EXPECT_LT(in_patch, 0.2 * beyond);
+  std::vector<float> strength(c.width * c.height);
+  r.render_texture_strength(f, looking_forward(1.f), strength.data());
+  EXPECT_FLOAT_EQ(strength[row_at(3.f) * c.width + c.width / 2], 0.03f);
+  EXPECT_FLOAT_EQ(strength[row_at(8.f) * c.width + c.width / 2], 1.f);
+  EXPECT_TRUE(std::isnan(strength[0]));  // above the horizon: nothing
+}
+
 TEST(StereoRenderer, RenderingNeverAllocates) {
   StereoRenderer r;
   const PinholeCamera c = small_camera();
   r.init(c);
+  r.set_sensor(module_sensor());  // the pair camera's realistic model
   hal::ImageBuffer left(static_cast<int>(c.width), static_cast<int>(c.height), hal::PixelFormat::kMono8);
   hal::ImageBuffer right(static_cast<int>(c.width), static_cast<int>(c.height), hal::PixelFormat::kMono8);
   hal::ImageBuffer disp(static_cast<int>(c.width), static_cast<int>(c.height), hal::PixelFormat::kDisparity16);
-  std::vector<float> depth(c.width * c.height);
-  const Scene s = wall_at(3.f);
+  std::vector<float> depth(c.width * c.height), strength(c.width * c.height);
+  Scene s = wall_at(3.f);
+  s.floor_z_m = 0.f;
+  s.floor_patches[0] = FloorPatch{0.f, -1.f, 2.f, 1.f, 0.05f};
+  s.floor_patch_count = 1;
   hal::alloc_guard::Scope guard;
-  r.render_pair(s, looking_forward(1.f), left.view(), right.view());
+  for (std::uint64_t frame = 0; frame < 3; ++frame) r.render_pair(s, looking_forward(1.f), left.view(), right.view(), frame);
   r.render_depth(s, looking_forward(1.f), depth.data());
   r.render_disparity(s, looking_forward(1.f), disp.view());
+  r.render_texture_strength(s, looking_forward(1.f), strength.data());
+  r.set_sensor(SensorModel{});
   EXPECT_EQ(guard.allocations(), 0u);
 }
 

@@ -8,15 +8,18 @@
 #include <string>
 #include <vector>
 
-#include "stereonav/sim/synthetic_room.h"  // sim::Box
+#include "stereonav/sim/stereo_renderer.h"  // sim::FloorPatch
+#include "stereonav/sim/synthetic_room.h"   // sim::Box
 
 namespace stereonav::sim {
 
 // A static box; it exists from appear_s on (0: from the start). Walls are thin boxes.
+// texture_strength: the pair camera's texture contrast on its faces (1 strong; see SceneBox).
 struct WorldBox {
   Box box;
   double appear_s = 0.0;
   std::uint32_t texture_seed = 0;
+  float texture_strength = 1.f;
 };
 
 // A box moving along a polyline of its centre at a constant speed, from start_s on; back and forth
@@ -28,6 +31,7 @@ struct MovingBox {
   double start_s = 0.0;
   bool bounce = true;
   std::uint32_t texture_seed = 0;
+  float texture_strength = 1.f;
 };
 
 enum class EventKind : std::uint8_t {
@@ -52,6 +56,9 @@ struct Scenario {
   float floor_z_m = 0.f;
   bool has_ceiling = false;
   float ceiling_z_m = 2.6f;
+  // Texture strengths of the floor and ceiling, and floor regions with their own (the pair camera).
+  float floor_texture_strength = 1.f, ceiling_texture_strength = 1.f;
+  std::vector<FloorPatch> floor_patches;
   // The map's extent (world frame). Unset (min > max): the bounding box of the walls and boxes.
   float map_min_x_m = 1.f, map_min_y_m = 1.f, map_max_x_m = 0.f, map_max_y_m = 0.f;
   std::vector<WorldBox> boxes;

@@ -1,7 +1,8 @@
 // The simulated stereo camera: a hal::StereoCamera that renders the simulated world from the
 // simulated robot's pose with StereoRenderer, on SIMULATED time (the injected clock). Pair mode
-// delivers textured rectified Mono8 left/right images (the real stereo matching runs on them);
-// disparity mode delivers the exact kDisparity16 image (fast). Frames come at `fps` of clock time;
+// delivers textured rectified Mono8 left/right images through a real module's sensor model (noise,
+// gain difference between the eyes; the real stereo matching runs on them); disparity mode
+// delivers the exact kDisparity16 image ("ideal depth", fast). Frames come at `fps` of clock time;
 // grab() between frames, or inside a scripted dropout window, answers kTimeout at once (the
 // simulated clock only moves between control cycles, so waiting would not help).
 #pragma once
@@ -21,10 +22,24 @@
 
 namespace stereonav::sim {
 
+// The sensor of the module the pair camera mimics (docs/simulator.md): an 8-bit global-shutter
+// pair (Sony ICX424-class, as in a Point Grey Bumblebee2): 1.5 DN read noise, 40 e-/DN (shot
+// noise ~1.8 DN at mid grey), the right eye 4 % brighter with a 3 DN higher black level.
+inline SensorModel module_sensor() {
+  SensorModel s;
+  s.read_noise_dn = 1.5f;
+  s.electrons_per_dn = 40.f;
+  s.right_gain = 1.04f;
+  s.right_offset_dn = 3.f;
+  s.seed = 1;
+  return s;
+}
+
 struct SimCameraConfig {
   PinholeCamera camera{320, 240, 160.f, 160.f, 159.5f, 119.5f, 0.12f};
   cloud::Extrinsics extrinsics{0.5f, deg_to_rad(15.f)};  // camera on the robot
   bool pair_mode = false;   // false: disparity mode
+  SensorModel sensor = module_sensor();  // pair mode's sensor; frame k's noise is frame k's alone
   double fps = 10.0;        // of the injected clock's time
   float disparity_scale = 16.f;
   // Windows [from, to) in clock seconds in which nothing is delivered (scripted dropouts).
