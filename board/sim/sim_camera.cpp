@@ -28,6 +28,7 @@ bool SimCamera::open(std::string* error) {
   }
   renderer_.init(cam);
   renderer_.set_sensor(config_.sensor);
+  if (config_.pair_mode) renderer_.start_worker();  // the eyes in parallel: a pair costs one view's time
   info_.kind = config_.pair_mode ? hal::FrameKind::kStereoPair : hal::FrameKind::kDisparity;
   info_.width = static_cast<int>(cam.width);
   info_.height = static_cast<int>(cam.height);

@@ -3,7 +3,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <condition_variable>
 #include <limits>
+#include <mutex>
+#include <thread>
 
 namespace stereonav::sim {
 namespace {
@@ -40,16 +43,26 @@ float lattice(std::int32_t ix, std::int32_t iy, std::uint32_t seed) {
          (1.f / 16777216.f);
 }
 
+// The four lattice values around a cell, kept while the pixels of a row stay in it.
+struct Corners {
+  std::int32_t is = 0, it = 0;
+  std::uint32_t seed = 0;
+  bool valid = false;
+  float v00 = 0.f, v10 = 0.f, v01 = 0.f, v11 = 0.f;
+};
+
 // Value noise in [0, 1): smoothstep-interpolated lattice values, continuous across cells.
-float value_noise(float s, float t, std::uint32_t seed) {
+float value_noise(float s, float t, std::uint32_t seed, Corners& c) {
   const float fs = std::floor(s), ft = std::floor(t);
   const auto is = static_cast<std::int32_t>(fs), it = static_cast<std::int32_t>(ft);
   float a = s - fs, b = t - ft;
   a = a * a * (3.f - 2.f * a);
   b = b * b * (3.f - 2.f * b);
-  const float v00 = lattice(is, it, seed), v10 = lattice(is + 1, it, seed);
-  const float v01 = lattice(is, it + 1, seed), v11 = lattice(is + 1, it + 1, seed);
-  const float top = v00 + (v10 - v00) * a, bottom = v01 + (v11 - v01) * a;
+  if (!c.valid || c.is != is || c.it != it || c.seed != seed) {
+    c = Corners{is, it, seed, true, lattice(is, it, seed), lattice(is + 1, it, seed), lattice(is, it + 1, seed),
+                lattice(is + 1, it + 1, seed)};
+  }
+  const float top = c.v00 + (c.v10 - c.v00) * a, bottom = c.v01 + (c.v11 - c.v01) * a;
   return top + (bottom - top) * b;
 }
 
@@ -99,6 +112,51 @@ Eigen::Isometry3f stereo_demo_pose() {
   iso.linear() = t.R;
   iso.translation() = t.t;
   return iso;
+}
+
+// One job at a time: render_pair hands over the right view, renders the left, waits for `done`.
+struct StereoRenderer::Worker {
+  std::mutex m;
+  std::condition_variable cv;
+  bool has_job = false, done = false, quit = false;
+  const Scene* scene = nullptr;
+  Eigen::Isometry3f pose = Eigen::Isometry3f::Identity();
+  hal::ImageView view;
+  std::uint64_t frame = 0;
+  std::thread thread;
+};
+
+StereoRenderer::StereoRenderer() = default;
+StereoRenderer::StereoRenderer(StereoRenderer&&) noexcept = default;
+StereoRenderer& StereoRenderer::operator=(StereoRenderer&&) noexcept = default;
+
+StereoRenderer::~StereoRenderer() {
+  if (!worker_) return;
+  {
+    std::lock_guard<std::mutex> lock(worker_->m);
+    worker_->quit = true;
+  }
+  worker_->cv.notify_all();
+  worker_->thread.join();
+}
+
+void StereoRenderer::start_worker() {
+  if (worker_) return;
+  worker_ = std::make_unique<Worker>();
+  Worker* w = worker_.get();
+  w->thread = std::thread([this, w] {
+    std::unique_lock<std::mutex> lock(w->m);
+    for (;;) {
+      w->cv.wait(lock, [w] { return w->has_job || w->quit; });
+      if (w->quit) return;
+      w->has_job = false;
+      lock.unlock();
+      render_view(*w->scene, w->pose, w->view, 1, w->frame);
+      lock.lock();
+      w->done = true;
+      w->cv.notify_all();
+    }
+  });
 }
 
 void StereoRenderer::init(const PinholeCamera& camera) {
@@ -166,8 +224,18 @@ float StereoRenderer::texture_strength(const Scene& scene, std::uint32_t surface
   return scene.boxes[(surface - kBoxSurfaceBase) / 8].texture_strength;
 }
 
+struct StereoRenderer::LatticeCache {
+  Corners octave[kOctaves];
+};
+
 float StereoRenderer::texture(const Scene& scene, std::uint32_t surface, const Eigen::Vector3f& p,
                               float depth_m) const {
+  LatticeCache cache;
+  return texture(scene, surface, p, depth_m, cache);
+}
+
+float StereoRenderer::texture(const Scene& scene, std::uint32_t surface, const Eigen::Vector3f& p, float depth_m,
+                              LatticeCache& cache) const {
   if (surface == kNoSurface) return 0.f;
   const float strength = texture_strength(scene, surface, p);
   float s = p.x(), t = p.y();  // floor and ceiling: world x, y
@@ -185,7 +253,7 @@ float StereoRenderer::texture(const Scene& scene, std::uint32_t surface, const E
     const float w = o == 0 ? 1.f : std::clamp((px - kFadeStart_px) / (kFullCells_px - kFadeStart_px), 0.f, 1.f);
     if (w <= 0.f) break;  // finer octaves are smaller still
     const float inv = 1.f / cell;
-    sum += w * (value_noise(s * inv, t * inv, seed + static_cast<std::uint32_t>(o) * 0x9E3779B9u) - 0.5f);
+    sum += w * (value_noise(s * inv, t * inv, seed + static_cast<std::uint32_t>(o) * 0x9E3779B9u, cache.octave[o]) - 0.5f);
     weight2 += w * w;
   }
   // Normalised by the octaves' combined amplitude so contrast does not drop with more octaves.
@@ -203,12 +271,13 @@ void StereoRenderer::render_view(const Scene& scene, const Eigen::Isometry3f& wo
   const float shot = sensor_.electrons_per_dn > 0.f ? 1.f / sensor_.electrons_per_dn : 0.f;
   const std::uint32_t stream = hash3(sensor_.seed, static_cast<std::uint32_t>(eye) + 1u, 0x51A7u);
   const auto frame32 = static_cast<std::uint32_t>(frame ^ (frame >> 32));
+  LatticeCache cache;
   for (std::uint32_t v = 0; v < camera_.height; ++v) {
     std::uint8_t* row = view.data + v * view.stride;
     for (std::uint32_t u = 0; u < camera_.width; ++u) {
       const Eigen::Vector3f d = R * Eigen::Vector3f(ray_x_[u], ray_y_[v], 1.f);
       const Hit h = cast(scene, o, d);
-      float g = h.surface == kNoSurface ? 0.f : texture(scene, h.surface, o + h.t * d, h.t);
+      float g = h.surface == kNoSurface ? 0.f : texture(scene, h.surface, o + h.t * d, h.t, cache);
       if (!ideal) {
         g = g * gain + offset;
         const float sigma = std::sqrt(read2 + std::max(g, 0.f) * shot);
@@ -219,30 +288,28 @@ void StereoRenderer::render_view(const Scene& scene, const Eigen::Isometry3f& wo
   }
 }
 
-void StereoRenderer::render_depth(const Scene& scene, const Eigen::Isometry3f& world_from_left_optical,
-                                  float* depth_m) const {
-  const Eigen::Matrix3f R = world_from_left_optical.linear();
-  const Eigen::Vector3f o = world_from_left_optical.translation();
-  for (std::uint32_t v = 0; v < camera_.height; ++v) {
-    for (std::uint32_t u = 0; u < camera_.width; ++u) {
-      const Hit h = cast(scene, o, R * Eigen::Vector3f(ray_x_[u], ray_y_[v], 1.f));
-      depth_m[static_cast<std::size_t>(v) * camera_.width + u] = h.surface == kNoSurface ? kNaN : h.t;
-    }
-  }
-}
-
-void StereoRenderer::render_texture_strength(const Scene& scene, const Eigen::Isometry3f& world_from_left_optical,
-                                             float* strength) const {
+void StereoRenderer::render_per_pixel(const Scene& scene, const Eigen::Isometry3f& world_from_left_optical, float* out,
+                                      bool strength) const {
   const Eigen::Matrix3f R = world_from_left_optical.linear();
   const Eigen::Vector3f o = world_from_left_optical.translation();
   for (std::uint32_t v = 0; v < camera_.height; ++v) {
     for (std::uint32_t u = 0; u < camera_.width; ++u) {
       const Eigen::Vector3f d = R * Eigen::Vector3f(ray_x_[u], ray_y_[v], 1.f);
       const Hit h = cast(scene, o, d);
-      strength[static_cast<std::size_t>(v) * camera_.width + u] =
-          h.surface == kNoSurface ? kNaN : texture_strength(scene, h.surface, o + h.t * d);
+      const float x = !strength ? h.t : h.surface == kNoSurface ? 0.f : texture_strength(scene, h.surface, o + h.t * d);
+      out[static_cast<std::size_t>(v) * camera_.width + u] = h.surface == kNoSurface ? kNaN : x;
     }
   }
+}
+
+void StereoRenderer::render_depth(const Scene& scene, const Eigen::Isometry3f& world_from_left_optical,
+                                  float* depth_m) const {
+  render_per_pixel(scene, world_from_left_optical, depth_m, false);
+}
+
+void StereoRenderer::render_texture_strength(const Scene& scene, const Eigen::Isometry3f& world_from_left_optical,
+                                             float* strength) const {
+  render_per_pixel(scene, world_from_left_optical, strength, true);
 }
 
 void StereoRenderer::render_pair(const Scene& scene, const Eigen::Isometry3f& world_from_left_optical,
@@ -253,10 +320,27 @@ void StereoRenderer::render_pair(const Scene& scene, const Eigen::Isometry3f& wo
            im.stride >= camera_.width;
   };
   if (!fits(left) || !fits(right)) return;
-  render_view(scene, world_from_left_optical, left, 0, frame);
   Eigen::Isometry3f world_from_right = world_from_left_optical;
   world_from_right.translation() += world_from_left_optical.linear() * Eigen::Vector3f(camera_.baseline_m, 0.f, 0.f);
-  render_view(scene, world_from_right, right, 1, frame);
+  if (!worker_) {
+    render_view(scene, world_from_left_optical, left, 0, frame);
+    render_view(scene, world_from_right, right, 1, frame);
+    return;
+  }
+  Worker& w = *worker_;
+  {
+    std::lock_guard<std::mutex> lock(w.m);
+    w.scene = &scene;
+    w.pose = world_from_right;
+    w.view = right;
+    w.frame = frame;
+    w.has_job = true;
+    w.done = false;
+  }
+  w.cv.notify_all();
+  render_view(scene, world_from_left_optical, left, 0, frame);
+  std::unique_lock<std::mutex> lock(w.m);
+  w.cv.wait(lock, [&w] { return w.done; });
 }
 
 void StereoRenderer::render_disparity(const Scene& scene, const Eigen::Isometry3f& world_from_left_optical,

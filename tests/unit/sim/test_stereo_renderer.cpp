@@ -273,6 +273,25 @@ TEST(StereoRenderer, TextureStrengthScalesTheContrastOfBoxesAndFloorPatches) {
   EXPECT_TRUE(std::isnan(strength[0]));  // above the horizon: nothing
 }
 
+TEST(StereoRenderer, TheWorkerThreadRendersTheSamePairWithoutAllocating) {
+  StereoRenderer one, two;
+  const PinholeCamera c = small_camera();
+  one.init(c);
+  two.init(c);
+  one.set_sensor(module_sensor());
+  two.set_sensor(module_sensor());
+  two.start_worker();
+  two.start_worker();  // idempotent
+  const Scene s = wall_at(2.f);
+  Pair a(c), b(c);
+  one.render_pair(s, looking_forward(1.f), a.left.view(), a.right.view(), 4);
+  two.render_pair(s, looking_forward(1.f), b.left.view(), b.right.view(), 3);  // the worker's first job
+  hal::alloc_guard::ProcessScope guard;  // all threads
+  two.render_pair(s, looking_forward(1.f), b.left.view(), b.right.view(), 4);
+  EXPECT_EQ(guard.allocations(), 0u);
+  EXPECT_TRUE(a == b);
+}
+
 TEST(StereoRenderer, RenderingNeverAllocates) {
   StereoRenderer r;
   const PinholeCamera c = small_camera();

@@ -26,13 +26,8 @@ namespace stereonav::sim {
 // pair (Sony ICX424-class, as in a Point Grey Bumblebee2): 1.5 DN read noise, 40 e-/DN (shot
 // noise ~1.8 DN at mid grey), the right eye 4 % brighter with a 3 DN higher black level.
 inline SensorModel module_sensor() {
-  SensorModel s;
-  s.read_noise_dn = 1.5f;
-  s.electrons_per_dn = 40.f;
-  s.right_gain = 1.04f;
-  s.right_offset_dn = 3.f;
-  s.seed = 1;
-  return s;
+  return SensorModel{/*read_noise_dn=*/1.5f, /*electrons_per_dn=*/40.f, /*right_gain=*/1.04f, /*right_offset_dn=*/3.f,
+                     /*seed=*/1};
 }
 
 struct SimCameraConfig {

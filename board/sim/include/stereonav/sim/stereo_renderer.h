@@ -9,6 +9,7 @@
 #include <Eigen/Geometry>
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include "stereonav/hal/camera.h"          // hal::ImageView
@@ -70,12 +71,19 @@ Eigen::Isometry3f stereo_demo_pose();
 
 class StereoRenderer {
  public:
+  StereoRenderer();
+  ~StereoRenderer();
+  StereoRenderer(StereoRenderer&&) noexcept;
+  StereoRenderer& operator=(StereoRenderer&&) noexcept;
   // Precomputes per-pixel rays for the rectified left camera (right = left shifted by +baseline
   // along optical x). Init-time: allocates.
   void init(const PinholeCamera& camera);
   const PinholeCamera& camera() const;
   // The sensor model render_pair applies (default ideal). Never allocates.
   void set_sensor(const SensorModel& sensor) { sensor_ = sensor; }
+  // Renders the right eye on a second thread in render_pair from now on (started here: init-time,
+  // allocates); the images are the same as with one thread. Idempotent.
+  void start_worker();
   const SensorModel& sensor() const { return sensor_; }
   // world_from_left_optical: optical frame x right, y down, z forward. Never allocates.
   // Depth (optical z, metres) per left pixel, row-major width*height; NaN where nothing is hit.
@@ -112,9 +120,20 @@ class StereoRenderer {
   void render_view(const Scene& scene, const Eigen::Isometry3f& world_from_optical, hal::ImageView view, int eye,
                    std::uint64_t frame) const;
   float texture_strength(const Scene& scene, std::uint32_t surface, const Eigen::Vector3f& p) const;
+  // Per left pixel: the optical depth, or (strength) the texture strength; NaN where nothing is hit.
+  void render_per_pixel(const Scene& scene, const Eigen::Isometry3f& world_from_left_optical, float* out,
+                        bool strength) const;
+  // The last lattice cell's corner values per octave: neighbouring pixels of a row mostly fall in
+  // the same cells, so a view is rendered with a fraction of the hashes (same values exactly).
+  struct LatticeCache;
+  float texture(const Scene& scene, std::uint32_t surface, const Eigen::Vector3f& p, float depth_m,
+                LatticeCache& cache) const;
+
+  struct Worker;  // the right eye's thread (start_worker)
 
   PinholeCamera camera_;
   SensorModel sensor_;
+  std::unique_ptr<Worker> worker_;
   std::vector<float> ray_x_;  // (u - cx) / fx per column
   std::vector<float> ray_y_;  // (v - cy) / fy per row
 };

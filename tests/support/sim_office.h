@@ -1,7 +1,7 @@
 // The simulated pair camera's realistic model on a scene with textures of every strength: a
 // 640x480 module (f = 512 px, B = 0.12 m, the sim board's pair default) on a robot (0.5 m up,
 // pitched 15 degrees down) in a room whose floor, walls and boxes are partly strongly and partly
-// weakly textured. Shared by the matching test and bench_sim_camera.
+// weakly textured. Shared by the matching test (tests/unit/stereo) and bench_sim_camera.
 #pragma once
 
 #include <Eigen/Geometry>
