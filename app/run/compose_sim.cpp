@@ -37,8 +37,9 @@ sim::SimRigConfig rig_config(const BoardConfig& board, const RunConfig& config) 
   rc.odrive.enable_watchdog_endpoint = static_cast<std::uint16_t>(board.odrive_enable_watchdog_endpoint);
   rc.control_period_ns = static_cast<std::int64_t>(std::llround(1e9 / config.rate_hz));
   sim::SimCameraConfig& cc = rc.camera;
-  const int w = config.camera_width, h = config.camera_height;
-  const float f = static_cast<float>(0.5 * w / std::tan(0.5 * config.camera_hfov_deg * M_PI / 180.0));
+  const CameraGeometry g = camera_defaults(config);
+  const int w = g.width, h = g.height;
+  const float f = static_cast<float>(0.5 * w / std::tan(0.5 * g.hfov_deg * M_PI / 180.0));
   cc.camera = sim::PinholeCamera{static_cast<std::uint32_t>(w), static_cast<std::uint32_t>(h), f, f,
                                  0.5f * static_cast<float>(w - 1), 0.5f * static_cast<float>(h - 1), 0.12f};
   cc.extrinsics.height_m = board.camera_height_m;
@@ -48,6 +49,8 @@ sim::SimRigConfig rig_config(const BoardConfig& board, const RunConfig& config) 
   cc.extrinsics.x_m = board.camera_x_m;
   cc.extrinsics.y_m = board.camera_y_m;
   cc.pair_mode = config.camera_mode == "pair";
+  if (config.camera_sensor == "ideal") cc.sensor = sim::SensorModel{};
+  cc.sensor.seed = static_cast<std::uint32_t>(config.camera_seed);
   cc.fps = config.camera_fps;
   // A SocketCAN interface (HIL): the controllers are another process on it.
   if (!board.can_interface.empty() && board.can_interface != "sim") rc.real_bus = board.can_interface;
@@ -183,6 +186,11 @@ std::shared_ptr<SimBoard> compose_sim_board(const BoardConfig& board, const RunC
   ports->stereo.matcher.uniqueness_ratio = 25;
   ports->stereo.matcher.disp12_max_diff = -1;
   ports->stereo.max_depth_m = 5.f;
+  // The search reaches surfaces kNearestMatched_m from the camera (f B / Z pixels), in steps of 16
+  // (the matchers' rule), at least the 64 the 320x240 camera had and at most 256 (cost grows with it).
+  constexpr double kNearestMatched_m = 0.5;
+  const double d_max = cam.fx * cam.baseline_m / kNearestMatched_m;
+  ports->stereo.matcher.num_disparities = std::clamp(static_cast<int>(std::ceil(d_max / 16.0)) * 16, 64, 256);
   ports->board_name = board.name;
   ports->scenario_name = scenario.name;
   return b;

@@ -158,6 +158,15 @@ BoardConfig load_board(const std::string& name_or_path) {
   return parse_board(io::yaml::read_file(name_or_path), fs::path(name_or_path).parent_path().string());
 }
 
+CameraGeometry camera_defaults(const RunConfig& config) {
+  const bool pair = config.camera_mode == "pair";
+  CameraGeometry g;
+  g.width = config.camera_width > 0 ? config.camera_width : (pair ? 640 : 320);
+  g.height = config.camera_height > 0 ? config.camera_height : (pair ? 480 : 240);
+  g.hfov_deg = config.camera_hfov_deg > 0.0 ? config.camera_hfov_deg : (pair ? 64.0 : 90.0);
+  return g;
+}
+
 RunConfig parse_run_config(const io::yaml::Node& root, const std::string& base_dir) {
   RunConfig r;
   Section top(&root, "");
@@ -172,6 +181,8 @@ RunConfig parse_run_config(const io::yaml::Node& root, const std::string& base_d
     r.camera_height = c.integer("height", r.camera_height, 32, 4096);
     r.camera_fps = c.number("fps", r.camera_fps, 1.0, 120.0);
     r.camera_hfov_deg = c.number("hfov_deg", r.camera_hfov_deg, 20.0, 150.0);
+    r.camera_sensor = c.choice("sensor", r.camera_sensor, {"module", "ideal"});
+    r.camera_seed = c.integer("seed", r.camera_seed, 0, 2147483647);
     r.max_frame_age_ms = c.integer("max_frame_age_ms", r.max_frame_age_ms, 10, 10000);
     r.resume_frames = c.integer("resume_frames", r.resume_frames, 1, 100);
     c.finish();

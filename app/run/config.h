@@ -47,9 +47,12 @@ struct RunConfig {
   std::string compute = "cpu";  // cpu | cuda (the core pipeline on the GPU; CPU fallback with a message)
   // camera
   std::string camera_mode = "disparity";  // sim only: disparity | pair
-  int camera_width = 320, camera_height = 240;
+  // Sim camera size and lens; 0 = the mode's (camera_defaults below).
+  int camera_width = 0, camera_height = 0;
   double camera_fps = 10.0;
-  double camera_hfov_deg = 90.0;
+  double camera_hfov_deg = 0.0;
+  std::string camera_sensor = "module";  // sim pair mode: module (noise, eyes differ) | ideal
+  int camera_seed = 1;                   // sim pair mode: the sensor noise's seed
   int max_frame_age_ms = 200;
   int resume_frames = 3;
   // stereo (stereo-pair cameras): the matcher, "" = the composition's (fixed-bm); sgm's threads
@@ -88,6 +91,15 @@ struct RunConfig {
   // reset of the controllers at start is an operator's decision.
   bool clear_errors = false;
 };
+
+// The sim camera's size and lens with the mode's defaults filled in: disparity ("ideal depth")
+// 320x240 at 90 degrees; pair (a real module, docs/simulator.md) 640x480 at 64 degrees
+// (f = 512 px, B = 0.12 m).
+struct CameraGeometry {
+  int width = 0, height = 0;
+  double hfov_deg = 0.0;
+};
+CameraGeometry camera_defaults(const RunConfig& config);
 
 // Reads and validates; throws ConfigFileError naming the key. Relative file names (map.load,
 // goal.file) are resolved against the config file's directory; a missing map file is an error.

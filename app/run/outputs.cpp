@@ -25,6 +25,12 @@ void write_summary_json(const std::string& path, const RunReport& r) {
   w.value("frames", r.frames);
   w.value("fps", r.fps);
   w.value("heap_allocations_after_init", r.heap_allocations_after_init);
+  w.begin_object("camera");
+  w.value("mode", r.camera_mode);
+  w.value("width", static_cast<std::uint64_t>(r.camera_width));
+  w.value("height", static_cast<std::uint64_t>(r.camera_height));
+  w.value("matcher", r.camera_matcher);
+  w.end_object();
   w.begin_array("state_changes");
   for (std::size_t k = 0; k < r.change_count; ++k) {
     const StateChange& c = r.changes[k];

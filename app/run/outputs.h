@@ -45,6 +45,10 @@ struct RunReport {
   std::uint64_t frames_failed_pipeline = 0, frames_failed_integrate = 0, frames_future_stamp = 0, compute_fallbacks = 0;
   std::uint32_t prior_cells_loaded = 0;
   std::string map_loaded;
+  // The camera: "pair" (the stereo front end matches) or "disparity" (the camera's depth; the
+  // sim's exact depth), its size, and the matcher ("none" for disparity frames).
+  std::string camera_mode, camera_matcher;
+  int camera_width = 0, camera_height = 0;
   std::vector<std::string> files;  // written, relative to the out dir
 };
 

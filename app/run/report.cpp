@@ -109,6 +109,15 @@ void RunLoop::Impl::write_outputs(std::int64_t now_ns) {
   r.setpoints = setpoints;
   r.prior_cells_loaded = prior_cells;
   r.map_loaded = cfg.map_load;
+  if (ports.camera != nullptr) {
+    const hal::CameraInfo& info = ports.camera->info();
+    const bool pair = info.kind == hal::FrameKind::kStereoPair;
+    r.camera_mode = pair ? "pair" : "disparity";
+    r.camera_width = info.width;
+    r.camera_height = info.height;
+    // The matcher as Perception::init picks it: the run config's over the composition's.
+    r.camera_matcher = !pair ? "none" : !cfg.stereo_matcher.empty() ? cfg.stereo_matcher : stereo::to_string(ports.stereo.matcher.kind);
+  }
   if (out_dir.empty()) return;
   const fs::path dir(out_dir);
   if (cfg.map_save) {

@@ -17,8 +17,10 @@ namespace {
 constexpr double kDeg = 0.017453292519943295;
 constexpr double kBig = 1e4;  // metres: coordinates beyond this are typos
 
-sim::WorldBox make_box(double x0, double y0, double x1, double y1, double z0, double z1, std::uint32_t seed) {
+sim::WorldBox make_box(double x0, double y0, double x1, double y1, double z0, double z1, std::uint32_t seed,
+                       float texture = 1.f) {
   sim::WorldBox b;
+  b.texture_strength = texture;
   b.box.min_m = {static_cast<float>(std::min(x0, x1)), static_cast<float>(std::min(y0, y1)), static_cast<float>(z0)};
   b.box.max_m = {static_cast<float>(std::max(x0, x1)), static_cast<float>(std::max(y0, y1)), static_cast<float>(z1)};
   b.texture_seed = seed;
@@ -27,12 +29,12 @@ sim::WorldBox make_box(double x0, double y0, double x1, double y1, double z0, do
 
 // [x_min, y_min, x_max, y_max] or [..., height] as a box standing on the floor.
 sim::WorldBox box_from(Section& s, const std::string& key, const std::vector<double>& v, float floor_z,
-                       double default_height, std::uint32_t seed) {
+                       double default_height, std::uint32_t seed, float texture) {
   if (v.size() != 4 && v.size() != 5) s.fail(key, "must be [x_min, y_min, x_max, y_max] or [..., height_m]");
   if (!(v[2] > v[0]) || !(v[3] > v[1])) s.fail(key, "needs x_max > x_min and y_max > y_min");
   const double h = v.size() == 5 ? v[4] : default_height;
   if (!(h > 0.0)) s.fail(key, "height_m must be > 0");
-  return make_box(v[0], v[1], v[2], v[3], floor_z, floor_z + h, seed);
+  return make_box(v[0], v[1], v[2], v[3], floor_z, floor_z + h, seed, texture);
 }
 
 std::vector<double> list_of(const io::yaml::Node& n, std::size_t min_n, std::size_t max_n) {
@@ -68,9 +70,28 @@ sim::Scenario parse_scenario(const std::string& text, const std::string& source)
   sc.description = top.text("description", "");
   sc.time_limit_s = top.number("time_limit_s", sc.time_limit_s, 1.0, 3600.0);
   std::uint32_t seed = 1;
+  float box_tex = 1.f;  // the pair camera's texture strength of boxes (events' add_box too)
   {
     Section w = top.sub("world");
     sc.floor_z_m = static_cast<float>(w.number("floor_z_m", 0.0, -10.0, 10.0));
+    // Texture strengths (0..1, 1 = strongly textured; docs/simulator.md): only the pair camera sees them.
+    sc.floor_texture_strength = static_cast<float>(w.number("floor_texture", 1.0, 0.0, 1.0));
+    sc.ceiling_texture_strength = static_cast<float>(w.number("ceiling_texture", 1.0, 0.0, 1.0));
+    const auto wall_tex = static_cast<float>(w.number("wall_texture", 1.0, 0.0, 1.0));
+    box_tex = static_cast<float>(w.number("box_texture", 1.0, 0.0, 1.0));
+    if (const io::yaml::Node* patches = w.child("floor_patches")) {
+      for (const io::yaml::Node& item : require_sequence(patches).children()) {
+        const std::vector<double> v = list_of(item, 5, 5);
+        if (!(v[2] > v[0]) || !(v[3] > v[1]) || !(v[4] >= 0.0 && v[4] <= 1.0)) {
+          throw ConfigFileError(describe_key(item) + ": a floor patch is [x_min, y_min, x_max, y_max, texture 0..1]");
+        }
+        sc.floor_patches.push_back(sim::FloorPatch{static_cast<float>(v[0]), static_cast<float>(v[1]), static_cast<float>(v[2]),
+                                                   static_cast<float>(v[3]), static_cast<float>(v[4])});
+      }
+      if (sc.floor_patches.size() > sim::Scene::kMaxFloorPatches) {
+        w.fail("floor_patches", "at most " + std::to_string(sim::Scene::kMaxFloorPatches) + " patches");
+      }
+    }
     if (w.has("ceiling_z_m")) {
       sc.has_ceiling = true;
       sc.ceiling_z_m = static_cast<float>(w.number("ceiling_z_m", 2.6, sc.floor_z_m + 0.5, 50.0));
@@ -89,10 +110,10 @@ sim::Scenario parse_scenario(const std::string& text, const std::string& source)
     if (!room.empty()) {  // four walls, their inner faces on the room's edges
       if (!(room[2] > room[0]) || !(room[3] > room[1])) w.fail("room", "needs x_max > x_min and y_max > y_min");
       const double z0 = sc.floor_z_m, z1 = sc.floor_z_m + wall_h, t = wall_t;
-      sc.boxes.push_back(make_box(room[0] - t, room[1] - t, room[2] + t, room[1], z0, z1, seed++));
-      sc.boxes.push_back(make_box(room[0] - t, room[3], room[2] + t, room[3] + t, z0, z1, seed++));
-      sc.boxes.push_back(make_box(room[0] - t, room[1], room[0], room[3], z0, z1, seed++));
-      sc.boxes.push_back(make_box(room[2], room[1], room[2] + t, room[3], z0, z1, seed++));
+      sc.boxes.push_back(make_box(room[0] - t, room[1] - t, room[2] + t, room[1], z0, z1, seed++, wall_tex));
+      sc.boxes.push_back(make_box(room[0] - t, room[3], room[2] + t, room[3] + t, z0, z1, seed++, wall_tex));
+      sc.boxes.push_back(make_box(room[0] - t, room[1], room[0], room[3], z0, z1, seed++, wall_tex));
+      sc.boxes.push_back(make_box(room[2], room[1], room[2] + t, room[3], z0, z1, seed++, wall_tex));
     }
     if (const io::yaml::Node* walls = w.child("walls")) {
       for (const io::yaml::Node& item : require_sequence(walls).children()) {
@@ -100,8 +121,8 @@ sim::Scenario parse_scenario(const std::string& text, const std::string& source)
         const bool along_x = v[1] == v[3], along_y = v[0] == v[2];
         if (along_x == along_y) throw ConfigFileError(describe_key(item) + ": a wall [x0, y0, x1, y1] must be axis-aligned and not a point");
         const double h = 0.5 * wall_t;
-        sc.boxes.push_back(along_x ? make_box(v[0], v[1] - h, v[2], v[1] + h, sc.floor_z_m, sc.floor_z_m + wall_h, seed++)
-                                   : make_box(v[0] - h, v[1], v[0] + h, v[3], sc.floor_z_m, sc.floor_z_m + wall_h, seed++));
+        sc.boxes.push_back(along_x ? make_box(v[0], v[1] - h, v[2], v[1] + h, sc.floor_z_m, sc.floor_z_m + wall_h, seed++, wall_tex)
+                                   : make_box(v[0] - h, v[1], v[0] + h, v[3], sc.floor_z_m, sc.floor_z_m + wall_h, seed++, wall_tex));
       }
     }
     if (const io::yaml::Node* boxes = w.child("boxes")) {
@@ -110,7 +131,7 @@ sim::Scenario parse_scenario(const std::string& text, const std::string& source)
         if (!(v[2] > v[0]) || !(v[3] > v[1])) throw ConfigFileError(describe_key(item) + ": needs x_max > x_min and y_max > y_min");
         const double hgt = v.size() == 5 ? v[4] : 1.0;
         if (!(hgt > 0.0)) throw ConfigFileError(describe_key(item) + ": height_m must be > 0");
-        sc.boxes.push_back(make_box(v[0], v[1], v[2], v[3], sc.floor_z_m, sc.floor_z_m + hgt, seed++));
+        sc.boxes.push_back(make_box(v[0], v[1], v[2], v[3], sc.floor_z_m, sc.floor_z_m + hgt, seed++, box_tex));
       }
     }
     if (const io::yaml::Node* moving = w.child("moving")) {
@@ -135,6 +156,7 @@ sim::Scenario parse_scenario(const std::string& text, const std::string& source)
         mb.start_s = ms.number("start_s", 0.0, 0.0, 3600.0);
         mb.bounce = ms.flag("bounce", true);
         mb.texture_seed = seed++;
+        mb.texture_strength = static_cast<float>(ms.number("texture", box_tex, 0.0, 1.0));
         ms.finish();
         sc.movers.push_back(mb);
       }
@@ -172,7 +194,7 @@ sim::Scenario parse_scenario(const std::string& text, const std::string& source)
       const std::vector<double> add = es.numbers("add_box", 0, -kBig, kBig);
       if (!add.empty()) {
         ++kinds;
-        sim::WorldBox b = box_from(es, "add_box", add, sc.floor_z_m, 1.0, seed++);
+        sim::WorldBox b = box_from(es, "add_box", add, sc.floor_z_m, 1.0, seed++, box_tex);
         b.appear_s = at;
         sc.boxes.push_back(b);
       }

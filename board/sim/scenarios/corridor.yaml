@@ -6,6 +6,7 @@ world:
   ceiling_z_m: 2.5
   wall_height_m: 2.0
   room: [0, -0.8, 12, 0.8]
+  wall_texture: 0.05                  # painted corridor walls (the pair camera; docs/simulator.md)
   boxes:
     - [5.0, 0.3, 5.6, 0.8, 1.2]
 robot:

@@ -7,6 +7,11 @@ world:
   ceiling_z_m: 2.6
   wall_height_m: 1.5
   room: [0, -3, 10, 3]
+  # What the pair camera sees (camera.mode pair; docs/simulator.md): painted walls, textured
+  # boxes and floor, and a polished floor patch on the way.
+  wall_texture: 0.05
+  floor_patches:
+    - [3.4, -1.5, 4.6, 1.0, 0.03]     # x_min, y_min, x_max, y_max, texture strength
   boxes:
     - [2.6, -1.2, 3.2, 0.6, 0.8]      # x_min, y_min, x_max, y_max, height_m
     - [4.6, 0.9, 5.2, 3.0, 1.0]
