@@ -179,9 +179,10 @@ std::shared_ptr<SimBoard> compose_sim_board(const BoardConfig& board, const RunC
   cal.R = {1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0};
   cal.T = {-static_cast<double>(cam.baseline_m), 0.0, 0.0};
   // Pair mode's stereo front end: the allocation-free matcher (0 heap allocations after init) with
-  // settings measured on the scenarios (docs/simulator.md): at f = 160 px, B = 0.12 m one pixel of
-  // disparity error is ~1.3 m at 5 m, so farther points only add false obstacles; the left-right
-  // check made the runs worse here.
+  // settings measured on the scenarios with the former 320x240 camera (docs/simulator.md): at
+  // f = 160 px, B = 0.12 m one pixel of disparity error is ~1.3 m at 5 m (0.4 m at the 640x480
+  // module's 512 px), so farther points only add false obstacles; the left-right check made the
+  // runs worse there.
   ports->stereo.matcher.kind = stereo::MatcherKind::kFixedBm;
   ports->stereo.matcher.uniqueness_ratio = 25;
   ports->stereo.matcher.disp12_max_diff = -1;

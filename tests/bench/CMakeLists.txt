@@ -1,4 +1,10 @@
 # Benchmarks (ctest label `bench`, not part of `make test`; run with `make bench`).
+# The simulated pair camera's render time beside the matchers' (a timing binary without Google
+# Benchmark; build the target to run it).
+add_executable(bench_sim_camera EXCLUDE_FROM_ALL bench_sim_camera.cpp)
+target_include_directories(bench_sim_camera PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
+target_link_libraries(bench_sim_camera PRIVATE stereonav_stereo stereonav_sim stereonav_warnings)
+
 find_package(benchmark QUIET)
 if(NOT benchmark_FOUND)
   message(STATUS "Google Benchmark not found: benchmarks not built")
