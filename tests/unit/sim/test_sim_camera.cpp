@@ -1,6 +1,6 @@
 // The simulated camera: frames on simulated time at its rate, scripted dropouts, disparity of the
 // world from the robot's pose, no allocation per grab; pair mode through the module's sensor
-// (reproducible per seed) with the scenario's texture strengths.
+// (reproducible per seed, no allocation per grab) with the scenario's texture strengths.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -96,7 +96,9 @@ void grab_pairs(SimCamera& cam, hal::FakeClock& clock, int frames, hal::ImageBuf
   f.right = right.view();
   for (int k = 0; k < frames; ++k) {
     clock.set_ns(k * 100000000LL);
+    hal::alloc_guard::ProcessScope guard;  // all threads: the right eye renders on the worker
     ASSERT_EQ(cam.grab(f, 0), hal::FrameStatus::kOk);
+    EXPECT_EQ(guard.allocations(), 0u) << "frame " << k;
   }
 }
 
