@@ -3,7 +3,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <condition_variable>
 #include <limits>
+#include <mutex>
+#include <thread>
 
 namespace stereonav::sim {
 namespace {
@@ -40,17 +43,37 @@ float lattice(std::int32_t ix, std::int32_t iy, std::uint32_t seed) {
          (1.f / 16777216.f);
 }
 
+// The four lattice values around a cell, kept while the pixels of a row stay in it.
+struct Corners {
+  std::int32_t is = 0, it = 0;
+  std::uint32_t seed = 0;
+  bool valid = false;
+  float v00 = 0.f, v10 = 0.f, v01 = 0.f, v11 = 0.f;
+};
+
 // Value noise in [0, 1): smoothstep-interpolated lattice values, continuous across cells.
-float value_noise(float s, float t, std::uint32_t seed) {
+float value_noise(float s, float t, std::uint32_t seed, Corners& c) {
   const float fs = std::floor(s), ft = std::floor(t);
   const auto is = static_cast<std::int32_t>(fs), it = static_cast<std::int32_t>(ft);
   float a = s - fs, b = t - ft;
   a = a * a * (3.f - 2.f * a);
   b = b * b * (3.f - 2.f * b);
-  const float v00 = lattice(is, it, seed), v10 = lattice(is + 1, it, seed);
-  const float v01 = lattice(is, it + 1, seed), v11 = lattice(is + 1, it + 1, seed);
-  const float top = v00 + (v10 - v00) * a, bottom = v01 + (v11 - v01) * a;
+  if (!c.valid || c.is != is || c.it != it || c.seed != seed) {
+    c = Corners{is, it, seed, true, lattice(is, it, seed), lattice(is + 1, it, seed), lattice(is, it + 1, seed),
+                lattice(is + 1, it + 1, seed)};
+  }
+  const float top = c.v00 + (c.v10 - c.v00) * a, bottom = c.v01 + (c.v11 - c.v01) * a;
   return top + (bottom - top) * b;
+}
+
+// A standard normal deviate per (stream, frame, pixel): four 16-bit uniforms of two integer hashes
+// summed (Irwin-Hall, variance 1/3) and rescaled to variance 1; bounded at +-3.46 sigma. No state,
+// no libm: the same numbers on every target.
+float gaussian(std::uint32_t stream, std::uint32_t frame, std::uint32_t pixel) {
+  const std::uint32_t a = hash3(stream, frame, pixel);
+  const std::uint32_t b = hash3(a, pixel + 0x68E31DA4u, frame ^ 0xB5297A4Du);
+  const float sum = static_cast<float>((a & 0xFFFFu) + (a >> 16) + (b & 0xFFFFu) + (b >> 16));
+  return (sum * (1.f / 65536.f) - 2.f) * 1.7320508f;
 }
 
 std::uint32_t surface_seed(const Scene& scene, std::uint32_t surface) {
@@ -89,6 +112,51 @@ Eigen::Isometry3f stereo_demo_pose() {
   iso.linear() = t.R;
   iso.translation() = t.t;
   return iso;
+}
+
+// One job at a time: render_pair hands over the right view, renders the left, waits for `done`.
+struct StereoRenderer::Worker {
+  std::mutex m;
+  std::condition_variable cv;
+  bool has_job = false, done = false, quit = false;
+  const Scene* scene = nullptr;
+  Eigen::Isometry3f pose = Eigen::Isometry3f::Identity();
+  hal::ImageView view;
+  std::uint64_t frame = 0;
+  std::thread thread;
+};
+
+StereoRenderer::StereoRenderer() = default;
+StereoRenderer::StereoRenderer(StereoRenderer&&) noexcept = default;
+StereoRenderer& StereoRenderer::operator=(StereoRenderer&&) noexcept = default;
+
+StereoRenderer::~StereoRenderer() {
+  if (!worker_) return;
+  {
+    std::lock_guard<std::mutex> lock(worker_->m);
+    worker_->quit = true;
+  }
+  worker_->cv.notify_all();
+  worker_->thread.join();
+}
+
+void StereoRenderer::start_worker() {
+  if (worker_) return;
+  worker_ = std::make_unique<Worker>();
+  Worker* w = worker_.get();
+  w->thread = std::thread([this, w] {
+    std::unique_lock<std::mutex> lock(w->m);
+    for (;;) {
+      w->cv.wait(lock, [w] { return w->has_job || w->quit; });
+      if (w->quit) return;
+      w->has_job = false;
+      lock.unlock();
+      render_view(*w->scene, w->pose, w->view, 1, w->frame);
+      lock.lock();
+      w->done = true;
+      w->cv.notify_all();
+    }
+  });
 }
 
 void StereoRenderer::init(const PinholeCamera& camera) {
@@ -143,9 +211,33 @@ StereoRenderer::Hit StereoRenderer::cast(const Scene& scene, const Eigen::Vector
   return h;
 }
 
+float StereoRenderer::texture_strength(const Scene& scene, std::uint32_t surface, const Eigen::Vector3f& p) const {
+  if (surface == kCeilingSurface) return scene.ceiling_texture_strength;
+  if (surface == kFloorSurface) {
+    const std::size_t n = std::min(scene.floor_patch_count, Scene::kMaxFloorPatches);
+    for (std::size_t k = 0; k < n; ++k) {
+      const FloorPatch& f = scene.floor_patches[k];
+      if (p.x() >= f.min_x_m && p.x() <= f.max_x_m && p.y() >= f.min_y_m && p.y() <= f.max_y_m) return f.texture_strength;
+    }
+    return scene.floor_texture_strength;
+  }
+  return scene.boxes[(surface - kBoxSurfaceBase) / 8].texture_strength;
+}
+
+struct StereoRenderer::LatticeCache {
+  Corners octave[kOctaves];
+};
+
 float StereoRenderer::texture(const Scene& scene, std::uint32_t surface, const Eigen::Vector3f& p,
                               float depth_m) const {
+  LatticeCache cache;
+  return texture(scene, surface, p, depth_m, cache);
+}
+
+float StereoRenderer::texture(const Scene& scene, std::uint32_t surface, const Eigen::Vector3f& p, float depth_m,
+                              LatticeCache& cache) const {
   if (surface == kNoSurface) return 0.f;
+  const float strength = texture_strength(scene, surface, p);
   float s = p.x(), t = p.y();  // floor and ceiling: world x, y
   if (surface >= kBoxSurfaceBase) {
     const int axis = static_cast<int>((surface - kBoxSurfaceBase) % 8) / 2;
@@ -161,53 +253,94 @@ float StereoRenderer::texture(const Scene& scene, std::uint32_t surface, const E
     const float w = o == 0 ? 1.f : std::clamp((px - kFadeStart_px) / (kFullCells_px - kFadeStart_px), 0.f, 1.f);
     if (w <= 0.f) break;  // finer octaves are smaller still
     const float inv = 1.f / cell;
-    sum += w * (value_noise(s * inv, t * inv, seed + static_cast<std::uint32_t>(o) * 0x9E3779B9u) - 0.5f);
+    sum += w * (value_noise(s * inv, t * inv, seed + static_cast<std::uint32_t>(o) * 0x9E3779B9u, cache.octave[o]) - 0.5f);
     weight2 += w * w;
   }
   // Normalised by the octaves' combined amplitude so contrast does not drop with more octaves.
-  const float g = 127.5f + 255.f * kContrast * sum / std::sqrt(weight2);
+  const float g = 127.5f + 255.f * kContrast * strength * sum / std::sqrt(weight2);
   return std::clamp(g, 1.f, 255.f);
 }
 
 void StereoRenderer::render_view(const Scene& scene, const Eigen::Isometry3f& world_from_optical,
-                                 hal::ImageView view) const {
+                                 hal::ImageView view, int eye, std::uint64_t frame) const {
   const Eigen::Matrix3f R = world_from_optical.linear();
   const Eigen::Vector3f o = world_from_optical.translation();
+  const bool ideal = sensor_.ideal();
+  const float gain = eye == 0 ? 1.f : sensor_.right_gain, offset = eye == 0 ? 0.f : sensor_.right_offset_dn;
+  const float read2 = sensor_.read_noise_dn * sensor_.read_noise_dn;
+  const float shot = sensor_.electrons_per_dn > 0.f ? 1.f / sensor_.electrons_per_dn : 0.f;
+  const std::uint32_t stream = hash3(sensor_.seed, static_cast<std::uint32_t>(eye) + 1u, 0x51A7u);
+  const auto frame32 = static_cast<std::uint32_t>(frame ^ (frame >> 32));
+  LatticeCache cache;
   for (std::uint32_t v = 0; v < camera_.height; ++v) {
     std::uint8_t* row = view.data + v * view.stride;
     for (std::uint32_t u = 0; u < camera_.width; ++u) {
       const Eigen::Vector3f d = R * Eigen::Vector3f(ray_x_[u], ray_y_[v], 1.f);
       const Hit h = cast(scene, o, d);
-      const float g = h.surface == kNoSurface ? 0.f : texture(scene, h.surface, o + h.t * d, h.t);
-      row[u] = static_cast<std::uint8_t>(g + 0.5f);
+      float g = h.surface == kNoSurface ? 0.f : texture(scene, h.surface, o + h.t * d, h.t, cache);
+      if (!ideal) {
+        g = g * gain + offset;
+        const float sigma = std::sqrt(read2 + std::max(g, 0.f) * shot);
+        g += sigma * gaussian(stream, frame32, v * camera_.width + u);
+      }
+      row[u] = static_cast<std::uint8_t>(std::clamp(g, 0.f, 255.f) + 0.5f);
+    }
+  }
+}
+
+void StereoRenderer::render_per_pixel(const Scene& scene, const Eigen::Isometry3f& world_from_left_optical, float* out,
+                                      bool strength) const {
+  const Eigen::Matrix3f R = world_from_left_optical.linear();
+  const Eigen::Vector3f o = world_from_left_optical.translation();
+  for (std::uint32_t v = 0; v < camera_.height; ++v) {
+    for (std::uint32_t u = 0; u < camera_.width; ++u) {
+      const Eigen::Vector3f d = R * Eigen::Vector3f(ray_x_[u], ray_y_[v], 1.f);
+      const Hit h = cast(scene, o, d);
+      const float x = !strength ? h.t : h.surface == kNoSurface ? 0.f : texture_strength(scene, h.surface, o + h.t * d);
+      out[static_cast<std::size_t>(v) * camera_.width + u] = h.surface == kNoSurface ? kNaN : x;
     }
   }
 }
 
 void StereoRenderer::render_depth(const Scene& scene, const Eigen::Isometry3f& world_from_left_optical,
                                   float* depth_m) const {
-  const Eigen::Matrix3f R = world_from_left_optical.linear();
-  const Eigen::Vector3f o = world_from_left_optical.translation();
-  for (std::uint32_t v = 0; v < camera_.height; ++v) {
-    for (std::uint32_t u = 0; u < camera_.width; ++u) {
-      const Hit h = cast(scene, o, R * Eigen::Vector3f(ray_x_[u], ray_y_[v], 1.f));
-      depth_m[static_cast<std::size_t>(v) * camera_.width + u] = h.surface == kNoSurface ? kNaN : h.t;
-    }
-  }
+  render_per_pixel(scene, world_from_left_optical, depth_m, false);
+}
+
+void StereoRenderer::render_texture_strength(const Scene& scene, const Eigen::Isometry3f& world_from_left_optical,
+                                             float* strength) const {
+  render_per_pixel(scene, world_from_left_optical, strength, true);
 }
 
 void StereoRenderer::render_pair(const Scene& scene, const Eigen::Isometry3f& world_from_left_optical,
-                                 hal::ImageView left, hal::ImageView right) const {
+                                 hal::ImageView left, hal::ImageView right, std::uint64_t frame) const {
   auto fits = [this](const hal::ImageView& im) {
     return im.data != nullptr && im.format == hal::PixelFormat::kMono8 &&
            im.width == static_cast<int>(camera_.width) && im.height == static_cast<int>(camera_.height) &&
            im.stride >= camera_.width;
   };
   if (!fits(left) || !fits(right)) return;
-  render_view(scene, world_from_left_optical, left);
   Eigen::Isometry3f world_from_right = world_from_left_optical;
   world_from_right.translation() += world_from_left_optical.linear() * Eigen::Vector3f(camera_.baseline_m, 0.f, 0.f);
-  render_view(scene, world_from_right, right);
+  if (!worker_) {
+    render_view(scene, world_from_left_optical, left, 0, frame);
+    render_view(scene, world_from_right, right, 1, frame);
+    return;
+  }
+  Worker& w = *worker_;
+  {
+    std::lock_guard<std::mutex> lock(w.m);
+    w.scene = &scene;
+    w.pose = world_from_right;
+    w.view = right;
+    w.frame = frame;
+    w.has_job = true;
+    w.done = false;
+  }
+  w.cv.notify_all();
+  render_view(scene, world_from_left_optical, left, 0, frame);
+  std::unique_lock<std::mutex> lock(w.m);
+  w.cv.wait(lock, [&w] { return w.done; });
 }
 
 void StereoRenderer::render_disparity(const Scene& scene, const Eigen::Isometry3f& world_from_left_optical,
