@@ -79,7 +79,15 @@ const Kernels& scalar_kernels() {
   return k;
 }
 
-void census_row(const std::uint8_t* const rows[7], int width, SgmCensus window, std::uint32_t* out) {
+// The census loops are plain integer code: on x86-64 the compiler also builds AVX2 and AVX-512
+// clones of them, picked at load time (the same bits; the baseline build is SSE2 only).
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && !defined(__SANITIZE_ADDRESS__)
+#define SGM_CENSUS_CLONES __attribute__((target_clones("arch=x86-64-v4", "avx2", "default")))
+#else
+#define SGM_CENSUS_CLONES
+#endif
+
+SGM_CENSUS_CLONES void census_row(const std::uint8_t* const rows[7], int width, SgmCensus window, std::uint32_t* out) {
   for (int x = 0; x < width; ++x) out[x] = 0;
   // Bit rules: sgm_pixel::census_pair (I(p + a) < I(p + b)); the row loops run over x.
   const sgm_pixel::CensusWindow w =
