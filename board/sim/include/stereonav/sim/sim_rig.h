@@ -71,6 +71,7 @@ class SimRig {
   Pose2 pose() const { return robot_.pose(); }
   Twist2 twist() const { return robot_.twist(); }
   const Scenario& scenario() const { return scenario_; }
+  const World& world() const { return world_; }  // as of the last advance_to()
   // The boxes the robot cannot pass under, as x_min, y_min, x_max, y_max (allocates).
   std::vector<float> truth_boxes_xyxy() const;
   const std::vector<float>& push_points_xy() const { return pushes_; }  // x, y of each push
