@@ -27,22 +27,42 @@ std::size_t reproject_row(const ReprojectConstants& k, float v, std::uint32_t wi
   return valid;
 }
 
+// The whole image; `px(i, r)` gives the disparity of column i, row r in pixels. With the
+// discontinuity test each pixel first meets its neighbours jump_radius_px away (clamped: at the
+// border the pixel itself).
+template <typename Px>
+std::size_t reproject_image(const ReprojectConstants& k, std::uint32_t radius, std::uint32_t width,
+                            std::uint32_t height, Px px, PointCloud& out) {
+  std::size_t valid = 0;
+  for (std::uint32_t r = 0; r < height; ++r) {
+    const std::size_t o = static_cast<std::size_t>(r) * width;
+    if (!(k.max_jump > 0.f)) {
+      valid += reproject_row(k, static_cast<float>(r), width, [&](std::uint32_t i) { return px(i, r); }, out.x() + o,
+                             out.y() + o, out.z() + o);
+      continue;
+    }
+    const std::uint32_t up = r >= radius ? r - radius : r, down = r + radius < height ? r + radius : r;
+    valid += reproject_row(
+        k, static_cast<float>(r), width,
+        [&](std::uint32_t i) {
+          const std::uint32_t l = i >= radius ? i - radius : i, rt = i + radius < width ? i + radius : i;
+          return continuous_disparity(k, px(i, r), px(l, r), px(rt, r), px(i, up), px(i, down));
+        },
+        out.x() + o, out.y() + o, out.z() + o);
+  }
+  return valid;
+}
+
 template <typename T>
 Status reproject_any(const T* disparity, std::size_t stride, std::uint32_t width, std::uint32_t height, float scale,
                      const ReprojectParams& params, PointCloud& out, ReprojectStats* stats) {
   if (!positive_finite(scale) || disparity == nullptr) return Status::kInvalidArgument;
   const Status s = check(params, stride, width, height, out);
   if (s != Status::kOk) return s;
-  const ReprojectConstants k = make_reproject_constants(params);
   const float inv_scale = 1.f / scale;
-  std::size_t valid = 0;
-  for (std::uint32_t r = 0; r < height; ++r) {
-    const T* row = disparity + r * stride;
-    const std::size_t o = static_cast<std::size_t>(r) * width;
-    valid += reproject_row(
-        k, static_cast<float>(r), width, [row, inv_scale](std::uint32_t i) { return static_cast<float>(row[i]) * inv_scale; },
-        out.x() + o, out.y() + o, out.z() + o);
-  }
+  const std::size_t valid = reproject_image(
+      make_reproject_constants(params), params.filter.jump_radius_px, width, height,
+      [=](std::uint32_t i, std::uint32_t r) { return static_cast<float>(disparity[r * stride + i]) * inv_scale; }, out);
   if (stats != nullptr) *stats = ReprojectStats{static_cast<std::size_t>(width) * height, valid};
   return Status::kOk;
 }
@@ -57,7 +77,17 @@ ConfigError validate(const ReprojectParams& p) {
   if (!(p.min_disparity_px >= 0.f) || !std::isfinite(p.min_disparity_px)) return "min_disparity_px";
   if (!(p.min_depth_m >= 0.f)) return "min_depth_m";
   if (!(p.max_depth_m >= p.min_depth_m)) return "max_depth_m";
+  if (!(p.filter.sigma_d_px >= 0.f) || !std::isfinite(p.filter.sigma_d_px)) return "sigma_d_px";
+  if (!(p.filter.max_sigma_z_m > 0.f)) return "max_sigma_z_m";
+  if (!(p.filter.max_jump_px >= 0.f) || !std::isfinite(p.filter.max_jump_px)) return "max_jump_px";
+  if (p.filter.jump_radius_px < 1 || p.filter.jump_radius_px > 8) return "jump_radius_px";
   return nullptr;
+}
+
+float usable_max_depth_m(const ReprojectParams& p) {
+  if (!(p.filter.sigma_d_px > 0.f)) return p.max_depth_m;
+  const float z = std::sqrt(p.filter.max_sigma_z_m * p.f_px * p.baseline_m / p.filter.sigma_d_px);
+  return z < p.max_depth_m ? z : p.max_depth_m;
 }
 
 Status reproject_disparity(const float* disparity, std::size_t stride, std::uint32_t width, std::uint32_t height,
@@ -65,14 +95,9 @@ Status reproject_disparity(const float* disparity, std::size_t stride, std::uint
   if (disparity == nullptr) return Status::kInvalidArgument;
   const Status s = check(params, stride, width, height, out);
   if (s != Status::kOk) return s;
-  const ReprojectConstants k = make_reproject_constants(params);
-  std::size_t valid = 0;
-  for (std::uint32_t r = 0; r < height; ++r) {
-    const float* row = disparity + r * stride;
-    const std::size_t o = static_cast<std::size_t>(r) * width;
-    valid += reproject_row(k, static_cast<float>(r), width, [row](std::uint32_t i) { return row[i]; }, out.x() + o,
-                           out.y() + o, out.z() + o);
-  }
+  const std::size_t valid =
+      reproject_image(make_reproject_constants(params), params.filter.jump_radius_px, width, height,
+                      [=](std::uint32_t i, std::uint32_t r) { return disparity[r * stride + i]; }, out);
   if (stats != nullptr) *stats = ReprojectStats{static_cast<std::size_t>(width) * height, valid};
   return Status::kOk;
 }

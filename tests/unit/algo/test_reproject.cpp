@@ -158,11 +158,90 @@ TEST(Reproject, RefusesBadParametersAndSmallClouds) {
   EXPECT_EQ(reproject_disparity(s.data(), kW, kW, kH, 0.f, camera(), cloud), Status::kInvalidArgument);
 }
 
+// The depth model: f B = 50 px m; sigma_d 0.5 px, bound 0.2 m -> Z^2 <= 0.2 * 50 / 0.5 = 20,
+// Z <= 4.47 m. d = 12 px (Z 4.17 m, sigma 0.17 m) stays; d = 10 px (Z 5 m, sigma 0.25 m) goes.
+TEST(Reproject, TheDepthUncertaintyBoundSetsTheUsableRange) {
+  ReprojectParams p = camera();
+  p.filter.sigma_d_px = 0.5f;
+  p.filter.max_sigma_z_m = 0.2f;
+  EXPECT_NEAR(usable_max_depth_m(p), std::sqrt(20.f), 1e-5f);
+  std::vector<float> disp(kW * kH, 12.f);
+  for (std::uint32_t i = 0; i < kW; ++i) disp[i] = 10.f;  // row 0: too far
+  PointCloud cloud(kW * kH);
+  ReprojectStats stats;
+  ASSERT_EQ(reproject_disparity(disp.data(), kW, kW, kH, p, cloud, &stats), Status::kOk);
+  EXPECT_EQ(stats.valid_points, static_cast<std::size_t>(kW) * (kH - 1));
+  EXPECT_TRUE(std::isnan(cloud.z()[0]));
+  EXPECT_NEAR(cloud.z()[kW], 50.f / 12.f, 1e-5f);
+  p.max_depth_m = 3.f;  // the tighter of the two limits
+  EXPECT_FLOAT_EQ(usable_max_depth_m(p), 3.f);
+  p.filter.sigma_d_px = 0.f;  // no model: everything in the depth limits stays
+  p.max_depth_m = std::numeric_limits<float>::infinity();
+  ASSERT_EQ(reproject_disparity(disp.data(), kW, kW, kH, p, cloud, &stats), Status::kOk);
+  EXPECT_EQ(stats.valid_points, static_cast<std::size_t>(kW) * kH);
+}
+
+// A box edge: disparity 20 (the box) on columns < 40, 10 (the wall behind) from 40 on, and a
+// smeared column 40..41 between them (15, 12) as a matcher leaves it. With the test (jump 1 px,
+// radius 2), columns 38..43 touch the step and go; the smooth floor-like ramp (0.2 px per row
+// and column) everywhere else stays.
+TEST(Reproject, DepthDiscontinuitiesAreRejectedAndSmoothSurfacesKept) {
+  ReprojectParams p = camera();
+  std::vector<float> disp(kW * kH);
+  for (std::uint32_t r = 0; r < kH; ++r) {
+    for (std::uint32_t i = 0; i < kW; ++i) {
+      float d = i < 40 ? 20.f : 10.f;
+      if (i == 40) d = 15.f;
+      if (i == 41) d = 12.f;
+      disp[r * kW + i] = d + 0.2f * static_cast<float>(r % 3) + (i < 40 ? 0.1f * static_cast<float>(i % 4) : 0.f);
+    }
+  }
+  PointCloud cloud(kW * kH);
+  ReprojectStats stats;
+  ASSERT_EQ(reproject_disparity(disp.data(), kW, kW, kH, p, cloud, &stats), Status::kOk);
+  EXPECT_EQ(stats.valid_points, static_cast<std::size_t>(kW) * kH);  // off by default: all kept
+  p.filter.max_jump_px = 1.f;
+  p.filter.jump_radius_px = 2;
+  ASSERT_EQ(reproject_disparity(disp.data(), kW, kW, kH, p, cloud, &stats), Status::kOk);
+  EXPECT_EQ(stats.valid_points, static_cast<std::size_t>(kW - 6) * kH);
+  for (std::uint32_t r = 0; r < kH; ++r) {
+    for (std::uint32_t i = 0; i < kW; ++i) {
+      const bool edge = i >= 38 && i <= 43;
+      EXPECT_EQ(std::isnan(cloud.z()[r * kW + i]), edge) << i << "," << r;
+    }
+  }
+  // A neighbour without a match is an edge too (the border of a matched region), in both types.
+  std::vector<std::uint16_t> fixed(kW * kH, 160);
+  fixed[10 * kW + 10] = 0;
+  ASSERT_EQ(reproject_disparity(fixed.data(), kW, kW, kH, 16.f, p, cloud, &stats), Status::kOk);
+  EXPECT_EQ(stats.valid_points, static_cast<std::size_t>(kW) * kH - 5);  // the hole and its 4 neighbours at 2 px
+  EXPECT_TRUE(std::isnan(cloud.z()[10 * kW + 12]));
+  EXPECT_FALSE(std::isnan(cloud.z()[10 * kW + 11]));
+}
+
+TEST(Reproject, RefusesBadFilterSettings) {
+  std::vector<float> disp(kW * kH, 10.f);
+  PointCloud cloud(kW * kH);
+  for (int k = 0; k < 4; ++k) {
+    ReprojectParams p = camera();
+    if (k == 0) p.filter.sigma_d_px = -0.1f;
+    if (k == 1) p.filter.max_sigma_z_m = 0.f;
+    if (k == 2) p.filter.max_jump_px = -1.f;
+    if (k == 3) p.filter.jump_radius_px = 0;
+    EXPECT_TRUE(validate(p)) << k;
+    EXPECT_EQ(reproject_disparity(disp.data(), kW, kW, kH, p, cloud), Status::kInvalidArgument) << k;
+  }
+}
+
 TEST(Reproject, NeverAllocates) {
   std::vector<std::int16_t> disp(kW * kH, 160);
   PointCloud cloud(kW * kH);
   hal::alloc_guard::Scope guard;
+  ReprojectParams filtered = camera();
+  filtered.filter.sigma_d_px = 0.5f;
+  filtered.filter.max_jump_px = 1.f;
   for (int i = 0; i < 5; ++i) ASSERT_EQ(reproject_disparity(disp.data(), kW, kW, kH, 16.f, camera(), cloud), Status::kOk);
+  for (int i = 0; i < 5; ++i) ASSERT_EQ(reproject_disparity(disp.data(), kW, kW, kH, 16.f, filtered, cloud), Status::kOk);
   EXPECT_EQ(guard.allocations(), 0u);
 }
 

@@ -6,6 +6,15 @@
 //
 // The per-pixel arithmetic is reproject_pixel() below: inline, plain C++, no library calls, marked
 // STEREONAV_HD so cuda/'s disparity kernel runs the very same code (common/hd.h).
+//
+// Two filters against stereo matching errors (DepthFilter, off by default; docs/pipeline.md):
+// - the depth-uncertainty model sigma_Z = Z^2 * sigma_d / (f * B) of a disparity error of sigma_d
+//   pixels; points whose sigma_Z exceeds max_sigma_z_m are invalid, which sets the usable range
+//   Z <= sqrt(max_sigma_z_m * f * B / sigma_d) (usable_max_depth_m);
+// - depth-discontinuity rejection: a pixel whose disparity differs by more than max_jump_px from a
+//   neighbour jump_radius_px away along its row or column (or whose neighbour there has no match) is
+//   invalid. Matchers smear disparity across occlusion edges: the points there lie between the
+//   foreground and the background, streaks along the line of sight past a box's edges.
 #pragma once
 
 #include <cstddef>
@@ -19,6 +28,13 @@
 
 namespace stereonav::cloud {
 
+struct DepthFilter {
+  float sigma_d_px = 0.f;  // disparity error (1 sigma), pixels; 0: no uncertainty bound
+  float max_sigma_z_m = std::numeric_limits<float>::infinity();  // sigma_Z above this -> NaN (> 0)
+  float max_jump_px = 0.f;   // discontinuity test: 0 off; else the largest neighbour difference kept
+  std::uint32_t jump_radius_px = 1;  // the neighbours' distance (1 .. 8)
+};
+
 struct ReprojectParams {
   float f_px = 0.f;         // rectified focal length (fx of the left rectified camera), pixels
   float cx_px = 0.f;        // rectified principal point of the left camera, pixels
@@ -27,6 +43,7 @@ struct ReprojectParams {
   float min_disparity_px = 0.f;  // disparities <= this are invalid (>= 0; 0 rejects d == 0)
   float min_depth_m = 0.f;  // optical Z below this -> NaN
   float max_depth_m = std::numeric_limits<float>::infinity();  // optical Z above this -> NaN
+  DepthFilter filter;
 };
 
 // What one reprojection produced.
@@ -42,6 +59,8 @@ struct ReprojectConstants {
   float cx = 0.f, cy = 0.f;
   float min_d = 0.f;   // pixels
   float min_z = 0.f, max_z = 0.f;  // metres
+  float max_z2 = 0.f;  // Z^2 above this: sigma_Z over the bound (max_sigma_z_m * f * B / sigma_d)
+  float max_jump = 0.f;  // pixels; 0: no discontinuity test
 };
 
 STEREONAV_HD inline ReprojectConstants make_reproject_constants(const ReprojectParams& p) {
@@ -53,6 +72,9 @@ STEREONAV_HD inline ReprojectConstants make_reproject_constants(const ReprojectP
   k.min_d = p.min_disparity_px;
   k.min_z = p.min_depth_m;
   k.max_z = p.max_depth_m;
+  k.max_z2 = p.filter.sigma_d_px > 0.f ? p.filter.max_sigma_z_m * k.fb / p.filter.sigma_d_px
+                                       : std::numeric_limits<float>::infinity();
+  k.max_jump = p.filter.max_jump_px;
   return k;
 }
 
@@ -62,7 +84,7 @@ STEREONAV_HD inline ReprojectConstants make_reproject_constants(const ReprojectP
 STEREONAV_HD inline bool reproject_pixel(const ReprojectConstants& k, float u, float v, float d, float* x,
                                          float* y, float* z) {
   const float zz = k.fb / d;
-  const bool ok = (d > k.min_d) & (zz >= k.min_z) & (zz <= k.max_z);
+  const bool ok = (d > k.min_d) & (zz >= k.min_z) & (zz <= k.max_z) & (zz * zz <= k.max_z2);
   const float nan = std::numeric_limits<float>::quiet_NaN();
   const float s = zz * k.inv_f;
   *z = ok ? zz : nan;
@@ -71,8 +93,24 @@ STEREONAV_HD inline bool reproject_pixel(const ReprojectConstants& k, float u, f
   return ok;
 }
 
+// The discontinuity test for one pixel: its disparity d and its neighbours' (jump_radius_px away;
+// at the image border the pixel's own d). A neighbour without a match (<= min_d, NaN) or one more
+// than max_jump away fails; so does d itself when it has no match. Returns the disparity to
+// reproject: d, or NaN (invalid). max_jump 0: d unchanged.
+STEREONAV_HD inline float continuous_disparity(const ReprojectConstants& k, float d, float left, float right, float up,
+                                               float down) {
+  const float j = k.max_jump;
+  auto same_surface = [&](float n) { return (n > k.min_d) & (n - d <= j) & (d - n <= j); };
+  const bool ok = (j <= 0.f) | (same_surface(left) & same_surface(right) & same_surface(up) & same_surface(down));
+  return ok ? d : std::numeric_limits<float>::quiet_NaN();
+}
+
+// The usable range of the depth model: min(max_depth_m, sqrt(max_sigma_z_m * f * B / sigma_d)).
+float usable_max_depth_m(const ReprojectParams& p);
+
 // The first invalid field: f, B not positive and finite, min_disparity_px < 0, the depth limits
-// not ordered (0 <= min <= max). reproject_disparity also refuses (kInvalidArgument) width/height 0
+// not ordered (0 <= min <= max), the filter's sigma_d_px < 0, max_sigma_z_m not > 0, max_jump_px < 0,
+// jump_radius_px outside 1 .. 8. reproject_disparity also refuses (kInvalidArgument) width/height 0
 // or a stride below the width.
 ConfigError validate(const ReprojectParams& p);
 
