@@ -75,7 +75,9 @@ ConfigError validate(const OccupancyConfig& c) {
   if (c.evidence_max < 1 || c.evidence_max > 127) return "evidence_max";
   if (c.occupied_above < 0 || c.occupied_above >= c.evidence_max) return "occupied_above";
   if (c.free_below > 0 || c.free_below <= c.evidence_min) return "free_below";
-  if (c.hit < 1 || c.hit > 127 || c.hit <= c.occupied_above) return "hit";
+  if (c.hit < 1 || c.hit > 127) return "hit";
+  if (c.min_support < 1 || c.min_support > 255) return "min_support";
+  if (!(c.full_weight_range_m >= 0.0f && finite(c.full_weight_range_m))) return "full_weight_range_m";
   if (c.miss < 1 || c.miss > 127) return "miss";
   if (!(c.max_ray_m > 0.0f && c.max_ray_m / c.resolution_m <= kMaxRayCells)) return "max_ray_m";
   if (!(c.decay_interval_s >= 0.0f && finite(c.decay_interval_s))) return "decay_interval_s";
@@ -84,6 +86,8 @@ ConfigError validate(const OccupancyConfig& c) {
 
 // Per-frame constants: robot frame -> continuous grid coordinates, the sensor cell, the ray limit.
 struct OccupancyGrid::RayFrame : grid_cell::GridAffine {  // robot frame -> grid: to_grid()
+  float sgx = 0, sgy = 0;  // the sensor, continuous grid coordinates
+  float full_r2 = 0;       // full_weight_range_m^2 in cells^2; 0: no weighting
   int i0 = 0, j0 = 0;      // sensor cell (may lie outside the grid)
   float cx = 0, cy = 0;    // its centre, grid coordinates
   bool start_inside = false;
@@ -117,6 +121,8 @@ OccupancyGrid::OccupancyGrid(const OccupancyConfig& c) : config_(c) {
   stamp_.reserve_at_init(g.cell_count());
   stamp_.resize(g.cell_count());
   for (std::uint16_t& s : stamp_) s = 0;
+  support_.reserve_at_init(g.cell_count());
+  support_.resize(g.cell_count());
   for (int v = -128; v < 128; ++v) {
     const std::uint8_t u = static_cast<std::uint8_t>(v);
     // A hit first discards free evidence: eq. 9, a cell with an obstacle point is not free.
@@ -151,6 +157,22 @@ void OccupancyGrid::note_change(std::size_t k, CellState now) {
   ++change_.changed_cells;
   change_.newly_occupied += now == CellState::kOccupied ? 1u : 0u;
   change_.newly_free += now == CellState::kFree ? 1u : 0u;
+}
+
+// A hit of the weight the distance gives (full within full_weight_range_m).
+void OccupancyGrid::apply_hit(std::size_t k, float gx, float gy, const RayFrame& f) {
+  const float dx = gx - f.sgx, dy = gy - f.sgy, r2 = dx * dx + dy * dy;
+  if (!(f.full_r2 > 0.0f) || r2 <= f.full_r2) {
+    apply(k, hit_lut_);
+    return;
+  }
+  const int w = static_cast<int>(std::lround(static_cast<float>(config_.hit) * f.full_r2 / r2));
+  std::int8_t* ev = evidence_.data();
+  const std::int8_t e = ev[k];
+  const std::int8_t ne = clamp8((e > 0 ? e : 0) + (w > 1 ? w : 1), config_.evidence_min, config_.evidence_max);
+  ev[k] = ne;
+  const CellState now = state_lut_[static_cast<std::uint8_t>(ne)];
+  if (now != state_lut_[static_cast<std::uint8_t>(e)]) note_change(k, now);
 }
 
 inline void OccupancyGrid::apply(std::size_t k, const std::int8_t* lut) {
@@ -194,8 +216,9 @@ Status OccupancyGrid::integrate(cloud::CloudView obstacles_robot, cloud::CloudVi
     rf.f = (robot_in_map.y_m - g.origin_y_m) * inv;
     rf.r_cells = config_.max_ray_m * inv;
     rf.r2 = rf.r_cells * rf.r_cells;
-    float sgx, sgy;
-    rf.to_grid(sensor_x_m, sensor_y_m, sgx, sgy);
+    rf.full_r2 = config_.full_weight_range_m * inv * config_.full_weight_range_m * inv;
+    rf.to_grid(sensor_x_m, sensor_y_m, rf.sgx, rf.sgy);
+    const float sgx = rf.sgx, sgy = rf.sgy;
     // Rays reach at most r_cells from the sensor cell: skip them all when the grid is farther.
     const float margin = rf.r_cells + 2.0f;
     rf.rays = finite(sgx) && finite(sgy) && sgx > -margin && sgy > -margin && sgx < fw + margin && sgy < fh + margin;
@@ -209,8 +232,11 @@ Status OccupancyGrid::integrate(cloud::CloudView obstacles_robot, cloud::CloudVi
     }
   }
   std::uint16_t* stamp = stamp_.data();
+  std::uint8_t* support = support_.data();
+  const unsigned min_support = static_cast<unsigned>(config_.min_support);
 
-  // Hits first, so that no ray of this frame can clear a cell an obstacle point lies in.
+  // Hits first, so that no ray of this frame can clear a cell an obstacle point lies in (a cell
+  // with fewer than min_support points takes neither a hit nor a miss).
   for (std::size_t n = 0; n < obstacles_robot.size; ++n) {
     const float x = obstacles_robot.x[n], y = obstacles_robot.y[n];
     float gx, gy;
@@ -226,10 +252,17 @@ Status OccupancyGrid::integrate(cloud::CloudView obstacles_robot, cloud::CloudVi
     const std::size_t k = g.index(static_cast<int>(gx), static_cast<int>(gy));
     if (stamp[k] < rf.base) {
       stamp[k] = static_cast<std::uint16_t>(rf.base | kHitBit);
-      apply(k, hit_lut_);
+      support[k] = 0;
+    }
+    if (support[k] < 255) ++support[k];
+    if (support[k] == min_support) {
+      apply_hit(k, gx, gy, rf);
       ++st.hit_cells;
+    } else if (support[k] == 1) {
+      ++st.weak_cells;
     }
   }
+  st.weak_cells -= min_support > 1 ? st.hit_cells : 0;  // counted as weak on their first point
   if (rf.rays) {
     for (std::size_t n = 0; n < obstacles_robot.size; ++n) {
       const float x = obstacles_robot.x[n], y = obstacles_robot.y[n];

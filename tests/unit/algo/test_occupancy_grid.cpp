@@ -448,7 +448,10 @@ TEST(OccupancyGrid, InvalidConfigIsRefusedWithTheFieldNamed) {
       {[](OccupancyConfig& c) { c.occupied_above = -1; }, "occupied_above"},
       {[](OccupancyConfig& c) { c.free_below = 1; }, "free_below"},
       {[](OccupancyConfig& c) { c.free_below = c.evidence_min; }, "free_below"},
-      {[](OccupancyConfig& c) { c.hit = c.occupied_above; }, "hit"},  // one hit must occupy (eq. 9)
+      {[](OccupancyConfig& c) { c.hit = 0; }, "hit"},
+      {[](OccupancyConfig& c) { c.min_support = 0; }, "min_support"},
+      {[](OccupancyConfig& c) { c.min_support = 256; }, "min_support"},
+      {[](OccupancyConfig& c) { c.full_weight_range_m = -1.0f; }, "full_weight_range_m"},
       {[](OccupancyConfig& c) { c.miss = 0; }, "miss"},
       {[](OccupancyConfig& c) { c.max_ray_m = 0.0f; }, "max_ray_m"},
       {[](OccupancyConfig& c) { c.max_ray_m = 2000.0f; }, "max_ray_m"},
@@ -495,6 +498,66 @@ TEST(OccupancyGrid, ToStatesRefusesAnUndersizedOutput) {
   StateGrid small(GridGeometry{10, 10});
   EXPECT_EQ(g.to_states(&small), Status::kCapacityExceeded);
   EXPECT_EQ(g.to_states(nullptr), Status::kInvalidArgument);
+}
+
+// Obstacle support: a cell takes a hit only from a frame with min_support points in it; a cell
+// with fewer takes neither a hit nor a miss (the ray to a farther point crosses it unharmed).
+TEST(OccupancyGrid, ACellTakesAHitOnlyWithEnoughPointsInOneFrame) {
+  OccupancyConfig c;
+  c.min_support = 3;
+  OccupancyGrid g(c);
+  UpdateStats st;
+  // Two points in the cell at x 2.05 and three in the one at x 3.05, in line with the sensor.
+  ASSERT_EQ(frame(g, {{2.02f, 0.05f}, {2.08f, 0.05f}, {3.02f, 0.05f}, {3.05f, 0.05f}, {3.08f, 0.05f}}, {}, {}, 0.f, 0.f,
+                  0.f, &st),
+            Status::kOk);
+  EXPECT_EQ(evidence_at(g, 2.05f, 0.05f), 0);      // too little support: no hit, and no miss
+  EXPECT_EQ(evidence_at(g, 3.05f, 0.05f), c.hit);  // enough
+  EXPECT_EQ(evidence_at(g, 1.05f, 0.05f), -c.miss);  // the ray still carves before them
+  EXPECT_EQ(st.hit_cells, 1u);
+  EXPECT_EQ(st.weak_cells, 1u);
+  OccupancyGrid one(OccupancyConfig{});  // the default (1): any point hits
+  ASSERT_EQ(frame(one, {{2.02f, 0.05f}}, {}), Status::kOk);
+  EXPECT_EQ(state_at(one, 2.05f, 0.05f), CellState::kOccupied);
+}
+
+// Evidence over frames (hit 4, occupied above 7): one frame does not occupy a cell, two do; an
+// established obstacle survives a frame whose rays cross it (a bad frame), and a new obstacle
+// shows up on its second frame.
+TEST(OccupancyGrid, OneFrameNeitherCreatesNorErasesAnObstacleWhenEvidenceAccumulates) {
+  OccupancyConfig c;
+  c.hit = 4;
+  c.occupied_above = 7;
+  ASSERT_FALSE(validate(c));
+  OccupancyGrid g(c);
+  ASSERT_EQ(frame(g, {{2.05f, 0.05f}}, {}), Status::kOk);
+  EXPECT_EQ(state_at(g, 2.05f, 0.05f), CellState::kUnknown);  // a single (perhaps bad) frame
+  ASSERT_EQ(frame(g, {{2.05f, 0.05f}}, {}), Status::kOk);
+  EXPECT_EQ(state_at(g, 2.05f, 0.05f), CellState::kOccupied);
+  for (int k = 0; k < 6; ++k) ASSERT_EQ(frame(g, {{2.05f, 0.05f}}, {}), Status::kOk);
+  ASSERT_EQ(evidence_at(g, 2.05f, 0.05f), 32);
+  ASSERT_EQ(frame(g, {}, {{4.05f, 0.05f}}), Status::kOk);  // a bad frame: the ray passes through it
+  EXPECT_EQ(evidence_at(g, 2.05f, 0.05f), 32 - c.miss);
+  EXPECT_EQ(state_at(g, 2.05f, 0.05f), CellState::kOccupied);
+  // Free space that a single frame of false points lands on stays unoccupied.
+  for (int k = 0; k < 3; ++k) ASSERT_EQ(frame(g, {}, {{1.05f, 1.05f}}), Status::kOk);
+  ASSERT_EQ(frame(g, {{1.05f, 1.05f}}, {}), Status::kOk);
+  EXPECT_EQ(state_at(g, 1.05f, 1.05f), CellState::kUnknown);
+}
+
+// Distance weighting: within full_weight_range_m a hit adds `hit`; at r beyond it
+// round(hit * (range / r)^2), at least 1.
+TEST(OccupancyGrid, HitsWeighLessWithDistanceBeyondTheFullWeightRange) {
+  OccupancyConfig c;
+  c.hit = 8;
+  c.full_weight_range_m = 1.0f;
+  OccupancyGrid g(c);
+  // Cell centres at 0.5 m, 2 m (8 / 4 = 2) and 5 m (8 / 25 = 0.32: the floor of 1); the sensor
+  // at the grid's cell centre (0.05, 0.05).
+  ASSERT_EQ(frame(g, {{0.55f, 0.05f}, {0.05f, 2.05f}, {5.05f, 0.05f}}, {}, {}, 0.05f, 0.05f), Status::kOk);
+  EXPECT_EQ(evidence_at(g, 0.55f, 0.05f), 8);
+  EXPECT_EQ(evidence_at(g, 0.05f, 2.05f), 2);
+  EXPECT_EQ(evidence_at(g, 5.05f, 0.05f), 1);
 }
 
 TEST(OccupancyGrid, UnobservedEvidenceDecaysTowardUnknownOneUnitPerInterval) {

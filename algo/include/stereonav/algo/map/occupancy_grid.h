@@ -29,12 +29,22 @@ struct OccupancyConfig {
   float origin_x_m = -20.0f;  // fixed map: map-frame position of cell (0,0)'s lower-left corner
   float origin_y_m = -20.0f;
 
-  int hit = 8;              // added by a frame with an obstacle point in the cell (after a reset to >= 0)
+  int hit = 8;              // added by a frame with enough obstacle points in the cell (after a reset to >= 0)
   int miss = 4;             // removed by a frame whose rays cross the cell or whose floor lies in it
   int evidence_min = -20;   // clamps; |value| <= 127 (int8 cells)
   int evidence_max = 35;
-  int occupied_above = 3;   // e >  occupied_above: occupied; must be < hit (eq. 9: one hit occupies)
+  // e > occupied_above: occupied. Below hit: one frame occupies (eq. 9, the default); at or above
+  // hit, evidence accumulates: ceil((occupied_above + 1) / hit) full-weight frames occupy a cell.
+  int occupied_above = 3;
   int free_below = -2;      // e <  free_below: free; in between (0 included): unknown
+
+  // Obstacle support: a cell takes a hit only from a frame with at least this many obstacle points
+  // in it (voxels, after the pipeline's voxel filter); fewer are neither a hit nor a miss. 1: any.
+  int min_support = 1;
+  // Evidence weighted with distance r from the sensor: beyond this range a hit adds
+  // max(1, round(hit * (full_weight_range_m / r)^2)), the ratio of the depth uncertainties
+  // (sigma_Z grows with Z^2). 0: every hit full weight.
+  float full_weight_range_m = 0.0f;
 
   float max_ray_m = 8.0f;  // free-space carving stops this far from the sensor cell (stereo noise)
   // Seconds per evidence unit that an unobserved cell moves back toward its prior (unknown where no
@@ -51,6 +61,7 @@ struct UpdateStats {
   std::uint32_t obstacle_points = 0;  // offered
   std::uint32_t floor_points = 0;     // offered
   std::uint32_t hit_cells = 0;        // distinct cells that took a hit
+  std::uint32_t weak_cells = 0;       // cells with obstacle points, fewer than min_support: no hit
   std::uint32_t miss_cells = 0;       // distinct cells that took a miss (never a hit cell)
   std::uint32_t rays_cast = 0;        // rays traversed
   std::uint32_t rays_shared = 0;      // not traversed: an earlier ray this frame ended in the same cell
@@ -124,6 +135,7 @@ class OccupancyGrid {
   struct RayFrame;
   void next_frame();
   void apply(std::size_t k, const std::int8_t* lut);
+  void apply_hit(std::size_t k, float gx, float gy, const RayFrame& f);
   void note_change(std::size_t k, CellState now);
   void cast_ray(float gx, float gy, const RayFrame& f, UpdateStats& st);
   void decay(std::uint32_t steps, UpdateStats& st);
@@ -136,6 +148,7 @@ class OccupancyGrid {
   // values mean untouched. It makes each cell change once per frame and lets rays ending in the
   // same cell share one traversal.
   FixedVector<std::uint16_t> stamp_;
+  FixedVector<std::uint8_t> support_;  // obstacle points in the cell this frame (valid with the hit bit)
   std::uint16_t frame_ = 0;
   std::int8_t hit_lut_[256] = {};
   std::int8_t miss_lut_[256] = {};
