@@ -9,6 +9,7 @@
 
 #include "run/drive_config.h"
 #include "stereonav/hal/motor/odrive_drive.h"
+#include "stereonav/sim/map_truth.h"
 #include "stereonav/sim/sim_rig.h"
 #if __has_include("stereonav/hal/socketcan/socketcan_bus.h")
 #include "stereonav/hal/socketcan/socketcan_bus.h"
@@ -62,6 +63,11 @@ class SimBoard final : public SimHooks, public PoseSource {
  public:
   SimBoard(const BoardConfig& board, const RunConfig& config, const sim::Scenario& scenario)
       : rig_(rig_config(board, config), scenario, steady_, sleeper_) {
+    truth_.view.x_m = board.camera_x_m;
+    truth_.view.y_m = board.camera_y_m;
+    truth_.view.yaw_rad = static_cast<float>(deg_to_rad(board.camera_yaw_deg));
+    truth_.view.half_fov_rad = static_cast<float>(0.5 * config.camera_hfov_deg * M_PI / 180.0);
+    truth_.robot_height_m = board.robot_height_m;
     if (rig_.real_bus()) {
       if (board.can_protocol != "odrive") {
         throw ConfigFileError("board " + board.name + ": the sim board drives ODrive controllers (can.protocol odrive), not " +
@@ -96,6 +102,20 @@ class SimBoard final : public SimHooks, public PoseSource {
   double time_limit_s() const override { return rig_.scenario().time_limit_s; }
   std::vector<float> truth_boxes_xyxy() const override { return rig_.truth_boxes_xyxy(); }
   std::vector<float> push_points_xy() const override { return rig_.push_points_xy(); }
+  void track_map(const map::GridGeometry& lattice, float usable_range_m) override {
+    truth_.view.min_range_m = 0.1f;
+    truth_.view.max_range_m = usable_range_m;
+    map_truth_ = std::make_unique<sim::MapTruth>(truth_, lattice);
+  }
+  void frame_perceived() override {
+    if (map_truth_) map_truth_->observe(rig_.world(), rig_.pose());
+  }
+  bool score_map(const map::StateGrid& map, MapQualityReport* out) const override {
+    if (!map_truth_) return false;
+    const sim::MapQuality q = map_truth_->score(rig_.world(), map);
+    *out = MapQualityReport{q.occupied_cells, q.false_occupied_cells, q.seen_cells, q.missed_cells, q.precision, q.recall};
+    return true;
+  }
 
   // --- PoseSource ---
   Pose2 pose() const override { return rig_.pose(); }
@@ -109,6 +129,8 @@ class SimBoard final : public SimHooks, public PoseSource {
   hal::SteadyClock steady_;
   hal::SleepWaiter sleeper_;  // the rig's pacing to steady_ (CLOCK_MONOTONIC) on a real bus
   sim::SimRig rig_;
+  sim::MapTruthConfig truth_;
+  std::unique_ptr<sim::MapTruth> map_truth_;  // from track_map() on
 #ifdef STEREONAV_SIM_HAVE_SOCKETCAN
   std::unique_ptr<hal::SocketCanBus> socketcan_;
 #endif

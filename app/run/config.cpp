@@ -184,6 +184,17 @@ RunConfig parse_run_config(const io::yaml::Node& root, const std::string& base_d
     c.finish();
   }
   {
+    Section c = top.sub("perception");
+    r.sigma_d_px = c.number("sigma_d_px", r.sigma_d_px, 0.0, 10.0);
+    r.max_sigma_z_m = c.number("max_sigma_z_m", r.max_sigma_z_m, 0.01, 100.0);
+    r.full_weight_sigma_m = c.number("full_weight_sigma_m", r.full_weight_sigma_m, 0.0, 100.0);
+    r.max_jump_px = c.number("max_jump_px", r.max_jump_px, 0.0, 100.0);
+    r.max_jump_ratio = c.number("max_jump_ratio", r.max_jump_ratio, 0.0, 10.0);
+    r.jump_radius_px = c.integer("jump_radius_px", r.jump_radius_px, 1, 8);
+    r.min_support = c.integer("min_support", r.min_support, 1, 255);
+    c.finish();
+  }
+  {
     Section c = top.sub("control");
     r.rate_hz = c.number("rate_hz", r.rate_hz, 1.0, 200.0);
     r.v_max_mps = c.number("v_max_mps", 0.0, 0.01, 5.0);
@@ -208,6 +219,10 @@ RunConfig parse_run_config(const io::yaml::Node& root, const std::string& base_d
       r.map_origin_x_m = origin[0];
       r.map_origin_y_m = origin[1];
     }
+    r.map_hit = c.integer("hit", r.map_hit, 1, 127);
+    r.map_miss = c.integer("miss", r.map_miss, 1, 127);
+    r.map_occupied_above = c.integer("occupied_above", r.map_occupied_above, 0, 34);
+    r.map_free_below = c.integer("free_below", r.map_free_below, -19, 0);
     r.map_load = resolve(c.text("load", ""));
     if (!r.map_load.empty() && !fs::exists(r.map_load)) c.fail("load", "file not found: " + r.map_load);
     r.map_save = c.flag("save", r.map_save);

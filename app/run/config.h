@@ -57,6 +57,13 @@ struct RunConfig {
   std::string stereo_matcher;
   int stereo_threads = 0;
   int stereo_sgm_paths = 4;
+  // perception against stereo matching errors (docs/mapping.md): the depth model (disparity error
+  // sigma_d, the sigma_Z bound that sets the usable range, the sigma_Z of full-weight evidence),
+  // depth-discontinuity rejection, obstacle support (points per cell per frame)
+  double sigma_d_px = 0.5, max_sigma_z_m = 0.3, full_weight_sigma_m = 0.05;
+  double max_jump_px = 1.0, max_jump_ratio = 0.1;
+  int jump_radius_px = 2;
+  int min_support = 3;
   // control
   double rate_hz = 10.0;
   double v_max_mps = 0.0, omega_max_radps = 0.0, acc_lin_mps2 = 0.0, acc_ang_radps2 = 0.0;  // 0: board's
@@ -64,6 +71,8 @@ struct RunConfig {
   // map
   double resolution_m = 0.1;
   double map_width_m = 0.0, map_height_m = 0.0, map_origin_x_m = 0.0, map_origin_y_m = 0.0;  // 0 size: scenario's
+  // evidence per frame (log-odds, 0.1 nat units): a hit, a miss, the occupied / free thresholds
+  int map_hit = 4, map_miss = 2, map_occupied_above = 5, map_free_below = -2;
   std::string map_load;   // a recorded map (ROS YAML) to start from
   bool map_save = true;   // save the recorded map at exit (into --out)
   // planner

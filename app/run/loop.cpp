@@ -133,7 +133,7 @@ void RunLoop::Impl::cycle(std::int64_t now_ns) {
   // Camera: whatever arrived since the last cycle (never waits).
   const hal::FrameStatus fs = ports.camera->grab(perception.frame(), 0);
   if (fs == hal::FrameStatus::kOk) {
-    perception.process_frame(now_ns, seconds(now_ns), pose());
+    if (perception.process_frame(now_ns, seconds(now_ns), pose()) && ports.sim != nullptr) ports.sim->frame_perceived();
   } else if (fs == hal::FrameStatus::kTimeout) {
     ++frame_timeouts;
   } else {

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "run/config.h"
+#include "run/outputs.h"
 #include "stereonav/algo/cloud/extrinsics.h"
 #include "stereonav/algo/cloud/point_cloud.h"
 #include "stereonav/algo/cloud/reproject.h"
@@ -66,6 +67,11 @@ class SimHooks {
   virtual std::vector<float> truth_boxes_xyxy() const = 0;
   // Pushes so far, for the picture: x, y where each happened.
   virtual std::vector<float> push_points_xy() const = 0;
+  // Map quality (summary.json map_quality): the map's lattice and the usable range once at init
+  // (allocates), each perceived frame (no allocation), the score of the final map. Default: none.
+  virtual void track_map(const map::GridGeometry& /*lattice*/, float /*usable_range_m*/) {}
+  virtual void frame_perceived() {}
+  virtual bool score_map(const map::StateGrid& /*map*/, MapQualityReport* /*out*/) const { return false; }
 };
 
 // The core pipeline (filter, voxels, floor, obstacles) as the loop calls it: the GPU's behind this

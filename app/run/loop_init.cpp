@@ -30,6 +30,7 @@ void RunLoop::Impl::init() {
   const map::StateGrid* has_prior = cfg.map_load.empty() ? nullptr : &prior;
   perception.init_map(occupancy_config(cfg, extent, has_prior), has_prior, &prior_cells);
   const map::GridGeometry& geo = perception.grid().geometry();
+  if (ports.sim != nullptr) ports.sim->track_map(geo, perception.usable_range_m());
 
   // Navigation and control: kinematics, the safety gate, odometry.
   const MotionLimits lim = motion_limits(board, cfg);

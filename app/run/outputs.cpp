@@ -25,6 +25,17 @@ void write_summary_json(const std::string& path, const RunReport& r) {
   w.value("frames", r.frames);
   w.value("fps", r.fps);
   w.value("heap_allocations_after_init", r.heap_allocations_after_init);
+  if (r.has_map_quality) {
+    const MapQualityReport& q = r.map_quality;
+    w.begin_object("map_quality");
+    w.value("occupied_cells", static_cast<std::uint64_t>(q.occupied_cells));
+    w.value("false_occupied_cells", static_cast<std::uint64_t>(q.false_occupied_cells));
+    w.value("precision", q.precision);
+    w.value("seen_cells", static_cast<std::uint64_t>(q.seen_cells));
+    w.value("missed_cells", static_cast<std::uint64_t>(q.missed_cells));
+    w.value("recall", q.recall);
+    w.end_object();
+  }
   w.begin_array("state_changes");
   for (std::size_t k = 0; k < r.change_count; ++k) {
     const StateChange& c = r.changes[k];

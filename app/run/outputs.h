@@ -15,6 +15,12 @@ namespace stereonav::app {
 
 struct StateChange;
 
+// The recorded map against the simulator's world (sim::MapQuality; docs/mapping.md).
+struct MapQualityReport {
+  std::uint32_t occupied_cells = 0, false_occupied_cells = 0, seen_cells = 0, missed_cells = 0;
+  double precision = 1.0, recall = 1.0;
+};
+
 struct RunReport {
   std::string board, scenario;
   bool reached = false;
@@ -46,6 +52,8 @@ struct RunReport {
   std::uint32_t prior_cells_loaded = 0;
   std::string map_loaded;
   std::vector<std::string> files;  // written, relative to the out dir
+  bool has_map_quality = false;    // the sim board scored the map
+  MapQualityReport map_quality;
 };
 
 void write_summary_json(const std::string& path, const RunReport& r);

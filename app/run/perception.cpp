@@ -1,6 +1,8 @@
 // One frame -> cloud -> core pipeline -> occupancy grid (see perception.h).
 #include "run/perception.h"
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 
 #include "run/run_state.h"
@@ -8,8 +10,24 @@
 
 namespace stereonav::app {
 
+namespace {
+
+cloud::DepthFilter depth_filter(const RunConfig& cfg) {
+  cloud::DepthFilter f;
+  f.sigma_d_px = static_cast<float>(cfg.sigma_d_px);
+  f.max_sigma_z_m = static_cast<float>(cfg.max_sigma_z_m);
+  f.max_jump_px = static_cast<float>(cfg.max_jump_px);
+  f.max_jump_ratio = static_cast<float>(cfg.max_jump_ratio);
+  f.jump_radius_px = static_cast<std::uint32_t>(cfg.jump_radius_px);
+  return f;
+}
+
+}  // namespace
+
 void Perception::init(const hal::CameraInfo& info, const RunPorts& ports, const BoardConfig& board, const RunConfig& cfg) {
   ports_ = ports;
+  ports_.reproject.filter = depth_filter(cfg);
+  cloud::ReprojectParams used = ports_.reproject;  // what the reprojection of this camera's frames runs with
   if (info.kind == hal::FrameKind::kStereoPair) {
     if (!ports.has_calibration) throw ConfigFileError("camera: " + info.description + " sends stereo pairs but the board has no calibration");
     if (info.format != hal::PixelFormat::kMono8) throw ConfigFileError("camera: stereo pairs must be Mono8");
@@ -22,17 +40,19 @@ void Perception::init(const hal::CameraInfo& info, const RunPorts& ports, const 
     if (!cfg.stereo_matcher.empty()) stereo::parse_matcher(cfg.stereo_matcher, &sc.matcher.kind);
     sc.matcher.threads = cfg.stereo_threads;
     sc.matcher.sgm_paths = cfg.stereo_sgm_paths;
+    sc.depth_filter = ports_.reproject.filter;
     const std::string bad_matcher = stereo::validate(sc.matcher);
     if (!bad_matcher.empty()) throw ConfigFileError("stereo: " + bad_matcher);
     stereo_front_ = std::make_unique<stereo::StereoPipeline>();
     stereo_front_->init(ports.calibration, sc, nullptr);
     cloud_.reserve_at_init(stereo_front_->points_capacity());
+    used = stereo_front_->reproject_params();
   } else if (info.kind == hal::FrameKind::kDisparity) {
     disparity_.allocate(info.width, info.height, hal::PixelFormat::kDisparity16);
     frame_.disparity = disparity_.view();
     disparity_scale_ = static_cast<float>(info.disparity_scale);
     cloud_.reserve_at_init(static_cast<std::size_t>(info.width) * static_cast<std::size_t>(info.height));
-    if (const char* f = validate(ports.reproject).field) {
+    if (const char* f = validate(ports_.reproject).field) {
       throw ConfigFileError(std::string("camera: invalid rectified camera model (") + f + ")");
     }
   } else {
@@ -41,6 +61,13 @@ void Perception::init(const hal::CameraInfo& info, const RunPorts& ports, const 
 
   sensor_to_robot_ = camera_to_robot(board);
   const pipeline::CoreConfig core = core_config(board, cloud_.capacity());
+  // The depth model: the usable range, and the range of full-weight evidence (sigma_Z at
+  // full_weight_sigma_m); beyond it hits weigh (range / r)^2.
+  usable_range_m_ = std::min(cloud::usable_max_depth_m(used), core.filter.max_range_m);
+  const double fb = static_cast<double>(used.f_px) * static_cast<double>(used.baseline_m);
+  full_weight_range_m_ = cfg.sigma_d_px > 0.0 && cfg.full_weight_sigma_m > 0.0
+                             ? static_cast<float>(std::sqrt(cfg.full_weight_sigma_m * fb / cfg.sigma_d_px))
+                             : 0.f;
   if (ports.compute != nullptr) {
     accel_ = ports.compute;
   } else if (cfg.compute == "cuda") {
@@ -61,7 +88,10 @@ void Perception::init(const hal::CameraInfo& info, const RunPorts& ports, const 
   pipeline_ = std::make_unique<pipeline::CorePipeline>(core);
 }
 
-void Perception::init_map(const map::OccupancyConfig& occ, const map::StateGrid* prior, std::uint32_t* prior_cells) {
+void Perception::init_map(const map::OccupancyConfig& config, const map::StateGrid* prior, std::uint32_t* prior_cells) {
+  map::OccupancyConfig occ = config;
+  occ.full_weight_range_m = full_weight_range_m_;
+  if (const char* f = map::validate(occ).field) throw ConfigFileError(std::string("map: invalid occupancy setting ") + f);
   grid_ = std::make_unique<map::OccupancyGrid>(occ);
   states_.reserve_at_init(grid_->geometry());
   if (prior != nullptr) {

@@ -21,7 +21,8 @@ class Perception {
   // opened camera will deliver, the stereo front end for stereo pairs, the core pipeline(s).
   // The compute: ports.compute (a test's), else cfg.compute decides (cuda: the GPU when usable).
   void init(const hal::CameraInfo& info, const RunPorts& ports, const BoardConfig& board, const RunConfig& cfg);
-  // Init: the occupancy grid and its states, a recorded map (prior, may be null) loaded into it.
+  // Init: the occupancy grid and its states, a recorded map (prior, may be null) loaded into it;
+  // the depth model's full-weight range (init()) set on its config.
   void init_map(const map::OccupancyConfig& occ, const map::StateGrid* prior, std::uint32_t* prior_cells);
 
   // The frame the camera fills (its views point into this object's buffers).
@@ -45,6 +46,9 @@ class Perception {
   std::uint64_t frames_degraded() const { return frames_degraded_; }
   bool on_cpu_fallback() const { return on_cpu_fallback_; }
   const cloud::RigidTransform& sensor_to_robot() const { return sensor_to_robot_; }
+  // The depth model's usable range (optical Z, metres) and full-weight evidence range (0: none).
+  float usable_range_m() const { return usable_range_m_; }
+  float full_weight_range_m() const { return full_weight_range_m_; }
   map::OccupancyGrid& grid() { return *grid_; }
   const map::StateGrid& states() const { return states_; }
   // The map changed since the navigator last looked (take_map_dirty() clears it).
@@ -69,6 +73,7 @@ class Perception {
   cloud::PointCloud cloud_;
   std::unique_ptr<stereo::StereoPipeline> stereo_front_;  // stereo-pair cameras only
   cloud::RigidTransform sensor_to_robot_;
+  float usable_range_m_ = 0.f, full_weight_range_m_ = 0.f;
   std::unique_ptr<pipeline::CorePipeline> pipeline_;  // compute: cpu, and always the fallback
   std::unique_ptr<CoreCompute> gpu_;        // compute: cuda, when a device is usable
   CoreCompute* accel_ = nullptr;            // gpu_, or the test's; null: the CPU

@@ -108,6 +108,7 @@ void RunLoop::Impl::write_outputs(std::int64_t now_ns) {
   }
   r.setpoints = setpoints;
   r.prior_cells_loaded = prior_cells;
+  r.has_map_quality = ports.sim != nullptr && ports.sim->score_map(perception.states(), &r.map_quality);
   r.map_loaded = cfg.map_load;
   if (out_dir.empty()) return;
   const fs::path dir(out_dir);

@@ -91,6 +91,11 @@ map::OccupancyConfig occupancy_config(const RunConfig& cfg, const MapExtent& fal
     occ.height_m = std::ceil((fallback.max_y_m - occ.origin_y_m) / r) * r;
   }
   occ.max_ray_m = 8.f;
+  occ.hit = cfg.map_hit;
+  occ.miss = cfg.map_miss;
+  occ.occupied_above = cfg.map_occupied_above;
+  occ.free_below = cfg.map_free_below;
+  occ.min_support = cfg.min_support;
   if (const char* f = map::validate(occ).field) throw ConfigFileError(std::string("map: invalid occupancy setting ") + f);
   return occ;
 }

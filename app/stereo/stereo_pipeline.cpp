@@ -21,8 +21,9 @@ void StereoPipeline::init(const StereoCalibration& calib, const StereoPipelineCo
   reproject_.min_disparity_px = static_cast<float>(std::max(config.matcher.min_disparity, 0));
   reproject_.min_depth_m = config.min_depth_m;
   reproject_.max_depth_m = config.max_depth_m;
+  reproject_.filter = config.depth_filter;
   if (validate(reproject_)) {
-    throw std::invalid_argument("stereo pipeline: depth limits must satisfy 0 <= min_depth_m <= max_depth_m");
+    throw std::invalid_argument("stereo pipeline: depth limits must satisfy 0 <= min_depth_m <= max_depth_m, and the depth filter its ranges");
   }
 }
 

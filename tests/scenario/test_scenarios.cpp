@@ -101,6 +101,15 @@ TEST_F(Scenario, DefaultReachesTheGoalAroundANewObstacleAndAPush) {
   expect_safe(s);
   expect_reached(s);
   EXPECT_GT(num(s, "path_length_m"), 8.0);  // at least the straight line
+  // The map against the world's truth (docs/mapping.md): nearly every occupied cell near a box,
+  // most of the box edges the camera saw found.
+  const Json& q = at(s, "map_quality");
+  EXPECT_GT(u64(q, "occupied_cells"), 100u);
+  EXPECT_GE(num(q, "precision"), 0.95);
+  EXPECT_GT(u64(q, "seen_cells"), 100u);
+  EXPECT_GE(num(q, "recall"), 0.8);
+  EXPECT_EQ(u64(q, "false_occupied_cells"),
+            static_cast<std::uint64_t>(std::llround((1.0 - num(q, "precision")) * static_cast<double>(u64(q, "occupied_cells")))));
   for (const char* f : {"summary.json", "run.png", "map.yaml", "map.pgm"}) EXPECT_TRUE(fs::exists(path(std::string("out/") + f))) << f;
   // A human summary naming the files.
   EXPECT_CONTAINS(last_.out, "summary: ");

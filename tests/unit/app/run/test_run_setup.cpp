@@ -56,6 +56,32 @@ TEST(RunSetup, RunConfigValuesLandInTheStageConfigs) {
   EXPECT_FLOAT_EQ(occ.origin_x_m, -6.f);
 }
 
+// The evidence model's settings: perception.* and map.hit/miss/thresholds reach the grid.
+TEST(RunSetup, EvidenceSettingsLandInTheOccupancyConfig) {
+  const RunConfig d;
+  const map::OccupancyConfig def = occupancy_config(d, MapExtent{0.f, 0.f, 4.f, 4.f}, nullptr);
+  EXPECT_EQ(def.hit, 4);  // accumulated over frames: two full-weight frames occupy
+  EXPECT_EQ(def.occupied_above, 5);
+  EXPECT_EQ(def.miss, 2);
+  EXPECT_EQ(def.min_support, 3);
+  const RunConfig cfg = run_config(
+      "perception:\n  sigma_d_px: 0.25\n  max_sigma_z_m: 0.5\n  full_weight_sigma_m: 0.1\n  max_jump_px: 2\n"
+      "  jump_radius_px: 3\n  min_support: 5\nmap:\n  hit: 6\n  miss: 2\n  occupied_above: 11\n  free_below: -4\n");
+  EXPECT_DOUBLE_EQ(cfg.sigma_d_px, 0.25);
+  EXPECT_DOUBLE_EQ(cfg.max_sigma_z_m, 0.5);
+  EXPECT_DOUBLE_EQ(cfg.full_weight_sigma_m, 0.1);
+  EXPECT_DOUBLE_EQ(cfg.max_jump_px, 2.0);
+  EXPECT_EQ(cfg.jump_radius_px, 3);
+  const map::OccupancyConfig occ = occupancy_config(cfg, MapExtent{0.f, 0.f, 4.f, 4.f}, nullptr);
+  EXPECT_EQ(occ.min_support, 5);
+  EXPECT_EQ(occ.hit, 6);
+  EXPECT_EQ(occ.miss, 2);
+  EXPECT_EQ(occ.occupied_above, 11);
+  EXPECT_EQ(occ.free_below, -4);
+  EXPECT_NE(refusal([] { run_config("perception:\n  jump_radius_px: 9\n"); }).find("perception.jump_radius_px"),
+            std::string::npos);
+}
+
 TEST(RunSetup, WithoutAMapSizeTheExtentIsTheFallbackOnCellEdges) {
   const RunConfig cfg = run_config("map:\n  resolution_m: 0.5\n");
   const map::OccupancyConfig occ = occupancy_config(cfg, MapExtent{-1.2f, -0.2f, 3.1f, 2.0f}, nullptr);

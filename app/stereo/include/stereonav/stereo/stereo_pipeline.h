@@ -23,6 +23,7 @@ struct StereoPipelineConfig {
   double rectify_alpha = 0.0;  // stereoRectify free scaling (0 = crop to valid pixels)
   float min_depth_m = 0.f;     // optical Z limits of the cloud; outside -> NaN
   float max_depth_m = 20.f;
+  cloud::DepthFilter depth_filter;  // the depth model's bound and the discontinuity test (reproject.h)
   // Frames that carry a camera-matched disparity (FrameKind::kDisparity): Disparity16 units per
   // pixel (hal::CameraInfo::disparity_scale).
   float camera_disparity_scale = 16.f;
