@@ -1,6 +1,6 @@
 // Stage: disparity → points (eq. 1–2) fused with the frame transform, NaN/range, passthrough and
 // the voxel insert. One thread per pixel runs reproject_pixel (algo/cloud/reproject.h, shared with
-// the CPU) and then the same per-point code as filter_voxel.cu (filter_voxel_point). Built only when reproject.h marks
+// the CPU; with the depth-discontinuity test continuous_disparity first) and then the same per-point code as filter_voxel.cu (filter_voxel_point). Built only when reproject.h marks
 // its per-pixel function STEREONAV_HD (CMake checks: STEREONAV_REPROJECT_ON_GPU).
 #include "check.h"
 #include "launch.h"
@@ -19,8 +19,16 @@ __global__ void disparity_voxel_kernel(const float* __restrict__ disparity, std:
   const std::uint32_t i = blockIdx.x * blockDim.x + threadIdx.x;
   float x = 0.0f, y = 0.0f, z = 0.0f;
   if (i < n) {
-    const float u = static_cast<float>(i % width), v = static_cast<float>(i / width);
-    cloud::reproject_pixel(rk, u, v, disparity[i], &x, &y, &z);  // invalid pixels: NaN, refused by the filter
+    const std::uint32_t ui = i % width, vi = i / width;
+    float d = disparity[i];
+    if (rk.max_jump > 0.0f) {  // the discontinuity test, as on the CPU (clamped at the border)
+      const std::uint32_t r = rk.jump_radius, h = n / width;
+      const std::uint32_t l = ui >= r ? ui - r : ui, rt = ui + r < width ? ui + r : ui;
+      const std::uint32_t up = vi >= r ? vi - r : vi, dn = vi + r < h ? vi + r : vi;
+      d = cloud::continuous_disparity(rk, d, disparity[vi * width + l], disparity[vi * width + rt],
+                                      disparity[up * width + ui], disparity[dn * width + ui]);
+    }
+    cloud::reproject_pixel(rk, static_cast<float>(ui), static_cast<float>(vi), d, &x, &y, &z);  // invalid: NaN, refused by the filter
   }
   filter_voxel_point(i < n, x, y, z, i, k, inv_leaf, t, counters);
 }

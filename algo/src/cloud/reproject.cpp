@@ -31,8 +31,9 @@ std::size_t reproject_row(const ReprojectConstants& k, float v, std::uint32_t wi
 // discontinuity test each pixel first meets its neighbours jump_radius_px away (clamped: at the
 // border the pixel itself).
 template <typename Px>
-std::size_t reproject_image(const ReprojectConstants& k, std::uint32_t radius, std::uint32_t width,
-                            std::uint32_t height, Px px, PointCloud& out) {
+std::size_t reproject_image(const ReprojectConstants& k, std::uint32_t width, std::uint32_t height, Px px,
+                            PointCloud& out) {
+  const std::uint32_t radius = k.jump_radius;
   std::size_t valid = 0;
   for (std::uint32_t r = 0; r < height; ++r) {
     const std::size_t o = static_cast<std::size_t>(r) * width;
@@ -61,7 +62,7 @@ Status reproject_any(const T* disparity, std::size_t stride, std::uint32_t width
   if (s != Status::kOk) return s;
   const float inv_scale = 1.f / scale;
   const std::size_t valid = reproject_image(
-      make_reproject_constants(params), params.filter.jump_radius_px, width, height,
+      make_reproject_constants(params), width, height,
       [=](std::uint32_t i, std::uint32_t r) { return static_cast<float>(disparity[r * stride + i]) * inv_scale; }, out);
   if (stats != nullptr) *stats = ReprojectStats{static_cast<std::size_t>(width) * height, valid};
   return Status::kOk;
@@ -80,6 +81,7 @@ ConfigError validate(const ReprojectParams& p) {
   if (!(p.filter.sigma_d_px >= 0.f) || !std::isfinite(p.filter.sigma_d_px)) return "sigma_d_px";
   if (!(p.filter.max_sigma_z_m > 0.f)) return "max_sigma_z_m";
   if (!(p.filter.max_jump_px >= 0.f) || !std::isfinite(p.filter.max_jump_px)) return "max_jump_px";
+  if (!(p.filter.max_jump_ratio >= 0.f) || !std::isfinite(p.filter.max_jump_ratio)) return "max_jump_ratio";
   if (p.filter.jump_radius_px < 1 || p.filter.jump_radius_px > 8) return "jump_radius_px";
   return nullptr;
 }
@@ -96,7 +98,7 @@ Status reproject_disparity(const float* disparity, std::size_t stride, std::uint
   const Status s = check(params, stride, width, height, out);
   if (s != Status::kOk) return s;
   const std::size_t valid =
-      reproject_image(make_reproject_constants(params), params.filter.jump_radius_px, width, height,
+      reproject_image(make_reproject_constants(params), width, height,
                       [=](std::uint32_t i, std::uint32_t r) { return disparity[r * stride + i]; }, out);
   if (stats != nullptr) *stats = ReprojectStats{static_cast<std::size_t>(width) * height, valid};
   return Status::kOk;

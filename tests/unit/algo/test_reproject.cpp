@@ -219,15 +219,35 @@ TEST(Reproject, DepthDiscontinuitiesAreRejectedAndSmoothSurfacesKept) {
   EXPECT_FALSE(std::isnan(cloud.z()[10 * kW + 11]));
 }
 
+// A wall seen at a slant close by: disparity 40 + 0.8 px per column (1.6 px over the 2 px radius,
+// over the 1 px jump) stays with a 10 % ratio (4 px at d = 40), which still rejects a 20 -> 10 step.
+TEST(Reproject, TheJumpRatioKeepsSurfacesSeenAtASlant) {
+  ReprojectParams p = camera();
+  p.filter.max_jump_px = 1.f;
+  p.filter.jump_radius_px = 2;
+  std::vector<float> disp(kW * kH);
+  for (std::uint32_t r = 0; r < kH; ++r) {
+    for (std::uint32_t i = 0; i < kW; ++i) disp[r * kW + i] = i < 60 ? 40.f + 0.8f * static_cast<float>(i) : 10.f;
+  }
+  PointCloud cloud(kW * kH);
+  ReprojectStats stats;
+  ASSERT_EQ(reproject_disparity(disp.data(), kW, kW, kH, p, cloud, &stats), Status::kOk);
+  EXPECT_LT(stats.valid_points, static_cast<std::size_t>(kW - 60) * kH);  // the slant goes without the ratio
+  p.filter.max_jump_ratio = 0.1f;
+  ASSERT_EQ(reproject_disparity(disp.data(), kW, kW, kH, p, cloud, &stats), Status::kOk);
+  EXPECT_EQ(stats.valid_points, static_cast<std::size_t>(kW - 4) * kH);  // only columns 58..61 at the step
+}
+
 TEST(Reproject, RefusesBadFilterSettings) {
   std::vector<float> disp(kW * kH, 10.f);
   PointCloud cloud(kW * kH);
-  for (int k = 0; k < 4; ++k) {
+  for (int k = 0; k < 5; ++k) {
     ReprojectParams p = camera();
     if (k == 0) p.filter.sigma_d_px = -0.1f;
     if (k == 1) p.filter.max_sigma_z_m = 0.f;
     if (k == 2) p.filter.max_jump_px = -1.f;
     if (k == 3) p.filter.jump_radius_px = 0;
+    if (k == 4) p.filter.max_jump_ratio = -0.1f;
     EXPECT_TRUE(validate(p)) << k;
     EXPECT_EQ(reproject_disparity(disp.data(), kW, kW, kH, p, cloud), Status::kInvalidArgument) << k;
   }

@@ -12,7 +12,8 @@
 //   pixels; points whose sigma_Z exceeds max_sigma_z_m are invalid, which sets the usable range
 //   Z <= sqrt(max_sigma_z_m * f * B / sigma_d) (usable_max_depth_m);
 // - depth-discontinuity rejection: a pixel whose disparity differs by more than max_jump_px from a
-//   neighbour jump_radius_px away along its row or column (or whose neighbour there has no match) is
+//   neighbour jump_radius_px away along its row or column (max_jump_ratio * d when larger; or whose
+//   neighbour there has no match) is
 //   invalid. Matchers smear disparity across occlusion edges: the points there lie between the
 //   foreground and the background, streaks along the line of sight past a box's edges.
 #pragma once
@@ -32,6 +33,7 @@ struct DepthFilter {
   float sigma_d_px = 0.f;  // disparity error (1 sigma), pixels; 0: no uncertainty bound
   float max_sigma_z_m = std::numeric_limits<float>::infinity();  // sigma_Z above this -> NaN (> 0)
   float max_jump_px = 0.f;   // discontinuity test: 0 off; else the largest neighbour difference kept
+  float max_jump_ratio = 0.f;  // ... or this share of the pixel's disparity, when larger (slanted surfaces)
   std::uint32_t jump_radius_px = 1;  // the neighbours' distance (1 .. 8)
 };
 
@@ -61,6 +63,8 @@ struct ReprojectConstants {
   float min_z = 0.f, max_z = 0.f;  // metres
   float max_z2 = 0.f;  // Z^2 above this: sigma_Z over the bound (max_sigma_z_m * f * B / sigma_d)
   float max_jump = 0.f;  // pixels; 0: no discontinuity test
+  float jump_ratio = 0.f;  // of the pixel's disparity, when that is larger than max_jump
+  std::uint32_t jump_radius = 1;  // pixels to the neighbours the test reads
 };
 
 STEREONAV_HD inline ReprojectConstants make_reproject_constants(const ReprojectParams& p) {
@@ -75,6 +79,8 @@ STEREONAV_HD inline ReprojectConstants make_reproject_constants(const ReprojectP
   k.max_z2 = p.filter.sigma_d_px > 0.f ? p.filter.max_sigma_z_m * k.fb / p.filter.sigma_d_px
                                        : std::numeric_limits<float>::infinity();
   k.max_jump = p.filter.max_jump_px;
+  k.jump_ratio = p.filter.max_jump_ratio;
+  k.jump_radius = p.filter.jump_radius_px;
   return k;
 }
 
@@ -93,15 +99,22 @@ STEREONAV_HD inline bool reproject_pixel(const ReprojectConstants& k, float u, f
   return ok;
 }
 
+// A neighbour's disparity n has a match and lies within j of d.
+STEREONAV_HD inline bool same_surface(float min_d, float d, float n, float j) {
+  return (n > min_d) & (n - d <= j) & (d - n <= j);
+}
+
 // The discontinuity test for one pixel: its disparity d and its neighbours' (jump_radius_px away;
 // at the image border the pixel's own d). A neighbour without a match (<= min_d, NaN) or one more
-// than max_jump away fails; so does d itself when it has no match. Returns the disparity to
+// than max(max_jump, jump_ratio * d) away fails (a surface seen at a slant changes disparity by a
+// share of d per pixel, an occlusion edge by the difference of two depths); so does d itself when it has no match. Returns the disparity to
 // reproject: d, or NaN (invalid). max_jump 0: d unchanged.
 STEREONAV_HD inline float continuous_disparity(const ReprojectConstants& k, float d, float left, float right, float up,
                                                float down) {
-  const float j = k.max_jump;
-  auto same_surface = [&](float n) { return (n > k.min_d) & (n - d <= j) & (d - n <= j); };
-  const bool ok = (j <= 0.f) | (same_surface(left) & same_surface(right) & same_surface(up) & same_surface(down));
+  const float rel = k.jump_ratio * d;
+  const float j = rel > k.max_jump ? rel : k.max_jump;
+  const bool ok = (k.max_jump <= 0.f) | (same_surface(k.min_d, d, left, j) & same_surface(k.min_d, d, right, j) &
+                                         same_surface(k.min_d, d, up, j) & same_surface(k.min_d, d, down, j));
   return ok ? d : std::numeric_limits<float>::quiet_NaN();
 }
 
