@@ -61,6 +61,8 @@ class Scenario : public StereonavRun {
     EXPECT_GE(num(s, "min_clearance_m"), 0.0);
     EXPECT_EQ(u64(s, "heap_allocations_after_init"), 0u);
     EXPECT_GT(u64(s, "frames"), 10u);
+    // Nearly every occupied cell lies near a true obstacle (docs/mapping.md, map_quality).
+    EXPECT_GE(num(at(s, "map_quality"), "precision"), 0.95);
     // The start sequence, in order, before anything drives.
     ASSERT_GE(changes_.size(), 3u);
     EXPECT_EQ(changes_[0].from, "INIT");

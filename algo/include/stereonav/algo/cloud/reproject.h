@@ -7,7 +7,7 @@
 // The per-pixel arithmetic is reproject_pixel() below: inline, plain C++, no library calls, marked
 // STEREONAV_HD so cuda/'s disparity kernel runs the very same code (common/hd.h).
 //
-// Two filters against stereo matching errors (DepthFilter, off by default; docs/pipeline.md):
+// Two filters against stereo matching errors (DepthFilter, off by default; docs/mapping.md):
 // - the depth-uncertainty model sigma_Z = Z^2 * sigma_d / (f * B) of a disparity error of sigma_d
 //   pixels; points whose sigma_Z exceeds max_sigma_z_m are invalid, which sets the usable range
 //   Z <= sqrt(max_sigma_z_m * f * B / sigma_d) (usable_max_depth_m);
