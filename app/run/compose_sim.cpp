@@ -205,6 +205,14 @@ std::shared_ptr<SimBoard> compose_sim_board(const BoardConfig& board, const RunC
   ports->stereo.matcher.uniqueness_ratio = 25;
   ports->stereo.matcher.disp12_max_diff = -1;
   ports->stereo.max_depth_m = 5.f;
+  // The search reaches the disparity of a surface 0.3 m away (f B / 0.3 m, whole 16s): nearer than
+  // the search, a matcher finds a wrong, farther match (64 at 320 x 240, 128 at 640 x 480).
+  ports->stereo.matcher.num_disparities =
+      16 * std::max(4, static_cast<int>(std::ceil(static_cast<double>(cam.fx * cam.baseline_m) / 0.3 / 16.0)));
+  // The speckle filter's blob limit grows with the image (100 px at 320 x 240): the same wrong
+  // match covers 4x the pixels at 640 x 480.
+  ports->stereo.matcher.speckle_window =
+      std::max(100, static_cast<int>(100.0 * static_cast<double>(cam.width) * cam.height / (320.0 * 240.0)));
   ports->board_name = board.name;
   ports->scenario_name = scenario.name;
   return b;
