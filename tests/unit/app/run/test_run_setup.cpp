@@ -3,9 +3,11 @@
 // board's or the config's numbers (the config's limits over the board's).
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <string>
 
 #include "run/config.h"
+#include "run/perception.h"
 #include "run/setup.h"
 #include "stereonav/io/yaml_subset.h"
 #include "thrown.h"
@@ -80,6 +82,36 @@ TEST(RunSetup, EvidenceSettingsLandInTheOccupancyConfig) {
   EXPECT_EQ(occ.free_below, -4);
   EXPECT_NE(refusal([] { run_config("perception:\n  jump_radius_px: 9\n"); }).find("perception.jump_radius_px"),
             std::string::npos);
+}
+
+// The depth model reaches perception: the usable range sqrt(max_sigma_z f B / sigma_d) and the
+// full-weight range sqrt(full_weight_sigma f B / sigma_d) (f B = 19.2 px m), the latter on the grid.
+TEST(RunSetup, TheDepthModelSetsPerceptionsRangesFromTheCamera) {
+  hal::CameraInfo info;
+  info.kind = hal::FrameKind::kDisparity;
+  info.format = hal::PixelFormat::kDisparity16;
+  info.width = 64;
+  info.height = 48;
+  RunPorts ports;
+  ports.reproject.f_px = 160.f;
+  ports.reproject.cx_px = 31.5f;
+  ports.reproject.cy_px = 23.5f;
+  ports.reproject.baseline_m = 0.12f;
+  ports.reproject.max_depth_m = 20.f;
+  const BoardConfig b = load_board("sim");
+  RunConfig cfg;
+  Perception p;
+  p.init(info, ports, b, cfg);
+  EXPECT_NEAR(p.usable_range_m(), std::sqrt(0.3 * 19.2 / 0.5), 1e-4);
+  EXPECT_NEAR(p.full_weight_range_m(), std::sqrt(0.05 * 19.2 / 0.5), 1e-4);
+  std::uint32_t cells = 0;
+  p.init_map(occupancy_config(cfg, MapExtent{0.f, 0.f, 4.f, 4.f}, nullptr), nullptr, &cells);
+  EXPECT_NEAR(p.grid().config().full_weight_range_m, p.full_weight_range_m(), 1e-6);
+  cfg.sigma_d_px = 0.0;  // no model: the depth limit and the core filter's range (12 m) decide
+  Perception q;
+  q.init(info, ports, b, cfg);
+  EXPECT_FLOAT_EQ(q.usable_range_m(), 12.f);
+  EXPECT_FLOAT_EQ(q.full_weight_range_m(), 0.f);
 }
 
 TEST(RunSetup, WithoutAMapSizeTheExtentIsTheFallbackOnCellEdges) {
