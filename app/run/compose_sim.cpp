@@ -9,6 +9,7 @@
 
 #include "run/drive_config.h"
 #include "stereonav/hal/motor/odrive_drive.h"
+#include "stereonav/sim/map_truth.h"
 #include "stereonav/sim/sim_rig.h"
 #if __has_include("stereonav/hal/socketcan/socketcan_bus.h")
 #include "stereonav/hal/socketcan/socketcan_bus.h"
@@ -65,6 +66,11 @@ class SimBoard final : public SimHooks, public PoseSource {
  public:
   SimBoard(const BoardConfig& board, const RunConfig& config, const sim::Scenario& scenario)
       : rig_(rig_config(board, config), scenario, steady_, sleeper_) {
+    truth_.view.x_m = board.camera_x_m;
+    truth_.view.y_m = board.camera_y_m;
+    truth_.view.yaw_rad = static_cast<float>(deg_to_rad(board.camera_yaw_deg));
+    truth_.view.half_fov_rad = static_cast<float>(0.5 * config.camera_hfov_deg * M_PI / 180.0);
+    truth_.robot_height_m = board.robot_height_m;
     if (rig_.real_bus()) {
       if (board.can_protocol != "odrive") {
         throw ConfigFileError("board " + board.name + ": the sim board drives ODrive controllers (can.protocol odrive), not " +
@@ -99,6 +105,20 @@ class SimBoard final : public SimHooks, public PoseSource {
   double time_limit_s() const override { return rig_.scenario().time_limit_s; }
   std::vector<float> truth_boxes_xyxy() const override { return rig_.truth_boxes_xyxy(); }
   std::vector<float> push_points_xy() const override { return rig_.push_points_xy(); }
+  void track_map(const map::GridGeometry& lattice, float usable_range_m) override {
+    truth_.view.min_range_m = 0.1f;
+    truth_.view.max_range_m = usable_range_m;
+    map_truth_ = std::make_unique<sim::MapTruth>(truth_, lattice);
+  }
+  void frame_perceived() override {
+    if (map_truth_) map_truth_->observe(rig_.world(), rig_.pose());
+  }
+  bool score_map(const map::StateGrid& map, MapQualityReport* out) const override {
+    if (!map_truth_) return false;
+    const sim::MapQuality q = map_truth_->score(rig_.world(), map);
+    *out = MapQualityReport{q.occupied_cells, q.false_occupied_cells, q.seen_cells, q.missed_cells, q.precision, q.recall};
+    return true;
+  }
 
   // --- PoseSource ---
   Pose2 pose() const override { return rig_.pose(); }
@@ -112,6 +132,8 @@ class SimBoard final : public SimHooks, public PoseSource {
   hal::SteadyClock steady_;
   hal::SleepWaiter sleeper_;  // the rig's pacing to steady_ (CLOCK_MONOTONIC) on a real bus
   sim::SimRig rig_;
+  sim::MapTruthConfig truth_;
+  std::unique_ptr<sim::MapTruth> map_truth_;  // from track_map() on
 #ifdef STEREONAV_SIM_HAVE_SOCKETCAN
   std::unique_ptr<hal::SocketCanBus> socketcan_;
 #endif
@@ -187,11 +209,16 @@ std::shared_ptr<SimBoard> compose_sim_board(const BoardConfig& board, const RunC
   ports->stereo.matcher.uniqueness_ratio = 25;
   ports->stereo.matcher.disp12_max_diff = -1;
   ports->stereo.max_depth_m = 5.f;
-  // The search reaches surfaces kNearestMatched_m from the camera (f B / Z pixels), in steps of 16
-  // (the matchers' rule), at least the 64 the 320x240 camera had and at most 256 (cost grows with it).
-  constexpr double kNearestMatched_m = 0.5;
-  const double d_max = cam.fx * cam.baseline_m / kNearestMatched_m;
+  // The search reaches the disparity of a surface 0.3 m away (f B / 0.3 m, whole 16s): nearer than
+  // the search, a matcher finds a wrong, farther match. At least the 64 of the 320x240 camera, at
+  // most 256 (cost grows with it): 64 at 320x240 (90 deg), 208 at 640x480 (64 deg).
+  constexpr double kNearestMatched_m = 0.3;
+  const double d_max = static_cast<double>(cam.fx * cam.baseline_m) / kNearestMatched_m;
   ports->stereo.matcher.num_disparities = std::clamp(static_cast<int>(std::ceil(d_max / 16.0)) * 16, 64, 256);
+  // The speckle filter's blob limit grows with the image (100 px at 320 x 240): the same wrong
+  // match covers 4x the pixels at 640 x 480.
+  ports->stereo.matcher.speckle_window =
+      std::max(100, static_cast<int>(100.0 * static_cast<double>(cam.width) * cam.height / (320.0 * 240.0)));
   ports->board_name = board.name;
   ports->scenario_name = scenario.name;
   return b;

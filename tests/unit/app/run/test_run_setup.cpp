@@ -3,9 +3,11 @@
 // board's or the config's numbers (the config's limits over the board's).
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <string>
 
 #include "run/config.h"
+#include "run/perception.h"
 #include "run/setup.h"
 #include "stereonav/io/yaml_subset.h"
 #include "thrown.h"
@@ -54,6 +56,62 @@ TEST(RunSetup, RunConfigValuesLandInTheStageConfigs) {
   EXPECT_FLOAT_EQ(occ.width_m, 12.f);
   EXPECT_FLOAT_EQ(occ.height_m, 8.f);
   EXPECT_FLOAT_EQ(occ.origin_x_m, -6.f);
+}
+
+// The evidence model's settings: perception.* and map.hit/miss/thresholds reach the grid.
+TEST(RunSetup, EvidenceSettingsLandInTheOccupancyConfig) {
+  const RunConfig d;
+  const map::OccupancyConfig def = occupancy_config(d, MapExtent{0.f, 0.f, 4.f, 4.f}, nullptr);
+  EXPECT_EQ(def.hit, 4);  // accumulated over frames: two full-weight frames occupy
+  EXPECT_EQ(def.occupied_above, 5);
+  EXPECT_EQ(def.miss, 2);
+  EXPECT_EQ(def.min_support, 3);
+  const RunConfig cfg = run_config(
+      "perception:\n  sigma_d_px: 0.25\n  max_sigma_z_m: 0.5\n  full_weight_sigma_m: 0.1\n  max_jump_px: 2\n"
+      "  jump_radius_px: 3\n  min_support: 5\nmap:\n  hit: 6\n  miss: 2\n  occupied_above: 11\n  free_below: -4\n");
+  EXPECT_DOUBLE_EQ(cfg.sigma_d_px, 0.25);
+  EXPECT_DOUBLE_EQ(cfg.max_sigma_z_m, 0.5);
+  EXPECT_DOUBLE_EQ(cfg.full_weight_sigma_m, 0.1);
+  EXPECT_DOUBLE_EQ(cfg.max_jump_px, 2.0);
+  EXPECT_EQ(cfg.jump_radius_px, 3);
+  const map::OccupancyConfig occ = occupancy_config(cfg, MapExtent{0.f, 0.f, 4.f, 4.f}, nullptr);
+  EXPECT_EQ(occ.min_support, 5);
+  EXPECT_EQ(occ.hit, 6);
+  EXPECT_EQ(occ.miss, 2);
+  EXPECT_EQ(occ.occupied_above, 11);
+  EXPECT_EQ(occ.free_below, -4);
+  EXPECT_NE(refusal([] { run_config("perception:\n  jump_radius_px: 9\n"); }).find("perception.jump_radius_px"),
+            std::string::npos);
+}
+
+// The depth model reaches perception: the usable range sqrt(max_sigma_z f B / sigma_d) and the
+// full-weight range sqrt(full_weight_sigma f B / sigma_d) (f B = 19.2 px m), the latter on the grid.
+TEST(RunSetup, TheDepthModelSetsPerceptionsRangesFromTheCamera) {
+  hal::CameraInfo info;
+  info.kind = hal::FrameKind::kDisparity;
+  info.format = hal::PixelFormat::kDisparity16;
+  info.width = 64;
+  info.height = 48;
+  RunPorts ports;
+  ports.reproject.f_px = 160.f;
+  ports.reproject.cx_px = 31.5f;
+  ports.reproject.cy_px = 23.5f;
+  ports.reproject.baseline_m = 0.12f;
+  ports.reproject.max_depth_m = 20.f;
+  const BoardConfig b = load_board("sim");
+  RunConfig cfg;
+  Perception p;
+  p.init(info, ports, b, cfg);
+  EXPECT_NEAR(p.usable_range_m(), std::sqrt(0.3 * 19.2 / 0.5), 1e-4);
+  EXPECT_NEAR(p.full_weight_range_m(), std::sqrt(0.05 * 19.2 / 0.5), 1e-4);
+  std::uint32_t cells = 0;
+  p.init_map(occupancy_config(cfg, MapExtent{0.f, 0.f, 4.f, 4.f}, nullptr), nullptr, &cells);
+  EXPECT_NEAR(p.grid().config().full_weight_range_m, p.full_weight_range_m(), 1e-6);
+  cfg.sigma_d_px = 0.0;  // no model: the depth limit and the core filter's range (12 m) decide
+  Perception q;
+  q.init(info, ports, b, cfg);
+  EXPECT_FLOAT_EQ(q.usable_range_m(), 12.f);
+  EXPECT_FLOAT_EQ(q.full_weight_range_m(), 0.f);
 }
 
 TEST(RunSetup, WithoutAMapSizeTheExtentIsTheFallbackOnCellEdges) {
