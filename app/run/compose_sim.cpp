@@ -69,7 +69,7 @@ class SimBoard final : public SimHooks, public PoseSource {
     truth_.view.x_m = board.camera_x_m;
     truth_.view.y_m = board.camera_y_m;
     truth_.view.yaw_rad = static_cast<float>(deg_to_rad(board.camera_yaw_deg));
-    truth_.view.half_fov_rad = static_cast<float>(0.5 * config.camera_hfov_deg * M_PI / 180.0);
+    truth_.view.half_fov_rad = static_cast<float>(0.5 * camera_defaults(config).hfov_deg * M_PI / 180.0);
     truth_.robot_height_m = board.robot_height_m;
     if (rig_.real_bus()) {
       if (board.can_protocol != "odrive") {
@@ -200,12 +200,13 @@ std::shared_ptr<SimBoard> compose_sim_board(const BoardConfig& board, const RunC
   cal.D2.assign(5, 0.0);
   cal.R = {1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0};
   cal.T = {-static_cast<double>(cam.baseline_m), 0.0, 0.0};
-  // Pair mode's stereo front end: the allocation-free matcher (0 heap allocations after init) with
-  // settings measured on the scenarios with the former 320x240 camera (docs/simulator.md): at
+  // Pair mode's stereo front end: the semi-global matcher, the best we have (fixed-bm left false
+  // obstacles and touched boxes in the scenarios, docs/mapping.md; both allocate nothing after
+  // init), with settings measured on the scenarios with the former 320x240 camera: at
   // f = 160 px, B = 0.12 m one pixel of disparity error is ~1.3 m at 5 m (0.4 m at the 640x480
   // module's 512 px), so farther points only add false obstacles; the left-right check made the
   // runs worse there.
-  ports->stereo.matcher.kind = stereo::MatcherKind::kFixedBm;
+  ports->stereo.matcher.kind = stereo::MatcherKind::kSgm;
   ports->stereo.matcher.uniqueness_ratio = 25;
   ports->stereo.matcher.disp12_max_diff = -1;
   ports->stereo.max_depth_m = 5.f;

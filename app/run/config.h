@@ -46,7 +46,7 @@ struct BoardConfig {
 struct RunConfig {
   std::string compute = "cpu";  // cpu | cuda (the core pipeline on the GPU; CPU fallback with a message)
   // camera
-  std::string camera_mode = "disparity";  // sim only: disparity | pair
+  std::string camera_mode = "disparity";  // sim only: disparity (ideal depth) | pair (the stereo front end in the loop)
   // Sim camera size and lens; 0 = the mode's (camera_defaults below).
   int camera_width = 0, camera_height = 0;
   double camera_fps = 10.0;

@@ -52,7 +52,7 @@ TEST(RunCamera, PairModeComposesTheModuleCameraAndASearchThatReachesNearSurfaces
     float fx;
     int disparities;
   };
-  for (const Case& k : {Case{"pair", 0, 0, 512.1f, 128}, Case{"pair", 1280, 720, 1024.2f, 256},
+  for (const Case& k : {Case{"pair", 0, 0, 512.1f, 208}, Case{"pair", 1280, 720, 1024.2f, 256},
                         Case{"disparity", 0, 0, 160.f, 64}}) {
     RunRig r;
     r.config.camera_mode = k.mode;
@@ -133,8 +133,8 @@ TEST(RunCamera, SummaryJsonNamesTheCameraItsSizeAndTheMatcher) {
     r.config.camera_mode = "pair";
     r.config.camera_width = 320;
     r.config.camera_height = 240;
-    EXPECT_NE(summary_after_a_few_cycles(r, "camera_summary_bm")
-                  .find(R"("camera":{"mode":"pair","width":320,"height":240,"matcher":"fixed-bm"})"),
+    EXPECT_NE(summary_after_a_few_cycles(r, "camera_summary_default")
+                  .find(R"("camera":{"mode":"pair","width":320,"height":240,"matcher":"sgm"})"),
               std::string::npos);
   }
 }
