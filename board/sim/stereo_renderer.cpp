@@ -118,7 +118,7 @@ Eigen::Isometry3f stereo_demo_pose() {
 struct StereoRenderer::Worker {
   std::mutex m;
   std::condition_variable cv;
-  bool has_job = false, done = false, quit = false;
+  bool has_job = false, done = false, quit = false, running = false;
   const Scene* scene = nullptr;
   Eigen::Isometry3f pose = Eigen::Isometry3f::Identity();
   hal::ImageView view;
@@ -146,6 +146,8 @@ void StereoRenderer::start_worker() {
   Worker* w = worker_.get();
   w->thread = std::thread([this, w] {
     std::unique_lock<std::mutex> lock(w->m);
+    w->running = true;
+    w->cv.notify_all();
     for (;;) {
       w->cv.wait(lock, [w] { return w->has_job || w->quit; });
       if (w->quit) return;
@@ -157,6 +159,10 @@ void StereoRenderer::start_worker() {
       w->cv.notify_all();
     }
   });
+  // Wait until the thread runs, so whatever a new thread allocates as it starts happens here, at
+  // start, not during the first frames (the allocation guard counts every thread).
+  std::unique_lock<std::mutex> lock(w->m);
+  w->cv.wait(lock, [w] { return w->running; });
 }
 
 void StereoRenderer::init(const PinholeCamera& camera) {
