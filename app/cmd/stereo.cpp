@@ -26,7 +26,7 @@ namespace {
 
 constexpr const char* kHelp =
     "usage: stereonav stereo (--left L.png --right R.png --calib FILE | --synthetic)\n"
-    "         [--matcher bm|sgbm|fixed-bm|sgm] [--sgm-paths 4|8] [--threads N]\n"
+    "         [--matcher bm|sgbm|fixed-bm|sgm] [--sgm-paths 4|5|8] [--threads N]\n"
     "         [--num-disparities N] [--block-size N] [--uniqueness PCT] [--texture-threshold N]\n"
     "         [--speckle-window PX] [--speckle-range PX] [--min-depth M] [--max-depth M]\n"
     "         [--alpha A] [--repeat N] [--stereobm-alone] [--json] [--pcd OUT.pcd]\n"
@@ -36,7 +36,8 @@ constexpr const char* kHelp =
     "  --matcher: OpenCV StereoBM (bm, default), OpenCV StereoSGBM 3-way (sgbm), or stereonav's\n"
     "      allocation-free block matcher (fixed-bm: the StereoBM algorithm, left-right check as bm),\n"
     "      or stereonav's allocation-free semi-global matcher (sgm: 5x5 census, --sgm-paths paths,\n"
-    "      default 4, P1 10 / P2 120, --threads worker threads, default the cores; --block-size and\n"
+    "      default 4; 5 = the paths from above and the sides in one pass, no cost volume), P1 10 /\n"
+    "      P2 120, --threads worker threads, default the cores; --block-size and\n"
     "      --uniqueness do not apply to it).\n"
     "  --synthetic: instead of files, the 1280x720 demo room rendered by sim::StereoRenderer (an\n"
     "      exactly rectified pair, ideal calibration); adds within_3pct, the share of points\n"
@@ -80,7 +81,7 @@ int cmd_stereo(int argc, char** argv) {
   if (!stereo::parse_matcher(matcher, &cfg.matcher.kind)) {
     throw UsageError("--matcher must be 'bm', 'sgbm', 'fixed-bm' or 'sgm', not '" + matcher + "'");
   }
-  cfg.matcher.sgm_paths = static_cast<int>(args.integer_or("sgm-paths", cfg.matcher.sgm_paths, 4, 8));
+  cfg.matcher.sgm_paths = static_cast<int>(args.integer_or("sgm-paths", cfg.matcher.sgm_paths, 4, 8));  // 4, 5, 8 (checked by the matcher)
   cfg.matcher.threads = static_cast<int>(args.integer_or("threads", cfg.matcher.threads, 0, 64));
   cfg.matcher.num_disparities = static_cast<int>(args.integer_or("num-disparities", 64, 16, 1024));
   cfg.matcher.block_size = static_cast<int>(args.integer_or("block-size", 0, 0, 255));

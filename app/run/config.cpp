@@ -191,7 +191,7 @@ RunConfig parse_run_config(const io::yaml::Node& root, const std::string& base_d
     Section c = top.sub("stereo");
     if (c.has("matcher")) r.stereo_matcher = c.choice("matcher", "", {"bm", "sgbm", "fixed-bm", "sgm"});
     r.stereo_threads = c.integer("threads", r.stereo_threads, 0, 64);
-    r.stereo_sgm_paths = std::stoi(c.choice("sgm_paths", "4", {"4", "8"}));
+    r.stereo_sgm_paths = std::stoi(c.choice("sgm_paths", "4", {"4", "5", "8"}));
     c.finish();
   }
   {

@@ -56,7 +56,7 @@ struct RunConfig {
   int max_frame_age_ms = 200;
   int resume_frames = 3;
   // stereo (stereo-pair cameras): the matcher, "" = the composition's (fixed-bm); sgm's threads
-  // (0 = the cores) and paths (4 or 8)
+  // (0 = the cores) and paths (4, 5 or 8: SgmConfig::paths)
   std::string stereo_matcher;
   int stereo_threads = 0;
   int stereo_sgm_paths = 4;

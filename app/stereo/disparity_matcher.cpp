@@ -53,7 +53,7 @@ std::string validate(const MatcherConfig& c) {
   if (c.kind == MatcherKind::kSgm) {
     if (c.min_disparity != 0) return "sgm searches from min_disparity 0";
     if (c.num_disparities > 512) return "sgm searches num_disparities <= 512";
-    if (c.sgm_paths != 4 && c.sgm_paths != 8) return "sgm_paths must be 4 or 8";
+    if (c.sgm_paths != 4 && c.sgm_paths != 5 && c.sgm_paths != 8) return "sgm_paths must be 4, 5 or 8";
     if (c.threads < 0 || c.threads > 64) return "threads must be in [0, 64] (0 = the cores)";
     if (c.sgm_p2_gradient_k < 0 || c.sgm_p2_gradient_k > 255) return "sgm_p2_gradient_k must be in [0, 255]";
     if (c.sgm_uniqueness_ratio < 0 || c.sgm_uniqueness_ratio > 99) return "sgm_uniqueness_ratio must be in [0, 99] percent";

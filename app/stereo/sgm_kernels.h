@@ -29,11 +29,11 @@ using StepFn = int (*)(const std::uint8_t* lp, const std::uint8_t* c, std::uint8
 // lp[-1] and lp[nd] must be readable; their values are ignored.
 using Step8Fn = int (*)(const std::uint8_t* lp, const std::uint8_t* c, std::uint8_t* l, int nd, int p1, int p2,
                         int min_prev);
-// That step as the last path of a pixel: out[d] = a[d] + b[d] + e[d] + L[d] (int16), the pixel's
-// complete sums with 4 paths (a, b, e: the other three paths' bytes).
+// That step as the last path of a pixel: out[d] = a[d] + b[d] + e[d] (+ f[d]) + L[d] (int16), the
+// pixel's complete sums with 4 paths (a, b, e: the other three paths' bytes; f null) or 5 (f too).
 using FinishFn = int (*)(const std::uint8_t* lp, const std::uint8_t* c, std::uint8_t* l, const std::uint8_t* a,
-                         const std::uint8_t* b, const std::uint8_t* e, std::int16_t* out, int nd, int p1, int p2,
-                         int min_prev);
+                         const std::uint8_t* b, const std::uint8_t* e, const std::uint8_t* f, std::int16_t* out,
+                         int nd, int p1, int p2, int min_prev);
 // One row's census as the cost kernels read it: the left and right words, and the right words'
 // bytes in planes, each reversed (plane k at index width - 1 - x holds byte k of r[x]), so that the
 // right pixels x - d for d = 0, 1, ... lie at ascending addresses (SIMD kernels count bits per byte).

@@ -66,7 +66,8 @@ SGM_AVX512 inline void store16(__mmask32 m, std::int16_t* p, __m512i x) {
 template <bool kEdges, int kSums, bool kMasked>
 SGM_AVX512 inline __m512i step64(const std::uint8_t* lp, const std::uint8_t* c, std::uint8_t* l,
                                  const std::int16_t* acc_in, std::int16_t* acc_out, const std::uint8_t* a,
-                                 const std::uint8_t* b, const std::uint8_t* e, int d, int n, int nd, __m512i vp1,
+                                 const std::uint8_t* b, const std::uint8_t* e, const std::uint8_t* f, int d, int n,
+                                 int nd, __m512i vp1,
                                  __m512i vbase, __m512i vprev) {
   const __mmask64 m = mask64(n);
   const __m512i ones = _mm512_set1_epi8(static_cast<char>(255));
@@ -96,6 +97,10 @@ SGM_AVX512 inline __m512i step64(const std::uint8_t* lp, const std::uint8_t* c, 
       s0 = _mm512_add_epi16(_mm512_add_epi16(widen8<kMasked>(m0, a + d), widen8<kMasked>(m0, b + d)), _mm512_add_epi16(widen8<kMasked>(m0, e + d), v0));
       s1 = _mm512_add_epi16(_mm512_add_epi16(widen8<kMasked>(m1, a + d + 32), widen8<kMasked>(m1, b + d + 32)),
                             _mm512_add_epi16(widen8<kMasked>(m1, e + d + 32), v1));
+      if constexpr (kSums == 4) {
+        s0 = _mm512_add_epi16(s0, widen8<kMasked>(m0, f + d));
+        s1 = _mm512_add_epi16(s1, widen8<kMasked>(m1, f + d + 32));
+      }
     }
     store16<kMasked>(m0, acc_out + d, s0);
     if (n > 32) store16<kMasked>(m1, acc_out + d + 32, s1);
@@ -104,11 +109,13 @@ SGM_AVX512 inline __m512i step64(const std::uint8_t* lp, const std::uint8_t* c, 
 }
 
 // kEdges: the terms of d - 1 < 0 and d + 1 >= nd forced to 255 (step8, finish) instead of read from
-// sentinels (step). kSums: 0 none, 1 acc_out = acc_in + L (step), 3 out = a + b + e + L (finish).
+// sentinels (step). kSums: 0 none, 1 acc_out = acc_in + L (step), 3 out = a + b + e + L, 4 out = a + b + e + f + L
+// (finish).
 template <bool kEdges, int kSums>
 SGM_AVX512 inline int step512(const std::uint8_t* lp, const std::uint8_t* c, std::uint8_t* l,
                               const std::int16_t* acc_in, std::int16_t* acc_out, const std::uint8_t* a,
-                              const std::uint8_t* b, const std::uint8_t* e, int nd, int p1, int p2, int min_prev) {
+                              const std::uint8_t* b, const std::uint8_t* e, const std::uint8_t* f, int nd, int p1, int p2,
+                              int min_prev) {
   const int base = std::min(min_prev + p2, 255);
   const __m512i vp1 = _mm512_set1_epi8(static_cast<char>(p1));
   const __m512i vbase = _mm512_set1_epi8(static_cast<char>(base));
@@ -117,23 +124,24 @@ SGM_AVX512 inline int step512(const std::uint8_t* lp, const std::uint8_t* c, std
   // Full vectors with plain loads and stores (a masked store does not forward to the next step's
   // loads), the tail with lane masks.
   int d = 0;
-  for (; d + 64 <= nd; d += 64) vmn = _mm512_min_epu8(vmn, step64<kEdges, kSums, false>(lp, c, l, acc_in, acc_out, a, b, e, d, 64, nd, vp1, vbase, vprev));
-  if (d < nd) vmn = _mm512_mask_min_epu8(vmn, mask64(nd - d), vmn, step64<kEdges, kSums, true>(lp, c, l, acc_in, acc_out, a, b, e, d, nd - d, nd, vp1, vbase, vprev));
+  for (; d + 64 <= nd; d += 64) vmn = _mm512_min_epu8(vmn, step64<kEdges, kSums, false>(lp, c, l, acc_in, acc_out, a, b, e, f, d, 64, nd, vp1, vbase, vprev));
+  if (d < nd) vmn = _mm512_mask_min_epu8(vmn, mask64(nd - d), vmn, step64<kEdges, kSums, true>(lp, c, l, acc_in, acc_out, a, b, e, f, d, nd - d, nd, vp1, vbase, vprev));
   return hmin_epu8_512(vmn);
 }
 
 SGM_AVX512 int step_avx512(const std::uint8_t* lp, const std::uint8_t* c, std::uint8_t* l, const std::int16_t* acc_in,
                            std::int16_t* acc_out, int nd, int p1, int p2, int min_prev) {
-  return step512<false, 1>(lp, c, l, acc_in, acc_out, nullptr, nullptr, nullptr, nd, p1, p2, min_prev);
+  return step512<false, 1>(lp, c, l, acc_in, acc_out, nullptr, nullptr, nullptr, nullptr, nd, p1, p2, min_prev);
 }
 SGM_AVX512 int step8_avx512(const std::uint8_t* lp, const std::uint8_t* c, std::uint8_t* l, int nd, int p1, int p2,
                             int min_prev) {
-  return step512<true, 0>(lp, c, l, nullptr, nullptr, nullptr, nullptr, nullptr, nd, p1, p2, min_prev);
+  return step512<true, 0>(lp, c, l, nullptr, nullptr, nullptr, nullptr, nullptr, nullptr, nd, p1, p2, min_prev);
 }
 SGM_AVX512 int finish_avx512(const std::uint8_t* lp, const std::uint8_t* c, std::uint8_t* l, const std::uint8_t* a,
-                             const std::uint8_t* b, const std::uint8_t* e, std::int16_t* out, int nd, int p1, int p2,
-                             int min_prev) {
-  return step512<true, 3>(lp, c, l, nullptr, out, a, b, e, nd, p1, p2, min_prev);
+                             const std::uint8_t* b, const std::uint8_t* e, const std::uint8_t* f, std::int16_t* out,
+                             int nd, int p1, int p2, int min_prev) {
+  return f != nullptr ? step512<true, 4>(lp, c, l, nullptr, out, a, b, e, f, nd, p1, p2, min_prev)
+                      : step512<true, 3>(lp, c, l, nullptr, out, a, b, e, f, nd, p1, p2, min_prev);
 }
 
 // Hamming costs, 64 disparities at a time: per census byte plane, the reversed right bytes XOR the
@@ -211,7 +219,7 @@ SGM_AVX512 void step8_columns_avx512(const std::uint8_t* lp_row, std::size_t lp_
                                      const std::uint8_t* row, const std::uint8_t* prow, const std::int16_t* p2_lut, int n,
                                      int nd, int p1) {
   auto step = [](const std::uint8_t* lp, const std::uint8_t* c, std::uint8_t* l, int d, int q1, int q2, int m) SGM_AVX512 {
-    return step512<true, 0>(lp, c, l, nullptr, nullptr, nullptr, nullptr, nullptr, d, q1, q2, m);
+    return step512<true, 0>(lp, c, l, nullptr, nullptr, nullptr, nullptr, nullptr, nullptr, d, q1, q2, m);
   };
   step8_columns(step, lp_row, lp_stride, c_row, l_row, prev_min, cur_min, row, prow, p2_lut, n, nd, p1);
 }

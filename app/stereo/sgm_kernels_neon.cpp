@@ -117,10 +117,11 @@ Pick pick_neon(const std::int16_t* s, int n, int uniqueness, std::int16_t* rc, s
 
 // step8 / finish: the edge terms (d - 1 < 0, d + 1 >= nd) forced to 255 in the first and last
 // vectors instead of sentinels in memory; the scalar tail does the same.
-template <bool kSums>
+// kSums: 0 none, 3 out = a + b + e + L, 4 out = a + b + e + f + L.
+template <int kSums>
 int step8_neon_impl(const std::uint8_t* lp, const std::uint8_t* c, std::uint8_t* l, const std::uint8_t* a,
-                    const std::uint8_t* b, const std::uint8_t* e, std::int16_t* out, int nd, int p1, int p2,
-                    int min_prev) {
+                    const std::uint8_t* b, const std::uint8_t* e, const std::uint8_t* f, std::int16_t* out, int nd,
+                    int p1, int p2, int min_prev) {
   static const std::uint8_t kFirst[16] = {255, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0};
   static const std::uint8_t kLast[16] = {0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 255};
   const int base = std::min(min_prev + p2, 255);
@@ -139,11 +140,15 @@ int step8_neon_impl(const std::uint8_t* lp, const std::uint8_t* c, std::uint8_t*
     const uint8x16_t m = vminq_u8(vminq_u8(va, lo), vminq_u8(hi, vbase));
     const uint8x16_t v = vaddq_u8(vsubq_u8(m, vprev), vld1q_u8(c + d));
     vst1q_u8(l + d, v);
-    if constexpr (kSums) {
+    if constexpr (kSums != 0) {
       const uint8x16_t x = vld1q_u8(a + d), y = vld1q_u8(b + d), z = vld1q_u8(e + d);
-      const uint16x8_t s0 = vaddq_u16(vaddl_u8(vget_low_u8(x), vget_low_u8(y)), vaddl_u8(vget_low_u8(z), vget_low_u8(v)));
-      const uint16x8_t s1 =
-          vaddq_u16(vaddl_u8(vget_high_u8(x), vget_high_u8(y)), vaddl_u8(vget_high_u8(z), vget_high_u8(v)));
+      uint16x8_t s0 = vaddq_u16(vaddl_u8(vget_low_u8(x), vget_low_u8(y)), vaddl_u8(vget_low_u8(z), vget_low_u8(v)));
+      uint16x8_t s1 = vaddq_u16(vaddl_u8(vget_high_u8(x), vget_high_u8(y)), vaddl_u8(vget_high_u8(z), vget_high_u8(v)));
+      if constexpr (kSums == 4) {
+        const uint8x16_t u = vld1q_u8(f + d);
+        s0 = vaddw_u8(s0, vget_low_u8(u));
+        s1 = vaddw_u8(s1, vget_high_u8(u));
+      }
       vst1q_s16(out + d, vreinterpretq_s16_u16(s0));
       vst1q_s16(out + d + 8, vreinterpretq_s16_u16(s1));
     }
@@ -155,18 +160,20 @@ int step8_neon_impl(const std::uint8_t* lp, const std::uint8_t* c, std::uint8_t*
     const int hi = d + 1 < nd ? std::min(lp[d + 1] + p1, 255) : 255;
     const int v = c[d] + (std::min(std::min(static_cast<int>(lp[d]), lo), std::min(hi, base)) - min_prev);
     l[d] = static_cast<std::uint8_t>(v);
-    if constexpr (kSums) out[d] = static_cast<std::int16_t>(a[d] + b[d] + e[d] + v);
+    if constexpr (kSums != 0) out[d] = static_cast<std::int16_t>(a[d] + b[d] + e[d] + (kSums == 4 ? f[d] : 0) + v);
     mn = std::min(mn, v);
   }
   return mn;
 }
 
 int step8_neon(const std::uint8_t* lp, const std::uint8_t* c, std::uint8_t* l, int nd, int p1, int p2, int min_prev) {
-  return step8_neon_impl<false>(lp, c, l, nullptr, nullptr, nullptr, nullptr, nd, p1, p2, min_prev);
+  return step8_neon_impl<0>(lp, c, l, nullptr, nullptr, nullptr, nullptr, nullptr, nd, p1, p2, min_prev);
 }
 int finish_neon(const std::uint8_t* lp, const std::uint8_t* c, std::uint8_t* l, const std::uint8_t* a,
-                const std::uint8_t* b, const std::uint8_t* e, std::int16_t* out, int nd, int p1, int p2, int min_prev) {
-  return step8_neon_impl<true>(lp, c, l, a, b, e, out, nd, p1, p2, min_prev);
+                const std::uint8_t* b, const std::uint8_t* e, const std::uint8_t* f, std::int16_t* out, int nd, int p1,
+                int p2, int min_prev) {
+  return f != nullptr ? step8_neon_impl<4>(lp, c, l, a, b, e, f, out, nd, p1, p2, min_prev)
+                      : step8_neon_impl<3>(lp, c, l, a, b, e, f, out, nd, p1, p2, min_prev);
 }
 
 void step8_columns_neon(const std::uint8_t* lp_row, std::size_t lp_stride, const std::uint8_t* c_row,

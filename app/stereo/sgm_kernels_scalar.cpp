@@ -21,8 +21,8 @@ int step_scalar(const std::uint8_t* lp, const std::uint8_t* c, std::uint8_t* l, 
 
 // step8 and finish: one loop, the sums only when out is given.
 int step8_scalar_impl(const std::uint8_t* lp, const std::uint8_t* c, std::uint8_t* l, const std::uint8_t* a,
-                      const std::uint8_t* b, const std::uint8_t* e, std::int16_t* out, int nd, int p1, int p2,
-                      int min_prev) {
+                      const std::uint8_t* b, const std::uint8_t* e, const std::uint8_t* f, std::int16_t* out, int nd,
+                      int p1, int p2, int min_prev) {
   const int base = sgm_pixel::path_base(min_prev, p2);
   int mn = 255;
   for (int d = 0; d < nd; ++d) {
@@ -30,20 +30,20 @@ int step8_scalar_impl(const std::uint8_t* lp, const std::uint8_t* c, std::uint8_
     const int v = sgm_pixel::path_step(c[d], d > 0 ? lp[d - 1] : 255, lp[d], d + 1 < nd ? lp[d + 1] : 255, p1, base,
                                        min_prev);
     l[d] = static_cast<std::uint8_t>(v);
-    if (out != nullptr) out[d] = static_cast<std::int16_t>(a[d] + b[d] + e[d] + v);
+    if (out != nullptr) out[d] = static_cast<std::int16_t>(a[d] + b[d] + e[d] + (f != nullptr ? f[d] : 0) + v);
     mn = std::min(mn, v);
   }
   return mn;
 }
 
 int step8_scalar(const std::uint8_t* lp, const std::uint8_t* c, std::uint8_t* l, int nd, int p1, int p2, int min_prev) {
-  return step8_scalar_impl(lp, c, l, nullptr, nullptr, nullptr, nullptr, nd, p1, p2, min_prev);
+  return step8_scalar_impl(lp, c, l, nullptr, nullptr, nullptr, nullptr, nullptr, nd, p1, p2, min_prev);
 }
 
 int finish_scalar(const std::uint8_t* lp, const std::uint8_t* c, std::uint8_t* l, const std::uint8_t* a,
-                  const std::uint8_t* b, const std::uint8_t* e, std::int16_t* out, int nd, int p1, int p2,
-                  int min_prev) {
-  return step8_scalar_impl(lp, c, l, a, b, e, out, nd, p1, p2, min_prev);
+                  const std::uint8_t* b, const std::uint8_t* e, const std::uint8_t* f, std::int16_t* out, int nd,
+                  int p1, int p2, int min_prev) {
+  return step8_scalar_impl(lp, c, l, a, b, e, f, out, nd, p1, p2, min_prev);
 }
 
 void step8_columns_scalar(const std::uint8_t* lp_row, std::size_t lp_stride, const std::uint8_t* c_row,

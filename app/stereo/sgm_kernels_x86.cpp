@@ -252,23 +252,24 @@ __attribute__((target("avx2,popcnt,bmi"))) Pick pick_avx2(const std::int16_t* s,
 // step8 / finish: the edge terms (d - 1 < 0, d + 1 >= nd) forced to 255 in the first and last
 // vectors instead of sentinels in memory; the scalar tail does the same.
 inline int step8_tail(const std::uint8_t* lp, const std::uint8_t* c, std::uint8_t* l, const std::uint8_t* a,
-                      const std::uint8_t* b, const std::uint8_t* e, std::int16_t* out, int d0, int nd, int p1,
-                      int base, int min_prev, int mn) {
+                      const std::uint8_t* b, const std::uint8_t* e, const std::uint8_t* f, std::int16_t* out, int d0,
+                      int nd, int p1, int base, int min_prev, int mn) {
   for (int d = d0; d < nd; ++d) {
     const int lo = d > 0 ? std::min(lp[d - 1] + p1, 255) : 255;
     const int hi = d + 1 < nd ? std::min(lp[d + 1] + p1, 255) : 255;
     const int v = c[d] + (std::min(std::min(static_cast<int>(lp[d]), lo), std::min(hi, base)) - min_prev);
     l[d] = static_cast<std::uint8_t>(v);
-    if (out != nullptr) out[d] = static_cast<std::int16_t>(a[d] + b[d] + e[d] + v);
+    if (out != nullptr) out[d] = static_cast<std::int16_t>(a[d] + b[d] + e[d] + (f != nullptr ? f[d] : 0) + v);
     mn = std::min(mn, v);
   }
   return mn;
 }
 
-template <bool kSums>
+// kSums: 0 none, 3 out = a + b + e + L, 4 out = a + b + e + f + L.
+template <int kSums>
 inline int step8_sse2_impl(const std::uint8_t* lp, const std::uint8_t* c, std::uint8_t* l, const std::uint8_t* a,
-                           const std::uint8_t* b, const std::uint8_t* e, std::int16_t* out, int nd, int p1, int p2,
-                           int min_prev) {
+                           const std::uint8_t* b, const std::uint8_t* e, const std::uint8_t* f, std::int16_t* out,
+                           int nd, int p1, int p2, int min_prev) {
   const int base = std::min(min_prev + p2, 255);
   const __m128i vp1 = _mm_set1_epi8(static_cast<char>(p1));
   const __m128i vbase = _mm_set1_epi8(static_cast<char>(base));
@@ -287,39 +288,47 @@ inline int step8_sse2_impl(const std::uint8_t* lp, const std::uint8_t* c, std::u
     const __m128i m = _mm_min_epu8(_mm_min_epu8(va, lo), _mm_min_epu8(hi, vbase));
     const __m128i v = _mm_add_epi8(_mm_subs_epu8(m, vprev), _mm_loadu_si128(reinterpret_cast<const __m128i*>(c + d)));
     _mm_storeu_si128(reinterpret_cast<__m128i*>(l + d), v);
-    if constexpr (kSums) {
+    if constexpr (kSums != 0) {
       const __m128i x = _mm_loadu_si128(reinterpret_cast<const __m128i*>(a + d));
       const __m128i y = _mm_loadu_si128(reinterpret_cast<const __m128i*>(b + d));
       const __m128i z = _mm_loadu_si128(reinterpret_cast<const __m128i*>(e + d));
-      const __m128i s0 = _mm_add_epi16(_mm_add_epi16(_mm_unpacklo_epi8(x, zero), _mm_unpacklo_epi8(y, zero)),
-                                       _mm_add_epi16(_mm_unpacklo_epi8(z, zero), _mm_unpacklo_epi8(v, zero)));
-      const __m128i s1 = _mm_add_epi16(_mm_add_epi16(_mm_unpackhi_epi8(x, zero), _mm_unpackhi_epi8(y, zero)),
-                                       _mm_add_epi16(_mm_unpackhi_epi8(z, zero), _mm_unpackhi_epi8(v, zero)));
+      __m128i s0 = _mm_add_epi16(_mm_add_epi16(_mm_unpacklo_epi8(x, zero), _mm_unpacklo_epi8(y, zero)),
+                                 _mm_add_epi16(_mm_unpacklo_epi8(z, zero), _mm_unpacklo_epi8(v, zero)));
+      __m128i s1 = _mm_add_epi16(_mm_add_epi16(_mm_unpackhi_epi8(x, zero), _mm_unpackhi_epi8(y, zero)),
+                                 _mm_add_epi16(_mm_unpackhi_epi8(z, zero), _mm_unpackhi_epi8(v, zero)));
+      if constexpr (kSums == 4) {
+        const __m128i u = _mm_loadu_si128(reinterpret_cast<const __m128i*>(f + d));
+        s0 = _mm_add_epi16(s0, _mm_unpacklo_epi8(u, zero));
+        s1 = _mm_add_epi16(s1, _mm_unpackhi_epi8(u, zero));
+      }
       _mm_storeu_si128(reinterpret_cast<__m128i*>(out + d), s0);
       _mm_storeu_si128(reinterpret_cast<__m128i*>(out + d + 8), s1);
     }
     vmn = _mm_min_epu8(vmn, v);
   }
-  return step8_tail(lp, c, l, a, b, e, kSums ? out : nullptr, d, nd, p1, base, min_prev, hmin_epu8(vmn));
+  return step8_tail(lp, c, l, a, b, e, f, kSums != 0 ? out : nullptr, d, nd, p1, base, min_prev, hmin_epu8(vmn));
 }
 
 int step8_sse2(const std::uint8_t* lp, const std::uint8_t* c, std::uint8_t* l, int nd, int p1, int p2, int min_prev) {
-  return step8_sse2_impl<false>(lp, c, l, nullptr, nullptr, nullptr, nullptr, nd, p1, p2, min_prev);
+  return step8_sse2_impl<0>(lp, c, l, nullptr, nullptr, nullptr, nullptr, nullptr, nd, p1, p2, min_prev);
 }
 int finish_sse2(const std::uint8_t* lp, const std::uint8_t* c, std::uint8_t* l, const std::uint8_t* a,
-                const std::uint8_t* b, const std::uint8_t* e, std::int16_t* out, int nd, int p1, int p2, int min_prev) {
-  return step8_sse2_impl<true>(lp, c, l, a, b, e, out, nd, p1, p2, min_prev);
+                const std::uint8_t* b, const std::uint8_t* e, const std::uint8_t* f, std::int16_t* out, int nd, int p1,
+                int p2, int min_prev) {
+  return f != nullptr ? step8_sse2_impl<4>(lp, c, l, a, b, e, f, out, nd, p1, p2, min_prev)
+                      : step8_sse2_impl<3>(lp, c, l, a, b, e, f, out, nd, p1, p2, min_prev);
 }
 
 __attribute__((target("avx2"))) inline __m256i widen(const std::uint8_t* p) {
   return _mm256_cvtepu8_epi16(_mm_loadu_si128(reinterpret_cast<const __m128i*>(p)));
 }
 
-template <bool kSums>
+template <int kSums>  // as step8_sse2_impl
 __attribute__((target("avx2"))) inline int step8_avx2_impl(const std::uint8_t* lp, const std::uint8_t* c,
                                                            std::uint8_t* l, const std::uint8_t* a,
                                                            const std::uint8_t* b, const std::uint8_t* e,
-                                                           std::int16_t* out, int nd, int p1, int p2, int min_prev) {
+                                                           const std::uint8_t* f, std::int16_t* out, int nd, int p1,
+                                                           int p2, int min_prev) {
   const int base = std::min(min_prev + p2, 255);
   const __m256i vp1 = _mm256_set1_epi8(static_cast<char>(p1));
   const __m256i vbase = _mm256_set1_epi8(static_cast<char>(base));
@@ -340,29 +349,35 @@ __attribute__((target("avx2"))) inline int step8_avx2_impl(const std::uint8_t* l
     const __m256i v =
         _mm256_add_epi8(_mm256_subs_epu8(m, vprev), _mm256_loadu_si256(reinterpret_cast<const __m256i*>(c + d)));
     _mm256_storeu_si256(reinterpret_cast<__m256i*>(l + d), v);
-    if constexpr (kSums) {
-      const __m256i s0 = _mm256_add_epi16(_mm256_add_epi16(widen(a + d), widen(b + d)),
-                                          _mm256_add_epi16(widen(e + d), _mm256_cvtepu8_epi16(_mm256_castsi256_si128(v))));
-      const __m256i s1 =
+    if constexpr (kSums != 0) {
+      __m256i s0 = _mm256_add_epi16(_mm256_add_epi16(widen(a + d), widen(b + d)),
+                                    _mm256_add_epi16(widen(e + d), _mm256_cvtepu8_epi16(_mm256_castsi256_si128(v))));
+      __m256i s1 =
           _mm256_add_epi16(_mm256_add_epi16(widen(a + d + 16), widen(b + d + 16)),
                            _mm256_add_epi16(widen(e + d + 16), _mm256_cvtepu8_epi16(_mm256_extracti128_si256(v, 1))));
+      if constexpr (kSums == 4) {
+        s0 = _mm256_add_epi16(s0, widen(f + d));
+        s1 = _mm256_add_epi16(s1, widen(f + d + 16));
+      }
       _mm256_storeu_si256(reinterpret_cast<__m256i*>(out + d), s0);
       _mm256_storeu_si256(reinterpret_cast<__m256i*>(out + d + 16), s1);
     }
     vmn = _mm256_min_epu8(vmn, v);
   }
   const int mn = hmin_epu8_minpos(_mm_min_epu8(_mm256_castsi256_si128(vmn), _mm256_extracti128_si256(vmn, 1)));
-  return step8_tail(lp, c, l, a, b, e, kSums ? out : nullptr, d, nd, p1, base, min_prev, mn);
+  return step8_tail(lp, c, l, a, b, e, f, kSums != 0 ? out : nullptr, d, nd, p1, base, min_prev, mn);
 }
 
 __attribute__((target("avx2"))) int step8_avx2(const std::uint8_t* lp, const std::uint8_t* c, std::uint8_t* l, int nd,
                                                int p1, int p2, int min_prev) {
-  return step8_avx2_impl<false>(lp, c, l, nullptr, nullptr, nullptr, nullptr, nd, p1, p2, min_prev);
+  return step8_avx2_impl<0>(lp, c, l, nullptr, nullptr, nullptr, nullptr, nullptr, nd, p1, p2, min_prev);
 }
 __attribute__((target("avx2"))) int finish_avx2(const std::uint8_t* lp, const std::uint8_t* c, std::uint8_t* l,
                                                 const std::uint8_t* a, const std::uint8_t* b, const std::uint8_t* e,
-                                                std::int16_t* out, int nd, int p1, int p2, int min_prev) {
-  return step8_avx2_impl<true>(lp, c, l, a, b, e, out, nd, p1, p2, min_prev);
+                                                const std::uint8_t* f, std::int16_t* out, int nd, int p1, int p2,
+                                                int min_prev) {
+  return f != nullptr ? step8_avx2_impl<4>(lp, c, l, a, b, e, f, out, nd, p1, p2, min_prev)
+                      : step8_avx2_impl<3>(lp, c, l, a, b, e, f, out, nd, p1, p2, min_prev);
 }
 
 void step8_columns_sse2(const std::uint8_t* lp_row, std::size_t lp_stride, const std::uint8_t* c_row,
@@ -376,7 +391,7 @@ __attribute__((target("avx2"))) void step8_columns_avx2(const std::uint8_t* lp_r
                                                         const std::uint8_t* row, const std::uint8_t* prow,
                                                         const std::int16_t* p2_lut, int n, int nd, int p1) {
   auto step = [](const std::uint8_t* lp, const std::uint8_t* c, std::uint8_t* l, int d, int q1, int q2, int m)
-      __attribute__((target("avx2"))) { return step8_avx2_impl<false>(lp, c, l, nullptr, nullptr, nullptr, nullptr, d, q1, q2, m); };
+      __attribute__((target("avx2"))) { return step8_avx2_impl<0>(lp, c, l, nullptr, nullptr, nullptr, nullptr, nullptr, d, q1, q2, m); };
   step8_columns(step, lp_row, lp_stride, c_row, l_row, prev_min, cur_min, row, prow, p2_lut, n, nd, p1);
 }
 

@@ -7,7 +7,8 @@
 //   1. census (rows split over the threads): both views padded by 4 replicated pixels, then the
 //      census of every pixel;
 //   2. upward pass (columns split): paths arriving from below (and the two lower diagonals with
-//      8 paths), their sum stored in the volume (width x height x disparities, int16);
+//      8 paths), their sum stored in the volume (width x height x disparities; bytes with 4 paths,
+//      int16 with 8); none with 5 paths (every path arrives from above or the side);
 //   3. row pass (blocks of 8 rows interleaved over the threads, top to bottom): the paths from
 //      above (a block waits until the previous block's are done: a pipeline, the rest of a block
 //      overlaps the next block's),
@@ -84,9 +85,10 @@ std::size_t SgmMatcher::memory_bytes(const SgmConfig& c, int width, int height) 
   bytes += (c.census == SgmCensus::k5x5 ? 3 : 4) * h * (w + (nd + 63) / 64 * 64);  // the right census in byte planes
   bytes += w * h * 2;                                      // result before the median
   bytes += threads * (block + sgm::kRowBlock * (nd * 2 + 2 * ds + 2 * w * 2) + 4 * 128);  // per thread: costs, sums, paths, LR
-  if (c.paths == 4) {
-    bytes += w * h * nd + pad;                                                    // byte volume
-    bytes += threads * (block + pad + sgm::kRowBlock * w * 2);  // per thread: paths from above and their minima
+  if (c.paths == 4 || c.paths == 5) {
+    const std::size_t dirs = c.paths == 5 ? 3 : 1;
+    if (c.paths == 4) bytes += w * h * nd + pad;                             // byte volume
+    bytes += std::max<std::size_t>(threads, 2) * dirs * (block + sgm::kRowBlock * w * 2) + pad;  // paths from above, minima
     bytes += threads * sgm::kRowBlock * (w * nd + pad);  // left-to-right paths
   } else {
     bytes += w * h * nd * 2;                   // int16 volume
@@ -106,7 +108,9 @@ void SgmMatcher::init(const SgmConfig& c, int width, int height) {
                                 "), height >= 8");
   }
   if (width > 32767 || height > 32767) throw std::invalid_argument("sgm: image sides must be < 32768 pixels");
-  if (c.paths != 4 && c.paths != 8) throw std::invalid_argument("sgm: paths must be 4 or 8, got " + std::to_string(c.paths));
+  if (c.paths != 4 && c.paths != 5 && c.paths != 8) {
+    throw std::invalid_argument("sgm: paths must be 4, 5 or 8, got " + std::to_string(c.paths));
+  }
   // A path value (at most the border cost 32 + P2) must fit a byte.
   if (c.p1 < 0 || c.p2 <= c.p1 || c.p2 > sgm::kMaxP2) {
     throw std::invalid_argument("sgm: penalties must satisfy 0 <= p1 < p2 <= " + std::to_string(sgm::kMaxP2) + ", got p1 " + std::to_string(c.p1) +
@@ -126,7 +130,7 @@ void SgmMatcher::init(const SgmConfig& c, int width, int height) {
   if (need > c.max_bytes) {
     throw std::invalid_argument("sgm: " + std::to_string(width) + "x" + std::to_string(height) + " with " +
                                 std::to_string(nd) + " disparities needs " + mib(need) + " of working memory (cost volume " +
-                                mib(static_cast<std::size_t>(width) * height * nd * (c.paths == 4 ? 1 : 2)) +
+                                mib(static_cast<std::size_t>(width) * height * nd * (c.paths == 5 ? 0 : c.paths == 4 ? 1 : 2)) +
                                 "), more than max_bytes " +
                                 mib(c.max_bytes));
   }
@@ -152,7 +156,8 @@ void SgmMatcher::init(const SgmConfig& c, int width, int height) {
   const std::size_t block = static_cast<std::size_t>(sgm::kRowBlock) * w * static_cast<std::size_t>(nd);
   const std::size_t pad = 2 * static_cast<std::size_t>(sgm::kPadBytes);
   // One route's buffers only; the other's are released.
-  const bool bytes = c.paths == 4;
+  const bool bytes = c.paths != 8;
+  down_dirs_ = c.paths == 5 ? 3 : 1;
   std::vector<std::int16_t>().swap(volume_);
   std::vector<std::int16_t>().swap(sums_);
   std::vector<std::uint8_t>().swap(volume8_);
@@ -160,9 +165,11 @@ void SgmMatcher::init(const SgmConfig& c, int width, int height) {
   std::vector<std::uint8_t>().swap(lr_);
   std::vector<std::int16_t>().swap(down_min_);
   if (bytes) {
-    volume8_.assign(w * h * static_cast<std::size_t>(nd) + pad, 0);
-    down_.assign(t * block + pad, 0);
-    down_min_.assign(t * sgm::kRowBlock * w, 0);
+    if (c.paths == 4) volume8_.assign(w * h * static_cast<std::size_t>(nd) + pad, 0);
+    const std::size_t dirs = static_cast<std::size_t>(down_dirs_);
+    const std::size_t rows = t * dirs * down_slots();  // one thread: two blocks (down_row)
+    down_.assign(rows * w * static_cast<std::size_t>(nd) + pad, 0);
+    down_min_.assign(rows * w, 0);
     lr_.assign(t * sgm::kRowBlock * (w * static_cast<std::size_t>(nd) + pad), 0);
   } else {
     volume_.assign(w * h * static_cast<std::size_t>(nd), 0);
@@ -198,6 +205,7 @@ void SgmMatcher::init(const SgmConfig& c, int width, int height) {
   for (int g = 0; g < 256; ++g) {
     p2_lut_[static_cast<std::size_t>(g)] = static_cast<std::int16_t>(sgm_pixel::adapted_p2(c.p1, c.p2, c.p2_gradient_k, g));
   }
+  down_progress_.reset(new Progress[t]);
   job_ = Job::kNone;
   running_ = 0;
   barrier_count_ = 0;
@@ -217,8 +225,9 @@ void SgmMatcher::compute(const std::uint8_t* left, std::size_t left_stride, cons
   out_ = out;
   out_stride_ = out_stride;
   run(Job::kCensus);
-  run(Job::kUp);
+  if (config_.paths != 5) run(Job::kUp);  // 5 paths: every path arrives from above or the side
   rows_down_ = 0;  // no worker runs between jobs
+  for (int part = 0; part < threads_; ++part) down_progress_[static_cast<std::size_t>(part)].v = -1;
   run(Job::kRows);
   if (config_.median) run(Job::kMedian);
 }

@@ -115,11 +115,39 @@ void SgmMatcher::publish_rows_down(int y1) {
   changed_.notify_all();
 }
 
+void SgmMatcher::publish_down(int part, int y, int x) {
+  down_progress_[static_cast<std::size_t>(part)].v.store(static_cast<long long>(y) * (width_ + 1) + x);  // seq_cst:
+  if (down_sleepers_.load() > 0) {  // ordered before this load, so a sleeper either sees it or is counted
+    { std::lock_guard<std::mutex> lock(mutex_); }
+    changed_.notify_all();
+  }
+}
+
+void SgmMatcher::wait_down(int y, int x) {
+  const int part = (y / static_cast<int>(kBlock8)) % threads_;
+  const long long need = static_cast<long long>(y) * (width_ + 1) + x;
+  const std::atomic<long long>& v = down_progress_[static_cast<std::size_t>(part)].v;
+  auto ready = [&] { return v.load(std::memory_order_acquire) >= need; };
+  // As wait_rows_down: poll, yield, then sleep.
+  for (int i = 0; i < 4096; ++i) {
+    if (ready()) return;
+    cpu_relax();
+  }
+  for (int i = 0; i < 20000; ++i) {
+    if (ready()) return;
+    std::this_thread::yield();
+  }
+  std::unique_lock<std::mutex> lock(mutex_);
+  down_sleepers_.fetch_add(1);
+  changed_.wait(lock, [&] { return v.load() >= need; });
+  down_sleepers_.fetch_sub(1);
+}
+
 void SgmMatcher::do_job(Job job, int part) {
   switch (job) {
     case Job::kCensus: census_rows(part); break;
-    case Job::kUp: config_.paths == 4 ? up_pass_bytes(part) : up_pass(part); break;
-    case Job::kRows: config_.paths == 4 ? row_pass_bytes(part) : row_pass(part); break;
+    case Job::kUp: config_.paths != 8 ? up_pass_bytes(part) : up_pass(part); break;
+    case Job::kRows: config_.paths != 8 ? row_pass_bytes(part) : row_pass(part); break;
     case Job::kMedian: median_rows(part); break;
     case Job::kNone: break;
   }

@@ -85,7 +85,7 @@ cudaError_t GpuSgm::Impl::enqueue_frame() {
   // The directions one after the other on the stream: each adds into the sums (the first writes).
   for (int k = 0; k < cfg.paths; ++k) {
     int dx = 0, dy = 0;
-    px::path_direction(k, &dx, &dy);
+    px::path_direction(cfg.paths, k, &dx, &dy);
     STEREONAV_CUDA_TRY(
         detail::launch_sgm_paths(d_left, d_cost, dims, dx, dy, cfg.p1, cfg.p2, d_p2_lut, k > 0, d_sums, stream));
   }

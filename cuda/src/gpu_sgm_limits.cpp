@@ -35,7 +35,7 @@ std::string GpuSgm::refusal(const GpuSgmConfig& c, int width, int height) {
     return "gpu sgm: image " + num(width) + "x" + num(height) + " refused: needs 16 <= width < 32768, width >= " +
            "num_disparities (" + num(nd) + "), 8 <= height < 32768";
   }
-  if (c.paths != 4 && c.paths != 8) return "gpu sgm: paths must be 4 or 8, got " + num(c.paths);
+  if (c.paths != 4 && c.paths != 5 && c.paths != 8) return "gpu sgm: paths must be 4, 5 or 8, got " + num(c.paths);
   if (c.p1 < 0 || c.p2 <= c.p1 || c.p2 > stereo::sgm_pixel::kMaxP2) {
     return "gpu sgm: penalties must satisfy 0 <= p1 < p2 <= " + num(stereo::sgm_pixel::kMaxP2) + " (a path value is a byte), got p1 " +
            num(c.p1) + ", p2 " + num(c.p2);

@@ -1,5 +1,5 @@
 // GpuSgm against the CPU SgmMatcher (the scalar reference), bit for bit: the rendered room at odd
-// sizes and disparity counts that are not multiples of 32, both census windows, 4 and 8 paths, the
+// sizes and disparity counts that are not multiples of 32, both census windows, 4, 5 and 8 paths, the
 // selection's switches, padded strides, 1280x720x128, and the Middlebury cones pair when present;
 // no allocation per frame (the first included). Every test skips when no CUDA device answers.
 #include <gtest/gtest.h>

@@ -341,7 +341,7 @@ TEST_F(BadConfig, OutOfRangeIsNamed) { expect_refused("control:\n  rate_hz: 5000
 TEST_F(BadConfig, BadChoiceIsNamed) { expect_refused("camera:\n  mode: mono\n", "'camera.mode': must be one of"); }
 TEST_F(BadConfig, BadStereoMatcherIsNamed) {
   expect_refused("stereo:\n  matcher: census\n", "'stereo.matcher': must be one of bm, sgbm, fixed-bm, sgm");
-  expect_refused("stereo:\n  sgm_paths: 6\n", "'stereo.sgm_paths': must be one of 4, 8");
+  expect_refused("stereo:\n  sgm_paths: 6\n", "'stereo.sgm_paths': must be one of 4, 5, 8");
 }
 TEST_F(BadConfig, MissingMapFileIsNamed) { expect_refused("map:\n  load: nowhere.yaml\n", "'map.load': file not found"); }
 TEST_F(BadConfig, BooleanTypeIsNamed) { expect_refused("map:\n  save: maybe\n", "'map.save': must be true or false"); }

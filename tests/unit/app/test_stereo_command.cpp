@@ -93,7 +93,7 @@ TEST_F(StereoCommand, TheSemiGlobalMatcherReportsItsSettingsAndNeverAllocates) {
   EXPECT_GT(num(j, "within_3pct"), 0.95);
   const RunResult bad = stereonav({"stereo", "--synthetic", "--matcher", "sgm", "--sgm-paths", "6"});
   EXPECT_NE(bad.exit_code, 0) << bad;
-  EXPECT_CONTAINS(bad.err, "sgm_paths must be 4 or 8");
+  EXPECT_CONTAINS(bad.err, "sgm_paths must be 4, 5 or 8");
 }
 
 TEST_F(StereoCommand, OneFrameReportsAllocationsAsNotMeasured) {

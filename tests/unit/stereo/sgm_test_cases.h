@@ -34,6 +34,7 @@ inline std::vector<SgmRoomCase> sgm_room_cases() {
   using stereo::SgmCensus;
   return {{333, sgm_case(45, 4, SgmCensus::k5x5)},
           {333, sgm_case(45, 8, SgmCensus::kCs9x7)},
+          {333, sgm_case(45, 5, SgmCensus::k5x5)},
           {320, sgm_case(32, 8, SgmCensus::k5x5, false, 0, -1)},
           {417, sgm_case(70, 4, SgmCensus::kCs9x7, true, 15, 0)}};
 }

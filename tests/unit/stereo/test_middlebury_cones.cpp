@@ -25,10 +25,11 @@ struct Score {
 };
 
 
-Score score(MatcherKind kind, const cv::Mat& left, const cv::Mat& right, const cv::Mat& truth) {
+Score score(MatcherKind kind, const cv::Mat& left, const cv::Mat& right, const cv::Mat& truth, int sgm_paths = 4) {
   StereoPipelineConfig cfg;
   cfg.matcher.kind = kind;
   cfg.matcher.num_disparities = 64;
+  cfg.matcher.sgm_paths = sgm_paths;
   StereoPipeline p;
   p.init(stereonav::test::ideal_calibration(left.cols, left.rows, 1000), cfg);
   cloud::PointCloud cloud(p.points_capacity());
@@ -50,7 +51,8 @@ Score score(MatcherKind kind, const cv::Mat& left, const cv::Mat& right, const c
   Score s;
   s.density = static_cast<double>(estimated) / static_cast<double>(known);
   s.bad = estimated > 0 ? static_cast<double>(bad) / static_cast<double>(estimated) : 1.0;
-  std::printf("%-8s density %.4f, bad (> 1 px) %.4f of %zu estimates\n", to_string(kind), s.density, s.bad, estimated);
+  std::printf("%-8s %s density %.4f, bad (> 1 px) %.4f of %zu estimates\n", to_string(kind),
+              kind == MatcherKind::kSgm ? (sgm_paths == 5 ? "5 paths" : "4 paths") : "", s.density, s.bad, estimated);
   return s;
 }
 
@@ -65,10 +67,13 @@ TEST(MiddleburyCones, SemiGlobalMatcherIsDenserThanSgbmWithNoMoreBadPixels) {
   ASSERT_EQ(truth.size(), left.size());
   ASSERT_EQ(truth.type(), CV_8U);
   const Score sgbm = score(MatcherKind::kSgbm3Way, left, right, truth);
-  const Score sgm = score(MatcherKind::kSgm, left, right, truth);
-  EXPECT_GE(sgm.density, 0.88);
-  EXPECT_GE(sgm.density, sgbm.density);
-  EXPECT_LE(sgm.bad, sgbm.bad);
+  // The default 4 paths, and the 5 paths of the one-pass route (no volume): both must hold.
+  for (int paths : {4, 5}) {
+    const Score sgm = score(MatcherKind::kSgm, left, right, truth, paths);
+    EXPECT_GE(sgm.density, 0.88) << paths << " paths";
+    EXPECT_GE(sgm.density, sgbm.density) << paths << " paths";
+    EXPECT_LE(sgm.bad, sgbm.bad) << paths << " paths";
+  }
 }
 
 }  // namespace

@@ -120,7 +120,9 @@ TEST(SgmMatcher, SimdKernelsAreBitIdenticalToTheScalarReference) {
   };
   const Case cases[] = {{631, 479, 640, 64, 4, SgmCensus::k5x5},
                         {631, 479, 631, 37, 8, SgmCensus::kCs9x7},
+                        {631, 479, 640, 64, 5, SgmCensus::k5x5},
                         {97, 41, 101, 19, 4, SgmCensus::kCs9x7},
+                        {97, 41, 101, 19, 5, SgmCensus::kCs9x7},
                         {120, 33, 123, 96, 8, SgmCensus::k5x5}};
   int compared = 0;
   for (const Case& k : cases) {
@@ -147,7 +149,7 @@ TEST(SgmMatcher, SimdKernelsAreBitIdenticalToTheScalarReference) {
 
 TEST(SgmMatcher, AnyThreadCountGivesTheOneThreadResult) {
   const Pair p = make_pair(331, 123, 333, 4, 17);
-  for (int paths : {4, 8}) {
+  for (int paths : {4, 5, 8}) {
     SgmConfig one;
     one.num_disparities = 40;
     one.paths = paths;
@@ -161,7 +163,7 @@ TEST(SgmMatcher, AnyThreadCountGivesTheOneThreadResult) {
 
 TEST(SgmMatcher, NeverAllocatesPerFrame) {
   const Pair p = make_pair(320, 200, 320, 5, 20);
-  for (int paths : {4, 8}) {
+  for (int paths : {4, 5, 8}) {
     SgmConfig c;
     c.paths = paths;
     c.threads = 3;

@@ -175,7 +175,7 @@ TEST(SgmPixel, PathLinesCoverEveryPixelOnceAndStartAtTheEdge) {
   for (const auto& [w, h] : std::vector<std::pair<int, int>>{{7, 5}, {5, 9}, {16, 16}, {33, 8}}) {
     for (int k = 0; k < 8; ++k) {
       int dx = 0, dy = 0;
-      px::path_direction(k, &dx, &dy);
+      px::path_direction(8, k, &dx, &dy);
       std::vector<int> hits(static_cast<std::size_t>(w) * h, 0);
       for (int line = 0; line < px::path_lines(w, h, dx, dy); ++line) {
         int x = 0, y = 0;
@@ -227,7 +227,7 @@ std::vector<std::int16_t> gpu_model(const SgmConfig& c, const Views& v) {
   std::vector<std::uint8_t> slots(2 * (und + 2));
   for (int k = 0; k < c.paths; ++k) {
     int dx = 0, dy = 0;
-    px::path_direction(k, &dx, &dy);
+    px::path_direction(c.paths, k, &dx, &dy);
     for (int line = 0; line < px::path_lines(w, h, dx, dy); ++line) {
       std::uint8_t* prev = slots.data();
       std::uint8_t* cur = prev + und + 2;
@@ -308,7 +308,8 @@ TEST(SgmGpuModel, MatchesTheCpuMatcherOnMiddleburyCones) {
   ASSERT_FALSE(l.empty());
   ASSERT_FALSE(r.empty());
   ASSERT_EQ(l.step, r.step);
-  for (const SgmConfig& c : {test::sgm_case(64, 4, SgmCensus::k5x5), test::sgm_case(64, 8, SgmCensus::kCs9x7)}) {
+  for (const SgmConfig& c : {test::sgm_case(64, 4, SgmCensus::k5x5), test::sgm_case(64, 5, SgmCensus::k5x5),
+                            test::sgm_case(64, 8, SgmCensus::kCs9x7)}) {
     expect_model_matches_cpu(c, Views{l.cols, l.rows, l.data, r.data, l.step}, "cones, paths " + std::to_string(c.paths));
   }
 }

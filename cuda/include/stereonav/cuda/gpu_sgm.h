@@ -22,7 +22,7 @@ namespace stereonav::cuda {
 // fields, threads and SIMD, have no counterpart here).
 struct GpuSgmConfig {
   int num_disparities = 64;  // searched from 0, pixels; [2, 512]
-  int paths = 4;             // 4 (left, right, up, down) or 8 (plus the diagonals)
+  int paths = 4;             // 4, 5 or 8: SgmConfig::paths (sgm_pixel::path_direction)
   stereo::sgm_pixel::CensusWindow census = stereo::sgm_pixel::CensusWindow::k5x5;
   int p1 = 10, p2 = 120;     // 0 <= p1 < p2 <= sgm_pixel::kMaxP2 (223)
   int p2_gradient_k = 16;    // [0, 255]; 0 = P2 not adapted

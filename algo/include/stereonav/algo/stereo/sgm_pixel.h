@@ -198,11 +198,15 @@ STEREONAV_HD inline void path_line_start(int line, int w, int h, int dx, int dy,
     *y = y_edge + dy * (line - w + 1);
   }
 }
-// The walking directions of `paths` (4 or 8) paths, (dx, dy) for k in [0, paths).
-STEREONAV_HD inline void path_direction(int k, int* dx, int* dy) {
+// The walking directions of `paths` (4, 5 or 8) paths, (dx, dy) for k in [0, paths): 4 the
+// horizontal and vertical ones, 8 also the diagonals, 5 every direction walking down or sideways
+// (the paths that arrive from above: one top-to-bottom pass computes them all).
+STEREONAV_HD inline void path_direction(int paths, int k, int* dx, int* dy) {
   const int t[8][2] = {{1, 0}, {-1, 0}, {0, 1}, {0, -1}, {1, 1}, {-1, 1}, {1, -1}, {-1, -1}};
-  *dx = t[k][0];
-  *dy = t[k][1];
+  const int five[5] = {0, 1, 2, 4, 5};
+  const int i = paths == 5 ? five[k] : k;
+  *dx = t[i][0];
+  *dy = t[i][1];
 }
 
 // The selection of left pixel x from its complete sums s[0..nd): over d <= min(nd - 1, x).

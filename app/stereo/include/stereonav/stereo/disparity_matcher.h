@@ -36,7 +36,7 @@ struct MatcherConfig {
                                // 32 * 1 * block^2 (grey levels); sgm 10 and 120 (census Hamming units, libSGM's)
   int fixed_bm_threads = 2;    // kFixedBm: 1 or 2 threads (the second started at init)
   int disp12_max_diff = 1;     // left-right consistency check, pixels; < 0 = off (all matchers)
-  // kSgm: paths aggregated (4 or 8), worker threads including the caller (0 = the cores), the P2
+  // kSgm: paths aggregated (4, 5 or 8: SgmConfig::paths), worker threads including the caller (0 = the cores), the P2
   // gradient constant (SgmConfig::p2_gradient_k) and its own uniqueness ratio (percent; the
   // aggregated census costs are flatter than SAD, 15 % would reject good matches).
   int sgm_paths = 4;

@@ -14,6 +14,7 @@
 #pragma once
 
 #include <atomic>
+#include <memory>
 #include <condition_variable>
 #include <cstddef>
 #include <cstdint>
@@ -39,7 +40,9 @@ bool sgm_simd_available(SgmSimd simd);
 
 struct SgmConfig {
   int num_disparities = 64;  // searched from 0, pixels; any value in [2, 512]
-  int paths = 4;             // 4 (left, right, up, down) or 8 (plus the diagonals)
+  // 4: left, right, up, down; 8: plus the four diagonals; 5: left, right, down and the two downward
+  // diagonals (the paths arriving from above), in one top-to-bottom pass with no cost volume.
+  int paths = 4;
   SgmCensus census = SgmCensus::k5x5;
   // Smoothness penalties in Hamming-cost units (a census cost is 0..24, or 0..31 for 9x7): P1 for a 1 px disparity
   // change between neighbours along a path, P2 for a larger one. libSGM's defaults.
@@ -87,16 +90,27 @@ class SgmMatcher {
   void census_rows(int part);
   void up_pass(int part);
   void row_pass(int part);
-  void up_pass_bytes(int part);   // 4 paths: every path in bytes (sgm_paths_bytes.cpp)
+  void up_pass_bytes(int part);   // 4 and 5 paths: every path in bytes (sgm_paths_bytes.cpp)
   void row_pass_bytes(int part);
+  void down_steps(int part, int y, const std::uint8_t* cost);  // row y's paths from above
   const sgm::Kernels& kernels() const;
   sgm::CensusRow census_at(int y) const;  // row y's census for the cost kernels
-  // 4-path route: the byte volume at (y, x); a block row's paths from above in thread part's buffer.
+  // Byte route: the byte volume at (y, x) (4 paths); row y's path from above along direction dir
+  // (0: down; 5 paths also 1: from the upper left, 2: from the upper right) at x, and its minima, in
+  // the buffer of the thread that computes row y: a slot per row of its block (one thread: two
+  // blocks' worth, alternating, as its next block reads its last one; with more, the next block is
+  // another thread's, done with the row before this thread's next block starts).
   std::uint8_t* volume_bytes(int y, int x) {
     return volume8_.data() + kPad8 + (static_cast<std::size_t>(y) * width_ + x) * nd_;
   }
-  std::uint8_t* down_bytes(int part, int r, int x) {
-    return down_.data() + kPad8 + ((static_cast<std::size_t>(part) * kBlock8 + r) * width_ + x) * nd_;
+  std::size_t down_row(int y, int dir) const {
+    const int block = y / static_cast<int>(kBlock8), part = block % threads_;
+    const std::size_t slot = static_cast<std::size_t>(threads_ == 1 ? block & 1 : 0) * kBlock8 + static_cast<std::size_t>(y) % kBlock8;
+    return (static_cast<std::size_t>(part) * down_dirs_ + dir) * down_slots() + slot;
+  }
+  std::size_t down_slots() const { return (threads_ == 1 ? 2 : 1) * kBlock8; }
+  std::uint8_t* down_bytes(int y, int x, int dir = 0) {
+    return down_.data() + kPad8 + (down_row(y, dir) * width_ + x) * nd_;
   }
   std::uint8_t* lr_row(int part, int r) {  // block row r of thread part: its left-to-right path
     return lr_.data() + kPad8 + (static_cast<std::size_t>(part) * kBlock8 + r) * (static_cast<std::size_t>(width_) * nd_ + 2 * kPad8);
@@ -116,9 +130,7 @@ class SgmMatcher {
     return v.data() + part * per_thread(kBlock8 * static_cast<std::size_t>(n) * 2) / 2 + static_cast<std::size_t>(r) * n;
   }
   static constexpr std::size_t kHbSlots = 2 * kBlock8 > 4 ? 2 * kBlock8 : 4;  // 4-path: a pair per block row; 8-path: 4
-  std::int16_t* down_min(int part, int r) {
-    return down_min_.data() + (static_cast<std::size_t>(part) * kBlock8 + r) * width_;
-  }
+  std::int16_t* down_min(int y, int dir = 0) { return down_min_.data() + down_row(y, dir) * width_; }
   std::int16_t pick_pixel(const sgm::Kernels& k, int x, const std::int16_t* sums, std::int16_t* rc,
                           std::int16_t* rd) const;
   void check_left_right(const std::int16_t* rd, std::int16_t* dst) const;
@@ -126,6 +138,10 @@ class SgmMatcher {
   void barrier();
   void wait_rows_down(int y0);
   void publish_rows_down(int y1);
+  // Byte route: row y's paths from above are done for columns [0, x) (published by its thread).
+  // wait_down returns once that holds; the steps of row y + 1 follow row y a chunk behind.
+  void publish_down(int part, int y, int x);
+  void wait_down(int y, int x);
   void worker_loop(int part);
   void stop_workers();
 
@@ -133,6 +149,7 @@ class SgmMatcher {
   SgmSimd simd_ = SgmSimd::kScalar;
   int width_ = 0, height_ = 0, nd_ = 0, dstride_ = 0;  // dstride_: int16 per pixel in path buffers
   int threads_ = 1;
+  int down_dirs_ = 1;  // byte route: paths from above kept per block row (1: down; 5 paths: 3)
   std::vector<std::uint32_t> census_l_, census_r_;  // width * height
   std::vector<std::uint8_t> census_rrev_;           // [planes][height][plane_stride()]: the right words' bytes, rows reversed
   std::size_t plane_stride() const { return static_cast<std::size_t>(width_) + (static_cast<std::size_t>(nd_) + 63) / 64 * 64; }
@@ -179,6 +196,13 @@ class SgmMatcher {
   // before they sleep: the next block is usually ready within microseconds, and waking a sleeping
   // thread costs more than that (sgm_workers.cpp).
   std::atomic<int> rows_down_{0};
+  // Per thread (a cache line each): y * (width + 1) + x of its latest publish_down; -1 at a frame's
+  // start. Sleepers: threads asleep in wait_down (publishers notify only when there are any).
+  struct alignas(64) Progress {
+    std::atomic<long long> v{-1};
+  };
+  std::unique_ptr<Progress[]> down_progress_;
+  std::atomic<int> down_sleepers_{0};
 };
 
 }  // namespace stereonav::stereo
