@@ -8,6 +8,10 @@ namespace stereonav::sim {
 namespace {
 
 constexpr float kPi = 3.14159265358979f;
+// "Within the tolerance" includes centres exactly that far: cell centres and box faces come from
+// float arithmetic, so an exact 0.15 m computes as 0.15000001 on one side of a box and 0.14999998
+// on the other; a tenth of a millimetre of slack decides both the same way.
+constexpr float kSlack_m = 1e-4f;
 
 float wrap(float a) {
   while (a > kPi) a -= 2.f * kPi;
@@ -113,13 +117,13 @@ MapQuality MapTruth::score(const World& world, const map::StateGrid& map) const 
       g.grid_to_world(static_cast<float>(i) + 0.5f, static_cast<float>(j) + 0.5f, &x, &y);
       bool near = false;
       for (std::size_t k = 0; k < world.box_count() && !near; ++k) {
-        near = obstacle(world, k) && distance_to_box_m(world.boxes()[k].box, x, y) <= config_.tolerance_m;
+        near = obstacle(world, k) && distance_to_box_m(world.boxes()[k].box, x, y) <= config_.tolerance_m + kSlack_m;
       }
       if (!near) ++q.false_occupied_cells;
     }
   }
   const int reach = static_cast<int>(std::ceil(config_.tolerance_m / g.resolution_m)) + 1;
-  const float tol2 = config_.tolerance_m * config_.tolerance_m + 1e-6f;
+  const float tol2 = (config_.tolerance_m + kSlack_m) * (config_.tolerance_m + kSlack_m);
   for (int j = 0; j < lattice_.height; ++j) {
     for (int i = 0; i < lattice_.width; ++i) {
       if (seen_[lattice_.index(i, j)] == 0) continue;

@@ -68,6 +68,41 @@ TEST(MapTruth, PrecisionAndRecallAreExactOnAConstructedWorldAndMap) {
   EXPECT_DOUBLE_EQ(q.recall, 0.7);
 }
 
+// A cell whose centre lies exactly the tolerance from a box is within it, on either side of any
+// box: in floats 0.15 m from a wall face at y = -3.0 (centre -2.85) computes as 0.15000001 while
+// the same distance at y = +3.0 computes as 0.14999998, and the default room's cells alongside
+// its walls lie exactly there (0.1 m cells, walls on whole metres).
+TEST(MapTruth, ACellCentreExactlyTheToleranceAwayIsNearOnEverySide) {
+  Scenario s;
+  s.boxes.push_back(box(-0.1f, -3.1f, 10.1f, -3.f, 0.f, 1.5f));  // the default room's walls
+  s.boxes.push_back(box(-0.1f, 3.f, 10.1f, 3.1f, 0.f, 1.5f));
+  map::GridGeometry g;
+  g.width = 106;
+  g.height = 66;
+  g.resolution_m = 0.1f;
+  g.origin_x_m = -0.3f;
+  g.origin_y_m = -3.3f;
+  World w(s);
+  MapTruthConfig c;
+  c.tolerance_m = 0.15f;
+  MapTruth t(c, g);
+  map::StateGrid m(g);
+  m.fill(map::CellState::kFree);
+  // Rows 0 and 4 (centres y = -3.25 and -2.85: 0.15 m from the lower wall's faces), rows 61 and 65
+  // (2.85 and 3.25: the upper wall's), and row 33 (y = 0.05, far from both: false), at x = 4.45.
+  const float expect_y[] = {-3.25f, -2.85f, 2.85f, 3.25f, 0.05f};
+  int k = 0;
+  for (int j : {0, 4, 61, 65, 33}) {
+    m.at(47, j) = map::CellState::kOccupied;
+    float x, y;
+    g.grid_to_world(47.5f, static_cast<float>(j) + 0.5f, &x, &y);
+    EXPECT_NEAR(y, expect_y[k++], 1e-5f);
+  }
+  const MapQuality q = t.score(w, m);
+  EXPECT_EQ(q.occupied_cells, 5u);
+  EXPECT_EQ(q.false_occupied_cells, 1u);
+}
+
 TEST(MapTruth, NothingOutsideTheViewWedgeIsSeen) {
   Fixture f;
   World w(f.s);
