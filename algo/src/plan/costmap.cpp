@@ -110,7 +110,8 @@ float Costmap::segment_clearance_m(float x0, float y0, float x1, float y1, float
   g.world_to_grid(x0, y0, &ax, &ay);
   g.world_to_grid(x1, y1, &bx, &by);
   const float res = g.resolution_m;
-  float best_c = best / res;
+  const float search_c = best / res;
+  float best_c = search_c;
   if (outside_blocks) {
     // Distance to the map's outside is concave along a segment inside it: the minimum is at an end.
     auto edge = [&](float px, float py) {
@@ -160,6 +161,8 @@ float Costmap::segment_clearance_m(float x0, float y0, float x1, float y1, float
       }
     }
   }
+  // Nothing nearer than the radius: the radius itself (search_c * res may round below it).
+  if (!(best_c < search_c)) return search_m;
   const float out = best_c * res;
   return out < search_m ? out : search_m;
 }

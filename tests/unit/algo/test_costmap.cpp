@@ -123,6 +123,24 @@ TEST(Costmap, SegmentClearanceIsExact) {
   }
 }
 
+// Nothing blocked within the search radius: the answer is the radius itself, not a value one float
+// step below it (the conversion to cells and back rounds), which a caller comparing "< radius"
+// would read as blocked (the navigator's blocked-ahead check then replanned on every map change).
+TEST(Costmap, SegmentClearanceWithNothingInReachIsTheSearchRadiusExactly) {
+  map::StateGrid g;
+  test::free_grid(80, 40, 0.1f, &g);
+  test::fill_rect(&g, 0.0f, 0.0f, 8.0f, 0.1f, CellState::kOccupied);
+  InflationConfig c;
+  c.robot_radius_m = 0.2f;
+  c.drift_margin_m = 0.05f;
+  c.min_passage_width_m = 0.5f;
+  Costmap cm(80, 40);
+  ASSERT_EQ(cm.build(g, c), Status::kOk);
+  for (float r : {0.2499f, 0.25f, 0.3499f, 0.35f, 0.4499f, 0.7f, 1.0f}) {
+    EXPECT_EQ(cm.segment_clearance_m(1.47f, 2.006f, 1.944f, 2.011f, r), r) << r;
+  }
+}
+
 TEST(Costmap, RefusesBadConfigAndOversizedMaps) {
   map::StateGrid g;
   test::free_grid(20, 20, 0.1f, &g);
