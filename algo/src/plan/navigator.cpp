@@ -12,6 +12,7 @@ const char* to_string(ReplanReason r) {
     case ReplanReason::kStrayed: return "strayed";
     case ReplanReason::kBlockedAhead: return "blocked_ahead";
     case ReplanReason::kLocalBlocked: return "local_blocked";
+    case ReplanReason::kGoalRecheck: return "goal_recheck";
   }
   return "unknown";
 }
@@ -47,6 +48,7 @@ void Navigator::set_goal(Point2 goal) {
   has_goal_ = true;
   pending_ = ReplanReason::kNewGoal;
   arrived_ = false;
+  rechecked_ = false;
   replans_ = 0;
   tracker_.clear();
   teb_.reset();
@@ -65,6 +67,7 @@ bool Navigator::replan(const Pose2& pose, NavigatorStatus* s) {
   outcome_ = r.outcome;
   ++replans_;
   pending_ = ReplanReason::kNone;
+  map_changed_since_plan_ = false;
   if (st != Status::kOk || !r.has_path || tracker_.set_path(planner_.path(), r.reachable) != Status::kOk) {
     tracker_.clear();
     reachable_ = false;
@@ -72,6 +75,7 @@ bool Navigator::replan(const Pose2& pose, NavigatorStatus* s) {
     return false;
   }
   reachable_ = r.reachable;
+  if (reachable_) rechecked_ = false;  // a later arrival short of it may recheck again
   return true;
 }
 
@@ -86,6 +90,7 @@ NavigatorStatus Navigator::step(const map::StateGrid& states, bool map_changed, 
     s.replans = replans_;
     return s;  // nothing to do, or nothing safe to do: stand still
   }
+  if (map_changed) map_changed_since_plan_ = true;
   ReplanReason why = pending_;
   if (why == ReplanReason::kNone && map_changed && tracker_.blocked_ahead(costmap_)) why = ReplanReason::kBlockedAhead;
   if (why == ReplanReason::kNone && !arrived_) {
@@ -122,10 +127,17 @@ NavigatorStatus Navigator::step(const map::StateGrid& states, bool map_changed, 
   const TebOutput out = teb_.step(in, costmap_.clearance_m());
   s.local_stop = out.stop;
   s.command = out.command;
-  if (out.stop == TebStop::kGoalReached && tracker_.done()) arrived_ = true;
   // The band holds the robot off a closest-reachable point inside its clearance margin only if the
   // TEB cannot settle there; standing within the waypoint tolerance of it and stuck is arrival.
-  if (out.stop == TebStop::kStuck && tracker_.done() && !reachable_) arrived_ = true;
+  const bool at_end = tracker_.done() && (out.stop == TebStop::kGoalReached || (out.stop == TebStop::kStuck && !reachable_));
+  if (at_end && !reachable_ && map_changed_since_plan_ && !rechecked_) {
+    // Short of an unreachable goal, with a map that changed since the plan (a wrong obstacle since
+    // cleared, unseen space since seen): plan once more before calling this the end.
+    pending_ = ReplanReason::kGoalRecheck;
+    rechecked_ = true;
+  } else if (at_end) {
+    arrived_ = true;
+  }
   s.goal_reached = arrived_;
   if (out.stop == TebStop::kNoFeasibleBand || (out.stop == TebStop::kStuck && !arrived_)) {
     // The band cannot pass (or made no progress): the map may have closed the path without the

@@ -126,6 +126,37 @@ TEST_F(NavigatorLoop, PushedOffThePathTheWaypointsRegenerate) {
   EXPECT_LT(std::hypot(sim_.pose.x_m - 6.5f, sim_.pose.y_m - 2.0f), 0.15f);
 }
 
+// A goal that was unreachable when planned (unseen, and the planner keeps to seen cells) and that
+// the map has seen since, free, with nothing on the way changed (nothing ahead is blocked, so no
+// other trigger replans): arriving at the closest reachable point, the robot plans once more and
+// drives on to the goal instead of stopping short.
+TEST_F(NavigatorLoop, ArrivingShortOfAGoalThatHasSinceBecomeReachableDrivesOn) {
+  test::fill_rect(&grid_, 5.5f, 0.1f, 7.9f, 3.9f, CellState::kUnknown);  // not seen yet
+  Navigator nav(80, 40, config());
+  nav.set_goal({6.5f, 2.0f});
+  const int k = run(nav, 600, [&](int cycle) {
+    if (cycle != 10) return false;
+    test::fill_rect(&grid_, 5.5f, 0.1f, 7.9f, 3.9f, CellState::kFree);  // seen: free
+    return true;
+  });
+  ASSERT_GE(k, 0) << "never stopped";
+  EXPECT_TRUE(last_.reachable);
+  EXPECT_LT(std::hypot(sim_.pose.x_m - 6.5f, sim_.pose.y_m - 2.0f), 0.15f);
+  EXPECT_EQ(replans_[static_cast<int>(ReplanReason::kGoalRecheck)], 1);
+}
+
+// The same with the goal still unseen: one recheck, still unreachable, it stops there.
+TEST_F(NavigatorLoop, ARecheckThatStaysUnreachableStopsAtTheClosestPoint) {
+  test::fill_rect(&grid_, 5.5f, 0.1f, 7.9f, 3.9f, CellState::kUnknown);
+  Navigator nav(80, 40, config());
+  nav.set_goal({6.5f, 2.0f});
+  const int k = run(nav, 600, [&](int cycle) { return cycle == 10; });  // the map "changes" (same cells)
+  ASSERT_GE(k, 0) << "never stopped";
+  EXPECT_FALSE(last_.reachable);
+  EXPECT_LT(sim_.pose.x_m, 5.6f);
+  EXPECT_EQ(replans_[static_cast<int>(ReplanReason::kGoalRecheck)], 1);
+}
+
 TEST_F(NavigatorLoop, UnreachableGoalStopsAtTheClosestReachablePoint) {
   test::fill_rect(&grid_, 4.0f, 0.0f, 4.1f, 4.0f, CellState::kOccupied);  // a full wall across
   Navigator nav(80, 40, config());

@@ -29,7 +29,9 @@ struct NavigatorConfig {
 };
 ConfigError validate(const NavigatorConfig& c);
 
-enum class ReplanReason : std::uint8_t { kNone, kNewGoal, kStrayed, kBlockedAhead, kLocalBlocked };
+// kGoalRecheck: arriving at the closest reachable point of an unreachable goal after the map has
+// changed since the plan: planned once more, so a goal the map has opened meanwhile is driven on to.
+enum class ReplanReason : std::uint8_t { kNone, kNewGoal, kStrayed, kBlockedAhead, kLocalBlocked, kGoalRecheck };
 const char* to_string(ReplanReason r);
 
 struct NavigatorStatus {
@@ -76,6 +78,7 @@ class Navigator {
   Point2 goal_;
   ReplanReason pending_ = ReplanReason::kNone;  // replan at the next step, and why
   bool has_goal_ = false, costmap_ready_ = false, reachable_ = false, arrived_ = false;
+  bool map_changed_since_plan_ = false, rechecked_ = false;  // kGoalRecheck: once per unreachable plan
   PlanOutcome outcome_ = PlanOutcome::kInvalid;
   std::uint32_t replans_ = 0;
 };
