@@ -163,7 +163,9 @@ CameraGeometry camera_defaults(const RunConfig& config) {
   CameraGeometry g;
   g.width = config.camera_width > 0 ? config.camera_width : (pair ? 640 : 320);
   g.height = config.camera_height > 0 ? config.camera_height : (pair ? 480 : 240);
-  g.hfov_deg = config.camera_hfov_deg > 0.0 ? config.camera_hfov_deg : (pair ? 64.0 : 90.0);
+  // 90 degrees in both modes (pair: f = 320 px at 640 wide, a RealSense-D435-class lens): with 64
+  // degrees (f = 512 px) the robot turned past box sides it had never seen and touched them.
+  g.hfov_deg = config.camera_hfov_deg > 0.0 ? config.camera_hfov_deg : 90.0;
   return g;
 }
 
@@ -192,6 +194,9 @@ RunConfig parse_run_config(const io::yaml::Node& root, const std::string& base_d
     if (c.has("matcher")) r.stereo_matcher = c.choice("matcher", "", {"bm", "sgbm", "fixed-bm", "sgm"});
     r.stereo_threads = c.integer("threads", r.stereo_threads, 0, 64);
     r.stereo_sgm_paths = std::stoi(c.choice("sgm_paths", "4", {"4", "5", "8"}));
+    r.stereo_sgm_p1 = c.integer("sgm_p1", r.stereo_sgm_p1, 1, 222);
+    r.stereo_sgm_p2 = c.integer("sgm_p2", r.stereo_sgm_p2, 1, 223);
+    if (r.stereo_sgm_p2 <= r.stereo_sgm_p1) c.fail("sgm_p2", "must be larger than stereo.sgm_p1 (" + std::to_string(r.stereo_sgm_p1) + ")");
     c.finish();
   }
   {

@@ -46,7 +46,7 @@ struct BoardConfig {
 struct RunConfig {
   std::string compute = "cpu";  // cpu | cuda (the core pipeline on the GPU; CPU fallback with a message)
   // camera
-  std::string camera_mode = "disparity";  // sim only: disparity (ideal depth) | pair (the stereo front end in the loop)
+  std::string camera_mode = "pair";  // sim only: pair (the stereo front end in the loop) | disparity (ideal depth)
   // Sim camera size and lens; 0 = the mode's (camera_defaults below).
   int camera_width = 0, camera_height = 0;
   double camera_fps = 10.0;
@@ -60,10 +60,15 @@ struct RunConfig {
   std::string stereo_matcher;
   int stereo_threads = 0;
   int stereo_sgm_paths = 4;
+  // sgm's smoothness penalties in the loop (census Hamming units). P1 30, not the matcher's 10:
+  // on weakly textured surfaces the larger P1 gives a third of the wrong depth (docs/mapping.md).
+  int stereo_sgm_p1 = 30, stereo_sgm_p2 = 120;
   // perception against stereo matching errors (docs/mapping.md): the depth model (disparity error
   // sigma_d, the sigma_Z bound that sets the usable range, the sigma_Z of full-weight evidence),
   // depth-discontinuity rejection, obstacle support (points per cell per frame)
-  double sigma_d_px = 0.5, max_sigma_z_m = 0.3, full_weight_sigma_m = 0.05;
+  // max_sigma_z 0.2 m: two map cells; beyond it a hit lands in the wrong cell more often than not
+  // (docs/mapping.md has the pair-mode runs that chose it).
+  double sigma_d_px = 0.5, max_sigma_z_m = 0.2, full_weight_sigma_m = 0.05;
   double max_jump_px = 1.0, max_jump_ratio = 0.1;
   int jump_radius_px = 2;
   int min_support = 3;

@@ -24,6 +24,20 @@ cloud::DepthFilter depth_filter(const RunConfig& cfg) {
 
 }  // namespace
 
+stereo::StereoPipelineConfig stereo_front_config(const stereo::StereoPipelineConfig& composed, const RunConfig& cfg) {
+  stereo::StereoPipelineConfig sc = composed;
+  if (!cfg.stereo_matcher.empty()) stereo::parse_matcher(cfg.stereo_matcher, &sc.matcher.kind);
+  sc.matcher.threads = cfg.stereo_threads;
+  sc.matcher.sgm_paths = cfg.stereo_sgm_paths;
+  if (sc.matcher.kind == stereo::MatcherKind::kSgm) {  // the other matchers' p1/p2 are grey-level units
+    sc.matcher.p1 = cfg.stereo_sgm_p1;
+    sc.matcher.p2 = cfg.stereo_sgm_p2;
+  }
+  const std::string bad_matcher = stereo::validate(sc.matcher);
+  if (!bad_matcher.empty()) throw ConfigFileError("stereo: " + bad_matcher);
+  return sc;
+}
+
 void Perception::init(const hal::CameraInfo& info, const RunPorts& ports, const BoardConfig& board, const RunConfig& cfg) {
   ports_ = ports;
   ports_.reproject.filter = depth_filter(cfg);
@@ -35,14 +49,8 @@ void Perception::init(const hal::CameraInfo& info, const RunPorts& ports, const 
     right_.allocate(info.width, info.height, hal::PixelFormat::kMono8);
     frame_.left = left_.view();
     frame_.right = right_.view();
-    // The composition's settings, with the run config's matcher choice on top.
-    stereo::StereoPipelineConfig sc = ports.stereo;
-    if (!cfg.stereo_matcher.empty()) stereo::parse_matcher(cfg.stereo_matcher, &sc.matcher.kind);
-    sc.matcher.threads = cfg.stereo_threads;
-    sc.matcher.sgm_paths = cfg.stereo_sgm_paths;
+    stereo::StereoPipelineConfig sc = stereo_front_config(ports.stereo, cfg);
     sc.depth_filter = ports_.reproject.filter;
-    const std::string bad_matcher = stereo::validate(sc.matcher);
-    if (!bad_matcher.empty()) throw ConfigFileError("stereo: " + bad_matcher);
     stereo_front_ = std::make_unique<stereo::StereoPipeline>();
     stereo_front_->init(ports.calibration, sc, nullptr);
     cloud_.reserve_at_init(stereo_front_->points_capacity());

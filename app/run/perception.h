@@ -15,6 +15,11 @@
 
 namespace stereonav::app {
 
+// The stereo front end's settings: the composition's (`composed`, the board's or the sim's), with
+// the run config's matcher choice, threads, sgm paths and penalties on top (ConfigFileError on a
+// matcher setting it refuses).
+stereo::StereoPipelineConfig stereo_front_config(const stereo::StereoPipelineConfig& composed, const RunConfig& cfg);
+
 class Perception {
  public:
   // Init (allocates, throws ConfigFileError): sizes the frame and cloud buffers from what the

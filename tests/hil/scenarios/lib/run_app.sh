@@ -32,6 +32,7 @@ limits:
 YAML
   cat >/tmp/hil/config.yaml <<'YAML'
 camera:
+  mode: disparity   # ideal depth: these runs are about the bus, and TCG is slow enough
   width: 64
   height: 48
   fps: 10

@@ -147,6 +147,9 @@ struct RunRig {
   explicit RunRig(const std::string& scenario_text = kLongRoom) : scenario(parse_scenario(scenario_text, "rig.yaml")) {
     board = load_board("sim");
     config.progress = false;
+    // Ideal depth unless a test asks for pairs: these tests are about the loop, and the matcher
+    // would make each one several times slower (the scenario suite runs the default, pair mode).
+    config.camera_mode = "disparity";
   }
 
   // Composes the board, swaps in the wrappers, builds the loop and begins the run.

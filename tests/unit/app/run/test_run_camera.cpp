@@ -11,6 +11,7 @@
 #include <string>
 
 #include "run/config.h"
+#include "run/perception.h"
 #include "run_rig.h"
 #include "stereonav/io/yaml_subset.h"
 #include "thrown.h"
@@ -23,15 +24,16 @@ namespace fs = std::filesystem;
 RunConfig run_config(const std::string& text) { return parse_run_config(io::yaml::parse(text, "run.yaml"), ""); }
 
 TEST(RunCamera, EachModeHasItsDefaultsAndAnySizeCanBeSet) {
-  CameraGeometry g = camera_defaults(run_config("camera:\n  mode: pair\n"));
+  EXPECT_EQ(run_config("").camera_mode, "pair");  // the matcher in the loop by default
+  CameraGeometry g = camera_defaults(run_config(""));
   EXPECT_EQ(g.width, 640);
   EXPECT_EQ(g.height, 480);
-  EXPECT_DOUBLE_EQ(g.hfov_deg, 64.0);
+  EXPECT_DOUBLE_EQ(g.hfov_deg, 90.0);
   g = camera_defaults(run_config("camera:\n  mode: pair\n  width: 1280\n  height: 720\n"));
   EXPECT_EQ(g.width, 1280);
   EXPECT_EQ(g.height, 720);
-  EXPECT_DOUBLE_EQ(g.hfov_deg, 64.0);  // the same lens
-  g = camera_defaults(run_config(""));  // disparity ("ideal depth"): as before
+  EXPECT_DOUBLE_EQ(g.hfov_deg, 90.0);  // the same lens
+  g = camera_defaults(run_config("camera:\n  mode: disparity\n"));  // "ideal depth": as before
   EXPECT_EQ(g.width, 320);
   EXPECT_EQ(g.height, 240);
   EXPECT_DOUBLE_EQ(g.hfov_deg, 90.0);
@@ -44,6 +46,31 @@ TEST(RunCamera, EachModeHasItsDefaultsAndAnySizeCanBeSet) {
             std::string::npos);
 }
 
+// sgm's penalties in the loop: P1 30 by default (the matcher's own default is 10), both keys
+// reach the front end for sgm only (the other matchers' p1/p2 are grey-level units), and a P2 not
+// above P1 is refused by name.
+TEST(RunCamera, TheLoopsSgmPenaltiesReachTheFrontEnd) {
+  stereo::StereoPipelineConfig composed;
+  composed.matcher.kind = stereo::MatcherKind::kSgm;
+  RunConfig c = run_config("");
+  EXPECT_EQ(c.stereo_sgm_p1, 30);
+  EXPECT_EQ(c.stereo_sgm_p2, 120);
+  stereo::StereoPipelineConfig sc = stereo_front_config(composed, c);
+  EXPECT_EQ(sc.matcher.p1, 30);
+  EXPECT_EQ(sc.matcher.sgm_config().p1, 30);
+  EXPECT_EQ(sc.matcher.sgm_config().p2, 120);
+  c = run_config("stereo:\n  sgm_p1: 12\n  sgm_p2: 150\n  sgm_paths: 5\n");
+  sc = stereo_front_config(composed, c);
+  EXPECT_EQ(sc.matcher.sgm_config().p1, 12);
+  EXPECT_EQ(sc.matcher.sgm_config().p2, 150);
+  EXPECT_EQ(sc.matcher.sgm_config().paths, 5);
+  composed.matcher.kind = stereo::MatcherKind::kFixedBm;
+  EXPECT_EQ(stereo_front_config(composed, c).matcher.p1, 0);  // fixed-bm keeps its own
+  EXPECT_NE(stereonav::test::thrown_message<ConfigFileError>([] { run_config("stereo:\n  sgm_p1: 50\n  sgm_p2: 40\n"); })
+                .find("stereo.sgm_p2"),
+            std::string::npos);
+}
+
 // The composed camera model and the matcher's search: surfaces down to 0.5 m from the camera.
 TEST(RunCamera, PairModeComposesTheModuleCameraAndASearchThatReachesNearSurfaces) {
   struct Case {
@@ -52,7 +79,7 @@ TEST(RunCamera, PairModeComposesTheModuleCameraAndASearchThatReachesNearSurfaces
     float fx;
     int disparities;
   };
-  for (const Case& k : {Case{"pair", 0, 0, 512.1f, 208}, Case{"pair", 1280, 720, 1024.2f, 256},
+  for (const Case& k : {Case{"pair", 0, 0, 320.f, 128}, Case{"pair", 1280, 720, 640.f, 256},
                         Case{"disparity", 0, 0, 160.f, 64}}) {
     RunRig r;
     r.config.camera_mode = k.mode;

@@ -102,7 +102,7 @@ TEST(RunSetup, TheDepthModelSetsPerceptionsRangesFromTheCamera) {
   RunConfig cfg;
   Perception p;
   p.init(info, ports, b, cfg);
-  EXPECT_NEAR(p.usable_range_m(), std::sqrt(0.3 * 19.2 / 0.5), 1e-4);
+  EXPECT_NEAR(p.usable_range_m(), std::sqrt(0.2 * 19.2 / 0.5), 1e-4);
   EXPECT_NEAR(p.full_weight_range_m(), std::sqrt(0.05 * 19.2 / 0.5), 1e-4);
   std::uint32_t cells = 0;
   p.init_map(occupancy_config(cfg, MapExtent{0.f, 0.f, 4.f, 4.f}, nullptr), nullptr, &cells);
