@@ -250,6 +250,7 @@ RunConfig parse_run_config(const io::yaml::Node& root, const std::string& base_d
     r.drift_margin_m = c.number("drift_margin_m", r.drift_margin_m, 0.0, 2.0);
     r.inflation_m = c.number("inflation_m", r.inflation_m, 0.0, 10.0);
     r.allow_unknown = c.flag("allow_unknown", r.allow_unknown);
+    r.unknown_shadow_m = c.number("unknown_shadow_m", r.unknown_shadow_m, 0.0, 10.0);
     c.finish();
   }
   {

@@ -86,6 +86,9 @@ struct RunConfig {
   // planner
   double min_passage_width_m = 0.7, drift_margin_m = 0.05, inflation_m = 0.5;
   bool allow_unknown = true;
+  // Unknown cells this close to an occupied one plan as blocked (plan::InflationConfig); 0 = off,
+  // the default: 0.3 removed a wall-end contact but cost elsewhere (docs/mapping.md).
+  double unknown_shadow_m = 0.0;
   // goal
   bool has_goal = false;
   double goal_x_m = 0.0, goal_y_m = 0.0;

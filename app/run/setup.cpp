@@ -108,6 +108,7 @@ plan::NavigatorConfig navigator_config(const BoardConfig& board, const RunConfig
   nc.inflation.min_passage_width_m = static_cast<float>(cfg.min_passage_width_m);
   nc.inflation.inflation_m = static_cast<float>(cfg.inflation_m);
   nc.inflation.allow_unknown = cfg.allow_unknown;
+  nc.inflation.unknown_shadow_m = static_cast<float>(cfg.unknown_shadow_m);
   nc.teb.robot_radius_m = board.robot_radius_m;
   nc.teb.v_max_mps = static_cast<float>(lim.v_max_mps);
   nc.teb.omega_max_radps = static_cast<float>(lim.omega_max_radps);

@@ -20,6 +20,7 @@ ConfigError validate(const InflationConfig& c) {
   if (!finite_nonneg(c.min_passage_width_m) || c.min_passage_width_m > 20.0f) return "min_passage_width_m";
   if (!finite_nonneg(c.inflation_m) || c.inflation_m > 20.0f) return "inflation_m";
   if (!finite_nonneg(c.cost_decay_per_m) || c.cost_decay_per_m > 1000.0f) return "cost_decay_per_m";
+  if (!finite_nonneg(c.unknown_shadow_m) || c.unknown_shadow_m > 10.0f) return "unknown_shadow_m";
   return nullptr;
 }
 
@@ -37,7 +38,7 @@ void Costmap::reserve_at_init(int max_width, int max_height) {
   cost_.clear_geometry();
 }
 
-Status Costmap::build(const map::StateGrid& states, const InflationConfig& c) {
+Status Costmap::build(const map::StateGrid& states, const InflationConfig& c, const Point2* robot) {
   const map::GridGeometry& g = states.geometry();
   if (validate(c) || !g.valid() || g.cell_count() > blocked_.capacity() ||
       g.cell_count() > cost_.capacity()) {
@@ -56,6 +57,30 @@ Status Costmap::build(const map::StateGrid& states, const InflationConfig& c) {
                                      (unknown_blocks && s[k] == map::CellState::kUnknown));
   }
   const float res = g.resolution_m;
+  if (c.allow_unknown && c.unknown_shadow_m > 0.0f) {
+    // The occupied cells' distance field (only as far as the shadow), then the unknown cells within
+    // the shadow join the blocked ones, but for those under the robot.
+    const float shadow_cells = c.unknown_shadow_m / res;
+    if (edt_.squared(b, g, DistanceTo::kCellSquares, false, &clearance_, shadow_cells + 1.0f) != Status::kOk) {
+      cost_.clear_geometry();
+      clearance_.clear_geometry();
+      return Status::kInvalidArgument;
+    }
+    const float* d2 = clearance_.data();
+    const float limit2 = shadow_cells * shadow_cells + 1e-4f;
+    float rx = 0.0f, ry = 0.0f;
+    if (robot != nullptr) g.world_to_grid(robot->x_m, robot->y_m, &rx, &ry);
+    const float r_cells = c.robot_radius_m / res, r2 = r_cells * r_cells;
+    for (int j = 0; j < g.height; ++j) {
+      for (int i = 0; i < g.width; ++i) {
+        const std::size_t k = g.index(i, j);
+        if (s[k] != map::CellState::kUnknown || d2[k] > limit2) continue;
+        const float dx = static_cast<float>(i) + 0.5f - rx, dy = static_cast<float>(j) + 0.5f - ry;
+        if (robot != nullptr && dx * dx + dy * dy <= r2) continue;
+        b[k] = 1;
+      }
+    }
+  }
   const float lethal = c.lethal_radius_m(), reach = lethal + c.inflation_m;
   cap_m_ = reach + 0.5f;
   float cap_cells = cap_m_ / res;

@@ -83,7 +83,8 @@ NavigatorStatus Navigator::step(const map::StateGrid& states, bool map_changed, 
                                 const Twist2& velocity) {
   NavigatorStatus s;
   if (map_changed || !costmap_ready_) {
-    costmap_ready_ = costmap_.build(states, config_.inflation) == Status::kOk;
+    const Point2 at{pose.x_m, pose.y_m};
+    costmap_ready_ = costmap_.build(states, config_.inflation, std::isfinite(pose.x_m) && std::isfinite(pose.y_m) ? &at : nullptr) == Status::kOk;
   }
   if (!has_goal_ || !costmap_ready_ || !std::isfinite(pose.x_m) || !std::isfinite(pose.y_m) ||
       !std::isfinite(pose.yaw_rad)) {

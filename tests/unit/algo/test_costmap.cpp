@@ -141,6 +141,44 @@ TEST(Costmap, SegmentClearanceWithNothingInReachIsTheSearchRadiusExactly) {
   }
 }
 
+// Planning through unknown space, the unseen cells just behind a seen face (an obstacle's end and
+// back, most likely) are blocked up to unknown_shadow_m from it; farther unknown cells, and known
+// free cells at any distance, stay traversable.
+TEST(Costmap, UnknownCellsInTheShadowOfAnObstacleAreBlocked) {
+  map::StateGrid g;
+  test::free_grid(40, 20, 0.1f, &g);
+  test::fill_rect(&g, 2.0f, 0.0f, 4.0f, 2.0f, CellState::kUnknown);  // x 2 .. 4 m unseen
+  test::fill_rect(&g, 2.0f, 0.5f, 2.1f, 1.5f, CellState::kOccupied);  // a face seen at x = 2.0 .. 2.1
+  InflationConfig c;
+  c.robot_radius_m = 0.1f;
+  c.drift_margin_m = 0.0f;
+  c.min_passage_width_m = 0.0f;
+  c.allow_unknown = true;
+  Costmap cm(40, 20);
+  ASSERT_EQ(cm.build(g, c), Status::kOk);
+  EXPECT_TRUE(cm.traversable(23, 10));  // unknown right behind the face: off by default
+  c.unknown_shadow_m = 0.3f;
+  ASSERT_EQ(cm.build(g, c), Status::kOk);
+  for (int i : {21, 22, 23}) EXPECT_EQ(cm.blocked()[g.geometry().index(i, 10)], 1) << i;  // centres 0.05 .. 0.25 m behind
+  EXPECT_EQ(cm.blocked()[g.geometry().index(24, 10)], 0);  // 0.35 m behind
+  EXPECT_EQ(cm.blocked()[g.geometry().index(23, 3)], 1);   // 0.29 m from the face's lower corner
+  EXPECT_EQ(cm.blocked()[g.geometry().index(23, 2)], 0);   // 0.35 m from it
+  EXPECT_TRUE(cm.traversable(30, 10));  // far unknown: explorable
+  EXPECT_EQ(cm.blocked()[g.geometry().index(19, 10)], 0);  // known free in front of the face
+  EXPECT_EQ(cm.blocked()[g.geometry().index(20, 10)], 1);  // the face
+  // The cells under the robot stay open: a robot standing 0.25 m in front of the face, its own
+  // cells unseen, is not walled in; unseen cells beside it are shadowed as any.
+  test::fill_rect(&g, 1.5f, 0.5f, 2.0f, 1.5f, CellState::kUnknown);  // unseen cells in front of the face
+  const Point2 robot{1.75f, 1.05f};
+  ASSERT_EQ(cm.build(g, c, &robot), Status::kOk);
+  EXPECT_EQ(cm.blocked()[g.geometry().index(17, 10)], 0);  // 0.05 m from the robot's centre
+  EXPECT_EQ(cm.blocked()[g.geometry().index(19, 10)], 1);  // 0.2 m from it: outside its 0.1 m radius
+  ASSERT_EQ(cm.build(g, c), Status::kOk);
+  EXPECT_EQ(cm.blocked()[g.geometry().index(17, 10)], 1);  // without a robot: 0.25 m from the face
+  c.unknown_shadow_m = -1.0f;
+  EXPECT_STREQ(validate(c).field, "unknown_shadow_m");
+}
+
 TEST(Costmap, RefusesBadConfigAndOversizedMaps) {
   map::StateGrid g;
   test::free_grid(20, 20, 0.1f, &g);

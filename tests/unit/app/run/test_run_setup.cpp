@@ -138,6 +138,9 @@ TEST(RunSetup, BoardValuesLandInTheStageConfigs) {
   EXPECT_NEAR(t.t.z(), 0.7, 1e-6);
   const plan::NavigatorConfig nc = navigator_config(b, RunConfig{}, motion_limits(b, RunConfig{}), 0.1, 100);
   EXPECT_FLOAT_EQ(nc.inflation.robot_radius_m, 0.3f);
+  EXPECT_FLOAT_EQ(nc.inflation.unknown_shadow_m, 0.0f);  // off unless asked for
+  const RunConfig shadow = run_config("planner:\n  unknown_shadow_m: 0.3\n");
+  EXPECT_FLOAT_EQ(navigator_config(b, shadow, motion_limits(b, shadow), 0.1, 100).inflation.unknown_shadow_m, 0.3f);
 }
 
 TEST(RunSetup, BadValuesAreRefusedNamingTheKey) {

@@ -13,6 +13,12 @@
 
 namespace stereonav::plan {
 
+// A point of the map frame (metres).
+struct Point2 {
+  float x_m = 0.0f;
+  float y_m = 0.0f;
+};
+
 // Cell costs (nav2's conventions, so pictures and tools read the same).
 namespace cost {
 constexpr std::uint8_t kFree = 0;
@@ -33,6 +39,11 @@ struct InflationConfig {
   float inflation_m = 0.50f;          // decaying cost extends this far beyond the lethal radius
   float cost_decay_per_m = 3.0f;      // cost = 252 * exp(-decay * (distance - lethal radius))
   bool allow_unknown = false;         // unknown cells traversable (as free) when set
+  // With allow_unknown: unknown cells whose centre lies this close to an occupied cell are blocked
+  // all the same: the unseen rest of what was seen (a wall's end and back face, a box's far side),
+  // so a path does not hug an obstacle the map believes one cell thick. The cells under the robot
+  // (build()'s `robot`) stay open: it stands there. 0: off.
+  float unknown_shadow_m = 0.0f;
 
   // A robot centre closer than this to a blocked square collides (or breaks the width rule).
   float lethal_radius_m() const {
@@ -51,7 +62,7 @@ class Costmap {
 
   // Rebuilds everything from states with config c. kInvalidArgument for a bad config or a map
   // larger than the init size (the costmap is then empty: nothing is traversable). No allocation.
-  Status build(const map::StateGrid& states, const InflationConfig& c);
+  Status build(const map::StateGrid& states, const InflationConfig& c, const Point2* robot = nullptr);
 
   const map::GridGeometry& geometry() const { return cost_.geometry(); }
   const InflationConfig& config() const { return config_; }

@@ -13,11 +13,6 @@
 
 namespace stereonav::plan {
 
-struct Point2 {
-  float x_m = 0.0f;
-  float y_m = 0.0f;
-};
-
 struct GlobalPlannerConfig {
   float cost_weight = 0.25f;        // step cost = length * (1 + cost_weight * cell cost / 252)
   float max_escape_m = 1.0f;        // start inside the inflation: escape to a free cell at most this far
