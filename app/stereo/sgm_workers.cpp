@@ -89,20 +89,26 @@ inline void cpu_relax() {
 
 }  // namespace
 
-void SgmMatcher::wait_rows_down(int y0) {
-  // The block above is normally a few microseconds from done: poll (about 0.1 ms of pause
-  // instructions), then yield the core (others may run; a while of this covers a preempted
-  // neighbour), and only then sleep: waking a sleeping thread costs 0.1 ms or more per hand-off
-  // in a VM, and a frame has hundreds of hand-offs.
-  auto ready = [&] { return rows_down_.load(std::memory_order_acquire) >= y0; };
+// The block above is normally a few microseconds from done: poll (about 0.1 ms of pause
+// instructions), then yield the core (others may run; a while of this covers a preempted
+// neighbour); true once ready() holds. Only then do the callers sleep: waking a sleeping thread
+// costs 0.1 ms or more per hand-off in a VM, and a frame has hundreds of hand-offs.
+template <typename Ready>
+static bool poll_then_yield(Ready ready) {
   for (int i = 0; i < 4096; ++i) {
-    if (ready()) return;
+    if (ready()) return true;
     cpu_relax();
   }
   for (int i = 0; i < 20000; ++i) {
-    if (ready()) return;
+    if (ready()) return true;
     std::this_thread::yield();
   }
+  return false;
+}
+
+void SgmMatcher::wait_rows_down(int y0) {
+  auto ready = [&] { return rows_down_.load(std::memory_order_acquire) >= y0; };
+  if (poll_then_yield(ready)) return;
   std::unique_lock<std::mutex> lock(mutex_);
   changed_.wait(lock, ready);
 }
@@ -127,16 +133,7 @@ void SgmMatcher::wait_down(int y, int x) {
   const int part = (y / static_cast<int>(kBlock8)) % threads_;
   const long long need = static_cast<long long>(y) * (width_ + 1) + x;
   const std::atomic<long long>& v = down_progress_[static_cast<std::size_t>(part)].v;
-  auto ready = [&] { return v.load(std::memory_order_acquire) >= need; };
-  // As wait_rows_down: poll, yield, then sleep.
-  for (int i = 0; i < 4096; ++i) {
-    if (ready()) return;
-    cpu_relax();
-  }
-  for (int i = 0; i < 20000; ++i) {
-    if (ready()) return;
-    std::this_thread::yield();
-  }
+  if (poll_then_yield([&] { return v.load(std::memory_order_acquire) >= need; })) return;
   std::unique_lock<std::mutex> lock(mutex_);
   down_sleepers_.fetch_add(1);
   changed_.wait(lock, [&] { return v.load() >= need; });
