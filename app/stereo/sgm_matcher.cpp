@@ -9,9 +9,9 @@
 //   2. upward pass (columns split): paths arriving from below (and the two lower diagonals with
 //      8 paths), their sum stored in the volume (width x height x disparities; bytes with 4 paths,
 //      int16 with 8); none with 5 paths (every path arrives from above or the side);
-//   3. row pass (blocks of 8 rows interleaved over the threads, top to bottom): the paths from
-//      above (a block waits until the previous block's are done: a pipeline, the rest of a block
-//      overlaps the next block's),
+//   3. row pass (blocks of rows interleaved over the threads, top to bottom): the paths from
+//      above (byte route: each chunk of columns waits only for the row above's chunk, 8 paths: a
+//      block waits for the previous block's; a pipeline, the rest of a block overlaps the next's),
 //      plus the volume, plus the left-to-right and right-to-left paths give every path's sum for
 //      the row in a per-thread buffer (the last path's step writes each pixel's complete sums to
 //      a scratch in L1, where they are picked); then per pixel the winner, uniqueness, sub-pixel
