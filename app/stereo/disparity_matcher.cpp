@@ -88,11 +88,10 @@ void DisparityMatcher::init(const MatcherConfig& config, int width, int height) 
     fixed_.init(BlockMatcherConfig{config.num_disparities, b, config.prefilter_cap, config.texture_threshold,
                                    config.uniqueness_ratio, config.fixed_bm_threads, config.disp12_max_diff},
                 width, height);
-    // cv::filterSpeckles' scratch: per pixel a point of two shorts, an int label and a byte (its own sizing).
-    speckle_buffer_.create(1, width * height * static_cast<int>(2 * sizeof(short) + sizeof(int) + 1), CV_8U);
+    speckle_.init(width, height);
   } else if (config.kind == MatcherKind::kSgm) {
     sgm_.init(config.sgm_config(), width, height);
-    speckle_buffer_.create(1, width * height * static_cast<int>(2 * sizeof(short) + sizeof(int) + 1), CV_8U);
+    speckle_.init(width, height);
   } else if (config.kind == MatcherKind::kBm) {
     auto bm = cv::StereoBM::create(config.num_disparities, b);
     bm->setMinDisparity(config.min_disparity);
@@ -130,8 +129,8 @@ void DisparityMatcher::compute(const cv::Mat& left, const cv::Mat& right) {
     return;
   }
   if (config_.speckle_window > 0) {
-    cv::filterSpeckles(disparity_, BlockMatcher::kNoMatch, config_.speckle_window,
-                       std::lround(config_.speckle_range_px * kScale), speckle_buffer_);
+    speckle_.apply(disparity_.ptr<std::int16_t>(0), disparity_.step[0] / sizeof(std::int16_t), BlockMatcher::kNoMatch,
+                   config_.speckle_window, static_cast<int>(std::lround(config_.speckle_range_px * kScale)));
   }
 }
 

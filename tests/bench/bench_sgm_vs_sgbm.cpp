@@ -9,6 +9,8 @@
 // Besides wall-clock medians it prints each matcher's CPU time on the calling thread
 // (CLOCK_THREAD_CPUTIME_ID): with --threads 1 --opencv-threads 1 that is all of each one's work,
 // a comparison that other load on the machine does not distort (preemption is not counted).
+// Last, the speckle filter alone (stereo::SpeckleFilter, which sgm's time includes) beside
+// cv::filterSpeckles on sgm's unfiltered output, interleaved, and whether the two images agree.
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -19,12 +21,14 @@
 
 #include <time.h>
 
+#include <opencv2/calib3d.hpp>
 #include <opencv2/core.hpp>
 
 #include "stereonav/hal/alloc_guard.h"
 #include "stereonav/sim/stereo_renderer.h"
 #include "stereonav/stereo/disparity_matcher.h"
 #include "stereonav/stereo/rectifier.h"
+#include "stereonav/stereo/speckle_filter.h"
 
 namespace {
 
@@ -138,5 +142,31 @@ int main(int argc, char** argv) {
   std::printf("ratio sgm / sgbm: %.3f\n", ms_sgm / ms_sgbm);
   std::printf("CPU time on the calling thread (OpenCV threads: %d): sgm %.1f ms, sgbm %.1f ms, ratio %.3f\n",
               cv::getNumThreads(), median(c_sgm), median(c_sgbm), median(c_sgm) / median(c_sgbm));
+
+  stereo::MatcherConfig raw_cfg = sgm_cfg;
+  raw_cfg.speckle_window = 0;
+  stereo::DisparityMatcher raw;
+  raw.init(raw_cfg, width, height);
+  raw.compute(left, right);
+  const int range = static_cast<int>(sgm_cfg.speckle_range_px * stereo::DisparityMatcher::kScale);
+  const auto none = static_cast<std::int16_t>(stereo::BlockMatcher::kNoMatch);
+  stereo::SpeckleFilter ours;
+  ours.init(width, height);
+  cv::Mat a(height, width, CV_16S), b(height, width, CV_16S), cv_buffer;
+  std::vector<double> t_ours, t_cv;
+  for (int f = 0; f < frames; ++f) {
+    raw.disparity().copyTo(a);
+    auto t0 = Clock::now();
+    ours.apply(a.ptr<std::int16_t>(0), a.step[0] / sizeof(std::int16_t), none, sgm_cfg.speckle_window, range);
+    t_ours.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+    raw.disparity().copyTo(b);
+    t0 = Clock::now();
+    cv::filterSpeckles(b, none, sgm_cfg.speckle_window, range, cv_buffer);
+    t_cv.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+  }
+  std::printf("speckle filter (window %d px, range %d/16 px) on sgm's raw output: SpeckleFilter %.2f ms, "
+              "cv::filterSpeckles %.2f ms, ratio %.3f, same image: %s\n",
+              sgm_cfg.speckle_window, range, median(t_ours), median(t_cv), median(t_ours) / median(t_cv),
+              cv::countNonZero(a != b) == 0 ? "yes" : "NO");
   return 0;
 }

@@ -2,7 +2,7 @@
 // docs/stereo.md) as one kernel per stage, sharing its per-pixel rules (algo/stereo/sgm_pixel.h).
 // Output: 1/16 px int16 disparity, sgm_pixel::kNoMatch (-16) where there is none, bit-identical to
 // SgmMatcher::compute (which, like this, stops before the speckle filter: the caller runs
-// cv::filterSpeckles on the CPU as for the CPU matcher). Host-only header: no CUDA types.
+// the speckle filter on the CPU as for the CPU matcher). Host-only header: no CUDA types.
 //
 // init() makes every device buffer, the pinned host buffers and the stream, and runs one frame of
 // zeros (so that lazily loaded kernels load then); compute() allocates nothing (docs/cuda.md).

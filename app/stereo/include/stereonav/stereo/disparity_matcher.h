@@ -3,7 +3,7 @@
 // stereonav's allocation-free semi-global matcher (sgm_matcher.h, census + 4/8 paths). The matcher
 // object and its CV_16S output are created at init and reused for every frame. OpenCV's matchers
 // allocate inside compute() on every call (counts in docs/stereo.md), which this wrapper cannot
-// prevent; kFixedBm and kSgm never allocate (their speckle filter uses a buffer sized at init).
+// prevent; kFixedBm and kSgm never allocate (their speckle filter, speckle_filter.h, is sized at init).
 #pragma once
 
 #include <string>
@@ -13,6 +13,7 @@
 
 #include "stereonav/stereo/block_matcher.h"
 #include "stereonav/stereo/sgm_matcher.h"
+#include "stereonav/stereo/speckle_filter.h"
 
 namespace stereonav::stereo {
 
@@ -75,7 +76,7 @@ class DisparityMatcher {
   cv::Ptr<cv::StereoMatcher> matcher_;  // kBm, kSgbm3Way
   BlockMatcher fixed_;                  // kFixedBm
   SgmMatcher sgm_;                      // kSgm
-  cv::Mat speckle_buffer_;              // kFixedBm, kSgm: cv::filterSpeckles' scratch, sized at init
+  SpeckleFilter speckle_;               // kFixedBm, kSgm (the OpenCV matchers filter inside compute)
   cv::Mat disparity_;
 };
 

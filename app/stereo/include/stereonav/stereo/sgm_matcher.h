@@ -4,7 +4,7 @@
 // step along the path), winner-takes-all with a uniqueness ratio, parabolic sub-pixel fit, left-right
 // check from the same aggregated costs (the right view's disparity is the minimum along the
 // diagonal xr = x - d), and a 3x3 median. Speckles are removed by DisparityMatcher
-// (cv::filterSpeckles on a buffer sized at init), as for fixed-bm. docs/stereo.md has the details.
+// (SpeckleFilter, speckle_filter.h: cv::filterSpeckles' result), as for fixed-bm. docs/stereo.md has the details.
 //
 // Every buffer is sized in init() from width, height and disparity count; compute() never
 // allocates. Work is shared by a fixed pool of threads started at init; each image column (vertical
