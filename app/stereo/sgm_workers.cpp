@@ -23,6 +23,28 @@ void SgmMatcher::stop_workers() {
   started_ = 0;
 }
 
+namespace {
+
+inline void cpu_relax() {
+#if defined(__x86_64__) || defined(__i386__)
+  __builtin_ia32_pause();
+#elif defined(__aarch64__)
+  asm volatile("yield");
+#endif
+}
+
+// About 0.1 ms of pause instructions; true once ready() holds.
+template <typename Ready>
+bool poll(Ready ready) {
+  for (int i = 0; i < 4096; ++i) {
+    if (ready()) return true;
+    cpu_relax();
+  }
+  return false;
+}
+
+}  // namespace
+
 void SgmMatcher::worker_loop(int part) {
   std::uint64_t seen = 0;
   {
@@ -32,6 +54,7 @@ void SgmMatcher::worker_loop(int part) {
   changed_.notify_all();
   for (;;) {
     Job job = Job::kNone;
+    poll([&] { return job_serial_.load(std::memory_order_acquire) != seen; });  // the frame's next job
     {
       std::unique_lock<std::mutex> lock(mutex_);
       changed_.wait(lock, [&] { return quit_ || job_serial_ != seen; });
@@ -58,6 +81,7 @@ void SgmMatcher::run(Job job) {
   changed_.notify_all();
   do_job(job, 0);
   if (threads_ > 1) {
+    if (poll([this] { return running_.load(std::memory_order_acquire) == 0; })) return;
     std::unique_lock<std::mutex> lock(mutex_);
     changed_.wait(lock, [this] { return running_ == 0; });
   }
@@ -77,28 +101,13 @@ void SgmMatcher::barrier() {
   changed_.wait(lock, [&] { return barrier_gen_ != gen; });
 }
 
-namespace {
-
-inline void cpu_relax() {
-#if defined(__x86_64__) || defined(__i386__)
-  __builtin_ia32_pause();
-#elif defined(__aarch64__)
-  asm volatile("yield");
-#endif
-}
-
-}  // namespace
-
 // The block above is normally a few microseconds from done: poll (about 0.1 ms of pause
 // instructions), then yield the core (others may run; a while of this covers a preempted
 // neighbour); true once ready() holds. Only then do the callers sleep: waking a sleeping thread
 // costs 0.1 ms or more per hand-off in a VM, and a frame has hundreds of hand-offs.
 template <typename Ready>
 static bool poll_then_yield(Ready ready) {
-  for (int i = 0; i < 4096; ++i) {
-    if (ready()) return true;
-    cpu_relax();
-  }
+  if (poll(ready)) return true;
   for (int i = 0; i < 20000; ++i) {
     if (ready()) return true;
     std::this_thread::yield();

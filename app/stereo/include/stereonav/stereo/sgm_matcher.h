@@ -185,8 +185,10 @@ class SgmMatcher {
   std::mutex mutex_;
   std::condition_variable changed_;
   Job job_ = Job::kNone;
-  std::uint64_t job_serial_ = 0;
-  int running_ = 0;  // workers still on the current job
+  // Written under mutex_, read by the polls before a wait (a frame's next job, or the end of its
+  // current one, is usually microseconds away: no sleep, no wake-up then).
+  std::atomic<std::uint64_t> job_serial_{0};
+  std::atomic<int> running_{0};  // workers still on the current job
   int started_ = 0;
   bool quit_ = false;
   // Barrier (8 paths: the diagonals read neighbour columns of the previous row).
