@@ -181,7 +181,39 @@ SGM_AVX512 void cost_row_avx512(const CensusRow& row, int x0, int x1, int nd, st
   }
 }
 
+// pick_avx512 for a whole range of kN sums (most pixels: x >= nd - 1): the sums loaded once and
+// kept in registers, the loops unrolled without lane masks.
+template <int kN>
+SGM_AVX512 inline Pick pick_full(const std::int16_t* s, int uniqueness, std::int16_t* rc, std::int16_t* rd) {
+  constexpr int kV = kN / 32;
+  const __m512i d0 = _mm512_set_epi16(31, 30, 29, 28, 27, 26, 25, 24, 23, 22, 21, 20, 19, 18, 17, 16, 15, 14, 13, 12, 11,
+                                      10, 9, 8, 7, 6, 5, 4, 3, 2, 1, 0);
+  __m512i v[kV];
+  __m512i vmin = _mm512_set1_epi16(32767);
+  for (int j = 0; j < kV; ++j) {
+    v[j] = _mm512_loadu_si512(s + 32 * j);
+    const __mmask32 better = _mm512_cmplt_epi16_mask(v[j], _mm512_loadu_si512(rc + 32 * j));  // ties keep the first offer
+    _mm512_mask_storeu_epi16(rc + 32 * j, better, v[j]);
+    _mm512_mask_storeu_epi16(rd + 32 * j, better, _mm512_add_epi16(d0, _mm512_set1_epi16(static_cast<short>(32 * j))));
+    vmin = _mm512_min_epi16(vmin, v[j]);
+  }
+  Pick p{hmin_epi16_512(vmin), 0, 0};
+  const __m512i vb = _mm512_set1_epi16(static_cast<short>(p.best));
+  for (int j = 0; j < kV; ++j) {
+    const __mmask32 k = _mm512_cmpeq_epi16_mask(v[j], vb);
+    if (k != 0) {
+      p.bd = 32 * j + static_cast<int>(__builtin_ctz(k));
+      break;
+    }
+  }
+  const __m512i vt = _mm512_set1_epi16(static_cast<short>(rival_max(p.best, uniqueness)));
+  for (int j = 0; j < kV; ++j) p.rivals += __builtin_popcount(_mm512_cmple_epi16_mask(v[j], vt));
+  return p;
+}
+
 SGM_AVX512 Pick pick_avx512(const std::int16_t* s, int n, int uniqueness, std::int16_t* rc, std::int16_t* rd) {
+  if (n == 128) return pick_full<128>(s, uniqueness, rc, rd);
+  if (n == 64) return pick_full<64>(s, uniqueness, rc, rd);
   const __m512i step32 = _mm512_set1_epi16(32);
   __m512i dv = _mm512_set_epi16(31, 30, 29, 28, 27, 26, 25, 24, 23, 22, 21, 20, 19, 18, 17, 16, 15, 14, 13, 12, 11, 10, 9,
                                 8, 7, 6, 5, 4, 3, 2, 1, 0);
