@@ -11,6 +11,10 @@ target_link_libraries(stereonav_io PUBLIC stereonav_algo PRIVATE stereonav_warni
 # PNG pictures and PNG map images (deflate).
 find_package(ZLIB REQUIRED)
 target_link_libraries(stereonav_io PRIVATE ZLIB::ZLIB)
+# MCAP recordings: zstd-compressed chunks (Debian libzstd-dev).
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET GLOBAL libzstd)
+target_link_libraries(stereonav_io PRIVATE PkgConfig::ZSTD)
 
 # The stereo front end (OpenCV): calibration files, rectification, disparity, and the hand-off to
 # algo's reprojection. app/stereo/*.cpp, public headers in app/stereo/include/stereonav/stereo/.
