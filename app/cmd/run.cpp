@@ -21,12 +21,15 @@ namespace {
 
 constexpr const char* kHelp =
     "usage: stereonav run --board NAME [--config FILE] [--scenario NAME|FILE] [--goal X,Y] [--out DIR]\n"
-    "                     [--clear-errors]\n"
+    "                     [--clear-errors] [--record FILE.mcap [--record-images N]]\n"
     "  --board NAME       a board (board/<name>/board.yaml, compiled in) or a board file; `sim` is the simulator\n"
     "  --config FILE      run config (docs/config.md); validated before anything moves\n"
     "  --scenario S       sim board: a bundled scenario (default, corridor, ...) or a scenario file\n"
     "  --goal X,Y         goal in map coordinates (metres), overrides the config's and the scenario's\n"
     "  --out DIR          where summary.json, map.yaml/.pgm and run.png go (default: no files)\n"
+    "  --record FILE      record the run as MCAP (camera, disparity, clouds, map, plans, tf, odom, cmd_vel,\n"
+    "                     state; docs/recording.md): opens in Foxglove / Lichtblick\n"
+    "  --record-images N  record every N-th camera frame's images (default 1: every frame)\n"
     "  --list-scenarios   print the bundled scenarios and exit\n"
     "  --clear-errors     clear the motor controllers' errors at start (ODrive Clear_Errors, CiA 402 fault\n"
     "                     reset): an operator's decision after looking at the cause; without it a controller\n"
@@ -41,7 +44,8 @@ constexpr const char* kHelp =
 int cmd_run(int argc, char** argv) {
   const std::vector<OptionSpec> specs = {{"help", false},     {"board", true}, {"config", true},
                                          {"scenario", true},  {"goal", true},  {"out", true},
-                                         {"list-scenarios", false}, {"clear-errors", false}};
+                                         {"list-scenarios", false}, {"clear-errors", false},
+                                         {"record", true},    {"record-images", true}};
   CliArgs args(argc, argv, 2, specs);
   if (args.has("help")) {
     std::fputs(kHelp, stdout);
@@ -57,6 +61,16 @@ int cmd_run(int argc, char** argv) {
     const BoardConfig board = load_board(*board_name);
     RunConfig config = args.has("config") ? load_run_config(*args.str("config")) : RunConfig{};
     config.clear_errors = args.has("clear-errors");
+    config.record_path = args.str_or("record", "");
+    if (const auto every = args.str("record-images")) {
+      char* end = nullptr;
+      const long n = std::strtol(every->c_str(), &end, 10);
+      if (end == every->c_str() || *end != '\0' || n < 1 || n > 1000000) {
+        throw UsageError("--record-images wants a whole number of frames >= 1, got '" + *every + "'");
+      }
+      if (config.record_path.empty()) throw UsageError("--record-images needs --record FILE.mcap");
+      config.record_images_every = static_cast<int>(n);
+    }
     if (const auto goal = args.str("goal")) {
       const std::size_t comma = goal->find(',');
       char* end1 = nullptr;

@@ -44,6 +44,10 @@ struct BoardConfig {
 
 // The run config: everything a deployment may tune. Defaults are the board's where it has one.
 struct RunConfig {
+  // Command line only (`run --record FILE.mcap --record-images N`): the MCAP recording, and every
+  // how many camera frames the images go into it (docs/recording.md). Empty: no recording.
+  std::string record_path;
+  int record_images_every = 1;
   std::string compute = "cpu";  // cpu | cuda (the core pipeline on the GPU; CPU fallback with a message)
   // camera
   std::string camera_mode = "pair";  // sim only: pair (the stereo front end in the loop) | disparity (ideal depth)

@@ -132,8 +132,10 @@ void RunLoop::Impl::cycle(std::int64_t now_ns) {
 
   // Camera: whatever arrived since the last cycle (never waits).
   const hal::FrameStatus fs = ports.camera->grab(perception.frame(), 0);
+  bool perceived = false;
   if (fs == hal::FrameStatus::kOk) {
-    if (perception.process_frame(now_ns, seconds(now_ns), pose()) && ports.sim != nullptr) ports.sim->frame_perceived();
+    perceived = perception.process_frame(now_ns, seconds(now_ns), pose());
+    if (perceived && ports.sim != nullptr) ports.sim->frame_perceived();
   } else if (fs == hal::FrameStatus::kTimeout) {
     ++frame_timeouts;
   } else {
@@ -160,6 +162,7 @@ void RunLoop::Impl::cycle(std::int64_t now_ns) {
     ++trajectory_dropped;
   }
 
+  if (rec) record_cycle(now_ns, perceived);
   if (!start_sequence(now_ns, drive)) return;
 
   control::GateInputs gi;
@@ -217,6 +220,7 @@ void RunLoop::Impl::drive_setpoint(std::int64_t now_ns, const control::GateOutpu
   if (o == SetpointOutcome::kScaled) ++cc.setpoints_scaled;
   drive.command(axis, now_ns);
   ++setpoints;
+  if (rec) record_setpoint(now_ns, g.cmd, axis);
   if (o == SetpointOutcome::kRefused) {
     ++cc.setpoints_refused;
     last_cmd = {};
@@ -410,6 +414,7 @@ RunResult RunLoop::end() {
   hal::alloc_guard::set_abort_on_allocation(false);
   m.watchdog.stopping();
   m.finish(m.now);
+  m.end_recording();
   m.show_status(m.now, true);
   m.print_counters(m.now, "exit");
   if (m.heap_after_init > 0) {

@@ -9,6 +9,8 @@
 #include <string>
 #include <vector>
 
+#include "out/record_topics.h"
+#include "out/recorder.h"
 #include "run/goal_inputs.h"
 #include "run/latch_store.h"
 #include "run/loop.h"
@@ -82,6 +84,14 @@ struct RunLoop::Impl final : GoalSink {
   std::uint64_t heap_after_init = 0;
   std::int64_t next_goal_retry_ns = 0;
 
+  // Recording (--record; recording.cpp): the recorder and its topics, what was recorded last.
+  std::unique_ptr<Recorder> rec;
+  RecordTopics rt;
+  std::uint64_t record_frames = 0, record_map_version = 0;
+  std::int64_t next_map_record_ns = 0;
+  float camera_xyz[3] = {0.f, 0.f, 0.f}, camera_xyzw[4] = {0.f, 0.f, 0.f, 1.f};  // base_link -> camera
+  bool record_stop_logged = false;
+
   // End.
   bool reached = false;
   char end_reason[256] = {};  // no std::string: it is set inside the allocation-free loop
@@ -91,6 +101,7 @@ struct RunLoop::Impl final : GoalSink {
   double seconds(std::int64_t now_ns) const { return static_cast<double>(now_ns - t0_ns) * 1e-9; }
   void enter(RunState to, std::int64_t now_ns, const char* reason) {
     log.record(seconds(now_ns), state, to, reason);
+    if (rec) post_state(*rec, rt.state, record_time(now_ns), to_string(state), to_string(to), reason);
     state = to;
     state_since_ns = now_ns;
   }
@@ -103,6 +114,13 @@ struct RunLoop::Impl final : GoalSink {
   void on_rearm(const char* source) override;
   void on_cancel(const char* source) override;
   void on_refused(const char* text, const char* source) override;
+
+  void init_recording();
+  void record_cycle(std::int64_t now_ns, bool perceived);
+  void record_setpoint(std::int64_t now_ns, const Twist2d& cmd, const double axis_turns_s[2]);
+  void end_recording();
+  // Message times: the loop clock (simulated time on the sim board), never before 0.
+  std::uint64_t record_time(std::int64_t now_ns) const { return now_ns > 0 ? static_cast<std::uint64_t>(now_ns) : 0u; }
 
   void init();
   void init_persistence();

@@ -49,6 +49,7 @@ void RunLoop::Impl::init() {
 
   goal_inputs.open(cfg.goal_socket, cfg.goal_file);
   if (!out_dir.empty()) fs::create_directories(out_dir);
+  init_recording();  // after the out dir: the recording may go into it
   latch.open(cfg.state_dir);
 }
 

@@ -31,6 +31,16 @@ void write_summary_json(const std::string& path, const RunReport& r) {
   w.value("height", static_cast<std::uint64_t>(r.camera_height));
   w.value("matcher", r.camera_matcher);
   w.end_object();
+  if (r.has_record) {
+    w.begin_object("record");
+    w.value("file", r.record_file);
+    w.value("messages", r.record_messages);
+    w.value("dropped", r.record_dropped);
+    w.value("bytes", r.record_bytes);
+    w.value("stopped", r.record_stopped);
+    w.value("error", r.record_error);
+    w.end_object();
+  }
   if (r.has_map_quality) {
     const MapQualityReport& q = r.map_quality;
     w.begin_object("map_quality");

@@ -56,6 +56,11 @@ struct RunReport {
   std::string camera_mode, camera_matcher;
   int camera_width = 0, camera_height = 0;
   std::vector<std::string> files;  // written, relative to the out dir
+  // --record: the MCAP file and what went into it (messages written, dropped, file bytes).
+  bool has_record = false;
+  std::string record_file, record_error;
+  std::uint64_t record_messages = 0, record_dropped = 0, record_bytes = 0;
+  bool record_stopped = false;
   bool has_map_quality = false;    // the sim board scored the map
   MapQualityReport map_quality;
 };

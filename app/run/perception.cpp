@@ -236,8 +236,10 @@ const char* Perception::perceive(std::int64_t now_ns, double t_s, const Pose2& p
   }
   have_integrated_ = true;
   last_integrate_ns_ = now_ns;
+  last_core_ = f;
   if (!grid_->last_change().empty()) {
     map_dirty_ = true;
+    ++map_version_;
     if (grid_->to_states(&states_) != Status::kOk) {
       ++pc_.failed_integrate;
       return "map states failed";

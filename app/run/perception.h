@@ -57,6 +57,12 @@ class Perception {
   map::OccupancyGrid& grid() { return *grid_; }
   const map::StateGrid& states() const { return states_; }
   // The map changed since the navigator last looked (take_map_dirty() clears it).
+  // The last perceived frame's core result (null before the first), the stereo front end (pair
+  // cameras; null otherwise), the map's version (one more each time it changed): for the recording.
+  const pipeline::CoreFrame* core_frame() const { return last_core_; }
+  const stereo::StereoPipeline* stereo_front() const { return stereo_front_.get(); }
+  float disparity_scale() const { return disparity_scale_; }
+  std::uint64_t map_version() const { return map_version_; }
   bool take_map_dirty() {
     const bool d = map_dirty_;
     map_dirty_ = false;
@@ -86,6 +92,8 @@ class Perception {
   std::unique_ptr<map::OccupancyGrid> grid_;
   map::StateGrid states_;
   bool map_dirty_ = true;
+  std::uint64_t map_version_ = 0;
+  const pipeline::CoreFrame* last_core_ = nullptr;
 
   bool have_frame_ = false;
   std::int64_t frame_stamp_ns_ = 0;

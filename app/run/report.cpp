@@ -107,6 +107,16 @@ void RunLoop::Impl::write_outputs(std::int64_t now_ns) {
     r.can_errors = can.tx_errors + can.rx_errors + can.dropped + can.error_frames;
   }
   r.setpoints = setpoints;
+  if (rec) {
+    const RecorderCounts c = rec->counts();
+    r.has_record = true;
+    r.record_file = cfg.record_path;
+    r.record_messages = c.messages;
+    r.record_dropped = c.dropped;
+    r.record_bytes = c.bytes;
+    r.record_stopped = c.stopped;
+    r.record_error = rec->error();
+  }
   r.prior_cells_loaded = prior_cells;
   r.has_map_quality = ports.sim != nullptr && ports.sim->score_map(perception.states(), &r.map_quality);
   r.map_loaded = cfg.map_load;

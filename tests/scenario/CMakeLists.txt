@@ -8,3 +8,8 @@ target_include_directories(test_scenarios PRIVATE ${PROJECT_SOURCE_DIR}/tests/su
 target_compile_definitions(test_scenarios PRIVATE STEREONAV_BIN="$<TARGET_FILE:stereonav>")
 add_dependencies(test_scenarios stereonav)
 gtest_discover_tests(test_scenarios PROPERTIES LABELS scenario TIMEOUT 180 DISCOVERY_TIMEOUT 120)
+
+# The recording of a sim run (--record), read by @mcap/core and checked against Foxglove's schemas.
+add_test(NAME RecordedRun.ReadByMcapCoreWithFoxgloveSchemas
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/recorded_run_test.sh $<TARGET_FILE:stereonav> ${CMAKE_CURRENT_BINARY_DIR}/recorded-run)
+set_tests_properties(RecordedRun.ReadByMcapCoreWithFoxgloveSchemas PROPERTIES LABELS scenario SKIP_RETURN_CODE 77 TIMEOUT 400)

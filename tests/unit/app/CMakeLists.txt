@@ -17,3 +17,7 @@ endforeach()
 
 # The run job in-process (RunLoop on the simulator board's parts, fakes and its simulated clock).
 add_subdirectory(run)
+
+# The run's MCAP recorder (app/out/recorder.h): ring, writer thread, counted drops.
+stereonav_unit_test(test_recorder SOURCES test_recorder.cpp LIBS stereonav_out)
+target_include_directories(test_recorder PRIVATE ${PROJECT_SOURCE_DIR}/app)

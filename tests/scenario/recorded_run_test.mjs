@@ -1,0 +1,73 @@
+// A sim run's --record file read with the @mcap/core indexed reader (as Foxglove's tools read it),
+// checked against that run's summary.json and against Foxglove's own JSON schemas
+// (@foxglove/schemas): every topic there, images at the camera's size, one /cmd_vel per setpoint
+// sent, each foxglove.* message carrying exactly its schema's required fields.
+//   node recorded_run_test.mjs RUN.mcap SUMMARY.json   (NODE_PATH: the npm packages)
+import { open, readFile } from "node:fs/promises";
+import { createRequire } from "node:module";
+import path from "node:path";
+
+const require = createRequire(path.join(process.env.NODE_PATH ?? ".", "x.js"));
+const { McapIndexedReader } = require("@mcap/core");
+const fzstd = require("fzstd");
+const foxglove = require("@foxglove/schemas/jsonschema");
+
+const fail = (why) => {
+  console.error(`FAIL: ${why}`);
+  process.exit(1);
+};
+const summary = JSON.parse(await readFile(process.argv[3], "utf8"));
+const file = await open(process.argv[2], "r");
+const readable = {
+  size: async () => BigInt((await file.stat()).size),
+  read: async (offset, size) => {
+    const buf = new Uint8Array(Number(size));
+    await file.read(buf, 0, buf.length, Number(offset));
+    return buf;
+  },
+};
+const reader = await McapIndexedReader.Initialize({
+  readable,
+  decompressHandlers: { zstd: (buf, size) => fzstd.decompress(buf, new Uint8Array(Number(size))) },
+});
+const expected = ["/camera/left", "/camera/right", "/stereo/disparity", "/cloud/obstacles", "/cloud/floor", "/map",
+  "/plan/global", "/plan/local", "/tf", "/odom", "/cmd_vel", "/state"];
+const topics = new Map([...reader.channelsById.values()].map((c) => [c.id, c]));
+const counts = new Map();
+const firsts = new Map();
+for await (const m of reader.readMessages()) {
+  const t = topics.get(m.channelId).topic;
+  counts.set(t, (counts.get(t) ?? 0) + 1);
+  if (!firsts.has(t)) firsts.set(t, JSON.parse(new TextDecoder().decode(m.data)));
+  if (t.startsWith("/camera/") || t === "/map") {
+    const body = JSON.parse(new TextDecoder().decode(m.data));
+    const bytes = Buffer.from(body.data, "base64").length;
+    const want = t === "/map" ? body.column_count * (bytes / body.column_count) : body.step * body.height;
+    if (bytes !== want || bytes === 0) fail(`${t}: ${bytes} data bytes`);
+  }
+}
+console.log([...counts].map(([t, n]) => `${t} ${n}`).join(", "));
+for (const t of expected) if (!counts.get(t)) fail(`no message on ${t}`);
+const cam = summary.camera;
+for (const t of ["/camera/left", "/camera/right", "/stereo/disparity"]) {
+  const m = firsts.get(t);
+  if (m.width !== cam.width || m.height !== cam.height) fail(`${t} is ${m.width}x${m.height}, camera ${cam.width}x${cam.height}`);
+}
+if (firsts.get("/camera/left").encoding !== "mono8" || firsts.get("/stereo/disparity").encoding !== "16UC1") fail("image encodings");
+if (counts.get("/cmd_vel") !== summary.counters.setpoints) {
+  fail(`/cmd_vel ${counts.get("/cmd_vel")} messages, summary.json setpoints ${summary.counters.setpoints}`);
+}
+if (summary.record.messages !== [...counts.values()].reduce((a, b) => a + b, 0)) fail("summary.json record.messages");
+if (summary.record.dropped !== 0) fail(`summary.json record.dropped ${summary.record.dropped}`);
+// Foxglove's schemas: the message has every required field and no other.
+for (const ch of topics.values()) {
+  const schema = reader.schemasById.get(ch.schemaId);
+  if (!schema.name.startsWith("foxglove.")) continue;
+  const official = foxglove[schema.name.slice("foxglove.".length)];
+  if (!official) fail(`no Foxglove schema ${schema.name}`);
+  const keys = Object.keys(firsts.get(ch.topic)).sort().join(",");
+  const want = [...official.required].sort().join(",");
+  if (keys !== want) fail(`${ch.topic} (${schema.name}) has ${keys}; Foxglove's schema requires ${want}`);
+  if (schema.encoding !== "jsonschema" || ch.messageEncoding !== "json") fail(`${ch.topic} encodings`);
+}
+console.log(`ok: ${expected.length} topics, images ${cam.width}x${cam.height}, ${counts.get("/cmd_vel")} /cmd_vel = setpoints`);
