@@ -32,7 +32,7 @@ target_link_libraries(stereonav_stereo PUBLIC stereonav_algo stereonav_hal ${Ope
 file(GLOB _out_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/out/*.cpp)
 add_library(stereonav_out STATIC ${_out_sources})
 target_include_directories(stereonav_out PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(stereonav_out PUBLIC stereonav_io stereonav_algo PRIVATE stereonav_warnings)
+target_link_libraries(stereonav_out PUBLIC stereonav_io stereonav_algo stereonav_hal PRIVATE stereonav_warnings)
 
 # The run job (app/run/: the loop, its config, the board compositions, the outputs) as a library,
 # so tests/unit/app/run/ drives RunLoop in-process on fakes and an injected clock.

@@ -37,6 +37,10 @@ struct CmdVelRaw {
 struct StateRaw {
   char from[20], to[20], reason[120];
 };
+struct CanRaw {
+  hal::CanFrame frame;
+  std::uint8_t sent;
+};
 
 void copy_name(char* dst, std::size_t cap, const char* src) {
   std::snprintf(dst, cap, "%s", src != nullptr ? src : "");
@@ -317,6 +321,34 @@ std::size_t encode_state(const std::uint8_t* raw, std::size_t size, std::uint64_
   return b.done(out);
 }
 
+std::size_t encode_can(const std::uint8_t* raw, std::size_t size, std::uint64_t t, char* out, std::size_t cap) {
+  CanRaw c;
+  if (size != sizeof c) return 0;
+  std::memcpy(&c, raw, sizeof c);
+  Buf b{out, out + cap};
+  b.raw("{");
+  b.time(t);
+  b.fmt(",\"direction\":\"%s\",\"id\":%u,\"extended\":%s,\"rtr\":%s,\"data\":[", c.sent != 0 ? "tx" : "rx",
+        c.frame.id, c.frame.extended ? "true" : "false", c.frame.rtr ? "true" : "false");
+  for (int i = 0; i < c.frame.len && i < 8; ++i) b.fmt("%s%u", i == 0 ? "" : ",", c.frame.data[i]);
+  b.raw("]}");
+  return b.done(out);
+}
+
+std::size_t encode_log(const std::uint8_t* raw, std::size_t size, std::uint64_t t, char* out, std::size_t cap) {
+  char line[512];
+  const std::size_t n = std::min(size, sizeof line - 1);
+  std::memcpy(line, raw, n);
+  line[n] = 0;
+  Buf b{out, out + cap};
+  b.raw("{");
+  b.time(t);
+  b.raw(",\"level\":2,\"message\":");  // INFO
+  b.str(line);
+  b.raw(",\"name\":\"stereonav\",\"file\":\"\",\"line\":0}");
+  return b.done(out);
+}
+
 // ---- Schemas (JSON Schema; Foxglove's fields, without their descriptions) ------------------------
 const std::string kTime = R"({"type":"object","properties":{"sec":{"type":"integer","minimum":0},"nsec":{"type":"integer","minimum":0,"maximum":999999999}}})";
 const std::string kVec3 = R"({"type":"object","properties":{"x":{"type":"number"},"y":{"type":"number"},"z":{"type":"number"}}})";
@@ -335,6 +367,8 @@ const std::string kPosesInFrame = object("foxglove.PosesInFrame", R"("timestamp"
 const std::string kPoseInFrame = object("foxglove.PoseInFrame", R"("timestamp":)" + kTime + R"(,"frame_id":{"type":"string"},"pose":)" + kPose);
 const std::string kFrameTransforms = object("foxglove.FrameTransforms", R"("transforms":{"type":"array","items":{"type":"object","properties":{"timestamp":)" + kTime + R"(,"parent_frame_id":{"type":"string"},"child_frame_id":{"type":"string"},"translation":)" + kVec3 + R"(,"rotation":)" + kQuat + "}}}");
 const std::string kCmdVel = object("stereonav.CmdVel", R"("timestamp":)" + kTime + R"(,"linear_mps":{"type":"number"},"angular_radps":{"type":"number"},"wheel_turns_s":{"type":"array","items":{"type":"number"},"minItems":2,"maxItems":2})");
+const std::string kCanFrame = object("stereonav.CanFrame", R"("timestamp":)" + kTime + R"(,"direction":{"type":"string","enum":["tx","rx"]},"id":{"type":"integer","minimum":0},"extended":{"type":"boolean"},"rtr":{"type":"boolean"},"data":{"type":"array","items":{"type":"integer","minimum":0,"maximum":255},"maxItems":8})");
+const std::string kLog = object("foxglove.Log", R"("timestamp":)" + kTime + R"(,"level":{"type":"integer","minimum":0,"maximum":5},"message":{"type":"string"},"name":{"type":"string"},"file":{"type":"string"},"line":{"type":"integer","minimum":0})");
 const std::string kStateChange = object("stereonav.StateChange", R"("timestamp":)" + kTime + R"(,"from":{"type":"string"},"to":{"type":"string"},"reason":{"type":"string"})");
 
 }  // namespace
@@ -360,6 +394,8 @@ bool add_run_topics(Recorder& r, RecordTopics* t) {
       {&t->odom, "/odom", "foxglove.PoseInFrame", &kPoseInFrame, encode_odom},
       {&t->cmd_vel, "/cmd_vel", "stereonav.CmdVel", &kCmdVel, encode_cmd_vel},
       {&t->state, "/state", "stereonav.StateChange", &kStateChange, encode_state},
+      {&t->can, "/can", "stereonav.CanFrame", &kCanFrame, encode_can},
+      {&t->log, "/log", "foxglove.Log", &kLog, encode_log},
   };
   for (const Entry& e : entries) {
     *e.slot = r.add_topic(e.topic, e.schema, *e.json, e.enc);
@@ -475,6 +511,15 @@ void post_cmd_vel(Recorder& r, int topic, std::uint64_t t_ns, double v_mps, doub
                   const double wheel_turns_s[2]) {
   const CmdVelRaw c{v_mps, omega_radps, {wheel_turns_s[0], wheel_turns_s[1]}};
   r.post(topic, t_ns, &c, sizeof c);
+}
+
+void post_can(Recorder& r, int topic, std::uint64_t t_ns, const hal::CanFrame& frame, bool sent) {
+  CanRaw c{frame, static_cast<std::uint8_t>(sent ? 1 : 0)};
+  r.post(topic, t_ns, &c, sizeof c);
+}
+
+void post_log(Recorder& r, int topic, std::uint64_t t_ns, const char* line) {
+  r.post(topic, t_ns, line, std::min<std::size_t>(std::strlen(line), 511));
 }
 
 void post_state(Recorder& r, int topic, std::uint64_t t_ns, const char* from, const char* to, const char* reason) {

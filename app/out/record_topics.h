@@ -11,6 +11,7 @@
 #include "out/recorder.h"
 #include "stereonav/algo/common/pose2.h"
 #include "stereonav/algo/map/grid.h"
+#include "stereonav/hal/can_bus.h"
 
 namespace stereonav::app {
 
@@ -23,6 +24,8 @@ struct RecordTopics {
   int odom = -1;                              // foxglove.PoseInFrame (map frame)
   int cmd_vel = -1;                           // stereonav.CmdVel: one per setpoint sent
   int state = -1;                             // stereonav.StateChange
+  int can = -1;                               // stereonav.CanFrame: every frame sent and received
+  int log = -1;                               // foxglove.Log: the run's log lines
 };
 
 // Init: every topic above on `r`. False when one could not be added (r.error()).
@@ -61,5 +64,7 @@ void post_odom(Recorder& r, int topic, std::uint64_t t_ns, const Pose2& pose);
 void post_cmd_vel(Recorder& r, int topic, std::uint64_t t_ns, double v_mps, double omega_radps,
                   const double wheel_turns_s[2]);
 void post_state(Recorder& r, int topic, std::uint64_t t_ns, const char* from, const char* to, const char* reason);
+void post_can(Recorder& r, int topic, std::uint64_t t_ns, const hal::CanFrame& frame, bool sent);
+void post_log(Recorder& r, int topic, std::uint64_t t_ns, const char* line);  // level INFO, name "stereonav"
 
 }  // namespace stereonav::app

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <string>
 
+#include "run/can_tap.h"
 #include "run/drive_config.h"
 #include "stereonav/hal/motor/canopen_drive.h"
 #include "stereonav/hal/motor/odrive_drive.h"
@@ -27,6 +28,7 @@ class HardwareBoard {
 #ifdef STEREONAV_RUN_HAVE_SOCKETCAN
   std::unique_ptr<hal::SocketCanBus> bus;
 #endif
+  std::unique_ptr<CanTap> tap;  // between the bus and the drive (the recording's /can)
   std::unique_ptr<hal::WheelDrive> drive;
 #ifdef STEREONAV_RUN_HAVE_GPIOD
   hal::GpiodDigitalInput estop;
@@ -70,7 +72,8 @@ std::shared_ptr<HardwareBoard> compose_hardware_board(const BoardConfig& board, 
   bus_ptr = hw->bus.get();
 #endif
   if (bus_ptr == nullptr) throw ConfigFileError(who + "CAN: this build has no SocketCAN backend (hal/socketcan)");
-  hal::CanBus& bus = *bus_ptr;
+  hw->tap = std::make_unique<CanTap>(*bus_ptr);
+  hal::CanBus& bus = *hw->tap;
   if (board.can_protocol == "odrive") {
     const hal::OdriveConfig oc = odrive_drive_config(board, config);
     if (const char* bad = hal::validate(oc)) throw ConfigFileError(who + "ODrive: " + bad);
@@ -112,6 +115,7 @@ std::shared_ptr<HardwareBoard> compose_hardware_board(const BoardConfig& board, 
   ports->camera = hw->camera.get();
   ports->drive = hw->drive.get();
   ports->bus = &bus;
+  ports->can_tap = hw->tap.get();
   ports->pose = nullptr;  // wheel odometry
   ports->sim = nullptr;
   ports->board_name = board.name;

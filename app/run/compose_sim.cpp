@@ -7,6 +7,7 @@
 #include <memory>
 #include <string>
 
+#include "run/can_tap.h"
 #include "run/drive_config.h"
 #include "stereonav/hal/motor/odrive_drive.h"
 #include "stereonav/sim/map_truth.h"
@@ -90,7 +91,8 @@ class SimBoard final : public SimHooks, public PoseSource {
       bus_ = &rig_.app_bus();
     }
     check_drive_safety(board, config);
-    drive_ = std::make_unique<hal::OdriveDrive>(*bus_, odrive_drive_config(board, config));
+    tap_ = std::make_unique<CanTap>(*bus_);
+    drive_ = std::make_unique<hal::OdriveDrive>(*tap_, odrive_drive_config(board, config));
     log_drive_safety(board, config, /*real_board=*/false);
     rig_.follow(*drive_);
   }
@@ -126,7 +128,7 @@ class SimBoard final : public SimHooks, public PoseSource {
 
   sim::SimRig& rig() { return rig_; }
   hal::OdriveDrive& drive() { return *drive_; }
-  hal::CanBus& bus() { return *bus_; }
+  CanTap& bus() { return *tap_; }
 
  private:
   hal::SteadyClock steady_;
@@ -138,6 +140,7 @@ class SimBoard final : public SimHooks, public PoseSource {
   std::unique_ptr<hal::SocketCanBus> socketcan_;
 #endif
   hal::CanBus* bus_ = nullptr;
+  std::unique_ptr<CanTap> tap_;  // the drive's view of bus_
   std::unique_ptr<hal::OdriveDrive> drive_;
 };
 
@@ -151,6 +154,7 @@ std::shared_ptr<SimBoard> compose_sim_board(const BoardConfig& board, const RunC
   ports->camera = &rig.camera();
   ports->drive = &b->drive();
   ports->bus = &b->bus();
+  ports->can_tap = &b->bus();
   ports->estop = &rig.estop();
   ports->pose = b.get();
   ports->sim = b.get();

@@ -109,6 +109,8 @@ inline stereo::StereoPipelineConfig default_stereo_config() {
   return c;
 }
 
+class CanTap;  // run/can_tap.h
+
 struct RunPorts {
   hal::Clock* clock = nullptr;
   bool simulated_time = false;        // true: `clock` is the simulator's, moved only by `waiter`
@@ -118,6 +120,7 @@ struct RunPorts {
   hal::StereoCamera* camera = nullptr;
   hal::WheelDrive* drive = nullptr;
   hal::CanBus* bus = nullptr;         // for its state and counters; may be null
+  CanTap* can_tap = nullptr;     // between bus and drive (the recording's /can); may be null
   hal::DigitalInput* estop = nullptr;  // null: no e-stop line
   hal::DigitalOutput* status_led = nullptr;  // null: no status LED (run_state.h status_led_on)
   PoseSource* pose = nullptr;          // null: wheel odometry from the drive's feedback

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "run/can_tap.h"
 #include "run/loop_impl.h"
 
 namespace stereonav::app {
@@ -31,6 +32,13 @@ void RunLoop::Impl::init_recording() {
   camera_xyzw[2] = q.z();
   camera_xyzw[3] = q.w();
   rec->start();
+  if (ports.can_tap != nullptr) ports.can_tap->attach(rec.get(), rt.can, ports.clock);
+  set_log_sink(
+      [](void* ctx, const char* line) {
+        auto* m = static_cast<RunLoop::Impl*>(ctx);
+        post_log(*m->rec, m->rt.log, m->record_time(m->ports.clock->now_ns()), line);
+      },
+      this);
   std::snprintf(text, sizeof text, "recording: %s (images every %d frame%s)", cfg.record_path.c_str(),
                 cfg.record_images_every, cfg.record_images_every == 1 ? "" : "s");
   log_line(text);
@@ -102,6 +110,8 @@ void RunLoop::Impl::record_setpoint(std::int64_t now_ns, const Twist2d& cmd, con
 
 void RunLoop::Impl::end_recording() {
   if (!rec) return;
+  set_log_sink(nullptr, nullptr);
+  if (ports.can_tap != nullptr) ports.can_tap->attach(nullptr, -1, nullptr);
   rec->stop();
   const RecorderCounts c = rec->counts();
   std::snprintf(text, sizeof text, "recording: %s: %llu messages, %llu dropped, %llu bytes%s%s", cfg.record_path.c_str(),

@@ -52,9 +52,20 @@ bool status_led_on(RunState s, std::int64_t t_ns) {
   }
 }
 
+namespace {
+LogSink g_sink = nullptr;
+void* g_sink_context = nullptr;
+}  // namespace
+
+void set_log_sink(LogSink sink, void* context) {
+  g_sink = sink;
+  g_sink_context = context;
+}
+
 void log_line(const char* line) {
   std::fputs(line, stdout);
   std::fputc('\n', stdout);
+  if (g_sink != nullptr) g_sink(g_sink_context, line);
 }
 
 const StateChange& StateLog::record(double t_s, RunState from, RunState to, const char* reason) {

@@ -1,7 +1,8 @@
 // A sim run's --record file read with the @mcap/core indexed reader (as Foxglove's tools read it),
 // checked against that run's summary.json and against Foxglove's own JSON schemas
 // (@foxglove/schemas): every topic there, images at the camera's size, one /cmd_vel per setpoint
-// sent, each foxglove.* message carrying exactly its schema's required fields.
+// sent, every CAN frame sent and received, no allocation after init, each foxglove.* message
+// carrying exactly its schema's required fields.
 //   node recorded_run_test.mjs RUN.mcap SUMMARY.json   (NODE_PATH: the npm packages)
 import { open, readFile } from "node:fs/promises";
 import { createRequire } from "node:module";
@@ -30,7 +31,7 @@ const reader = await McapIndexedReader.Initialize({
   readable,
   decompressHandlers: { zstd: (buf, size) => fzstd.decompress(buf, new Uint8Array(Number(size))) },
 });
-const expected = ["/camera/left", "/camera/right", "/stereo/disparity", "/cloud/obstacles", "/cloud/floor", "/map",
+const expected = ["/camera/left", "/camera/right", "/stereo/disparity", "/cloud/obstacles", "/cloud/floor", "/map", "/can", "/log",
   "/plan/global", "/plan/local", "/tf", "/odom", "/cmd_vel", "/state"];
 const topics = new Map([...reader.channelsById.values()].map((c) => [c.id, c]));
 const counts = new Map();
@@ -57,6 +58,9 @@ if (firsts.get("/camera/left").encoding !== "mono8" || firsts.get("/stereo/dispa
 if (counts.get("/cmd_vel") !== summary.counters.setpoints) {
   fail(`/cmd_vel ${counts.get("/cmd_vel")} messages, summary.json setpoints ${summary.counters.setpoints}`);
 }
+const can = summary.counters.can_sent + summary.counters.can_received;
+if (counts.get("/can") !== can) fail(`/can ${counts.get("/can")} frames, summary.json can_sent + can_received ${can}`);
+if (summary.heap_allocations_after_init !== 0) fail(`heap allocations after init ${summary.heap_allocations_after_init}`);
 if (summary.record.messages !== [...counts.values()].reduce((a, b) => a + b, 0)) fail("summary.json record.messages");
 if (summary.record.dropped !== 0) fail(`summary.json record.dropped ${summary.record.dropped}`);
 // Foxglove's schemas: the message has every required field and no other.
