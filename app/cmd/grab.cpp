@@ -27,7 +27,7 @@ constexpr const char* kHelp =
     "  --fps F, --loop: replay only: play at F frames/s (default: as fast as possible), start over at the end.\n"
     "  --save DIR: write every ok frame: left_NNNNNN.png, right_NNNNNN.png (pairs), mono_NNNNNN.png,\n"
     "      disparity_NNNNNN.pgm (16-bit raw values).\n"
-    "  --json: one JSON object: frames_ok, frames_incomplete, frames_timeout, frames_disconnected, fps,\n"
+    "  --json: one JSON object: frames_ok, frames_incomplete, frames_timeout, frames_disconnected, fps, elapsed_s,\n"
     "      the camera counters, width, height, kind, format, heap_allocations (in grab, after the first).\n";
 
 const char* kind_name(hal::FrameKind k) {
@@ -131,6 +131,7 @@ int cmd_grab(int argc, char** argv) {
   if (!camera->start(&error)) throw std::runtime_error("cannot start camera " + *uri + ": " + error);
 
   hal::SteadyClock clock;
+  const std::int64_t started_ns = clock.now_ns();
   std::uint64_t ok = 0, incomplete = 0, timeout = 0, disconnected = 0, allocations = 0;
   std::int64_t first_ok_ns = 0, last_ok_ns = 0;
   for (std::uint64_t i = 0; i < frames; ++i) {
@@ -174,6 +175,9 @@ int cmd_grab(int argc, char** argv) {
   w.value("frames_timeout", timeout);
   w.value("frames_disconnected", disconnected);
   w.value("fps", fps);
+  // From the camera's start to the last good frame: a paced source (--fps) cannot deliver its k-th
+  // frame sooner than (k - 1) periods after the start, however loaded the machine is.
+  w.value("elapsed_s", ok > 0 ? static_cast<double>(last_ok_ns - started_ns) * 1e-9 : 0.0);
   w.value("disconnects", c.disconnects);
   w.value("reconnects", c.reconnects);
   w.value("sequence_gaps", c.sequence_gaps);

@@ -69,13 +69,15 @@ TEST_F(GrabCommand, LoopAtAFixedRateAndSaveFrames) {
   const std::string out = path("saved");
   fs::create_directory(out);
   const Json j = stereonav_json(
-      {"grab", "--camera", "replay:" + dir, "--frames", "8", "--fps", "200", "--loop", "--save", out, "--json"});
+      {"grab", "--camera", "replay:" + dir, "--frames", "8", "--fps", "100", "--loop", "--save", out, "--json"});
   EXPECT_EQ(u64(j, "frames_ok"), 8u);
-  // That --fps reaches the camera: frames are due 5 ms apart on the schedule (exact pacing is tested
-  // on a fake clock in hal/replay). The rate is measured on arrival, so a late first frame (cold
-  // decode, emulation) shortens the span by up to a period; unpaced, these tiny frames come at kHz.
+  // That --fps reaches the camera: frame k is due k periods of 10 ms after the start (exact pacing
+  // is tested on a fake clock in hal/replay), so the 8th cannot come before 70 ms. A lower bound
+  // only: load delays frames and makes the measured rate anything (a late first frame, then the
+  // overdue ones at once), so no upper bound on fps is tested. Unpaced these tiny frames take a
+  // few ms.
   EXPECT_GT(num(j, "fps"), 0.0);
-  EXPECT_LE(num(j, "fps"), 200.0 * 1.25);
+  EXPECT_GE(num(j, "elapsed_s"), 0.070);
   const stereonav::io::PngImage l3 = stereonav::io::read_png(out + "/left_000003.png");  // the 4th grab: file 0 again
   const stereonav::io::PngImage r1 = stereonav::io::read_png(out + "/right_000001.png");
   ASSERT_EQ(l3.width, kW);
