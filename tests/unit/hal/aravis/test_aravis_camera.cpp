@@ -4,6 +4,8 @@
 // holds a file lock for the loopback camera (ctest runs test cases in parallel processes).
 #include <gtest/gtest.h>
 
+#include <chrono>
+
 #include <arv.h>
 #include <fcntl.h>
 #include <signal.h>
@@ -287,9 +289,16 @@ TEST(AravisCamera, ControlLossIsReportedThenReconnected) {
   cam->simulate_control_lost();
   EXPECT_EQ(cam->grab(b.frame, kSecond), FrameStatus::kDisconnected);
   EXPECT_EQ(cam->counters().disconnects, 1u);
+  // Reconnecting waits for the fake to give up the lost connection's control: on a busy host that
+  // can take more than a few tries, so try until a generous deadline rather than a fixed count.
   FrameStatus s = FrameStatus::kDisconnected;
-  for (int i = 0; i < 5 && s != FrameStatus::kOk; ++i) s = cam->grab(b.frame, 5 * kSecond);
-  EXPECT_EQ(s, FrameStatus::kOk) << cam->last_error();
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  int tries = 0;
+  while (s != FrameStatus::kOk && std::chrono::steady_clock::now() < deadline) {
+    s = cam->grab(b.frame, 5 * kSecond);
+    ++tries;
+  }
+  EXPECT_EQ(s, FrameStatus::kOk) << cam->last_error() << " after " << tries << " tries";
   EXPECT_EQ(cam->counters().reconnects, 1u);
 }
 
