@@ -2,12 +2,13 @@
 #   make demo   build and run the main job on its embedded default (the simulator board)
 #   make test   build and run the whole test suite (release, then ASan + UBSan)
 #   make bench  benchmarks, with the PCL and OpenCV side-by-sides (installs libpcl-dev)
+#   make fuzz   the libFuzzer targets, FUZZ_SECONDS (60) each, from the seed corpus
 JOBS ?= $(shell nproc 2>/dev/null || echo 2)
 RELEASE := build/host-release
 DEBUG := build/host-debug
 DEMO_DIR := $(RELEASE)/demo
 
-.PHONY: all deps deps-bench build build-debug demo test test-release test-debug bench gpu-test cross-deps cross-sysroot cross-build cross-test clean
+.PHONY: all deps deps-bench build build-debug demo test test-release test-debug bench fuzz gpu-test cross-deps cross-sysroot cross-build cross-test clean
 
 all: build
 
@@ -52,6 +53,16 @@ bench: deps-bench build
 
 clean:
 	rm -rf build
+
+# The libFuzzer targets (tests/fuzz: the map formats, PCD + LZF, the CAN decoders and drivers), built
+# with clang, ASan and UBSan, each run FUZZ_SECONDS from the seed corpus (docs/design.md "Fuzzing").
+FUZZ := build/fuzz
+FUZZ_SECONDS ?= 60
+fuzz:
+	@toolchains/install-deps.sh --fuzz
+	cmake --preset fuzz
+	cmake --build $(FUZZ) --target map_formats_fuzz pcd_fuzz can_decoders_fuzz -j $(JOBS)
+	tests/fuzz/run_fuzzers.sh $(FUZZ) $(FUZZ_SECONDS)
 
 # The CUDA path (docs/cuda.md): builds the kernels (nvcc, sm_87 + sm_110), runs the gpu-labelled tests
 # (skipped, not failed, without a GPU) and the benchmark with --compute cuda, then the CPU for comparison.

@@ -3,6 +3,7 @@
 # Idempotent: installs only what is missing, and runs `apt-get update` only when it must.
 #   toolchains/install-deps.sh          build + test packages
 #   toolchains/install-deps.sh --bench  also the benchmark peer PCL
+#   toolchains/install-deps.sh --fuzz   also clang and its libFuzzer runtime (make fuzz)
 #   toolchains/install-deps.sh --cross  only the host packages for the aarch64 cross build:
 #     g++-aarch64-linux-gnu (gcc 12, as the host's), qemu-user-static (ctest's emulator),
 #     dpkg-dev (apt-get download / dpkg-deb for toolchains/make-sysroot.sh), file (checks)
@@ -20,6 +21,8 @@ packages=(
 )
 if [[ "${1:-}" == "--bench" ]]; then
   packages+=(libpcl-dev)
+elif [[ "${1:-}" == "--fuzz" ]]; then
+  packages+=(clang libclang-rt-14-dev)
 elif [[ "${1:-}" == "--cross" ]]; then
   packages=(g++-aarch64-linux-gnu qemu-user-static dpkg-dev file cmake ninja-build pkg-config)
 fi

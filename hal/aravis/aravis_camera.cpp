@@ -168,12 +168,37 @@ struct AravisCamera::Impl {
   void disconnect();
 };
 
+// A GigE Vision device named by id (not an address): its IP address from Aravis's discovery, or
+// the id itself. Aravis ties a device found by name to the interface whose discovery broadcast
+// it answered, and streams to that interface's address. On a host with several interfaces that
+// can be the wrong one: a camera on 127.0.0.1 found through eth0's broadcast had its stream sent
+// to eth0's address, where the packet socket on eth0 never sees it, so every grab timed out.
+// Opened by address, Aravis picks the interface the kernel routes to the device, as `gige:IP` does.
+std::string open_address(const std::string& id) {
+  GInetAddress* literal = g_inet_address_new_from_string(id.c_str());
+  if (literal != nullptr) {
+    g_object_unref(literal);
+    return id;
+  }
+  arv_update_device_list();
+  for (unsigned i = 0; i < arv_get_n_devices(); ++i) {
+    const char* dev = arv_get_device_id(i);
+    const char* protocol = arv_get_device_protocol(i);
+    const char* address = arv_get_device_address(i);
+    if (dev != nullptr && id == dev && protocol != nullptr && std::string(protocol) == "GigEVision" &&
+        address != nullptr && address[0] != '\0') {
+      return address;
+    }
+  }
+  return id;  // not found (or not GigE Vision): Aravis reports what it can
+}
+
 bool AravisCamera::Impl::connect(const GigeSpec& g, std::string* error) {
   control_lost.store(false);
   for (int i = 0; i < sides; ++i) {
     Side& s = side[i];
     GError* err = nullptr;
-    s.camera = arv_camera_new(s.id.c_str(), &err);
+    s.camera = arv_camera_new(open_address(s.id).c_str(), &err);
     if (!s.camera) {
       *error = take_error(&err, "gige: cannot open camera '" + s.id + "'");
       disconnect();

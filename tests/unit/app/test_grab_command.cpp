@@ -31,6 +31,23 @@ std::vector<std::uint8_t> picture(int shift) {
 
 class GrabCommand : public StereonavRun {
  protected:
+  // Aravis's fake GigE camera as a separate process on loopback (one at a time: see the lock in
+  // tests/unit/hal/aravis), serial number `serial`, grabbed through `uri`.
+  RunResult grab_from_fake_process(const char* serial, const std::string& uri, bool* skipped) {
+    const char* argv[] = {"arv-fake-gv-camera-0.8", "-i", "127.0.0.1", "-s", serial, nullptr};
+    pid_t pid = 0;
+    RunResult r;
+    *skipped = posix_spawnp(&pid, argv[0], nullptr, nullptr, const_cast<char**>(argv), environ) != 0;
+    if (*skipped) return r;
+    for (int attempt = 0; attempt < 5; ++attempt) {  // until the process answers GVCP
+      r = stereonav({"grab", "--camera", stereonav::test::gige_test_uri(uri), "--frames", "10", "--json"});
+      if (r.exit_code == 0 || r.err.find("no GigE support") != std::string::npos) break;
+    }
+    kill(pid, SIGTERM);
+    waitpid(pid, nullptr, 0);
+    return r;
+  }
+
   // Three left/right pairs and a calibration file.
   std::string recording() {
     const std::string dir = path("rec");
@@ -103,31 +120,34 @@ TEST_F(GrabCommand, CameraThatCannotBeOpenedIsAnError) {
   EXPECT_CONTAINS(r.err, "--camera URI is required");
 }
 
-// Aravis's fake GigE camera as a separate process on loopback (one at a time: see the lock in
-// tests/unit/hal/aravis).
-TEST_F(GrabCommand, FakeGigeCameraProcessAsAMonoSource) {
-  const stereonav::test::LoopbackLock lock;
-  const char* argv[] = {"arv-fake-gv-camera-0.8", "-i", "127.0.0.1", "-s", "SNGRAB01", nullptr};
-  pid_t pid = 0;
-  if (posix_spawnp(&pid, argv[0], nullptr, nullptr, const_cast<char**>(argv), environ) != 0) {
-    GTEST_SKIP() << "arv-fake-gv-camera-0.8 not installed (Debian: aravis-tools)";
-  }
-  RunResult r;
-  for (int attempt = 0; attempt < 5; ++attempt) {  // until the process answers GVCP
-    r = stereonav({"grab", "--camera", stereonav::test::gige_test_uri("gige:127.0.0.1?width=64&height=16&fps=100"),
-                   "--frames", "10", "--json"});
-    if (r.exit_code == 0 || r.err.find("no GigE support") != std::string::npos) break;
-  }
-  kill(pid, SIGTERM);
-  waitpid(pid, nullptr, 0);
+void expect_ten_mono_frames(const RunResult& r) {
   if (r.err.find("no GigE support") != std::string::npos) GTEST_SKIP() << "built without Aravis";
   ASSERT_EQ(r.exit_code, 0) << r;
   const Json j = parse_json(r.out);
   EXPECT_EQ(at(j, "kind").text, "mono");
   EXPECT_EQ(u64(j, "width"), 64u);
   EXPECT_EQ(u64(j, "frames_ok") + u64(j, "frames_incomplete") + u64(j, "frames_timeout"), 10u);
-  EXPECT_GE(u64(j, "frames_ok"), 9u);  // loopback without packet loss
+  EXPECT_GE(u64(j, "frames_ok"), 9u) << r.out;  // loopback without packet loss
   EXPECT_EQ(u64(j, "heap_allocations"), 0u);
+}
+
+TEST_F(GrabCommand, FakeGigeCameraProcessAsAMonoSource) {
+  const stereonav::test::LoopbackLock lock;
+  bool skipped = false;
+  const RunResult r = grab_from_fake_process("SNGRAB01", "gige:127.0.0.1?width=64&height=16&fps=100", &skipped);
+  if (skipped) GTEST_SKIP() << "arv-fake-gv-camera-0.8 not installed (Debian: aravis-tools)";
+  expect_ten_mono_frames(r);
+}
+
+// By name, as users open cameras. On a host with another interface beside loopback (eth0 here)
+// Aravis found the fake through eth0's broadcast and streamed to eth0's address, where nothing
+// read it: every frame timed out. Opened through the address its discovery gives, it is routed.
+TEST_F(GrabCommand, FakeGigeCameraOpenedByNameGetsItsFrames) {
+  const stereonav::test::LoopbackLock lock;
+  bool skipped = false;
+  const RunResult r = grab_from_fake_process("SNGRAB02", "gige:Aravis-Fake-SNGRAB02?width=64&height=16&fps=100", &skipped);
+  if (skipped) GTEST_SKIP() << "arv-fake-gv-camera-0.8 not installed (Debian: aravis-tools)";
+  expect_ten_mono_frames(r);
 }
 
 }  // namespace
