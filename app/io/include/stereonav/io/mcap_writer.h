@@ -76,8 +76,6 @@ class McapWriter {
   };
   struct ChunkIndex {
     std::uint64_t start_time, end_time, start, length, index_length, compressed, uncompressed;
-    std::uint32_t index_offsets;  // first of this chunk's entries in index_offsets_
-    std::uint16_t index_count;
   };
 
   bool put(const void* data, std::size_t size);  // to the file, counting bytes; false on failure
@@ -102,8 +100,6 @@ class McapWriter {
   std::vector<std::uint8_t> compressed_, scratch_;
   std::vector<ChunkIndex> chunk_indexes_;
   std::size_t chunk_count_ = 0;
-  std::vector<std::pair<std::uint16_t, std::uint64_t>> index_offsets_;  // per chunk, per channel in it
-  std::size_t index_offsets_used_ = 0;
   void* zstd_ = nullptr;  // ZSTD_CCtx, made at open
   bool io_failed_ = false;  // a write or read of the file failed: nothing more goes to it
 };
