@@ -67,7 +67,11 @@ int Recorder::add_topic(const std::string& topic, const std::string& schema_name
 bool Recorder::start() {
   if (!open_ || started_) return false;
   started_ = true;
+  writer_running_ = false;
   writer_ = std::thread([this] { writer_loop(); });
+  // Wait until the writer runs, so whatever a new thread allocates as it starts happens here, at
+  // init, and not later in the loop (seen under ASan: 3 allocations in a thread's start).
+  while (!writer_running_.load(std::memory_order_acquire)) std::this_thread::yield();
   return true;
 }
 
@@ -148,6 +152,7 @@ bool Recorder::drain() {
 }
 
 void Recorder::writer_loop() {
+  writer_running_.store(true, std::memory_order_release);
   for (;;) {
     if (drain()) continue;
     if (quit_.load(std::memory_order_acquire)) {

@@ -93,7 +93,7 @@ class Recorder {
   std::atomic<std::uint64_t> head_{0}, tail_{0};  // bytes ever reserved / consumed
   std::uint64_t pending_ = 0;                       // head after the reservation being filled
   std::atomic<std::uint64_t> dropped_{0}, written_{0}, bytes_{0};
-  std::atomic<bool> stopped_{false}, quit_{false};
+  std::atomic<bool> stopped_{false}, quit_{false}, writer_running_{false};
   mutable std::mutex error_mutex_;
   std::string error_;
   std::thread writer_;

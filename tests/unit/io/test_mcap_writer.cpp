@@ -35,7 +35,11 @@ std::vector<std::uint8_t> slurp(const std::string& path) {
 struct In {
   const std::uint8_t* p;
   const std::uint8_t* end;
-  std::uint64_t le(int n) {
+  void skip(std::size_t n) {
+    if (static_cast<std::size_t>(end - p) < n) throw std::runtime_error("skip past the end");
+    p += n;
+  }
+  std::uint64_t le(int n) {  // n <= 8
     if (end - p < n) throw std::runtime_error("read past the end");
     std::uint64_t v = 0;
     for (int i = 0; i < n; ++i) v |= static_cast<std::uint64_t>(p[i]) << (8 * i);
@@ -95,10 +99,10 @@ Read read_indexed(const std::vector<std::uint8_t>& f) {
       r.channels[c.str()] = id;
     } else if (op == 0x0B) {
       r.stats_messages = c.le(8);
-      c.le(2 + 4 + 4 + 4);
+      c.skip(2 + 4 + 4 + 4);
       r.stats_chunks = static_cast<std::uint32_t>(c.le(4));
     } else if (op == 0x08) {
-      c.le(16);
+      c.skip(16);
       const std::uint64_t start = c.le(8), length = c.le(8);
       std::map<std::uint16_t, std::uint64_t> mi;
       const std::uint64_t map_len = c.le(4);
@@ -111,7 +115,7 @@ Read read_indexed(const std::vector<std::uint8_t>& f) {
       // The chunk itself.
       In k{f.data() + start, f.data() + start + length};
       if (k.le(1) != 0x06 || k.le(8) != length - 9) throw std::runtime_error("chunk record");
-      k.le(16);
+      k.skip(16);
       const std::uint64_t raw_size = k.le(8);
       const std::uint32_t raw_crc = static_cast<std::uint32_t>(k.le(4));
       if (k.str() != compression) throw std::runtime_error("chunk compression");
