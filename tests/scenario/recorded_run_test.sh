@@ -7,17 +7,8 @@
 set -uo pipefail
 bin=$1 work=$2
 here=$(cd "$(dirname "$0")" && pwd)
-skip() {
-  echo "SKIPPED: $*"
-  [[ "${CI:-}" == "true" ]] && { echo "FAIL: required under CI"; exit 1; }
-  exit 77
-}
-command -v node >/dev/null && command -v npm >/dev/null || skip "node or npm not found"
-mkdir -p "$work"
-if [[ ! -d $work/node_modules/@mcap/core || ! -d $work/node_modules/fzstd || ! -d $work/node_modules/@foxglove/schemas ]]; then
-  (cd "$work" && timeout 300 npm install --no-audit --no-fund --silent @mcap/core@2 fzstd@0.1 @foxglove/schemas@1 >npm.log 2>&1) ||
-    skip "npm install failed: $(tail -3 "$work/npm.log")"
-fi
+. "$here/../support/npm_packages.sh"
+npm_packages "$work" @mcap/core@2 fzstd@0.1 @foxglove/schemas@1
 rm -rf "$work/out"
 "$bin" run --board sim --scenario default --out "$work/out" --record "$work/out/run.mcap" --record-images 10 \
   > "$work/run.log" 2>&1 || { tail -20 "$work/run.log"; echo "FAIL: the run"; exit 1; }

@@ -12,6 +12,7 @@
 
 #include "cli_harness.h"
 #include "gige_loopback.h"
+#include "shared_data.h"  // shared_data_required(): the CI rule
 #include "stereonav/io/png.h"
 
 extern char** environ;
@@ -135,6 +136,7 @@ TEST_F(GrabCommand, FakeGigeCameraProcessAsAMonoSource) {
   const stereonav::test::LoopbackLock lock;
   bool skipped = false;
   const RunResult r = grab_from_fake_process("SNGRAB01", "gige:127.0.0.1?width=64&height=16&fps=100", &skipped);
+  if (skipped && stereonav::test::shared_data_required()) FAIL() << "CI installs aravis-tools: arv-fake-gv-camera-0.8 missing";
   if (skipped) GTEST_SKIP() << "arv-fake-gv-camera-0.8 not installed (Debian: aravis-tools)";
   expect_ten_mono_frames(r);
 }
@@ -146,6 +148,7 @@ TEST_F(GrabCommand, FakeGigeCameraOpenedByNameGetsItsFrames) {
   const stereonav::test::LoopbackLock lock;
   bool skipped = false;
   const RunResult r = grab_from_fake_process("SNGRAB02", "gige:Aravis-Fake-SNGRAB02?width=64&height=16&fps=100", &skipped);
+  if (skipped && stereonav::test::shared_data_required()) FAIL() << "CI installs aravis-tools: arv-fake-gv-camera-0.8 missing";
   if (skipped) GTEST_SKIP() << "arv-fake-gv-camera-0.8 not installed (Debian: aravis-tools)";
   expect_ten_mono_frames(r);
 }

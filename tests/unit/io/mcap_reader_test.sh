@@ -7,16 +7,7 @@
 set -uo pipefail
 sample=$1 work=$2
 here=$(cd "$(dirname "$0")" && pwd)
-skip() {
-  echo "SKIPPED: $*"
-  [[ "${CI:-}" == "true" ]] && { echo "FAIL: required under CI"; exit 1; }
-  exit 77
-}
-command -v node >/dev/null && command -v npm >/dev/null || skip "node or npm not found"
-mkdir -p "$work"
-if [[ ! -d $work/node_modules/@mcap/core || ! -d $work/node_modules/fzstd ]]; then
-  (cd "$work" && timeout 300 npm install --no-audit --no-fund --silent @mcap/core@2 fzstd@0.1 >npm.log 2>&1) ||
-    skip "npm install @mcap/core fzstd failed: $(tail -3 "$work/npm.log")"
-fi
+. "$here/../../support/npm_packages.sh"
+npm_packages "$work" @mcap/core@2 fzstd@0.1
 "$sample" "$work/sample.mcap" || exit 1
 NODE_PATH=$work/node_modules node "$here/mcap_reader_test.mjs" "$work/sample.mcap"
