@@ -33,6 +33,10 @@ file(GLOB _out_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/out/*.cpp)
 add_library(stereonav_out STATIC ${_out_sources})
 target_include_directories(stereonav_out PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(stereonav_out PUBLIC stereonav_io stereonav_algo stereonav_hal PRIVATE stereonav_warnings)
+# The live view's WebSocket server (out/live_server.cpp): Boost.Beast and Asio, header-only
+# (Debian libboost-dev); its network thread needs -pthread; its allocations are counted by the guard.
+find_package(Boost 1.71 REQUIRED)
+target_link_libraries(stereonav_out PRIVATE Boost::boost Threads::Threads)
 
 # The run job (app/run/: the loop, its config, the board compositions, the outputs) as a library,
 # so tests/unit/app/run/ drives RunLoop in-process on fakes and an injected clock.

@@ -11,7 +11,7 @@ set -euo pipefail
 
 packages=(
   # build + unit tests
-  cmake ninja-build g++ make pkg-config libeigen3-dev libgtest-dev libgmock-dev libbenchmark-dev zlib1g-dev libzstd-dev
+  cmake ninja-build g++ make pkg-config libeigen3-dev libgtest-dev libgmock-dev libbenchmark-dev zlib1g-dev libzstd-dev libboost-dev
   # stereo front end and camera backends
   libopencv-dev libaravis-dev aravis-tools libuvc-dev libusb-1.0-0-dev
   # GPIO backend

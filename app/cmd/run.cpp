@@ -10,6 +10,7 @@
 
 #include "cli/cli_args.h"
 #include "cli/command_registry.h"
+#include "out/live_server.h"
 #include "run/compose_hw.h"
 #include "run/compose_sim.h"
 #include "run/config.h"
@@ -21,7 +22,7 @@ namespace {
 
 constexpr const char* kHelp =
     "usage: stereonav run --board NAME [--config FILE] [--scenario NAME|FILE] [--goal X,Y] [--out DIR]\n"
-    "                     [--clear-errors] [--record FILE.mcap [--record-images N]]\n"
+    "                     [--clear-errors] [--record FILE.mcap] [--record-images N] [--live [ADDR:]PORT]\n"
     "  --board NAME       a board (board/<name>/board.yaml, compiled in) or a board file; `sim` is the simulator\n"
     "  --config FILE      run config (docs/config.md); validated before anything moves\n"
     "  --scenario S       sim board: a bundled scenario (default, corridor, ...) or a scenario file\n"
@@ -29,7 +30,10 @@ constexpr const char* kHelp =
     "  --out DIR          where summary.json, map.yaml/.pgm and run.png go (default: no files)\n"
     "  --record FILE      record the run as MCAP (camera, disparity, clouds, map, plans, tf, odom, cmd_vel,\n"
     "                     state; docs/recording.md): opens in Foxglove / Lichtblick\n"
-    "  --record-images N  record every N-th camera frame's images (default 1: every frame)\n"
+    "  --record-images N  record (and serve) every N-th camera frame's images (default 1: every frame)\n"
+    "  --live [ADDR:]PORT serve the same topics live to Foxglove / Lichtblick (WebSocket, foxglove.websocket.v1;\n"
+    "                     bound to 127.0.0.1 unless ADDR is given); the sim board then runs in real time\n"
+    "  --live-unpaced     with --live on the sim board: do not pace simulated time to real time\n"
     "  --list-scenarios   print the bundled scenarios and exit\n"
     "  --clear-errors     clear the motor controllers' errors at start (ODrive Clear_Errors, CiA 402 fault\n"
     "                     reset): an operator's decision after looking at the cause; without it a controller\n"
@@ -45,7 +49,8 @@ int cmd_run(int argc, char** argv) {
   const std::vector<OptionSpec> specs = {{"help", false},     {"board", true}, {"config", true},
                                          {"scenario", true},  {"goal", true},  {"out", true},
                                          {"list-scenarios", false}, {"clear-errors", false},
-                                         {"record", true},    {"record-images", true}};
+                                         {"record", true},    {"record-images", true},
+                                         {"live", true},      {"live-unpaced", false}};
   CliArgs args(argc, argv, 2, specs);
   if (args.has("help")) {
     std::fputs(kHelp, stdout);
@@ -62,13 +67,21 @@ int cmd_run(int argc, char** argv) {
     RunConfig config = args.has("config") ? load_run_config(*args.str("config")) : RunConfig{};
     config.clear_errors = args.has("clear-errors");
     config.record_path = args.str_or("record", "");
+    config.live_endpoint = args.str_or("live", "");
+    config.live_paced = !args.has("live-unpaced");
+    if (args.has("live-unpaced") && config.live_endpoint.empty()) throw UsageError("--live-unpaced needs --live [ADDR:]PORT");
+    if (args.has("live")) {
+      std::string address, error;
+      int port = 0;
+      if (!parse_live_endpoint(config.live_endpoint, &address, &port, &error)) throw UsageError(error);
+    }
     if (const auto every = args.str("record-images")) {
       char* end = nullptr;
       const long n = std::strtol(every->c_str(), &end, 10);
       if (end == every->c_str() || *end != '\0' || n < 1 || n > 1000000) {
         throw UsageError("--record-images wants a whole number of frames >= 1, got '" + *every + "'");
       }
-      if (config.record_path.empty()) throw UsageError("--record-images needs --record FILE.mcap");
+      if (config.record_path.empty() && !args.has("live")) throw UsageError("--record-images needs --record FILE.mcap or --live");
       config.record_images_every = static_cast<int>(n);
     }
     if (const auto goal = args.str("goal")) {
@@ -93,6 +106,29 @@ int cmd_run(int argc, char** argv) {
     const bool is_sim = board.camera_uri == "sim:";
     if (!is_sim && args.has("scenario")) throw UsageError("--scenario is for the simulator board only");
 
+    // What replay needs to rebuild this run (the files as read now, the overrides).
+    if (!config.record_path.empty()) {
+      const BoardSource bs = board_source(*board_name);
+      auto& s = config.record_setup;
+      s.emplace_back("board", *board_name);
+      s.emplace_back("board_yaml", bs.text);
+      s.emplace_back("board_dir", bs.base_dir);
+      if (const auto c = args.str("config")) {
+        s.emplace_back("config", *c);
+        s.emplace_back("config_yaml", read_text_file(*c, "--config"));
+        s.emplace_back("config_dir", std::filesystem::path(*c).parent_path().string());
+      }
+      if (is_sim) s.emplace_back("scenario_yaml", scenario_text(args.str_or("scenario", "default")));
+      if (config.has_goal) {
+        char g[80];
+        std::snprintf(g, sizeof g, "%.17g,%.17g", config.goal_x_m, config.goal_y_m);
+        s.emplace_back("goal", g);
+      }
+      s.emplace_back("clear_errors", config.clear_errors ? "1" : "0");
+      std::string line = "stereonav";
+      for (int i = 1; i < argc; ++i) line += std::string(" ") + argv[i];
+      s.emplace_back("command_line", line);
+    }
     RunPorts ports;
     std::shared_ptr<SimBoard> sim_board;
     std::shared_ptr<HardwareBoard> hw_board;

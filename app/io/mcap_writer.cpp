@@ -16,7 +16,7 @@ namespace {
 constexpr std::uint8_t kMagic[8] = {0x89, 'M', 'C', 'A', 'P', 0x30, '\r', '\n'};
 enum Op : std::uint8_t {
   kHeader = 0x01, kFooter = 0x02, kSchema = 0x03, kChannel = 0x04, kMessage = 0x05, kChunk = 0x06,
-  kMessageIndex = 0x07, kChunkIndex = 0x08, kStatistics = 0x0B, kSummaryOffset = 0x0E, kDataEnd = 0x0F,
+  kMessageIndex = 0x07, kChunkIndex = 0x08, kStatistics = 0x0B, kMetadata = 0x0C, kMetadataIndex = 0x0D, kSummaryOffset = 0x0E, kDataEnd = 0x0F,
 };
 constexpr std::size_t kMessageHead = 1 + 8 + 2 + 4 + 8 + 8;  // opcode, length, channel .. publish time
 
@@ -192,6 +192,27 @@ std::uint16_t McapWriter::add_channel(std::uint16_t schema_id, const std::string
   return put(r.data(), r.size()) ? channels_.back().id : 0;
 }
 
+bool McapWriter::add_metadata(const std::string& name,
+                              const std::vector<std::pair<std::string, std::string>>& entries) {
+  if (file_ == nullptr || !error_.empty()) return false;
+  std::vector<std::uint8_t> r;
+  Grow g{r};
+  const std::size_t at = g.begin(kMetadata);
+  g.str(name);
+  const std::size_t map_at = r.size();
+  g.u32(0);
+  for (const auto& [k, v] : entries) {
+    g.str(k);
+    g.str(v);
+  }
+  Out{r.data() + map_at}.u32(static_cast<std::uint32_t>(r.size() - map_at - 4));
+  g.end(at);
+  const std::uint64_t offset = counts_.bytes;
+  if (!put(r.data(), r.size())) return false;
+  metadata_.push_back(MetadataIndex{offset, r.size(), name});
+  return true;
+}
+
 bool McapWriter::write(std::uint16_t channel_id, std::uint64_t log_time_ns, std::uint64_t publish_time_ns,
                        const void* data, std::size_t size) {
   if (file_ == nullptr || !error_.empty() || channel_id == 0 || channel_id > channels_.size() ||
@@ -324,7 +345,7 @@ bool McapWriter::close() {
     g.u16(static_cast<std::uint16_t>(schemas_.size()));
     g.u32(static_cast<std::uint32_t>(channels_.size()));
     g.u32(0);  // attachments
-    g.u32(0);  // metadata
+    g.u32(static_cast<std::uint32_t>(metadata_.size()));
     g.u32(static_cast<std::uint32_t>(chunk_count_));
     g.u64(start_time_);
     g.u64(end_time_);
@@ -370,6 +391,15 @@ bool McapWriter::close() {
       g.str(limits_.compression == McapCompression::kZstd ? "zstd" : "");
       g.u64(ci.compressed);
       g.u64(ci.uncompressed);
+      g.end(at);
+    }
+  });
+  group(kMetadataIndex, [&] {
+    for (const MetadataIndex& m : metadata_) {
+      at = g.begin(kMetadataIndex);
+      g.u64(m.offset);
+      g.u64(m.length);
+      g.str(m.name);
       g.end(at);
     }
   });

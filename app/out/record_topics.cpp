@@ -87,7 +87,8 @@ struct Buf {
     }
     raw("\"");
   }
-  void num(double v) { std::isfinite(v) ? fmt("%.9g", v) : raw("null"); }
+  void num(double v) { std::isfinite(v) ? fmt("%.9g", v) : raw("null"); }  // floats: read back exact
+  void num17(double v) { std::isfinite(v) ? fmt("%.17g", v) : raw("null"); }  // doubles: read back exact
   void time(std::uint64_t t_ns) {
     fmt("\"timestamp\":{\"sec\":%llu,\"nsec\":%llu}", static_cast<unsigned long long>(t_ns / 1000000000ull),
         static_cast<unsigned long long>(t_ns % 1000000000ull));
@@ -292,13 +293,13 @@ std::size_t encode_cmd_vel(const std::uint8_t* raw, std::size_t size, std::uint6
   b.raw("{");
   b.time(t);
   b.raw(",\"linear_mps\":");
-  b.num(c.v);
+  b.num17(c.v);
   b.raw(",\"angular_radps\":");
-  b.num(c.omega);
+  b.num17(c.omega);
   b.raw(",\"wheel_turns_s\":[");
-  b.num(c.wheel[0]);
+  b.num17(c.wheel[0]);
   b.raw(",");
-  b.num(c.wheel[1]);
+  b.num17(c.wheel[1]);
   b.raw("]}");
   return b.done(out);
 }
@@ -331,6 +332,67 @@ std::size_t encode_can(const std::uint8_t* raw, std::size_t size, std::uint64_t 
   b.fmt(",\"direction\":\"%s\",\"id\":%u,\"extended\":%s,\"rtr\":%s,\"data\":[", c.sent != 0 ? "tx" : "rx",
         c.frame.id, c.frame.extended ? "true" : "false", c.frame.rtr ? "true" : "false");
   for (int i = 0; i < c.frame.len && i < 8; ++i) b.fmt("%s%u", i == 0 ? "" : ",", c.frame.data[i]);
+  b.raw("]}");
+  return b.done(out);
+}
+
+const char* bus_name(std::uint8_t s) {
+  switch (static_cast<hal::CanBusState>(s)) {
+    case hal::CanBusState::kActive: return "active";
+    case hal::CanBusState::kErrorWarning: return "warning";
+    case hal::CanBusState::kErrorPassive: return "passive";
+    case hal::CanBusState::kBusOff: return "bus_off";
+    case hal::CanBusState::kDown: return "down";
+  }
+  return "down";
+}
+
+std::size_t encode_replay(const std::uint8_t* raw, std::size_t size, std::uint64_t t, char* out, std::size_t cap) {
+  ReplayCycleRaw c;
+  if (size != sizeof c) return 0;
+  std::memcpy(&c, raw, sizeof c);
+  static const char* const kFrame[] = {"ok", "timeout", "incomplete", "disconnected"};
+  Buf b{out, out + cap};
+  b.raw("{");
+  b.time(t);
+  b.fmt(",\"cycle\":%llu,\"now_ns\":%lld,\"frame\":\"%s\"", static_cast<unsigned long long>(c.cycle),
+        static_cast<long long>(c.now_ns), kFrame[c.frame_status < 4 ? c.frame_status : 3]);
+  if (c.frame_status == 0) {
+    b.fmt(",\"frame_stamp_ns\":%lld,\"frame_sequence\":%llu", static_cast<long long>(c.frame_stamp_ns),
+          static_cast<unsigned long long>(c.frame_sequence));
+  }
+  if (c.has_pose != 0) {
+    b.raw(",\"pose\":{\"x\":");
+    b.num(c.pose.x_m);
+    b.raw(",\"y\":");
+    b.num(c.pose.y_m);
+    b.raw(",\"yaw\":");
+    b.num(c.pose.yaw_rad);
+    b.raw(",\"v\":");
+    b.num(c.v_mps);
+    b.raw(",\"omega\":");
+    b.num(c.omega_radps);
+    b.raw("}");
+  }
+  if (c.has_estop != 0) {
+    b.fmt(",\"estop\":{\"read\":%s,\"asserted\":%s}", c.estop_read != 0 ? "true" : "false",
+          c.estop_asserted != 0 ? "true" : "false");
+  }
+  if (c.has_bus != 0) b.fmt(",\"bus\":\"%s\"", bus_name(c.bus_state));
+  b.raw(",\"events\":[");
+  for (int i = 0; i < c.events && i < 4; ++i) {
+    const ReplayEvent& e = c.event[i];
+    b.raw(i == 0 ? "{" : ",{");
+    if (e.kind == 1) {
+      b.raw("\"kind\":\"goal\",\"x\":");
+      b.num(e.x_m);
+      b.raw(",\"y\":");
+      b.num(e.y_m);
+    } else {
+      b.raw(e.kind == 2 ? "\"kind\":\"rearm\"" : "\"kind\":\"cancel\"");
+    }
+    b.raw("}");
+  }
   b.raw("]}");
   return b.done(out);
 }
@@ -369,6 +431,7 @@ const std::string kFrameTransforms = object("foxglove.FrameTransforms", R"("tran
 const std::string kCmdVel = object("stereonav.CmdVel", R"("timestamp":)" + kTime + R"(,"linear_mps":{"type":"number"},"angular_radps":{"type":"number"},"wheel_turns_s":{"type":"array","items":{"type":"number"},"minItems":2,"maxItems":2})");
 const std::string kCanFrame = object("stereonav.CanFrame", R"("timestamp":)" + kTime + R"(,"direction":{"type":"string","enum":["tx","rx"]},"id":{"type":"integer","minimum":0},"extended":{"type":"boolean"},"rtr":{"type":"boolean"},"data":{"type":"array","items":{"type":"integer","minimum":0,"maximum":255},"maxItems":8})");
 const std::string kLog = object("foxglove.Log", R"("timestamp":)" + kTime + R"(,"level":{"type":"integer","minimum":0,"maximum":5},"message":{"type":"string"},"name":{"type":"string"},"file":{"type":"string"},"line":{"type":"integer","minimum":0})");
+const std::string kReplayCycle = object("stereonav.ReplayCycle", R"("timestamp":)" + kTime + R"(,"cycle":{"type":"integer","minimum":1},"now_ns":{"type":"integer"},"frame":{"type":"string","enum":["ok","timeout","incomplete","disconnected"]},"frame_stamp_ns":{"type":"integer"},"frame_sequence":{"type":"integer","minimum":0},"pose":{"type":"object","properties":{"x":{"type":"number"},"y":{"type":"number"},"yaw":{"type":"number"},"v":{"type":"number"},"omega":{"type":"number"}}},"estop":{"type":"object","properties":{"read":{"type":"boolean"},"asserted":{"type":"boolean"}}},"bus":{"type":"string","enum":["active","warning","passive","bus_off","down"]},"events":{"type":"array","items":{"type":"object","properties":{"kind":{"type":"string","enum":["goal","rearm","cancel"]},"x":{"type":"number"},"y":{"type":"number"}}}})");
 const std::string kStateChange = object("stereonav.StateChange", R"("timestamp":)" + kTime + R"(,"from":{"type":"string"},"to":{"type":"string"},"reason":{"type":"string"})");
 
 }  // namespace
@@ -396,6 +459,7 @@ bool add_run_topics(Recorder& r, RecordTopics* t) {
       {&t->state, "/state", "stereonav.StateChange", &kStateChange, encode_state},
       {&t->can, "/can", "stereonav.CanFrame", &kCanFrame, encode_can},
       {&t->log, "/log", "foxglove.Log", &kLog, encode_log},
+      {&t->replay, "/replay/cycle", "stereonav.ReplayCycle", &kReplayCycle, encode_replay},
   };
   for (const Entry& e : entries) {
     *e.slot = r.add_topic(e.topic, e.schema, *e.json, e.enc);
@@ -520,6 +584,10 @@ void post_can(Recorder& r, int topic, std::uint64_t t_ns, const hal::CanFrame& f
 
 void post_log(Recorder& r, int topic, std::uint64_t t_ns, const char* line) {
   r.post(topic, t_ns, line, std::min<std::size_t>(std::strlen(line), 511));
+}
+
+void post_replay_cycle(Recorder& r, int topic, std::uint64_t t_ns, const ReplayCycleRaw& c) {
+  r.post(topic, t_ns, &c, sizeof c);
 }
 
 void post_state(Recorder& r, int topic, std::uint64_t t_ns, const char* from, const char* to, const char* reason) {

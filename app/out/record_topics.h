@@ -26,7 +26,30 @@ struct RecordTopics {
   int state = -1;                             // stereonav.StateChange
   int can = -1;                               // stereonav.CanFrame: every frame sent and received
   int log = -1;                               // foxglove.Log: the run's log lines
+  int replay = -1;                            // stereonav.ReplayCycle: one per cycle, what replay feeds back
 };
+
+// What one cycle took from outside the loop (the inputs `stereonav replay` gives back; camera
+// pixels and CAN frames are on their own topics). Floats are recorded so that they read back exact.
+struct ReplayEvent {
+  std::uint8_t kind = 0;  // 1 goal (x, y), 2 re-arm, 3 cancel: in the order the loop took them
+  float x_m = 0.f, y_m = 0.f;
+};
+struct ReplayCycleRaw {
+  std::uint64_t cycle = 0;            // from 1; a gap in the recording means dropped inputs
+  std::int64_t now_ns = 0;            // the cycle's time on the loop clock
+  std::uint8_t frame_status = 0;      // hal::FrameStatus of the cycle's grab
+  std::int64_t frame_stamp_ns = 0;    // ok: the frame's capture time and sequence
+  std::uint64_t frame_sequence = 0;
+  std::uint8_t has_pose = 0;          // the board's pose source (sim: the simulator's), when it has one
+  Pose2 pose;
+  float v_mps = 0.f, omega_radps = 0.f;
+  std::uint8_t has_estop = 0, estop_read = 0, estop_asserted = 0;
+  std::uint8_t has_bus = 0, bus_state = 0;  // hal::CanBusState
+  std::uint8_t events = 0;
+  ReplayEvent event[4];
+};
+
 
 // Init: every topic above on `r`. False when one could not be added (r.error()).
 bool add_run_topics(Recorder& r, RecordTopics* t);
@@ -65,6 +88,7 @@ void post_cmd_vel(Recorder& r, int topic, std::uint64_t t_ns, double v_mps, doub
                   const double wheel_turns_s[2]);
 void post_state(Recorder& r, int topic, std::uint64_t t_ns, const char* from, const char* to, const char* reason);
 void post_can(Recorder& r, int topic, std::uint64_t t_ns, const hal::CanFrame& frame, bool sent);
-void post_log(Recorder& r, int topic, std::uint64_t t_ns, const char* line);  // level INFO, name "stereonav"
+void post_log(Recorder& r, int topic, std::uint64_t t_ns, const char* line);
+void post_replay_cycle(Recorder& r, int topic, std::uint64_t t_ns, const ReplayCycleRaw& c);  // level INFO, name "stereonav"
 
 }  // namespace stereonav::app

@@ -20,7 +20,8 @@ bool Recorder::open(const std::string& path, const RecorderLimits& limits) {
   io::McapLimits m = limits.mcap;
   // A chunk holds at least one encoded message, with its record's head.
   m.chunk_bytes = std::max(m.chunk_bytes, limits.encoded_bytes + 64);
-  if (!mcap_.open(path, "", m)) {
+  file_ = !path.empty();
+  if (file_ && !mcap_.open(path, "", m)) {
     std::lock_guard<std::mutex> lock(error_mutex_);
     error_ = mcap_.error();
     return false;
@@ -41,6 +42,11 @@ bool Recorder::open(const std::string& path, const RecorderLimits& limits) {
 int Recorder::add_topic(const std::string& topic, const std::string& schema_name, const std::string& json_schema,
                         RecordEncoder encoder) {
   if (!open_ || started_ || encoder == nullptr) return -1;
+  if (sink_ != nullptr) sink_->on_topic(static_cast<int>(topics_.size()), topic, schema_name, json_schema);
+  if (!file_) {
+    topics_.push_back(Topic{static_cast<std::uint16_t>(topics_.size() + 1), encoder});
+    return static_cast<int>(topics_.size()) - 1;
+  }
   std::uint16_t schema = 0;
   for (const auto& s : schemas_) {
     if (s.first == schema_name) schema = s.second;
@@ -62,6 +68,14 @@ int Recorder::add_topic(const std::string& topic, const std::string& schema_name
   }
   topics_.push_back(Topic{channel, encoder});
   return static_cast<int>(topics_.size()) - 1;
+}
+
+bool Recorder::add_metadata(const std::string& name, const std::vector<std::pair<std::string, std::string>>& entries) {
+  if (!open_ || started_) return false;
+  if (!file_ || mcap_.add_metadata(name, entries)) return true;
+  std::lock_guard<std::mutex> lock(error_mutex_);
+  error_ = mcap_.error().empty() ? "mcap: metadata not written" : mcap_.error();
+  return false;
 }
 
 bool Recorder::start() {
@@ -129,7 +143,8 @@ bool Recorder::drain() {
     if (h.topic != kPad && !stopped_.load(std::memory_order_relaxed)) {
       const Topic& t = topics_[h.topic];
       const std::size_t n = t.encoder(p + sizeof(Header), h.size, h.time_ns, encoded_.data(), encoded_.size());
-      if (n == 0 || !mcap_.write(t.channel, h.time_ns, h.time_ns, encoded_.data(), n)) {
+      if (n != 0 && sink_ != nullptr) sink_->on_message(static_cast<int>(h.topic), h.time_ns, encoded_.data(), n);
+      if (n == 0 || (file_ && !mcap_.write(t.channel, h.time_ns, h.time_ns, encoded_.data(), n))) {
         dropped_.fetch_add(1, std::memory_order_relaxed);
         if (!mcap_.error().empty() && !stopped_.load()) {
           {
@@ -173,7 +188,7 @@ void Recorder::stop() {
   } else {
     drain();
   }
-  const bool closed = mcap_.close();
+  const bool closed = !file_ || mcap_.close();
   bytes_ = mcap_.counts().bytes;
   if (!closed && !mcap_.error().empty()) {
     std::lock_guard<std::mutex> lock(error_mutex_);

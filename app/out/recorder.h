@@ -11,6 +11,7 @@
 #include <cstdint>
 #include <mutex>
 #include <string>
+#include <utility>
 #include <thread>
 #include <vector>
 
@@ -23,6 +24,16 @@ namespace stereonav::app {
 // message is dropped, counted). Must not allocate.
 using RecordEncoder = std::size_t (*)(const std::uint8_t* raw, std::size_t size, std::uint64_t time_ns, char* out,
                                       std::size_t cap);
+
+// Where encoded messages go besides the file (the live view, out/live_server.h): called on the
+// writer thread, never the loop's. on_message must not allocate and must not block for long.
+class RecordSink {
+ public:
+  virtual ~RecordSink() = default;
+  virtual void on_topic(int index, const std::string& topic, const std::string& schema_name,
+                        const std::string& json_schema) = 0;  // init
+  virtual void on_message(int topic, std::uint64_t time_ns, const char* data, std::size_t size) = 0;
+};
 
 struct RecorderLimits {
   std::size_t ring_bytes = std::size_t{64} << 20;  // raw messages waiting for the writer
@@ -44,12 +55,17 @@ class Recorder {
   Recorder(const Recorder&) = delete;
   Recorder& operator=(const Recorder&) = delete;
 
-  // Init: creates the file and sizes the ring. False with error() set when it cannot.
+  // Init: creates the file and sizes the ring. False with error() set when it cannot. An empty
+  // path: no file (messages go to the sink only).
   bool open(const std::string& path, const RecorderLimits& limits = {});
+  // Init, before add_topic(): also hand every encoded message to `sink` (null: none).
+  void set_sink(RecordSink* sink) { sink_ = sink; }
   // Init, before start(): a topic with its schema (JSON Schema text; empty name: none) and
   // encoder. Returns its index (>= 0), or -1 (error() says why).
   int add_topic(const std::string& topic, const std::string& schema_name, const std::string& json_schema,
                 RecordEncoder encoder);
+  // Init, before start(): a metadata record (MCAP Metadata, indexed). False: not written (error()).
+  bool add_metadata(const std::string& name, const std::vector<std::pair<std::string, std::string>>& entries);
   // Init: starts the writer thread.
   bool start();
 
@@ -86,6 +102,8 @@ class Recorder {
   std::string path_;
   bool open_ = false, started_ = false;
   io::McapWriter mcap_;
+  RecordSink* sink_ = nullptr;
+  bool file_ = false;  // an MCAP file is written
   std::vector<Topic> topics_;
   std::vector<std::pair<std::string, std::uint16_t>> schemas_;  // by name: topics share their schema
   std::vector<std::uint8_t> ring_;

@@ -56,6 +56,7 @@ sim::SimRigConfig rig_config(const BoardConfig& board, const RunConfig& config) 
   cc.fps = config.camera_fps;
   // A SocketCAN interface (HIL): the controllers are another process on it.
   if (!board.can_interface.empty() && board.can_interface != "sim") rc.real_bus = board.can_interface;
+  rc.pace_real_time = !config.live_endpoint.empty() && config.live_paced;
   return rc;
 }
 
@@ -158,6 +159,15 @@ std::shared_ptr<SimBoard> compose_sim_board(const BoardConfig& board, const RunC
   ports->estop = &rig.estop();
   ports->pose = b.get();
   ports->sim = b.get();
+  fill_sim_setup(board, config, scenario, ports);
+  return b;
+}
+
+sim::PinholeCamera sim_camera_model(const BoardConfig& board, const RunConfig& config) {
+  return rig_config(board, config).camera.camera;
+}
+
+void fill_sim_setup(const BoardConfig& board, const RunConfig& config, const sim::Scenario& scenario, RunPorts* ports) {
   ports->start_x_m = scenario.start_x_m;
   ports->start_y_m = scenario.start_y_m;
   ports->start_yaw_rad = scenario.start_yaw_rad;
@@ -184,7 +194,7 @@ std::shared_ptr<SimBoard> compose_sim_board(const BoardConfig& board, const RunC
     ports->map_max_x_m = x1 + 0.2f;
     ports->map_max_y_m = y1 + 0.2f;
   }
-  const sim::PinholeCamera& cam = rig.camera_model();
+  const sim::PinholeCamera cam = sim_camera_model(board, config);
   ports->reproject.f_px = cam.fx;
   ports->reproject.cx_px = cam.cx;
   ports->reproject.cy_px = cam.cy;
@@ -226,7 +236,6 @@ std::shared_ptr<SimBoard> compose_sim_board(const BoardConfig& board, const RunC
       std::max(100, static_cast<int>(100.0 * static_cast<double>(cam.width) * cam.height / (320.0 * 240.0)));
   ports->board_name = board.name;
   ports->scenario_name = scenario.name;
-  return b;
 }
 
 }  // namespace stereonav::app

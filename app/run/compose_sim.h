@@ -17,6 +17,7 @@
 #include "run/config.h"
 #include "run/loop.h"
 #include "stereonav/sim/scenario.h"
+#include "stereonav/sim/synthetic_room.h"
 
 namespace stereonav::app {
 
@@ -25,5 +26,11 @@ class SimBoard;
 // Builds the board and fills `ports`; the returned object owns everything the ports point at.
 std::shared_ptr<SimBoard> compose_sim_board(const BoardConfig& board, const RunConfig& config,
                                             const sim::Scenario& scenario, RunPorts* ports);
+
+// What the sim board's ports carry besides its devices (start pose, goal, map extent, the camera
+// model and calibration, the stereo front end's settings), from the files alone: `stereonav replay`
+// rebuilds a recorded sim run's setup with it.
+void fill_sim_setup(const BoardConfig& board, const RunConfig& config, const sim::Scenario& scenario, RunPorts* ports);
+sim::PinholeCamera sim_camera_model(const BoardConfig& board, const RunConfig& config);
 
 }  // namespace stereonav::app

@@ -6,6 +6,8 @@
 #include <algorithm>
 #include <climits>
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 
 #include "stereonav/board/board_files.h"
 #include "stereonav/sim/embedded_files.h"
@@ -156,6 +158,31 @@ BoardConfig load_board(const std::string& name_or_path) {
   }
   if (!fs::exists(name_or_path)) throw ConfigFileError("--board: file not found: " + name_or_path);
   return parse_board(io::yaml::read_file(name_or_path), fs::path(name_or_path).parent_path().string());
+}
+
+BoardSource board_source(const std::string& name_or_path) {
+  const bool looks_like_path = name_or_path.find('/') != std::string::npos ||
+                               (name_or_path.size() > 5 && name_or_path.substr(name_or_path.size() - 5) == ".yaml");
+  std::string path = name_or_path;
+  if (!looks_like_path) {
+    if (const char* text = board::board_file(name_or_path)) {
+      return {text, exe_dir() + "/../share/stereonav/board/" + name_or_path, "board/" + name_or_path + "/board.yaml"};
+    }
+    path = exe_dir() + "/../share/stereonav/board/" + name_or_path + "/board.yaml";
+  }
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw ConfigFileError("--board: cannot read " + path);
+  std::ostringstream t;
+  t << in.rdbuf();
+  return {t.str(), fs::path(path).parent_path().string(), path};
+}
+
+std::string read_text_file(const std::string& path, const std::string& what) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw ConfigFileError(what + ": cannot read " + path);
+  std::ostringstream t;
+  t << in.rdbuf();
+  return t.str();
 }
 
 CameraGeometry camera_defaults(const RunConfig& config) {

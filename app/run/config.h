@@ -4,6 +4,7 @@
 
 #include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "run/schema.h"
@@ -48,6 +49,14 @@ struct RunConfig {
   // how many camera frames the images go into it (docs/recording.md). Empty: no recording.
   std::string record_path;
   int record_images_every = 1;
+  // What `stereonav replay` needs to rebuild the run (board, config and scenario texts, command-line
+  // overrides; docs/recording.md), written into the recording's metadata by the command.
+  std::vector<std::pair<std::string, std::string>> record_setup;
+  // Command line only (`run --live [ADDR:]PORT`): the Foxglove WebSocket server's address and port
+  // ("" = none); on the sim board simulated time is then paced to real time unless live_paced is
+  // false (`--live-unpaced`: tests).
+  std::string live_endpoint;
+  bool live_paced = true;
   std::string compute = "cpu";  // cpu | cuda (the core pipeline on the GPU; CPU fallback with a message)
   // camera
   std::string camera_mode = "pair";  // sim only: pair (the stereo front end in the loop) | disparity (ideal depth)
@@ -131,6 +140,12 @@ RunConfig parse_run_config(const io::yaml::Node& root, const std::string& base_d
 // binary, then <exe dir>/../share/stereonav/board/<name>/board.yaml, then as a path.
 BoardConfig load_board(const std::string& name_or_path);
 BoardConfig parse_board(const io::yaml::Node& root, const std::string& base_dir);
+// A board file's text and the directory its relative paths resolve against (what load_board reads).
+struct BoardSource {
+  std::string text, base_dir, name;
+};
+BoardSource board_source(const std::string& name_or_path);
+std::string read_text_file(const std::string& path, const std::string& what);  // ConfigFileError
 
 // Text of a scenario compiled into the binary ("board/sim/scenarios/x.yaml"); nullptr when there
 // is none by that name. The board files: stereonav/board/board_files.h.

@@ -48,12 +48,14 @@ void RunLoop::Impl::set_goal(float x, float y, std::int64_t now_ns, const char* 
 }
 
 void RunLoop::Impl::on_rearm(const char* source) {
+  note_input(2);
   if (!gate->rearm()) return;
   std::snprintf(text, sizeof text, "e-stop re-armed (%s)", source);
   log_line(text);
 }
 
 void RunLoop::Impl::on_cancel(const char* source) {
+  note_input(3);
   has_goal = false;
   nav->clear_goal();
   std::snprintf(text, sizeof text, "goal cancelled (%s)", source);
@@ -66,8 +68,14 @@ void RunLoop::Impl::poll_goal_inputs(std::int64_t now_ns) {
   cycle_now_ns = now_ns;
   if (ports.sim != nullptr) {
     float x = 0.f, y = 0.f;
-    if (ports.sim->take_goal(&x, &y)) set_goal(x, y, now_ns, "scenario event");
-    if (ports.sim->take_rearm() && gate->rearm()) log_line("e-stop re-armed (scenario)");
+    if (ports.sim->take_goal(&x, &y)) on_goal(x, y, "scenario event");
+    if (ports.sim->take_rearm()) on_rearm("scenario");
+    ReplayEvent e;
+    while (ports.sim->take_input(&e)) {
+      if (e.kind == 1) on_goal(e.x_m, e.y_m, "replay");
+      if (e.kind == 2) on_rearm("replay");
+      if (e.kind == 3) on_cancel("replay");
+    }
   }
   goal_inputs.poll(now_ns, *this);
 }
@@ -120,6 +128,9 @@ void RunLoop::Impl::describe_hold(HoldCause c, std::int64_t now_ns) {
 
 void RunLoop::Impl::cycle(std::int64_t now_ns) {
   ++cycles;
+  cycle_in = ReplayCycleRaw{};
+  cycle_in.cycle = cycles;
+  cycle_in.now_ns = now_ns;
   if (ports.sim != nullptr) ports.sim->advance_to(now_ns);
   hal::WheelDrive& drive = *ports.drive;
   drive.poll(now_ns);
@@ -132,6 +143,11 @@ void RunLoop::Impl::cycle(std::int64_t now_ns) {
 
   // Camera: whatever arrived since the last cycle (never waits).
   const hal::FrameStatus fs = ports.camera->grab(perception.frame(), 0);
+  cycle_in.frame_status = static_cast<std::uint8_t>(fs);
+  if (fs == hal::FrameStatus::kOk) {
+    cycle_in.frame_stamp_ns = perception.frame().timestamp_ns;
+    cycle_in.frame_sequence = perception.frame().sequence;
+  }
   bool perceived = false;
   if (fs == hal::FrameStatus::kOk) {
     perceived = perception.process_frame(now_ns, seconds(now_ns), pose());
@@ -147,9 +163,16 @@ void RunLoop::Impl::cycle(std::int64_t now_ns) {
   bool estop = false;
   if (ports.estop != nullptr) {
     bool asserted = true;
-    if (!ports.estop->read(&asserted)) asserted = true;  // unreadable: stop
+    const bool read = ports.estop->read(&asserted);
+    if (!read) asserted = true;  // unreadable: stop
     estop = asserted;
+    cycle_in.has_estop = 1;
+    cycle_in.estop_read = read ? 1 : 0;
+    cycle_in.estop_asserted = asserted ? 1 : 0;
   }
+  const hal::CanBusState bs = ports.bus != nullptr ? ports.bus->state() : hal::CanBusState::kActive;
+  cycle_in.has_bus = ports.bus != nullptr ? 1 : 0;
+  cycle_in.bus_state = static_cast<std::uint8_t>(bs);
 
   const Pose2 p = pose();
   if (have_prev_pose) driven_m += std::hypot(static_cast<double>(p.x_m - prev_pose.x_m), static_cast<double>(p.y_m - prev_pose.y_m));
@@ -162,7 +185,14 @@ void RunLoop::Impl::cycle(std::int64_t now_ns) {
     ++trajectory_dropped;
   }
 
-  if (rec) record_cycle(now_ns, perceived);
+  if (ports.pose != nullptr) {
+    const Twist2 tw = twist();
+    cycle_in.has_pose = 1;
+    cycle_in.pose = p;
+    cycle_in.v_mps = tw.v_mps;
+    cycle_in.omega_radps = tw.omega_radps;
+  }
+  if (rec) record_cycle(now_ns, fs == hal::FrameStatus::kOk, perceived);
   if (!start_sequence(now_ns, drive)) return;
 
   control::GateInputs gi;
@@ -173,7 +203,6 @@ void RunLoop::Impl::cycle(std::int64_t now_ns) {
   // The map is usable when a frame was integrated within max_frame_age (not merely constructed).
   gi.map_ok = perception.map_fresh(now_ns, max_frame_age_ns);
   gi.drive = drive_status(drive.state());
-  const hal::CanBusState bs = ports.bus != nullptr ? ports.bus->state() : hal::CanBusState::kActive;
   gi.bus_ok = bs != hal::CanBusState::kBusOff && bs != hal::CanBusState::kDown;
   gi.estop_asserted = estop;
   last_gi = gi;
@@ -290,6 +319,9 @@ void RunLoop::Impl::finish(std::int64_t now_ns) {
   std::snprintf(text, sizeof text, "shutdown: zero velocity, then idle, sent to the controllers (drive was %s)",
                 hal::to_string(before));
   log_line(text);
+  // One period later the controllers' answers are read. In simulated time the clock is moved
+  // there first, so what arrives is stamped after the last cycle (replay tells them apart).
+  if (ports.simulated_time) waiter->wait_until_ns(now_ns + period_ns);
   if (ports.sim != nullptr) ports.sim->advance_to(now_ns + period_ns);
   ports.drive->poll(now_ns + period_ns);
 }

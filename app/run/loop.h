@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "out/record_topics.h"
 #include "run/config.h"
 #include "run/outputs.h"
 #include "stereonav/algo/cloud/extrinsics.h"
@@ -59,6 +60,9 @@ class SimHooks {
   virtual void advance_to(std::int64_t now_ns) = 0;  // world, events, controllers, body
   virtual bool take_goal(float* x_m, float* y_m) = 0;  // a scripted new goal since the last call
   virtual bool take_rearm() = 0;                        // a scripted e-stop re-arm
+  // A replayed run's operator inputs (goals, re-arms, cancels), one at a time in the order the
+  // recorded loop took them (`stereonav replay`); the simulator has none.
+  virtual bool take_input(ReplayEvent* /*e*/) { return false; }
   virtual std::uint32_t collisions() const = 0;
   virtual float min_clearance_m() const = 0;
   virtual Pose2 true_pose() const = 0;

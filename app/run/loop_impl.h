@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "out/record_topics.h"
+#include "out/live_server.h"
 #include "out/recorder.h"
 #include "run/goal_inputs.h"
 #include "run/latch_store.h"
@@ -86,11 +87,17 @@ struct RunLoop::Impl final : GoalSink {
 
   // Recording (--record; recording.cpp): the recorder and its topics, what was recorded last.
   std::unique_ptr<Recorder> rec;
+  std::unique_ptr<LiveServer> live;  // --live: the recorder's sink
+  std::string live_endpoint;         // ws://ADDR:PORT as bound
   RecordTopics rt;
   std::uint64_t record_frames = 0, record_map_version = 0;
   std::int64_t next_map_record_ns = 0;
   float camera_xyz[3] = {0.f, 0.f, 0.f}, camera_xyzw[4] = {0.f, 0.f, 0.f, 1.f};  // base_link -> camera
   bool record_stop_logged = false;
+  ReplayCycleRaw cycle_in;  // this cycle's inputs from outside (the recording's /replay/cycle)
+  void note_input(std::uint8_t kind, float x = 0.f, float y = 0.f) {
+    if (cycle_in.events < 4) cycle_in.event[cycle_in.events++] = ReplayEvent{kind, x, y};
+  }
 
   // End.
   bool reached = false;
@@ -110,13 +117,16 @@ struct RunLoop::Impl final : GoalSink {
   void set_goal(float x, float y, std::int64_t now_ns, const char* source);
 
   // GoalSink: the goal socket's and file's commands.
-  void on_goal(float x_m, float y_m, const char* source) override { set_goal(x_m, y_m, cycle_now_ns, source); }
+  void on_goal(float x_m, float y_m, const char* source) override {
+    note_input(1, x_m, y_m);
+    set_goal(x_m, y_m, cycle_now_ns, source);
+  }
   void on_rearm(const char* source) override;
   void on_cancel(const char* source) override;
   void on_refused(const char* text, const char* source) override;
 
   void init_recording();
-  void record_cycle(std::int64_t now_ns, bool perceived);
+  void record_cycle(std::int64_t now_ns, bool frame_ok, bool perceived);
   void record_setpoint(std::int64_t now_ns, const Twist2d& cmd, const double axis_turns_s[2]);
   void end_recording();
   // Message times: the loop clock (simulated time on the sim board), never before 0.

@@ -31,6 +31,17 @@ void write_summary_json(const std::string& path, const RunReport& r) {
   w.value("height", static_cast<std::uint64_t>(r.camera_height));
   w.value("matcher", r.camera_matcher);
   w.end_object();
+  if (r.has_live) {
+    w.begin_object("live");
+    w.value("endpoint", r.live_endpoint);
+    w.value("clients", r.live_clients);
+    w.value("clients_refused", r.live_refused);
+    w.value("messages_sent", r.live_sent);
+    w.value("messages_dropped", r.live_dropped);
+    w.value("bytes_sent", r.live_bytes);
+    w.value("allocations", r.live_allocations);
+    w.end_object();
+  }
   if (r.has_record) {
     w.begin_object("record");
     w.value("file", r.record_file);

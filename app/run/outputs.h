@@ -61,6 +61,10 @@ struct RunReport {
   std::string record_file, record_error;
   std::uint64_t record_messages = 0, record_dropped = 0, record_bytes = 0;
   bool record_stopped = false;
+  // --live: the Foxglove WebSocket server's counts (out/live_server.h).
+  bool has_live = false;
+  std::string live_endpoint;
+  std::uint64_t live_clients = 0, live_refused = 0, live_sent = 0, live_dropped = 0, live_bytes = 0, live_allocations = 0;
   bool has_map_quality = false;    // the sim board scored the map
   MapQualityReport map_quality;
 };

@@ -5,6 +5,9 @@
 
 #include <cmath>
 #include <cstdio>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include "run/can_tap.h"
 #include "run/loop_impl.h"
@@ -12,7 +15,7 @@
 namespace stereonav::app {
 
 void RunLoop::Impl::init_recording() {
-  if (cfg.record_path.empty()) return;
+  if (cfg.record_path.empty() && cfg.live_endpoint.empty()) return;
   rec = std::make_unique<Recorder>();
   RecorderLimits limits;
   // The largest message: a disparity image as 16-bit, in base64, with its JSON around it.
@@ -21,7 +24,33 @@ void RunLoop::Impl::init_recording() {
   limits.encoded_bytes = std::max<std::size_t>(limits.encoded_bytes, pixels * 2 * 4 / 3 + 4096);
   limits.ring_bytes = std::max<std::size_t>(limits.ring_bytes, pixels * 2 * 16);
   if (!rec->open(cfg.record_path, limits)) throw ConfigFileError("--record: " + rec->error());
+  if (!cfg.live_endpoint.empty()) {
+    std::string address, error;
+    int port = 0;
+    if (!parse_live_endpoint(cfg.live_endpoint, &address, &port, &error)) throw ConfigFileError(error);
+    live = std::make_unique<LiveServer>();
+    LiveLimits ll;
+    ll.largest_message = limits.encoded_bytes;
+    if (!live->open(address, port, ll, &error)) throw ConfigFileError(error);
+    live_endpoint = "ws://" + address + ":" + std::to_string(live->port());
+    rec->set_sink(live.get());
+  }
   if (!add_run_topics(*rec, &rt)) throw ConfigFileError("--record: " + rec->error());
+  // What replay rebuilds the run from: the command's setup, the camera, the loop's period.
+  std::vector<std::pair<std::string, std::string>> setup = cfg.record_setup;
+  setup.emplace_back("format", "1");
+  setup.emplace_back("period_ns", std::to_string(period_ns));
+  setup.emplace_back("images_every", std::to_string(cfg.record_images_every));
+  setup.emplace_back("camera_kind", info.kind == hal::FrameKind::kStereoPair ? "pair" : info.kind == hal::FrameKind::kDisparity ? "disparity" : "mono");
+  setup.emplace_back("camera_width", std::to_string(info.width));
+  setup.emplace_back("camera_height", std::to_string(info.height));
+  char scale[32];
+  std::snprintf(scale, sizeof scale, "%.17g", info.disparity_scale);
+  setup.emplace_back("camera_disparity_scale", scale);
+  setup.emplace_back("camera_description", info.description);
+  setup.emplace_back("pose_source", ports.pose != nullptr ? "board" : "odometry");
+  setup.emplace_back("compute", cfg.compute);
+  if (!rec->add_metadata("stereonav.replay", setup)) throw ConfigFileError("--record: " + rec->error());
   const cloud::RigidTransform& s2r = perception.sensor_to_robot();
   const Eigen::Quaternionf q(s2r.R);
   camera_xyz[0] = s2r.t.x();
@@ -32,6 +61,7 @@ void RunLoop::Impl::init_recording() {
   camera_xyzw[2] = q.z();
   camera_xyzw[3] = q.w();
   rec->start();
+  if (live) live->start();
   if (ports.can_tap != nullptr) ports.can_tap->attach(rec.get(), rt.can, ports.clock);
   set_log_sink(
       [](void* ctx, const char* line) {
@@ -39,31 +69,44 @@ void RunLoop::Impl::init_recording() {
         post_log(*m->rec, m->rt.log, m->record_time(m->ports.clock->now_ns()), line);
       },
       this);
-  std::snprintf(text, sizeof text, "recording: %s (images every %d frame%s)", cfg.record_path.c_str(),
-                cfg.record_images_every, cfg.record_images_every == 1 ? "" : "s");
-  log_line(text);
+  if (!cfg.record_path.empty()) {
+    std::snprintf(text, sizeof text, "recording: %s (images every %d frame%s)", cfg.record_path.c_str(),
+                  cfg.record_images_every, cfg.record_images_every == 1 ? "" : "s");
+    log_line(text);
+  }
+  if (live) {
+    std::snprintf(text, sizeof text, "live view: %s (Foxglove WebSocket, foxglove.websocket.v1)%s", live_endpoint.c_str(),
+                  ports.simulated_time && cfg.live_paced ? "; simulated time paced to real time" : "");
+    log_line(text);
+  }
 }
 
-void RunLoop::Impl::record_cycle(std::int64_t now_ns, bool perceived) {
+void RunLoop::Impl::record_cycle(std::int64_t now_ns, bool frame_ok, bool perceived) {
   Recorder& r = *rec;
   const std::uint64_t t = record_time(now_ns);
+  post_replay_cycle(r, rt.replay, t, cycle_in);
+  const hal::StereoFrame& f = perception.frame();
+  const std::uint64_t ft = record_time(f.timestamp_ns);
+  // The camera's images of every grabbed frame (replay's input), decimated by --record-images;
+  // what perception made of it (the matcher's disparity, the clouds) when it was perceived.
+  const bool images = frame_ok && record_frames++ % static_cast<std::uint64_t>(cfg.record_images_every) == 0;
+  if (images) {
+    if (f.left.data != nullptr && f.left.format == hal::PixelFormat::kMono8) {
+      post_mono8(r, rt.left, ft, f.left.data, f.left.width, f.left.height, f.left.stride, "camera");
+    }
+    if (f.right.data != nullptr && f.right.format == hal::PixelFormat::kMono8) {
+      post_mono8(r, rt.right, ft, f.right.data, f.right.width, f.right.height, f.right.stride, "camera");
+    }
+    if (perception.stereo_front() == nullptr && f.disparity.data != nullptr) {
+      post_disparity16(r, rt.disparity, ft, f.disparity.data, false, perception.disparity_scale(), f.disparity.width,
+                       f.disparity.height, f.disparity.stride, "camera");
+    }
+  }
   if (perceived) {
-    const hal::StereoFrame& f = perception.frame();
-    const std::uint64_t ft = record_time(f.timestamp_ns);
-    if (record_frames++ % static_cast<std::uint64_t>(cfg.record_images_every) == 0) {
-      if (f.left.data != nullptr && f.left.format == hal::PixelFormat::kMono8) {
-        post_mono8(r, rt.left, ft, f.left.data, f.left.width, f.left.height, f.left.stride, "camera");
-      }
-      if (f.right.data != nullptr && f.right.format == hal::PixelFormat::kMono8) {
-        post_mono8(r, rt.right, ft, f.right.data, f.right.width, f.right.height, f.right.stride, "camera");
-      }
-      if (const stereo::StereoPipeline* sp = perception.stereo_front()) {
-        const cv::Mat& d = sp->disparity();
-        post_disparity16(r, rt.disparity, ft, d.data, true, 16.f, d.cols, d.rows, d.step[0], "camera");
-      } else if (f.disparity.data != nullptr) {
-        post_disparity16(r, rt.disparity, ft, f.disparity.data, false, perception.disparity_scale(), f.disparity.width,
-                         f.disparity.height, f.disparity.stride, "camera");
-      }
+    const stereo::StereoPipeline* sp = perception.stereo_front();
+    if (images && sp != nullptr) {
+      const cv::Mat& d = sp->disparity();
+      post_disparity16(r, rt.disparity, ft, d.data, true, 16.f, d.cols, d.rows, d.step[0], "camera");
     }
     if (const pipeline::CoreFrame* core = perception.core_frame()) {
       const cloud::PointCloud& o = core->obstacle_points;
@@ -113,6 +156,15 @@ void RunLoop::Impl::end_recording() {
   set_log_sink(nullptr, nullptr);
   if (ports.can_tap != nullptr) ports.can_tap->attach(nullptr, -1, nullptr);
   rec->stop();
+  if (live) {
+    live->stop();
+    const LiveCounts l = live->counts();
+    std::snprintf(text, sizeof text, "live view: %llu clients (%llu refused), %llu messages sent, %llu dropped for slow clients",
+                  static_cast<unsigned long long>(l.clients), static_cast<unsigned long long>(l.clients_refused),
+                  static_cast<unsigned long long>(l.messages_sent), static_cast<unsigned long long>(l.messages_dropped));
+    log_line(text);
+  }
+  if (cfg.record_path.empty()) return;
   const RecorderCounts c = rec->counts();
   std::snprintf(text, sizeof text, "recording: %s: %llu messages, %llu dropped, %llu bytes%s%s", cfg.record_path.c_str(),
                 static_cast<unsigned long long>(c.messages), static_cast<unsigned long long>(c.dropped),

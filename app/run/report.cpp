@@ -107,7 +107,18 @@ void RunLoop::Impl::write_outputs(std::int64_t now_ns) {
     r.can_errors = can.tx_errors + can.rx_errors + can.dropped + can.error_frames;
   }
   r.setpoints = setpoints;
-  if (rec) {
+  if (live) {
+    const LiveCounts c = live->counts();
+    r.has_live = true;
+    r.live_endpoint = live_endpoint;
+    r.live_clients = c.clients;
+    r.live_refused = c.clients_refused;
+    r.live_sent = c.messages_sent;
+    r.live_dropped = c.messages_dropped;
+    r.live_bytes = c.bytes_sent;
+    r.live_allocations = c.allocations;
+  }
+  if (rec && !cfg.record_path.empty()) {
     const RecorderCounts c = rec->counts();
     r.has_record = true;
     r.record_file = cfg.record_path;

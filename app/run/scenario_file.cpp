@@ -239,6 +239,20 @@ sim::Scenario parse_scenario(const std::string& text, const std::string& source)
   return sc;
 }
 
+std::string scenario_text(const std::string& name_or_path) {
+  const bool looks_like_path = name_or_path.find('/') != std::string::npos ||
+                               (name_or_path.size() > 5 && name_or_path.substr(name_or_path.size() - 5) == ".yaml");
+  if (!looks_like_path) {
+    if (const char* text = embedded_file("board/sim/scenarios/" + name_or_path + ".yaml")) return text;
+    throw ConfigFileError("--scenario: no bundled scenario named '" + name_or_path + "'");
+  }
+  std::ifstream in(name_or_path);
+  if (!in) throw ConfigFileError("--scenario: cannot read " + name_or_path);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
 sim::Scenario load_scenario(const std::string& name_or_path) {
   const bool looks_like_path = name_or_path.find('/') != std::string::npos ||
                                (name_or_path.size() > 5 && name_or_path.substr(name_or_path.size() - 5) == ".yaml");

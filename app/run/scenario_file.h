@@ -11,6 +11,7 @@ namespace stereonav::app {
 
 // `name_or_path`: a bundled scenario's name (`default`, `corridor`, ...) or a YAML file.
 sim::Scenario load_scenario(const std::string& name_or_path);
+std::string scenario_text(const std::string& name_or_path);  // what load_scenario parses
 sim::Scenario parse_scenario(const std::string& text, const std::string& source);
 
 }  // namespace stereonav::app

@@ -36,15 +36,15 @@ SimRig::SimRig(const SimRigConfig& config, const Scenario& scenario, const hal::
 }
 
 SimRig::~SimRig() {
-  if (real_bus() && paced_) {
+  if (paced_) {
     std::printf("sim board: paced to CLOCK_MONOTONIC on %s: %llu cycles late, worst %.1f ms behind\n",
-                config_.real_bus.c_str(), static_cast<unsigned long long>(late_cycles_),
+                real_bus() ? config_.real_bus.c_str() : "the in-process bus", static_cast<unsigned long long>(late_cycles_),
                 static_cast<double>(worst_lag_ns_) * 1e-6);
   }
 }
 
 void SimRig::advance_to(std::int64_t now_ns) {
-  if (real_bus()) pace(now_ns);
+  if (real_bus() || config_.pace_real_time) pace(now_ns);
   while (sim_ns_ < now_ns) {
     const std::int64_t step = std::min(kPhysicsStepNs, now_ns - sim_ns_);
     sim_ns_ += step;
@@ -114,9 +114,13 @@ void SimRig::pace(std::int64_t now_ns) {
     paced_ = true;
     origin_real_ns_ = real_clock_.now_ns() - now_ns;
     const double origin_rt_s = realtime_s() - static_cast<double>(now_ns) * 1e-9;
-    std::printf("sim board: SocketCAN %s, no simulated controllers; simulated time paced to real time, "
-                "t=0 at realtime=%.6f\n",
-                config_.real_bus.c_str(), origin_rt_s);
+    if (real_bus()) {
+      std::printf("sim board: SocketCAN %s, no simulated controllers; simulated time paced to real time, "
+                  "t=0 at realtime=%.6f\n",
+                  config_.real_bus.c_str(), origin_rt_s);
+    } else {
+      std::printf("sim board: simulated time paced to real time (--live), t=0 at realtime=%.6f\n", origin_rt_s);
+    }
     std::fflush(stdout);
   }
   const std::int64_t deadline = origin_real_ns_ + now_ns;

@@ -23,13 +23,15 @@ namespace {
 // initial-exec TLS lives in the executable's static TLS block: touching it never allocates.
 __attribute__((tls_model("initial-exec"))) thread_local std::uint64_t t_allocations = 0;
 __attribute__((tls_model("initial-exec"))) thread_local bool t_abort_on_allocation = false;
+__attribute__((tls_model("initial-exec"))) thread_local bool t_outside_loop = false;
 
 // Every thread's allocations together: library worker threads (OpenCV's, Aravis's) count too.
 std::atomic<std::uint64_t> g_allocations{0};
+std::atomic<std::uint64_t> g_outside_loop{0};  // threads marked outside the loop (the live view's)
 
 inline void on_allocation() {
   ++t_allocations;
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  (t_outside_loop ? g_outside_loop : g_allocations).fetch_add(1, std::memory_order_relaxed);
   if (t_abort_on_allocation) {
     t_abort_on_allocation = false;  // let abort() and the message itself proceed
     static const char kMsg[] = "stereonav: heap allocation in a no-allocation section; aborting\n";
@@ -47,6 +49,8 @@ bool active() { return true; }
 std::uint64_t thread_allocations() { return t_allocations; }
 std::uint64_t process_allocations() { return g_allocations.load(std::memory_order_relaxed); }
 void set_abort_on_allocation(bool enabled) { t_abort_on_allocation = enabled; }
+void mark_thread_outside_loop() { t_outside_loop = true; }
+std::uint64_t outside_loop_allocations() { return g_outside_loop.load(std::memory_order_relaxed); }
 
 }  // namespace stereonav::hal::alloc_guard
 

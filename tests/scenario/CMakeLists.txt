@@ -13,3 +13,8 @@ gtest_discover_tests(test_scenarios PROPERTIES LABELS scenario TIMEOUT 180 DISCO
 add_test(NAME RecordedRun.ReadByMcapCoreWithFoxgloveSchemas
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/recorded_run_test.sh $<TARGET_FILE:stereonav> ${CMAKE_CURRENT_BINARY_DIR}/recorded-run)
 set_tests_properties(RecordedRun.ReadByMcapCoreWithFoxgloveSchemas PROPERTIES LABELS scenario SKIP_RETURN_CODE 77 TIMEOUT 400)
+
+# The live view of a sim run (--live), watched by @foxglove/ws-protocol clients, one of them slow.
+add_test(NAME LiveView.FoxgloveClientsReceiveTheTopicsASlowOneIsDroppedFor
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/live_view_test.sh $<TARGET_FILE:stereonav> ${CMAKE_CURRENT_BINARY_DIR}/live-view)
+set_tests_properties(LiveView.FoxgloveClientsReceiveTheTopicsASlowOneIsDroppedFor PROPERTIES LABELS scenario SKIP_RETURN_CODE 77 TIMEOUT 400)

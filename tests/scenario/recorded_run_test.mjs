@@ -2,8 +2,9 @@
 // checked against that run's summary.json and against Foxglove's own JSON schemas
 // (@foxglove/schemas): every topic there, images at the camera's size, one /cmd_vel per setpoint
 // sent, every CAN frame sent and received, no allocation after init, each foxglove.* message
-// carrying exactly its schema's required fields.
-//   node recorded_run_test.mjs RUN.mcap SUMMARY.json   (NODE_PATH: the npm packages)
+// carrying exactly its schema's required fields; the setup metadata replay needs. With the replay's
+// recording, its /cmd_vel messages equal the run's, one by one, bytes and times.
+//   node recorded_run_test.mjs RUN.mcap SUMMARY.json [REPLAY.mcap]   (NODE_PATH: the npm packages)
 import { open, readFile } from "node:fs/promises";
 import { createRequire } from "node:module";
 import path from "node:path";
@@ -18,21 +19,24 @@ const fail = (why) => {
   process.exit(1);
 };
 const summary = JSON.parse(await readFile(process.argv[3], "utf8"));
-const file = await open(process.argv[2], "r");
-const readable = {
-  size: async () => BigInt((await file.stat()).size),
-  read: async (offset, size) => {
-    const buf = new Uint8Array(Number(size));
-    await file.read(buf, 0, buf.length, Number(offset));
-    return buf;
-  },
+const openIndexed = async (name) => {
+  const file = await open(name, "r");
+  const readable = {
+    size: async () => BigInt((await file.stat()).size),
+    read: async (offset, size) => {
+      const buf = new Uint8Array(Number(size));
+      await file.read(buf, 0, buf.length, Number(offset));
+      return buf;
+    },
+  };
+  return McapIndexedReader.Initialize({
+    readable,
+    decompressHandlers: { zstd: (buf, size) => fzstd.decompress(buf, new Uint8Array(Number(size))) },
+  });
 };
-const reader = await McapIndexedReader.Initialize({
-  readable,
-  decompressHandlers: { zstd: (buf, size) => fzstd.decompress(buf, new Uint8Array(Number(size))) },
-});
+const reader = await openIndexed(process.argv[2]);
 const expected = ["/camera/left", "/camera/right", "/stereo/disparity", "/cloud/obstacles", "/cloud/floor", "/map", "/can", "/log",
-  "/plan/global", "/plan/local", "/tf", "/odom", "/cmd_vel", "/state"];
+  "/plan/global", "/plan/local", "/tf", "/odom", "/cmd_vel", "/state", "/replay/cycle"];
 const topics = new Map([...reader.channelsById.values()].map((c) => [c.id, c]));
 const counts = new Map();
 const firsts = new Map();
@@ -73,5 +77,30 @@ for (const ch of topics.values()) {
   const want = [...official.required].sort().join(",");
   if (keys !== want) fail(`${ch.topic} (${schema.name}) has ${keys}; Foxglove's schema requires ${want}`);
   if (schema.encoding !== "jsonschema" || ch.messageEncoding !== "json") fail(`${ch.topic} encodings`);
+}
+// The setup replay rebuilds the run from, found through the summary's metadata index.
+const setup = [];
+for await (const m of reader.readMetadata({ name: "stereonav.replay" })) setup.push(m);
+if (setup.length !== 1) fail(`${setup.length} stereonav.replay metadata records`);
+for (const k of ["board_yaml", "scenario_yaml", "period_ns", "camera_kind"]) {
+  if (!setup[0].metadata.get(k)) fail(`stereonav.replay metadata has no ${k}`);
+}
+if (counts.get("/replay/cycle") !== summary.counters.cycles) fail(`/replay/cycle ${counts.get("/replay/cycle")}, cycles ${summary.counters.cycles}`);
+if (process.argv[4]) {
+  const replayed = await openIndexed(process.argv[4]);
+  const cmdVel = async (r) => {
+    const id = [...r.channelsById.values()].find((c) => c.topic === "/cmd_vel").id;
+    const out = [];
+    for await (const m of r.readMessages({ topics: ["/cmd_vel"] })) {
+      if (m.channelId === id) out.push(`${m.logTime} ${new TextDecoder().decode(m.data)}`);
+    }
+    return out;
+  };
+  const a = await cmdVel(reader), b = await cmdVel(replayed);
+  if (a.length !== b.length) fail(`/cmd_vel: ${a.length} recorded, ${b.length} replayed`);
+  const i = a.findIndex((m, k) => m !== b[k]);
+  if (i >= 0) fail(`/cmd_vel message ${i + 1} differs:\n  recorded ${a[i]}\n  replayed ${b[i]}`);
+  if (a.length !== summary.counters.setpoints) fail("replayed /cmd_vel count");
+  console.log(`ok: the replay's ${b.length} /cmd_vel messages equal the run's`);
 }
 console.log(`ok: ${expected.length} topics, images ${cam.width}x${cam.height}, ${counts.get("/cmd_vel")} /cmd_vel = setpoints`);

@@ -18,6 +18,12 @@ std::uint64_t thread_allocations();
 // that hands work to library threads (OpenCV's parallel_for, Aravis's stream thread).
 std::uint64_t process_allocations();
 
+// A thread that serves people, not the robot (the live view's network thread: connections come and
+// go, each allocates): from this call on its allocations are counted in outside_loop_allocations()
+// instead of process_allocations(), so they are reported apart and never hidden.
+void mark_thread_outside_loop();
+std::uint64_t outside_loop_allocations();
+
 // When enabled, the calling thread's next allocation prints a message and aborts the process:
 // the firmware policy for "no heap in the loop". Per thread; off by default.
 void set_abort_on_allocation(bool enabled);

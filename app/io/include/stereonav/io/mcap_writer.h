@@ -14,6 +14,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace stereonav::io {
@@ -49,6 +50,8 @@ class McapWriter {
   // At setup, before the first message: ids from 1 (0 = refused: too many, or not open).
   std::uint16_t add_schema(const std::string& name, const std::string& encoding, const std::string& data);
   std::uint16_t add_channel(std::uint16_t schema_id, const std::string& topic, const std::string& message_encoding);
+  // At setup: a metadata record (name, string map), indexed in the summary. False: not written.
+  bool add_metadata(const std::string& name, const std::vector<std::pair<std::string, std::string>>& entries);
   // One message (log and publish time in ns); sequence numbers are counted per channel.
   bool write(std::uint16_t channel_id, std::uint64_t log_time_ns, std::uint64_t publish_time_ns, const void* data,
              std::size_t size);
@@ -74,6 +77,11 @@ class McapWriter {
     std::uint16_t channel;
     std::uint64_t time, offset;  // offset: in the chunk's uncompressed records
   };
+  struct MetadataIndex {
+    std::uint64_t offset, length;
+    std::string name;
+  };
+  std::vector<MetadataIndex> metadata_;
   struct ChunkIndex {
     std::uint64_t start_time, end_time, start, length, index_length, compressed, uncompressed;
   };

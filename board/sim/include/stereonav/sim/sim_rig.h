@@ -42,6 +42,9 @@ struct SimRigConfig {
   // "" : the in-process bus with a SimOdrive. Else the name of the real bus the controllers are on
   // (for the logs): no SimOdrive, wheels follow follow()'s driver, time paced to the real clock.
   std::string real_bus;
+  // Simulated time paced to the real clock with the in-process bus too (`run --live`: a person
+  // watches the run as it happens).
+  bool pace_real_time = false;
 };
 
 class SimRig {
