@@ -119,6 +119,9 @@ int cmd_run(int argc, char** argv) {
         s.emplace_back("config_dir", std::filesystem::path(*c).parent_path().string());
       }
       if (is_sim) s.emplace_back("scenario_yaml", scenario_text(args.str_or("scenario", "default")));
+      if (!board.camera_calibration.empty() && std::filesystem::exists(board.camera_calibration)) {
+        s.emplace_back("calibration_yaml", read_text_file(board.camera_calibration, "camera.calibration"));
+      }
       if (config.has_goal) {
         char g[80];
         std::snprintf(g, sizeof g, "%.17g,%.17g", config.goal_x_m, config.goal_y_m);

@@ -448,6 +448,7 @@ bool add_run_topics(Recorder& r, RecordTopics* t) {
       {&t->left, "/camera/left", "foxglove.RawImage", &kRawImage, encode_image},
       {&t->right, "/camera/right", "foxglove.RawImage", &kRawImage, encode_image},
       {&t->disparity, "/stereo/disparity", "foxglove.RawImage", &kRawImage, encode_image},
+      {&t->disparity_raw, "/camera/disparity_raw", "foxglove.RawImage", &kRawImage, encode_image},
       {&t->obstacles, "/cloud/obstacles", "foxglove.PointCloud", &kPointCloud, encode_points},
       {&t->floor, "/cloud/floor", "foxglove.PointCloud", &kPointCloud, encode_points},
       {&t->map, "/map", "foxglove.Grid", &kGrid, encode_grid},

@@ -17,6 +17,7 @@ namespace stereonav::app {
 
 struct RecordTopics {
   int left = -1, right = -1, disparity = -1;  // foxglove.RawImage
+  int disparity_raw = -1;  // foxglove.RawImage: a disparity camera's own values when its scale is not 16 (replay)
   int obstacles = -1, floor = -1;             // foxglove.PointCloud (robot frame: base_link)
   int map = -1;                               // foxglove.Grid (the occupancy as in the ROS map)
   int plan_global = -1, plan_local = -1;      // foxglove.PosesInFrame (map frame)

@@ -28,18 +28,22 @@ class CanTap final : public hal::CanBus {
     if (s == hal::CanStatus::kOk && recorder_ != nullptr) post_can(*recorder_, topic_, stamp(), frame, false);
     return s;
   }
+  // The loop's cycle time: frames are stamped with the cycle that sent or received them (what
+  // replay hands back per cycle), not with the clock's reading inside it.
+  void set_time(std::int64_t cycle_ns) { cycle_ns_ = cycle_ns; }
   hal::CanBusState state() const override { return inner_.state(); }
   hal::CanCounters counters() const override { return inner_.counters(); }
 
  private:
   std::uint64_t stamp() const {
-    const std::int64_t t = clock_ != nullptr ? clock_->now_ns() : 0;
+    const std::int64_t t = cycle_ns_ >= 0 ? cycle_ns_ : clock_ != nullptr ? clock_->now_ns() : 0;
     return t > 0 ? static_cast<std::uint64_t>(t) : 0u;
   }
   hal::CanBus& inner_;
   Recorder* recorder_ = nullptr;
   int topic_ = -1;
   const hal::Clock* clock_ = nullptr;
+  std::int64_t cycle_ns_ = -1;  // < 0: not set, the clock's time
 };
 
 }  // namespace stereonav::app

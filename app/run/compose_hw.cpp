@@ -46,20 +46,7 @@ std::shared_ptr<HardwareBoard> compose_hardware_board(const BoardConfig& board, 
     throw ConfigFileError(who + "a real board needs an e-stop (gpio.estop_chip / estop_line) or 'estop: none'");
   }
   log_drive_safety(board, config, /*real_board=*/true);
-  if (board.camera_calibration.empty()) throw ConfigFileError(who + "'camera.calibration' is required for a real camera");
-  try {
-    ports->calibration = stereo::load_calibration(board.camera_calibration);
-  } catch (const stereo::CalibrationError& e) {
-    throw ConfigFileError(who + e.what());
-  }
-  ports->has_calibration = true;
-  const stereo::StereoCalibration& cal = ports->calibration;
-  ports->reproject.f_px = static_cast<float>(cal.K1[0]);
-  ports->reproject.cx_px = static_cast<float>(cal.K1[2]);
-  ports->reproject.cy_px = static_cast<float>(cal.K1[5]);
-  ports->reproject.baseline_m = static_cast<float>(cal.baseline_m());
-  ports->reproject.min_depth_m = 0.1f;
-  ports->reproject.max_depth_m = 20.f;
+  fill_hw_setup(board, config, ports);
 
   std::string error;
   hw->camera = hal::make_camera(board.camera_uri, hal::CameraOptions{}, &error);
@@ -74,15 +61,7 @@ std::shared_ptr<HardwareBoard> compose_hardware_board(const BoardConfig& board, 
   if (bus_ptr == nullptr) throw ConfigFileError(who + "CAN: this build has no SocketCAN backend (hal/socketcan)");
   hw->tap = std::make_unique<CanTap>(*bus_ptr);
   hal::CanBus& bus = *hw->tap;
-  if (board.can_protocol == "odrive") {
-    const hal::OdriveConfig oc = odrive_drive_config(board, config);
-    if (const char* bad = hal::validate(oc)) throw ConfigFileError(who + "ODrive: " + bad);
-    hw->drive = std::make_unique<hal::OdriveDrive>(bus, oc);
-  } else {
-    const hal::CanopenConfig cc = canopen_drive_config(board, config);
-    if (const char* bad = hal::validate(cc)) throw ConfigFileError(who + "CANopen: " + bad);
-    hw->drive = std::make_unique<hal::CanopenDrive>(bus, cc);
-  }
+  hw->drive = make_board_drive(board, config, bus);
 
   if (!board.estop_chip.empty() && board.estop_line >= 0) {
 #ifdef STEREONAV_RUN_HAVE_GPIOD
@@ -118,12 +97,42 @@ std::shared_ptr<HardwareBoard> compose_hardware_board(const BoardConfig& board, 
   ports->can_tap = hw->tap.get();
   ports->pose = nullptr;  // wheel odometry
   ports->sim = nullptr;
+  return hw;
+}
+
+void fill_hw_setup(const BoardConfig& board, const RunConfig& config, RunPorts* ports) {
+  const std::string who = "board " + board.name + ": ";
+  if (board.camera_calibration.empty()) throw ConfigFileError(who + "'camera.calibration' is required for a real camera");
+  try {
+    ports->calibration = stereo::load_calibration(board.camera_calibration);
+  } catch (const stereo::CalibrationError& e) {
+    throw ConfigFileError(who + e.what());
+  }
+  ports->has_calibration = true;
+  const stereo::StereoCalibration& cal = ports->calibration;
+  ports->reproject.f_px = static_cast<float>(cal.K1[0]);
+  ports->reproject.cx_px = static_cast<float>(cal.K1[2]);
+  ports->reproject.cy_px = static_cast<float>(cal.K1[5]);
+  ports->reproject.baseline_m = static_cast<float>(cal.baseline_m());
+  ports->reproject.min_depth_m = 0.1f;
+  ports->reproject.max_depth_m = 20.f;
   ports->board_name = board.name;
   if (config.map_width_m <= 0.0 && config.map_load.empty()) {
     ports->map_min_x_m = ports->map_min_y_m = -20.f;
     ports->map_max_x_m = ports->map_max_y_m = 20.f;
   }
-  return hw;
+}
+
+std::unique_ptr<hal::WheelDrive> make_board_drive(const BoardConfig& board, const RunConfig& config, hal::CanBus& bus) {
+  const std::string who = "board " + board.name + ": ";
+  if (board.can_protocol == "odrive") {
+    const hal::OdriveConfig oc = odrive_drive_config(board, config);
+    if (const char* bad = hal::validate(oc)) throw ConfigFileError(who + "ODrive: " + bad);
+    return std::make_unique<hal::OdriveDrive>(bus, oc);
+  }
+  const hal::CanopenConfig cc = canopen_drive_config(board, config);
+  if (const char* bad = hal::validate(cc)) throw ConfigFileError(who + "CANopen: " + bad);
+  return std::make_unique<hal::CanopenDrive>(bus, cc);
 }
 
 }  // namespace stereonav::app

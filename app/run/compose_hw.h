@@ -16,4 +16,10 @@ class HardwareBoard;
 // Throws ConfigFileError naming what is missing or failed.
 std::shared_ptr<HardwareBoard> compose_hardware_board(const BoardConfig& board, const RunConfig& config, RunPorts* ports);
 
+// The parts of it that are the board's files, not its devices (`stereonav replay` rebuilds a
+// recorded run with them): the calibration and the camera model, the map's default extent; the
+// motor driver the board names, on `bus`. ConfigFileError when refused.
+void fill_hw_setup(const BoardConfig& board, const RunConfig& config, RunPorts* ports);
+std::unique_ptr<hal::WheelDrive> make_board_drive(const BoardConfig& board, const RunConfig& config, hal::CanBus& bus);
+
 }  // namespace stereonav::app

@@ -2,6 +2,8 @@
 // by cycle from fixed tables.
 #include "run/compose_replay.h"
 
+#include <unistd.h>
+
 #include <cstdio>
 #include <cstring>
 #include <map>
@@ -9,6 +11,7 @@
 
 #include "out/record_topics.h"
 #include "run/can_tap.h"
+#include "run/compose_hw.h"
 #include "run/compose_sim.h"
 #include "run/drive_config.h"
 #include "run/scenario_file.h"
@@ -122,13 +125,18 @@ std::vector<std::uint8_t> decode_image(const io::McapReader::Message& m, int wid
 
 class ReplayBoard final : public SimHooks, public PoseSource {
  public:
-  explicit ReplayBoard(const io::McapReader& rec, const ReplaySetup& setup)
-      : camera_(*this), bus_(*this), estop_(*this) {
+  ReplayBoard(const io::McapReader& rec, const ReplaySetup& setup, bool sim_board)
+      : sim_board_(sim_board), camera_(*this), bus_(*this), estop_(*this) {
     load(rec, setup);
     clock_.set_ns(cycles_.front().now_ns);
     tap_ = std::make_unique<CanTap>(bus_);
     check_drive_safety(setup.board, setup.config);
-    drive_ = std::make_unique<hal::OdriveDrive>(*tap_, odrive_drive_config(setup.board, setup.config));
+    // The driver the board names (the sim board's is always the ODrive driver).
+    if (sim_board) {
+      drive_ = std::make_unique<hal::OdriveDrive>(*tap_, odrive_drive_config(setup.board, setup.config));
+    } else {
+      drive_ = make_board_drive(setup.board, setup.config, *tap_);
+    }
   }
 
   // --- SimHooks: the recorded cycle for the loop's time ---
@@ -166,6 +174,7 @@ class ReplayBoard final : public SimHooks, public PoseSource {
   double time_limit_s() const override {
     return static_cast<double>(cycles_.back().now_ns - cycles_.front().now_ns) * 1e-9;
   }
+  bool ends_at_goal() const override { return sim_board_; }
   std::vector<float> truth_boxes_xyxy() const override { return {}; }
   std::vector<float> push_points_xy() const override { return {}; }
 
@@ -257,6 +266,21 @@ class ReplayBoard final : public SimHooks, public PoseSource {
     ReplayBoard& b_;
   };
 
+  // The loop's wait for its next cycle: to the recorded time of that cycle (a real board's cycles
+  // start a little late, each by its own amount), after the last one to the deadline.
+  class Waiter final : public hal::Waiter {
+   public:
+    explicit Waiter(ReplayBoard& b) : b_(b) {}
+    void wait_until_ns(std::int64_t deadline_ns) override {
+      hal::FakeClock& c = b_.clock_;
+      const std::int64_t t = b_.next_ < b_.cycles_.size() ? b_.cycles_[b_.next_].now_ns : deadline_ns;
+      if (t > c.now_ns()) c.set_ns(t);
+    }
+
+   private:
+    ReplayBoard& b_;
+  };
+
   class Estop final : public hal::DigitalInput {
    public:
     explicit Estop(ReplayBoard& b) : b_(b) {}
@@ -328,12 +352,11 @@ class ReplayBoard final : public SimHooks, public PoseSource {
     info.height = std::stoi(meta(*m, "camera_height"));
     info.disparity_scale = std::stod(meta(*m, "camera_disparity_scale"));
     info.description = "replay of " + meta(*m, "camera_description");
-    if (info.kind == hal::FrameKind::kDisparity && info.disparity_scale != 16.0) {
-      throw ConfigFileError("replay: the camera's disparity scale is not 16: its frames were not recorded exactly");
-    }
+
     // Every frame the loop grabbed, in order; the k-th "ok" cycle takes the k-th.
     const auto left = rec.messages_on("/camera/left"), right = rec.messages_on("/camera/right");
-    const auto disp = rec.messages_on("/stereo/disparity");
+    // A disparity camera's values: in 1/16 px when its scale is 16, else as it sent them.
+    const auto disp = rec.messages_on(info.disparity_scale == 16.0 ? "/stereo/disparity" : "/camera/disparity_raw");
     std::uint64_t ok = 0;
     for (const ReplayCycleRaw& c : cycles_) ok += c.frame_status == 0 ? 1u : 0u;
     const bool pair = info.kind == hal::FrameKind::kStereoPair;
@@ -351,7 +374,7 @@ class ReplayBoard final : public SimHooks, public PoseSource {
         f.right = decode_image(right[i], info.width, info.height, 1, "/camera/right");
         if (right[i].log_time_ns != stamps[i].log_time_ns) throw ConfigFileError("replay: left and right images differ in time");
       } else {
-        f.disparity = decode_image(disp[i], info.width, info.height, 2, "/stereo/disparity");
+        f.disparity = decode_image(disp[i], info.width, info.height, 2, "the disparity images");
       }
     }
     for (const auto& msg : rec.messages_on("/can")) {
@@ -372,8 +395,9 @@ class ReplayBoard final : public SimHooks, public PoseSource {
     (void)setup;
   }
 
+  bool sim_board_ = true;
   hal::FakeClock clock_;
-  hal::FakeClockWaiter waiter_{clock_};
+  Waiter waiter_{*this};
   std::vector<ReplayCycleRaw> cycles_;
   std::vector<RecordedFrame> frames_;
   std::vector<RecordedRx> rx_;
@@ -389,7 +413,7 @@ class ReplayBoard final : public SimHooks, public PoseSource {
   Bus bus_;
   Estop estop_;
   std::unique_ptr<CanTap> tap_;
-  std::unique_ptr<hal::OdriveDrive> drive_;
+  std::unique_ptr<hal::WheelDrive> drive_;
 };
 
 std::shared_ptr<ReplayBoard> compose_replay(const std::string& path, ReplaySetup* setup, RunPorts* ports) {
@@ -427,14 +451,29 @@ std::shared_ptr<ReplayBoard> compose_replay(const std::string& path, ReplaySetup
     c.time_limit_s = 0.0;
     c.record_path.clear();
     c.record_setup.clear();
-    if (setup->board.camera_uri != "sim:") {
-      throw ConfigFileError("replay: recordings of board " + setup->board.name +
-                            " cannot be replayed yet: replay rebuilds sim-board runs only (docs/recording.md)");
+    if (setup->board.camera_uri == "sim:") {
+      const sim::Scenario scenario = parse_scenario(meta(*m, "scenario_yaml"), "the recording's scenario");
+      setup->scenario_name = scenario.name;
+      if (!setup->board.can_interface.empty() && setup->board.can_interface != "sim") setup->board.can_interface.clear();
+      fill_sim_setup(setup->board, setup->config, scenario, ports);
+    } else {
+      // A real board: its calibration as recorded (the file may not be on this machine).
+      const std::string cal = meta(*m, "calibration_yaml");
+      char tmpl[] = "/tmp/stereonav-replay-calibration-XXXXXX";
+      const int fd = mkstemp(tmpl);
+      if (fd < 0) throw ConfigFileError("replay: cannot create a temporary file for the calibration");
+      const bool written = write(fd, cal.data(), cal.size()) == static_cast<ssize_t>(cal.size());
+      close(fd);
+      setup->board.camera_calibration = tmpl;
+      try {
+        if (!written) throw ConfigFileError("replay: cannot write the calibration to " + std::string(tmpl));
+        fill_hw_setup(setup->board, setup->config, ports);
+      } catch (...) {
+        unlink(tmpl);
+        throw;
+      }
+      unlink(tmpl);
     }
-    const sim::Scenario scenario = parse_scenario(meta(*m, "scenario_yaml"), "the recording's scenario");
-    setup->scenario_name = scenario.name;
-    if (!setup->board.can_interface.empty() && setup->board.can_interface != "sim") setup->board.can_interface.clear();
-    fill_sim_setup(setup->board, setup->config, scenario, ports);
   } catch (const io::yaml::YamlError& e) {
     throw ConfigFileError(std::string("replay: the recording's setup: ") + e.what());
   } catch (const io::json::JsonError& e) {
@@ -442,7 +481,7 @@ std::shared_ptr<ReplayBoard> compose_replay(const std::string& path, ReplaySetup
   }
   std::shared_ptr<ReplayBoard> b;
   try {
-    b = std::make_shared<ReplayBoard>(rec, *setup);
+    b = std::make_shared<ReplayBoard>(rec, *setup, setup->board.camera_uri == "sim:");
   } catch (const io::json::JsonError& e) {
     throw ConfigFileError(std::string("replay: a recorded message: ") + e.what());
   }

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "run/can_tap.h"
 #include "run/loop_impl.h"
 #include "run/robot_motion.h"
 #include "stereonav/hal/alloc_guard.h"
@@ -131,6 +132,7 @@ void RunLoop::Impl::cycle(std::int64_t now_ns) {
   cycle_in = ReplayCycleRaw{};
   cycle_in.cycle = cycles;
   cycle_in.now_ns = now_ns;
+  if (ports.can_tap != nullptr) ports.can_tap->set_time(now_ns);
   if (ports.sim != nullptr) ports.sim->advance_to(now_ns);
   hal::WheelDrive& drive = *ports.drive;
   drive.poll(now_ns);
@@ -322,6 +324,7 @@ void RunLoop::Impl::finish(std::int64_t now_ns) {
   // One period later the controllers' answers are read. In simulated time the clock is moved
   // there first, so what arrives is stamped after the last cycle (replay tells them apart).
   if (ports.simulated_time) waiter->wait_until_ns(now_ns + period_ns);
+  if (ports.can_tap != nullptr) ports.can_tap->set_time(now_ns + period_ns);
   if (ports.sim != nullptr) ports.sim->advance_to(now_ns + period_ns);
   ports.drive->poll(now_ns + period_ns);
 }
@@ -406,7 +409,7 @@ bool RunLoop::step() {
     m.exit_code = 3;
     return false;
   }
-  if (m.ports.sim != nullptr && m.state == RunState::kHold &&
+  if (m.ports.sim != nullptr && m.ports.sim->ends_at_goal() && m.state == RunState::kHold &&
       (m.cause == HoldCause::kGoalReached || m.cause == HoldCause::kClosestReachable)) {
     m.reached = m.cause == HoldCause::kGoalReached;
     std::snprintf(m.end_reason, sizeof m.end_reason, "%s", m.log.last_reason());

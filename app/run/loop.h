@@ -63,6 +63,9 @@ class SimHooks {
   // A replayed run's operator inputs (goals, re-arms, cancels), one at a time in the order the
   // recorded loop took them (`stereonav replay`); the simulator has none.
   virtual bool take_input(ReplayEvent* /*e*/) { return false; }
+  // The run ends when the goal (or the closest reachable point) is reached: the simulator's runs.
+  // A replay of a real board's run goes on as the robot did.
+  virtual bool ends_at_goal() const { return true; }
   virtual std::uint32_t collisions() const = 0;
   virtual float min_clearance_m() const = 0;
   virtual Pose2 true_pose() const = 0;

@@ -100,6 +100,11 @@ void RunLoop::Impl::record_cycle(std::int64_t now_ns, bool frame_ok, bool percei
     if (perception.stereo_front() == nullptr && f.disparity.data != nullptr) {
       post_disparity16(r, rt.disparity, ft, f.disparity.data, false, perception.disparity_scale(), f.disparity.width,
                        f.disparity.height, f.disparity.stride, "camera");
+      // In 1/16 px the camera's own values may not come back exactly: replay takes these.
+      if (perception.disparity_scale() != 16.f) {
+        post_disparity16(r, rt.disparity_raw, ft, f.disparity.data, false, 16.f, f.disparity.width, f.disparity.height,
+                         f.disparity.stride, "camera");
+      }
     }
   }
   if (perceived) {

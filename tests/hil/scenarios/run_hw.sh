@@ -6,7 +6,8 @@
 # goal 8 m ahead, run.time_limit_s 6. The log must show both axes brought to closed-loop velocity
 # control before any motion, Set_Input_Vel at 10 Hz, finite and within the board's wheel limits,
 # and the last Set_Input_Vel of each axis a zero; the app must drive (RUNNING) on the replay camera
-# and end through its own path at the time limit (status 3).
+# and end through its own path at the time limit (status 3). The run is recorded (--record) and
+# `stereonav replay` of the recording must reproduce every frame sent and every /cmd_vel.
 HIL_PROGRAMS="stereonav-sim-odrive stereonav hil-replay-floor"
 # The app brings OpenCV and its codecs (≈ 190 MB of shared libraries): the initramfs needs the room.
 HIL_MEM_MB=1024
@@ -61,12 +62,17 @@ YAML
   stereonav-sim-odrive --can vcan0 --nodes 0,1 --step-ms 5 --watchdog-ms 500 >sim.log 2>&1 &
   HIL_PIDS="$HIL_PIDS $!"
   sleep 0.3
-  stereonav run --board /tmp/hil/board.yaml --config /tmp/hil/config.yaml >run.log 2>&1
+  stereonav run --board /tmp/hil/board.yaml --config /tmp/hil/config.yaml --record /tmp/hil/run.mcap >run.log 2>&1
   rc=$?
   hil_stop
   cat run.log
   cat sim.log
   echo "stereonav run exit status $rc"
+  # The field-problem path: the recording of this hardware run (real clock, SocketCAN, the
+  # controllers in another process) replayed on its inputs must send the same frames.
+  stereonav replay /tmp/hil/run.mcap --record /tmp/hil/replay.mcap --json >replay.json 2>replay.log
+  echo "stereonav replay exit status $? $(cat replay.json)"
+  grep -q '"identical":true' replay.json || { tail -5 replay.log; echo "FAIL the replay of the hardware run differs"; }
   # 3: the time limit ended the run; 1: the board was refused; >= 128: a crash.
   [ "$rc" -eq 3 ] || echo "FAIL stereonav run exited $rc"
   grep -q 'camera started (replay /tmp/hil/replay' run.log || echo "FAIL the run did not use the replay camera"
