@@ -446,6 +446,7 @@ bool RunLoop::step() {
 RunResult RunLoop::end() {
   Impl& m = *impl_;
   m.heap_after_init = hal::alloc_guard::process_allocations() - m.alloc_at_loop_start;
+  m.loop_ended = true;
   hal::alloc_guard::set_abort_on_allocation(false);
   m.watchdog.stopping();
   m.finish(m.now);

@@ -83,6 +83,7 @@ struct RunLoop::Impl final : GoalSink {
   std::int64_t next_progress_ns = 0, next_counters_ns = 0;
   std::uint64_t alloc_at_loop_start = 0;
   std::uint64_t heap_after_init = 0;
+  bool loop_ended = false;  // end() has taken heap_after_init
   std::int64_t next_goal_retry_ns = 0;
 
   // Recording (--record; recording.cpp): the recorder and its topics, what was recorded last.

@@ -28,7 +28,9 @@ void RunLoop::Impl::print_progress(std::int64_t now_ns) {
 void RunLoop::Impl::print_counters(std::int64_t now_ns, const char* when) {
   const hal::CanCounters can = ports.bus != nullptr ? ports.bus->counters() : hal::CanCounters{};
   const PerceptionCounters& pc = perception.counters();
-  const std::uint64_t allocs = hal::alloc_guard::process_allocations() - alloc_at_loop_start;
+  // After the loop (the exit line): the loop's count, not what shutdown allocates (closing the
+  // recording writes its summary section).
+  const std::uint64_t allocs = loop_ended ? heap_after_init : hal::alloc_guard::process_allocations() - alloc_at_loop_start;
   char line[640];
   // Two calls: glibc's printf allocates a scratch buffer beyond about 20 conversions in one format.
   const int n = std::snprintf(line, sizeof line,

@@ -26,6 +26,12 @@ class ReplayCommand : public StereonavRun {
     args.insert(args.end(), extra.begin(), extra.end());
     const RunResult r = stereonav(args);
     EXPECT_TRUE(r.exit_code == 0 || r.exit_code == 3) << r;
+    // The exit counters give the loop's allocations, not what closing the recording allocates.
+    const std::size_t exit_line = r.out.find("counters (exit)");
+    EXPECT_NE(exit_line, std::string::npos) << r;
+    if (exit_line != std::string::npos) {
+      EXPECT_CONTAINS(r.out.substr(exit_line, 200), " allocations=0 ");
+    }
     return file;
   }
   // A copy of `in` with each message passed through `edit` (topic, JSON text -> new text; "" drops it).
@@ -72,6 +78,7 @@ TEST_P(ReplayScenario, SendsTheRecordedFramesAndCmdVelBitForBit) {
   const Json rep = parse_json(read_file(path("replay_out/summary.json")));
   EXPECT_EQ(u64(rep, "counters.setpoints"), u64(run, "counters.setpoints"));
   EXPECT_EQ(u64(rep, "heap_allocations_after_init"), 0u);
+  EXPECT_EQ(u64(run, "heap_allocations_after_init"), 0u);
   EXPECT_EQ(at(rep, "reached").boolean, at(run, "reached").boolean);
 }
 
