@@ -27,7 +27,7 @@ constexpr const char* kHelp =
     "  --record FILE2   record the replay (same topics); its /cmd_vel is compared with FILE's\n"
     "  --json           one JSON object on stdout (the run's log goes to stderr)\n"
     "The run job runs unmodified on the recorded inputs and clock; every CAN frame it sends is compared\n"
-    "with the recorded one. Sim-board recordings only, for now (docs/recording.md).\n"
+    "with the recorded one (docs/recording.md).\n"
     "Exit status: 0 the replay reproduced the recording (every frame sent identical; with --record, every\n"
     "/cmd_vel identical); 3 it did not (what differed first is printed); 1 the file cannot be replayed;\n"
     "2 usage error.\n";

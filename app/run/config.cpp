@@ -303,6 +303,14 @@ RunConfig parse_run_config(const io::yaml::Node& root, const std::string& base_d
     r.state_dir = resolve(c.text("state_dir", ""));
     c.finish();
   }
+  {
+    Section c = top.sub("realtime");
+    r.realtime.lock_memory = c.flag("lock_memory", r.realtime.lock_memory);
+    r.realtime.priority = c.integer("priority", r.realtime.priority, 0, 99);
+    r.realtime.cpu = c.integer("cpu", r.realtime.cpu, -1, 1023);
+    r.realtime.optional = c.flag("optional", r.realtime.optional);
+    c.finish();
+  }
   r.compute = top.choice("compute", r.compute, {"cpu", "cuda"});
   top.finish();
   return r;

@@ -7,6 +7,7 @@
 #include <utility>
 #include <vector>
 
+#include "run/realtime.h"
 #include "run/schema.h"
 
 namespace stereonav::app {
@@ -110,6 +111,8 @@ struct RunConfig {
   // run
   double time_limit_s = 0.0;  // sim: 0 = the scenario's; real boards: 0 = until a signal
   bool abort_on_allocation = false;
+  // realtime: the control thread at the end of init (run/realtime.h; docs/app.md "Real time").
+  RealtimeConfig realtime;
   double progress_period_s = 1.0;
   double counters_period_s = 10.0;
   bool progress = true;

@@ -134,6 +134,11 @@ void RunLoop::Impl::cycle(std::int64_t now_ns) {
   cycle_in.now_ns = now_ns;
   if (ports.can_tap != nullptr) ports.can_tap->set_time(now_ns);
   if (ports.sim != nullptr) ports.sim->advance_to(now_ns);
+  // The period as it happened: wall-clock time between cycle starts, taken after the wait (a
+  // paced simulator waits in advance_to).
+  const std::int64_t wall_ns = wall.now_ns();
+  if (last_cycle_wall_ns >= 0) periods.add(wall_ns - last_cycle_wall_ns);
+  last_cycle_wall_ns = wall_ns;
   hal::WheelDrive& drive = *ports.drive;
   drive.poll(now_ns);
   const hal::WheelFeedback fb = drive.feedback();

@@ -135,6 +135,8 @@ struct RunPorts {
   // Tests: the core pipeline to run instead of the configured one (the CPU pipeline stays its
   // fallback). Null: `compute:` decides.
   CoreCompute* compute = nullptr;
+  // Tests: the system calls of `realtime:` (null: the kernel's, run/realtime.h).
+  class RealtimeOs* realtime_os = nullptr;
   // The map's extent when the config gives none (the scenario's; real boards: 40 m square at 0).
   float map_min_x_m = -20.f, map_min_y_m = -20.f, map_max_x_m = 20.f, map_max_y_m = 20.f;
   float start_x_m = 0.f, start_y_m = 0.f, start_yaw_rad = 0.f;  // odometry origin in the map frame

@@ -16,6 +16,8 @@
 #include "run/latch_store.h"
 #include "run/loop.h"
 #include "run/perception.h"
+#include "run/period_stats.h"
+#include "run/realtime.h"
 #include "run/run_state.h"
 #include "run/signals.h"
 
@@ -83,6 +85,9 @@ struct RunLoop::Impl final : GoalSink {
   std::int64_t next_progress_ns = 0, next_counters_ns = 0;
   std::uint64_t alloc_at_loop_start = 0;
   std::uint64_t heap_after_init = 0;
+  PeriodStats periods;                  // wall-clock time between cycle starts (summary.json loop)
+  std::int64_t last_cycle_wall_ns = -1;
+  RealtimeApplied realtime;             // what `realtime:` got from the kernel
   bool loop_ended = false;  // end() has taken heap_after_init
   std::int64_t next_goal_retry_ns = 0;
 

@@ -51,6 +51,21 @@ void RunLoop::Impl::init() {
   if (!out_dir.empty()) fs::create_directories(out_dir);
   init_recording();  // after the out dir: the recording may go into it
   latch.open(cfg.state_dir);
+  periods.init();
+
+  // Last: the control thread real-time, with everything above allocated (and so locked).
+  realtime = apply_realtime(cfg.realtime, ports.realtime_os != nullptr ? *ports.realtime_os : system_realtime_os());
+  for (std::size_t at = 0; at < realtime.warnings.size();) {
+    const std::size_t nl = realtime.warnings.find('\n', at);
+    log_line(realtime.warnings.substr(at, nl - at).c_str());
+    at = nl == std::string::npos ? realtime.warnings.size() : nl + 1;
+  }
+  if (cfg.realtime.any()) {
+    std::snprintf(text, sizeof text, "realtime: memory %s, %s%d, CPU %s%d", realtime.memory_locked ? "locked" : "not locked",
+                  realtime.priority > 0 ? "SCHED_FIFO priority " : "SCHED_OTHER ", realtime.priority,
+                  realtime.cpu >= 0 ? "" : "any ", realtime.cpu);
+    log_line(text);
+  }
 }
 
 // At start: a persisted latch, or the marker of a run that never ended cleanly, starts latched

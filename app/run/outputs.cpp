@@ -30,6 +30,20 @@ void write_summary_json(const std::string& path, const RunReport& r) {
   w.value("width", static_cast<std::uint64_t>(r.camera_width));
   w.value("height", static_cast<std::uint64_t>(r.camera_height));
   w.value("matcher", r.camera_matcher);
+  w.value("fps", r.time_s > 0.0 ? static_cast<double>(r.frames) / r.time_s : 0.0);  // on the loop's clock
+  w.end_object();
+  w.begin_object("loop");
+  w.value("rate_hz", r.loop_rate_hz);
+  w.value("periods", r.loop_periods);
+  w.value("period_ms_p50", r.period_ms_p50);
+  w.value("period_ms_p99", r.period_ms_p99);
+  w.value("period_ms_max", r.period_ms_max);
+  w.value("overruns", r.overruns);
+  w.begin_object("realtime");
+  w.value("memory_locked", r.rt_memory_locked);
+  w.value("priority", static_cast<std::int64_t>(r.rt_priority));
+  w.value("cpu", static_cast<std::int64_t>(r.rt_cpu));
+  w.end_object();
   w.end_object();
   if (r.has_live) {
     w.begin_object("live");

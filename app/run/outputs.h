@@ -61,6 +61,12 @@ struct RunReport {
   std::string record_file, record_error;
   std::uint64_t record_messages = 0, record_dropped = 0, record_bytes = 0;
   bool record_stopped = false;
+  // The loop: its configured rate, the wall-clock period between cycle starts, late cycles, the
+  // real-time settings in effect.
+  double loop_rate_hz = 0.0, period_ms_p50 = 0.0, period_ms_p99 = 0.0, period_ms_max = 0.0;
+  std::uint64_t loop_periods = 0;
+  bool rt_memory_locked = false;
+  int rt_priority = 0, rt_cpu = -1;
   // --live: the Foxglove WebSocket server's counts (out/live_server.h).
   bool has_live = false;
   std::string live_endpoint;

@@ -109,6 +109,14 @@ void RunLoop::Impl::write_outputs(std::int64_t now_ns) {
     r.can_errors = can.tx_errors + can.rx_errors + can.dropped + can.error_frames;
   }
   r.setpoints = setpoints;
+  r.loop_rate_hz = cfg.rate_hz;
+  r.loop_periods = periods.count();
+  r.period_ms_p50 = periods.quantile_ms(0.5);
+  r.period_ms_p99 = periods.quantile_ms(0.99);
+  r.period_ms_max = periods.max_ms();
+  r.rt_memory_locked = realtime.memory_locked;
+  r.rt_priority = realtime.priority;
+  r.rt_cpu = realtime.cpu;
   if (live) {
     const LiveCounts c = live->counts();
     r.has_live = true;
