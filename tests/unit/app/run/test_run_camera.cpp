@@ -144,7 +144,7 @@ TEST(RunCamera, SummaryJsonNamesTheCameraItsSizeAndTheMatcher) {
   {
     RunRig r;
     EXPECT_NE(summary_after_a_few_cycles(r, "camera_summary_disparity")
-                  .find(R"("camera":{"mode":"disparity","width":320,"height":240,"matcher":"none"})"),
+                  .find(R"("camera":{"mode":"disparity","width":320,"height":240,"matcher":"none","fps":)"),
               std::string::npos);
   }
   {
@@ -152,7 +152,7 @@ TEST(RunCamera, SummaryJsonNamesTheCameraItsSizeAndTheMatcher) {
     r.config.camera_mode = "pair";
     r.config.stereo_matcher = "sgm";
     EXPECT_NE(summary_after_a_few_cycles(r, "camera_summary_sgm")
-                  .find(R"("camera":{"mode":"pair","width":640,"height":480,"matcher":"sgm"})"),
+                  .find(R"("camera":{"mode":"pair","width":640,"height":480,"matcher":"sgm","fps":)"),
               std::string::npos);
   }
   {
@@ -161,7 +161,7 @@ TEST(RunCamera, SummaryJsonNamesTheCameraItsSizeAndTheMatcher) {
     r.config.camera_width = 320;
     r.config.camera_height = 240;
     EXPECT_NE(summary_after_a_few_cycles(r, "camera_summary_default")
-                  .find(R"("camera":{"mode":"pair","width":320,"height":240,"matcher":"sgm"})"),
+                  .find(R"("camera":{"mode":"pair","width":320,"height":240,"matcher":"sgm","fps":)"),
               std::string::npos);
   }
 }
