@@ -73,6 +73,7 @@ for (const ch of topics.values()) {
   if (!schema.name.startsWith("foxglove.")) continue;
   const official = foxglove[schema.name.slice("foxglove.".length)];
   if (!official) fail(`no Foxglove schema ${schema.name}`);
+  if (!firsts.has(ch.topic)) continue;  // a channel this camera does not use (/camera/disparity_raw)
   const keys = Object.keys(firsts.get(ch.topic)).sort().join(",");
   const want = [...official.required].sort().join(",");
   if (keys !== want) fail(`${ch.topic} (${schema.name}) has ${keys}; Foxglove's schema requires ${want}`);
