@@ -6,8 +6,10 @@ get_filename_component(STEREONAV_SHARED_DATA "${PROJECT_SOURCE_DIR}/../shared/da
 
 # stereonav_unit_test(NAME SOURCES a.cpp ... LIBS lib ...): one gtest binary, every test case
 # registered with ctest under the label `unit`, the allocation guard linked in.
+# LABELS: instead of `unit` (and `cross` when cross-compiled), e.g. `scenario` for a test that
+# runs whole simulated runs: release host builds only, not under ASan or qemu (too slow there).
 function(stereonav_unit_test name)
-  cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(T "" "" "SOURCES;LIBS;LABELS" ${ARGN})
   add_executable(${name} ${T_SOURCES})
   target_link_libraries(${name} PRIVATE ${T_LIBS} stereonav_alloc_guard stereonav_hal
                         GTest::gtest GTest::gtest_main stereonav_warnings)
@@ -18,6 +20,11 @@ function(stereonav_unit_test name)
     target_compile_definitions(${name} PRIVATE STEREONAV_TEST_UNDER_EMULATION=1)
     add_test(NAME ${name} COMMAND ${name} --gtest_brief=1)
     set_tests_properties(${name} PROPERTIES LABELS "unit;cross" TIMEOUT 900)
+    if(T_LABELS)
+      set_tests_properties(${name} PROPERTIES LABELS "${T_LABELS}")
+    endif()
+  elseif(T_LABELS)
+    gtest_discover_tests(${name} PROPERTIES LABELS "${T_LABELS}" DISCOVERY_TIMEOUT 120)
   else()
     gtest_discover_tests(${name} PROPERTIES LABELS unit DISCOVERY_TIMEOUT 120)
   endif()

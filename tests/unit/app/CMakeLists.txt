@@ -10,7 +10,12 @@ stereonav_runnable_path(_stereonav_bin stereonav)  # under qemu when cross-compi
 file(GLOB _command_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*_command.cpp)
 foreach(_src IN LISTS _command_tests)
   get_filename_component(_name ${_src} NAME_WE)
-  stereonav_unit_test(${_name} SOURCES ${_src} LIBS stereonav_io stereonav_algo stereonav_sim)
+  # Replay records and replays whole sim runs: minutes each under ASan or qemu, seconds in release.
+  set(_labels "")
+  if(_name STREQUAL "test_replay_command")
+    set(_labels LABELS scenario)
+  endif()
+  stereonav_unit_test(${_name} SOURCES ${_src} LIBS stereonav_io stereonav_algo stereonav_sim ${_labels})
   target_compile_definitions(${_name} PRIVATE STEREONAV_BIN="${_stereonav_bin}")
   add_dependencies(${_name} stereonav)
 endforeach()

@@ -16,10 +16,11 @@ namespace {
 
 class ReplayCommand : public StereonavRun {
  protected:
-  // A sim run with ideal depth (fast) recorded to NAME.mcap.
+  // A sim run with ideal depth (fast) at 160x120, recorded to NAME.mcap.
   std::string record(const std::string& name, const std::string& scenario, const std::vector<std::string>& extra = {}) {
     const std::string cfg = path("disparity.yaml");
-    write_file(cfg, "camera:\n  mode: disparity\n");
+    // A small camera: these tests run under ASan too, where each frame's work is ~20x slower.
+    write_file(cfg, "camera:\n  mode: disparity\n  width: 160\n  height: 120\n");
     const std::string file = path(name + ".mcap");
     std::vector<std::string> args = {"run", "--board", "sim", "--config", cfg, "--scenario", scenario, "--record", file,
                                      "--out", path(name + "_out")};
