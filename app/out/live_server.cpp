@@ -146,6 +146,7 @@ struct LiveServer::Impl {
   std::string server_info, advertise;
   std::mutex sessions_m;
   std::vector<std::shared_ptr<Session>> sessions;  // handshake done
+  std::vector<std::shared_ptr<Session>> ticking;   // the network thread's copy each tick (max_clients)
   int pending = 0;                                  // handshakes under way (network thread)
   std::atomic<std::uint64_t> clients{0}, refused{0}, sent{0}, dropped{0}, bytes{0}, allocations{0};
   std::uint64_t alloc_start = 0;
@@ -321,12 +322,12 @@ struct LiveServer::Impl {
     pump_timer.expires_after(std::chrono::milliseconds(2));
     pump_timer.async_wait([this](boost::system::error_code ec) {
       if (ec) return;
-      std::vector<std::shared_ptr<Session>> now;
       {
         std::lock_guard<std::mutex> lock(sessions_m);
-        now = sessions;
+        ticking.assign(sessions.begin(), sessions.end());  // within its capacity: no allocation
       }
-      for (const auto& s : now) pump(s);
+      for (const auto& s : ticking) pump(s);
+      ticking.clear();
       allocations = hal::alloc_guard::outside_loop_allocations() - alloc_start;
       tick();
     });
@@ -383,6 +384,8 @@ bool LiveServer::start() {
   w.end_array();
   w.end_object();
   m.advertise = w.str();
+  m.sessions.reserve(static_cast<std::size_t>(m.limits.max_clients));
+  m.ticking.reserve(static_cast<std::size_t>(m.limits.max_clients));
   m.accept();
   m.tick();
   std::atomic<bool> running{false};
