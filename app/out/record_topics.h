@@ -48,6 +48,7 @@ struct ReplayCycleRaw {
   std::uint8_t has_estop = 0, estop_read = 0, estop_asserted = 0;
   std::uint8_t has_bus = 0, bus_state = 0;  // hal::CanBusState
   std::uint8_t events = 0;
+  std::uint8_t events_lost = 0;  // more than 4 in the cycle: the recording cannot be replayed
   ReplayEvent event[4];
 };
 

@@ -87,6 +87,7 @@ ReplayCycleRaw decode_cycle(const json::Value& v) {
     c.has_bus = 1;
     c.bus_state = bus_state(b->string());
   }
+  if (const json::Value* lost = v.find("events_lost")) c.events_lost = lost->flag() ? 1 : 0;
   for (const json::Value& e : v.at("events").array()) {
     if (c.events >= 4) break;
     ReplayEvent& r = c.event[c.events++];
@@ -127,7 +128,7 @@ class ReplayBoard final : public SimHooks, public PoseSource {
  public:
   ReplayBoard(const io::McapReader& rec, const ReplaySetup& setup, bool sim_board)
       : sim_board_(sim_board), camera_(*this), bus_(*this), estop_(*this) {
-    load(rec, setup);
+    load(rec);
     clock_.set_ns(cycles_.front().now_ns);
     tap_ = std::make_unique<CanTap>(bus_);
     check_drive_safety(setup.board, setup.config);
@@ -325,7 +326,7 @@ class ReplayBoard final : public SimHooks, public PoseSource {
   }
 
  private:
-  void load(const io::McapReader& rec, const ReplaySetup& setup) {
+  void load(const io::McapReader& rec) {
     const auto* m = rec.metadata("stereonav.replay");
     if (m == nullptr) throw ConfigFileError("replay: the recording has no stereonav.replay setup (recorded by an older stereonav?)");
     if (meta(*m, "images_every") != "1") {
@@ -340,6 +341,10 @@ class ReplayBoard final : public SimHooks, public PoseSource {
                               " is missing from the recording (messages dropped while recording: see its summary.json record)");
       }
       has_estop_ = has_estop_ || cycles_[i].has_estop != 0;
+      if (cycles_[i].events_lost != 0) {
+        throw ConfigFileError("replay: cycle " + std::to_string(i + 1) +
+                              " took more operator inputs than the recording keeps per cycle (4)");
+      }
     }
     has_pose_ = meta(*m, "pose_source") == "board";
     last_ = &cycles_.front();
@@ -392,7 +397,6 @@ class ReplayBoard final : public SimHooks, public PoseSource {
         tx_.push_back(f);
       }
     }
-    (void)setup;
   }
 
   bool sim_board_ = true;

@@ -102,7 +102,11 @@ struct RunLoop::Impl final : GoalSink {
   bool record_stop_logged = false;
   ReplayCycleRaw cycle_in;  // this cycle's inputs from outside (the recording's /replay/cycle)
   void note_input(std::uint8_t kind, float x = 0.f, float y = 0.f) {
-    if (cycle_in.events < 4) cycle_in.event[cycle_in.events++] = ReplayEvent{kind, x, y};
+    if (cycle_in.events < 4) {
+      cycle_in.event[cycle_in.events++] = ReplayEvent{kind, x, y};
+    } else {
+      cycle_in.events_lost = 1;  // said in the recording: replay refuses it rather than diverge
+    }
   }
 
   // End.

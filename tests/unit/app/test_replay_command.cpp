@@ -128,6 +128,19 @@ TEST_F(ReplayCommand, ARecordingThatLostCyclesIsRefused) {
   EXPECT_CONTAINS(r.err, "cycle 50 is missing");
 }
 
+// More operator inputs in one cycle than the recording keeps: said in the file, refused by replay.
+TEST_F(ReplayCommand, ACycleThatLostOperatorInputsIsRefused) {
+  const std::string a = record("run", "default");
+  const std::string b = rewrite(a, "lost_inputs", [](const std::string& topic, const std::string& text) {
+    if (topic != "/replay/cycle" || text.find("\"cycle\":30,") == std::string::npos) return text;
+    const std::size_t at = text.find(",\"events\":");
+    return text.substr(0, at) + ",\"events_lost\":true" + text.substr(at);
+  });
+  const RunResult r = stereonav({"replay", b});
+  EXPECT_EQ(r.exit_code, 1) << r;
+  EXPECT_CONTAINS(r.err, "cycle 30 took more operator inputs");
+}
+
 TEST_F(ReplayCommand, BadInputIsAClearError) {
   write_file(path("not.mcap"), "hello");
   RunResult r = stereonav({"replay", path("not.mcap")});
