@@ -55,6 +55,7 @@ class Parser {
       do {
         space();
         std::string key = string_text();
+        if (v.find(key) != nullptr) fail("duplicate key");
         expect(':');
         v.members.emplace_back(std::move(key), value(depth + 1));
       } while (take(','));

@@ -28,6 +28,7 @@
 
 #include "stereonav/algo/cloud/point_cloud.h"
 #include "stereonav/algo/common/angle.h"
+#include "stereonav/io/json_reader.h"
 #include "stereonav/io/pcd.h"
 
 #ifndef STEREONAV_BIN
@@ -41,8 +42,8 @@ using stereonav::cloud::PointCloud;
 using stereonav::io::PcdEncoding;
 
 // ---------------------------------------------------------------------------------------------
-// A small JSON reader: enough of RFC 8259 to check the tools' output strictly (one value, no
-// trailing text, no duplicate keys), with numbers kept as their literal for exact integers.
+// The tools' JSON output as a plain tree, read strictly (one value, no trailing text, no duplicate
+// keys) by the product's reader, with numbers kept as their literal for exact integers.
 
 struct Json {
   enum class Type { kNull, kBool, kNumber, kString, kArray, kObject };
@@ -61,162 +62,36 @@ struct Json {
   }
 };
 
-class JsonParser {
- public:
-  explicit JsonParser(const std::string& s) : s_(s) {}
+// The product's strict reader (stereonav/io/json_reader.h), into the harness's plain tree.
+inline Json to_json(const stereonav::io::json::Value& v) {
+  using K = stereonav::io::json::Value::Kind;
+  Json j;
+  j.boolean = v.boolean;
+  j.text = v.text;
+  switch (v.kind) {
+    case K::kNull: j.type = Json::Type::kNull; break;
+    case K::kBool: j.type = Json::Type::kBool; break;
+    case K::kNumber:
+      j.type = Json::Type::kNumber;
+      j.number = std::strtod(v.text.c_str(), nullptr);
+      break;
+    case K::kString: j.type = Json::Type::kString; break;
+    case K::kArray: j.type = Json::Type::kArray; break;
+    case K::kObject: j.type = Json::Type::kObject; break;
+  }
+  for (const auto& item : v.items) j.items.push_back(to_json(item));
+  for (const auto& [k, m] : v.members) j.members.emplace_back(k, to_json(m));
+  return j;
+}
 
-  // Exactly one value, surrounded by whitespace only; throws std::runtime_error otherwise.
-  Json document() {
-    Json v = value();
-    skip_ws();
-    if (i_ != s_.size()) fail("text after the value");
-    return v;
+// Exactly one value, surrounded by whitespace only; throws std::runtime_error otherwise.
+inline Json parse_json(const std::string& s) {
+  try {
+    return to_json(stereonav::io::json::parse(s));
+  } catch (const stereonav::io::json::JsonError& e) {
+    throw std::runtime_error(std::string("JSON: ") + e.what() + " in: " + s);
   }
-
- private:
-  [[noreturn]] void fail(const std::string& what) const {
-    throw std::runtime_error("JSON: " + what + " at offset " + std::to_string(i_) + " in: " + s_);
-  }
-  void skip_ws() {
-    while (i_ < s_.size() && (s_[i_] == ' ' || s_[i_] == '\t' || s_[i_] == '\n' || s_[i_] == '\r')) ++i_;
-  }
-  bool eat(char c) {
-    skip_ws();
-    if (i_ < s_.size() && s_[i_] == c) {
-      ++i_;
-      return true;
-    }
-    return false;
-  }
-  void expect(char c) {
-    if (!eat(c)) fail(std::string("expected '") + c + "'");
-  }
-  bool literal(const char* word) {
-    const std::size_t n = std::strlen(word);
-    if (s_.compare(i_, n, word) != 0) return false;
-    i_ += n;
-    return true;
-  }
-
-  Json value() {
-    skip_ws();
-    if (i_ >= s_.size()) fail("unexpected end");
-    Json v;
-    const char c = s_[i_];
-    if (c == '{') {
-      v.type = Json::Type::kObject;
-      ++i_;
-      if (eat('}')) return v;
-      do {
-        skip_ws();
-        if (i_ >= s_.size() || s_[i_] != '"') fail("expected a key");
-        std::string key = string();
-        if (v.find(key) != nullptr) fail("duplicate key \"" + key + "\"");
-        expect(':');
-        Json member = value();
-        v.members.emplace_back(std::move(key), std::move(member));
-      } while (eat(','));
-      expect('}');
-    } else if (c == '[') {
-      v.type = Json::Type::kArray;
-      ++i_;
-      if (eat(']')) return v;
-      do {
-        v.items.push_back(value());
-      } while (eat(','));
-      expect(']');
-    } else if (c == '"') {
-      v.type = Json::Type::kString;
-      v.text = string();
-    } else if (literal("true")) {
-      v.type = Json::Type::kBool;
-      v.boolean = true;
-    } else if (literal("false")) {
-      v.type = Json::Type::kBool;
-    } else if (literal("null")) {
-      v.type = Json::Type::kNull;
-    } else {
-      v.type = Json::Type::kNumber;
-      v.text = number_literal();
-      v.number = std::strtod(v.text.c_str(), nullptr);
-    }
-    return v;
-  }
-
-  // -?(0|[1-9][0-9]*)(\.[0-9]+)?([eE][+-]?[0-9]+)?
-  std::string number_literal() {
-    const std::size_t start = i_;
-    auto digit = [&] { return i_ < s_.size() && s_[i_] >= '0' && s_[i_] <= '9'; };
-    auto digits = [&] {
-      if (!digit()) fail("expected a digit");
-      while (digit()) ++i_;
-    };
-    if (i_ < s_.size() && s_[i_] == '-') ++i_;
-    if (i_ < s_.size() && s_[i_] == '0') {
-      ++i_;
-    } else {
-      digits();
-    }
-    if (i_ < s_.size() && s_[i_] == '.') {
-      ++i_;
-      digits();
-    }
-    if (i_ < s_.size() && (s_[i_] == 'e' || s_[i_] == 'E')) {
-      ++i_;
-      if (i_ < s_.size() && (s_[i_] == '+' || s_[i_] == '-')) ++i_;
-      digits();
-    }
-    return s_.substr(start, i_ - start);
-  }
-
-  std::string string() {
-    ++i_;  // the opening quote
-    std::string out;
-    for (;;) {
-      if (i_ >= s_.size()) fail("unterminated string");
-      const auto c = static_cast<unsigned char>(s_[i_++]);
-      if (c == '"') return out;
-      if (c < 0x20) fail("raw control character in a string");
-      if (c != '\\') {
-        out += static_cast<char>(c);
-        continue;
-      }
-      if (i_ >= s_.size()) fail("unterminated escape");
-      const char e = s_[i_++];
-      switch (e) {
-        case '"': out += '"'; break;
-        case '\\': out += '\\'; break;
-        case '/': out += '/'; break;
-        case 'b': out += '\b'; break;
-        case 'f': out += '\f'; break;
-        case 'n': out += '\n'; break;
-        case 'r': out += '\r'; break;
-        case 't': out += '\t'; break;
-        case 'u': {
-          if (i_ + 4 > s_.size()) fail("short \\u escape");
-          unsigned cp = 0;
-          for (int k = 0; k < 4; ++k) {
-            const char h = s_[i_++];
-            cp <<= 4;
-            if (h >= '0' && h <= '9') cp |= static_cast<unsigned>(h - '0');
-            else if (h >= 'a' && h <= 'f') cp |= static_cast<unsigned>(h - 'a' + 10);
-            else if (h >= 'A' && h <= 'F') cp |= static_cast<unsigned>(h - 'A' + 10);
-            else fail("bad \\u escape");
-          }
-          if (cp >= 0x80) fail("non-ASCII \\u escape (not needed by these tests)");
-          out += static_cast<char>(cp);
-          break;
-        }
-        default: fail(std::string("bad escape \\") + e);
-      }
-    }
-  }
-
-  const std::string& s_;
-  std::size_t i_ = 0;
-};
-
-inline Json parse_json(const std::string& s) { return JsonParser(s).document(); }
+}
 
 // The value at a dotted path ("floor.normal"); throws (a test failure) when it is missing.
 inline const Json& at(const Json& root, const std::string& path) {

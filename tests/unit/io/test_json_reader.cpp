@@ -54,7 +54,8 @@ TEST(JsonReader, NumbersComeBackExactly) {
 
 TEST(JsonReader, BadTextIsAnErrorWithItsOffset) {
   for (const char* bad : {"", "{", "[1,]", "{\"a\" 1}", "01", "1.", "-", "\"\\x\"", "\"a", "tru", "{} x", "[1 2]",
-                          "\"\\ud800\"", "\"\x01\"", "1e"}) {
+                          "\"\\ud800\"", "\"\x01\"", "1e",
+                          "{\"a\":1,\"a\":2}"}) {
     EXPECT_THROW(parse(bad), JsonError) << bad;
   }
   try {

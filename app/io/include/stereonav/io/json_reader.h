@@ -1,6 +1,7 @@
 // A strict JSON reader (RFC 8259) for what stereonav reads back: the messages of its own MCAP
 // recordings (`stereonav replay`). A document tree; numbers keep their text, so 64-bit integers
-// (nanosecond stamps) and doubles printed with 17 digits come back exactly. Allocates: init-time
+// (nanosecond stamps) and doubles printed with 17 digits come back exactly. Strict: one value, no
+// trailing text, no duplicate keys (also the tests' reader of the tools' --json output). Allocates: init-time
 // and tool use only. Bad input is a JsonError with the offset.
 #pragma once
 
