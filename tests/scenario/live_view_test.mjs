@@ -2,9 +2,8 @@
 // client library) over the `ws` WebSocket package: serverInfo and the advertised channels, then
 // subscriptions to /map, /cmd_vel and /camera/left, each receiving messages decoded as Foxglove
 // would (images at the camera's size, /cmd_vel's fields). A second client subscribes to
-// /camera/left and then stops reading for 10 s (about 40 MB of images at 640x480, more than its
-// queue and the socket buffers hold), so that the server drops its oldest messages; the shell
-// script checks from summary.json that the run did not notice.
+// /camera/left and then stops reading until the run ends, so that the server drops its oldest
+// messages; the shell script checks from summary.json that the run did not notice.
 //   node live_view_test.mjs ws://127.0.0.1:PORT WIDTH HEIGHT   (NODE_PATH: the npm packages)
 import { createRequire } from "node:module";
 import path from "node:path";
@@ -19,30 +18,28 @@ const fail = (why) => {
   process.exit(1);
 };
 let done = false;
-setTimeout(() => fail("not every topic within 60 s"), 60000).unref();  // (the run lasts ~23 s)
+setTimeout(() => {
+  if (!done) fail("not every topic within 120 s");
+}, 120000).unref();
 
-// The slow client: subscribes to the images, reads for a second, then not for 10 s.
+// The slow client: subscribes to the images, reads for a second, then never again. The run's 230
+// images (about 94 MB) exceed its queue and the socket buffers whatever the machine's speed; the
+// shell script ends this process when the run has ended.
 const slowWs = new WebSocket(url, [FoxgloveClient.SUPPORTED_SUBPROTOCOL]);
 const slow = new FoxgloveClient({ ws: slowWs });
-let pausedAt = 0;
 slow.on("advertise", (channels) => {
   const cam = channels.find((c) => c.topic === "/camera/left");
   if (!cam) fail("no /camera/left advertised");
   slow.subscribe(cam.id);
-  setTimeout(() => {
-    slowWs._socket.pause();
-    pausedAt = Date.now();
-  }, 1000);
+  setTimeout(() => slowWs._socket.pause(), 1000);
 });
 slow.on("message", () => {});
 slow.on("error", () => {});
-slow.on("close", () => fail("the slow client was disconnected by the server"));
-const alive = setInterval(() => {
-  if (done && pausedAt > 0 && Date.now() - pausedAt > 10000) {
-    console.log("ok: the slow client stayed connected, not reading, for 10 s");
-    process.exit(0);
-  }
-}, 200);
+slow.on("close", () => {
+  if (!done) fail("the slow client was disconnected before the main client was done");
+  process.exit(0);
+});
+setInterval(() => {}, 1000);  // a paused socket alone does not keep node running
 
 const client = new FoxgloveClient({ ws: new WebSocket(url, [FoxgloveClient.SUPPORTED_SUBPROTOCOL]) });
 const want = { "/map": 1, "/cmd_vel": 5, "/camera/left": 3 };

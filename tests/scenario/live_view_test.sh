@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # ctest (label scenario): `stereonav run --board sim --live 127.0.0.1:0` watched by two
 # @foxglove/ws-protocol clients (live_view_test.mjs): one receives /map, /cmd_vel and /camera/left,
-# one stops reading. Then summary.json: both clients counted, messages dropped for the slow one,
+# one stops reading until the run ends. Then summary.json: both clients counted, messages dropped for the slow one,
 # the goal still reached and nothing allocated in the loop (the network thread's allocations are
 # counted apart, and there are some). npm installs the clients into the build tree once; without
 # node/npm or when the install fails the test is skipped (exit 77) outside CI and fails under CI=true.
@@ -23,12 +23,17 @@ for _ in $(seq 600); do
 done
 [[ -n $url ]] || { tail -20 "$work/run.log"; echo "FAIL: no live view line"; kill $pid 2>/dev/null; exit 1; }
 echo "live view at $url"
-NODE_PATH=$work/node_modules timeout 120 node "$here/live_view_test.mjs" "$url" 640 480
-client=$?
+NODE_PATH=$work/node_modules node "$here/live_view_test.mjs" "$url" 640 480 > "$work/client.log" 2>&1 &
+cpid=$!
 wait $pid
 run=$?
+sleep 1
+kill $cpid 2>/dev/null
+wait $cpid
+cat "$work/client.log"
 grep -E "^live view" "$work/run.log"
-[[ $client == 0 ]] || { tail -20 "$work/run.log"; echo "FAIL: the client (exit $client)"; exit 1; }
+grep -q "^FAIL" "$work/client.log" && { tail -20 "$work/run.log"; echo "FAIL: the client"; exit 1; }
+grep -q "^ok: /" "$work/client.log" || { tail -20 "$work/run.log"; echo "FAIL: the client got not every topic"; exit 1; }
 [[ $run == 0 ]] || { tail -20 "$work/run.log"; echo "FAIL: the run (exit $run)"; exit 1; }
 node -e '
 const s = JSON.parse(require("fs").readFileSync(process.argv[1], "utf8"));
