@@ -54,15 +54,19 @@ bench: deps-bench build
 clean:
 	rm -rf build
 
-# The libFuzzer targets (tests/fuzz: the map formats, PCD + LZF, the CAN decoders and drivers), built
-# with clang, ASan and UBSan, each run FUZZ_SECONDS from the seed corpus (docs/design.md "Fuzzing").
+# The libFuzzer targets (tests/fuzz: the map formats, PCD + LZF, the CAN decoders and drivers, the
+# config/board/scenario loaders, the calibration loader, the SocketCAN frame decoding), built with
+# clang, ASan and UBSan, each run FUZZ_SECONDS from the seed corpus, or with FUZZ_RUNS for that many
+# inputs from seed 1 (CI: reproducible) (docs/design.md "Fuzzing").
 FUZZ := build/fuzz
 FUZZ_SECONDS ?= 60
+FUZZ_RUNS ?=
+FUZZ_TARGETS := map_formats_fuzz pcd_fuzz can_decoders_fuzz config_files_fuzz calibration_fuzz socketcan_frame_fuzz
 fuzz:
 	@toolchains/install-deps.sh --fuzz
 	cmake --preset fuzz
-	cmake --build $(FUZZ) --target map_formats_fuzz pcd_fuzz can_decoders_fuzz -j $(JOBS)
-	tests/fuzz/run_fuzzers.sh $(FUZZ) $(FUZZ_SECONDS)
+	cmake --build $(FUZZ) --target $(FUZZ_TARGETS) -j $(JOBS)
+	tests/fuzz/run_fuzzers.sh $(FUZZ) $(FUZZ_SECONDS) $(FUZZ_RUNS)
 
 # The CUDA path (docs/cuda.md): builds the kernels (nvcc, sm_87 + sm_110), runs the gpu-labelled tests
 # (skipped, not failed, without a GPU) and the benchmark with --compute cuda, then the CPU for comparison.

@@ -267,7 +267,12 @@ RunConfig parse_run_config(const io::yaml::Node& root, const std::string& base_d
     r.map_occupied_above = c.integer("occupied_above", r.map_occupied_above, 0, 34);
     r.map_free_below = c.integer("free_below", r.map_free_below, -19, 0);
     r.map_load = resolve(c.text("load", ""));
-    if (!r.map_load.empty() && !fs::exists(r.map_load)) c.fail("load", "file not found: " + r.map_load);
+    // The error_code form: a name the OS refuses (too long, no permission) is this key's error too,
+    // not a filesystem_error past the callers (regression input in tests/fuzz/corpus/config_files_fuzz).
+    std::error_code ec;
+    if (!r.map_load.empty() && !fs::exists(r.map_load, ec)) {
+      c.fail("load", (ec ? "cannot check the file (" + ec.message() + "): " : "file not found: ") + r.map_load);
+    }
     r.map_save = c.flag("save", r.map_save);
     c.finish();
   }

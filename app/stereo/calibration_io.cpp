@@ -5,6 +5,7 @@
 #include <opencv2/core.hpp>
 
 #include <algorithm>
+#include <cctype>
 #include <cerrno>
 #include <cmath>
 #include <cstring>
@@ -43,6 +44,21 @@ int xml_too_deep_line(std::string_view t) {
     } else if (next != '?' && next != '!' && t[end - 1] != '/') {
       if (++depth > kMaxCalibrationDepth) return line;
     }
+    for (std::size_t k = i; k < end; ++k) line += t[k] == '\n' ? 1 : 0;
+    i = end;
+  }
+  return 0;
+}
+
+// Line of a tag or comment still open at the end of an XML file, or 0. OpenCV 4.6's XML parser
+// reads past the end of such a file: `<?xml n=` dereferences null (found by tests/fuzz/calibration_fuzz).
+int xml_open_at_end_line(std::string_view t) {
+  int line = 1;
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    if (t[i] == '\n') ++line;
+    if (t[i] != '<') continue;
+    const std::size_t end = t.find(t.compare(i, 4, "<!--") == 0 ? "-->" : ">", i);
+    if (end == std::string_view::npos) return line;
     for (std::size_t k = i; k < end; ++k) line += t[k] == '\n' ? 1 : 0;
     i = end;
   }
@@ -95,6 +111,35 @@ int yaml_too_deep_line(std::string_view t) {
   return 0;
 }
 
+// Line where a YAML file stops being one block map from column 1 (what cv::FileStorage writes), or
+// 0. OpenCV 4.6's YAML parser can loop forever on text after the end of its first document, e.g.
+// "---M:.\n-{]-" (found by tests/fuzz/calibration_fuzz): a root that starts indented, after "---"
+// on its line, or a second "---" / "..." marker gets there.
+int yaml_not_one_map_line(std::string_view t) {
+  bool content = false;
+  int line = 0;
+  for (std::size_t pos = 0; pos <= t.size();) {
+    std::size_t nl = t.find('\n', pos);
+    if (nl == std::string_view::npos) nl = t.size();
+    const std::string_view raw = t.substr(pos, nl - pos);
+    pos = nl + 1;
+    ++line;
+    const std::size_t i = raw.find_first_not_of(" \t\r");
+    if (i == std::string_view::npos || raw[i] == '#') continue;
+    const bool marker = raw.compare(0, 3, "---") == 0 || raw.compare(0, 3, "...") == 0;
+    if (!content) {
+      const std::size_t rest = marker ? raw.find_first_not_of(" \t\r", 3) : 0;
+      if (raw[0] == '%' || (raw.compare(0, 3, "---") == 0 && (rest == std::string_view::npos || raw[rest] == '#'))) continue;
+      const unsigned char c = static_cast<unsigned char>(raw[0]);
+      if (!(std::isalnum(c) || c == '_' || c == '"' || c == '\'')) return line;
+      content = true;
+    } else if (marker) {
+      return line;
+    }
+  }
+  return 0;
+}
+
 // Refuses a file too large or too deeply nested for FileStorage, naming the file and the line.
 void check_before_opencv(const std::string& path) {
   std::error_code ec;
@@ -114,10 +159,18 @@ void check_before_opencv(const std::string& path) {
   }
   const std::size_t first = text.find_first_not_of(" \t\r\n");
   const bool xml = first != std::string::npos && text[first] == '<';
+  if (const int open = xml ? xml_open_at_end_line(text) : 0) {
+    throw CalibrationError(path + ": a tag opened on line " + std::to_string(open) + " is not closed before the end of the file");
+  }
   const int line = xml ? xml_too_deep_line(text) : yaml_too_deep_line(text);
   if (line > 0) {
     throw CalibrationError(path + ": nesting deeper than " + std::to_string(kMaxCalibrationDepth) + " levels (line " +
                            std::to_string(line) + "); a calibration file has 3");
+  }
+  const bool json = first != std::string::npos && text[first] == '{';
+  if (const int bad = xml || json ? 0 : yaml_not_one_map_line(text)) {
+    throw CalibrationError(path + ": line " + std::to_string(bad) +
+                           ": a YAML calibration file is one map of keys starting in the first column");
   }
 }
 
@@ -141,6 +194,10 @@ class CalibFile {
       }
     } catch (const cv::Exception& e) {
       throw CalibrationError(path + ": not an OpenCV FileStorage YAML/XML file (" + e.msg + ")");
+    } catch (const std::exception& e) {
+      // OpenCV 4.6's parser lets standard exceptions through too: an empty key ("   : 3") throws
+      // std::length_error (found by tests/fuzz/calibration_fuzz).
+      throw CalibrationError(path + ": not an OpenCV FileStorage YAML/XML file (" + e.what() + ")");
     }
     if (!fs_.root().isMap()) throw CalibrationError(path + ": expected a map of keys at the top level");
   }
@@ -195,6 +252,14 @@ class CalibFile {
           fail(path_, key, "matrix type dt '" + dt + "' is an integer type; calibration matrices must be 'd' or 'f'");
         }
         if (dt != "d" && dt != "f") fail(path_, key, "matrix type dt '" + dt + "' is not supported; use 'd' or 'f'");
+      }
+      // OpenCV allocates rows x cols (or `sizes`) before it compares them with the data: a file of a
+      // few hundred bytes could ask for gigabytes (found by tests/fuzz/calibration_fuzz).
+      const cv::FileNode rows = n["rows"], cols = n["cols"];
+      if (!n["sizes"].empty() || !rows.isInt() || !cols.isInt() || static_cast<int>(rows) < 1 ||
+          static_cast<int>(cols) < 1 ||
+          static_cast<double>(static_cast<int>(rows)) * static_cast<int>(cols) != static_cast<double>(n["data"].size())) {
+        fail(path_, key, "malformed opencv-matrix (rows x cols must be the number of data values)");
       }
       try {
         n >> m;

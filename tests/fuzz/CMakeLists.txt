@@ -1,5 +1,6 @@
-# libFuzzer targets for the file readers (PCD + LZF, the map formats YAML, PGM, PNG) and the CAN decoders. Built only with clang and
-# -DSTEREONAV_FUZZ=ON; otherwise this directory adds nothing.
+# libFuzzer targets for the file readers (PCD + LZF, the map formats YAML, PGM, PNG), the CAN decoders, the
+# config/board/scenario loaders, the calibration loader and the SocketCAN frame decoding. Built only with clang
+# and -DSTEREONAV_FUZZ=ON; otherwise this directory adds nothing.
 option(STEREONAV_FUZZ "Build the libFuzzer targets (clang only)" OFF)
 if(NOT STEREONAV_FUZZ)
   return()
@@ -38,3 +39,42 @@ add_executable(can_decoders_fuzz can_decoders_fuzz.cpp)
 target_link_libraries(can_decoders_fuzz PRIVATE stereonav_hal_motor_fuzz stereonav_warnings)
 target_compile_options(can_decoders_fuzz PRIVATE -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined)
 target_link_options(can_decoders_fuzz PRIVATE -fsanitize=fuzzer,address,undefined)
+
+# The newer targets: each a libFuzzer executable over its own instrumented copy of the code under test.
+function(stereonav_fuzz_target name)
+  add_executable(${name} ${name}.cpp)
+  target_link_libraries(${name} PRIVATE ${ARGN} stereonav_warnings)
+  target_compile_options(${name} PRIVATE -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined)
+  target_link_options(${name} PRIVATE -fsanitize=fuzzer,address,undefined)
+endfunction()
+function(stereonav_fuzz_instrument lib)
+  target_compile_options(${lib} PRIVATE -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined)
+endfunction()
+
+# The run config, board and scenario loaders (app/run: config, schema, scenario_file) over the
+# instrumented io code; the embedded board/scenario texts and sim_world come uninstrumented.
+set(_run_dir ${PROJECT_SOURCE_DIR}/app/run)
+add_library(stereonav_run_config_fuzz STATIC ${_run_dir}/config.cpp ${_run_dir}/schema.cpp ${_run_dir}/scenario_file.cpp)
+target_include_directories(stereonav_run_config_fuzz PUBLIC ${PROJECT_SOURCE_DIR}/app)
+target_link_libraries(stereonav_run_config_fuzz PUBLIC stereonav_io_fuzz stereonav_boards stereonav_sim
+                      PRIVATE stereonav_warnings)
+stereonav_fuzz_instrument(stereonav_run_config_fuzz)
+stereonav_fuzz_target(config_files_fuzz stereonav_run_config_fuzz)
+
+# The calibration loader and its checks (app/stereo), with OpenCV's FileStorage as the product links it.
+find_package(OpenCV REQUIRED COMPONENTS core calib3d)
+set(_stereo_dir ${PROJECT_SOURCE_DIR}/app/stereo)
+add_library(stereonav_calibration_fuzz STATIC ${_stereo_dir}/calibration_io.cpp ${_stereo_dir}/calibration.cpp)
+target_include_directories(stereonav_calibration_fuzz PUBLIC ${_stereo_dir}/include)
+target_include_directories(stereonav_calibration_fuzz SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+target_link_libraries(stereonav_calibration_fuzz PUBLIC ${OpenCV_LIBS} PRIVATE stereonav_warnings)
+stereonav_fuzz_instrument(stereonav_calibration_fuzz)
+stereonav_fuzz_target(calibration_fuzz stereonav_calibration_fuzz)
+
+# The SocketCAN backend: frame conversion, error frames, the bus's receive/send paths.
+set(_socketcan_dir ${PROJECT_SOURCE_DIR}/hal/socketcan)
+add_library(stereonav_hal_socketcan_fuzz STATIC ${_socketcan_dir}/socketcan_bus.cpp ${_socketcan_dir}/socketcan_frames.cpp)
+target_include_directories(stereonav_hal_socketcan_fuzz PUBLIC ${_socketcan_dir}/include)
+target_link_libraries(stereonav_hal_socketcan_fuzz PUBLIC stereonav_hal PRIVATE stereonav_warnings)
+stereonav_fuzz_instrument(stereonav_hal_socketcan_fuzz)
+stereonav_fuzz_target(socketcan_frame_fuzz stereonav_hal_socketcan_fuzz)

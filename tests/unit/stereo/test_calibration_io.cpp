@@ -413,6 +413,29 @@ TEST_F(CalibrationIo, OversizedFilesAreRefusedBeforeOpenCvReadsThem) {
                                         " bytes is too large for a calibration file (limit 1048576)");
 }
 
+// What calibration_fuzz found in OpenCV 4.6's FileStorage (tests/fuzz/corpus/calibration_fuzz/
+// regress_*): each is a CalibrationError that says why, in a child (the old code crashed, hung,
+// threw std::length_error or asked for 48 GiB).
+TEST_F(CalibrationIo, InputsThatBrokeOpenCvsParserAreRefusedWithAReason) {
+  const std::string head = "%YAML:1.0\n---\nimage_width: 1280\nimage_height: 720\n";
+  const std::string k1 = "K1: !!opencv-matrix\n   rows: 3\n";
+  const std::string data = "   dt: d\n   data: [ 700., 0., 640., 0., 700., 360., 0., 0., 1. ]\n";
+  EXPECT_CONTAINS(load_in_child(write("xml_open.xml", "<?xml n=")), "a tag opened on line 1 is not closed before the end");
+  EXPECT_CONTAINS(load_in_child(write("second_doc.yml", "%YAML:1.\n---M:.\n-{]-\n")),
+                  "second_doc.yml: line 2: a YAML calibration file is one map of keys starting in the first column");
+  EXPECT_CONTAINS(load_in_child(write("empty_key.yml", head + k1 + "   : 3\n   cols: 3\n" + data)),
+                  "not an OpenCV FileStorage YAML/XML file");
+  EXPECT_CONTAINS(load_in_child(write("huge.yml", head + k1 + "   cols: 400000000\n" + data)),
+                  "K1: malformed opencv-matrix (rows x cols must be the number of data values)");
+  EXPECT_CONTAINS(load_in_child(write("sizes.yml", head + k1 + "   cols: 3\n   sizes: [ 3, 3 ]\n" + data)),
+                  "K1: malformed opencv-matrix");
+  // What OpenCV writes still loads: %YAML, ---, keys from column 1, comments, block sequences.
+  Fields f;
+  std::string good = f.text();
+  good.insert(good.find("---\n") + 4, "# written by hand\n");
+  EXPECT_EQ(load_in_child(write("good.yml", good)), "ok");
+}
+
 TEST_F(CalibrationIo, IntegerMatrixTypesAreRefused) {
   // An 8-bit matrix saturates fx = 1000 to 255 when OpenCV reads it; no integer type is a
   // calibration OpenCV wrote, so every one is refused with its key rather than converted.
