@@ -102,6 +102,15 @@ class SimBoard final : public SimHooks, public PoseSource {
   void advance_to(std::int64_t now_ns) override { rig_.advance_to(now_ns); }
   bool take_goal(float* x, float* y) override { return rig_.take_goal(x, y); }
   bool take_rearm() override { return rig_.take_rearm(); }
+  std::size_t shown_obstacles(ShownObstacle* out, std::size_t max) override {
+    const sim::SimCamera& cam = rig_.camera();
+    const std::size_t n = std::min(max, cam.shown_count());
+    for (std::size_t k = 0; k < n; ++k) {
+      const sim::ShownBox& b = cam.shown()[k];
+      out[k] = ShownObstacle{b.box_id, b.moving, b.min_x_m, b.min_y_m, b.max_x_m, b.max_y_m};
+    }
+    return n;
+  }
   std::uint32_t collisions() const override { return rig_.collisions(); }
   float min_clearance_m() const override { return rig_.min_clearance_m(); }
   Pose2 true_pose() const override { return rig_.pose(); }
@@ -111,6 +120,7 @@ class SimBoard final : public SimHooks, public PoseSource {
   void track_map(const map::GridGeometry& lattice, float usable_range_m) override {
     truth_.view.min_range_m = 0.1f;
     truth_.view.max_range_m = usable_range_m;
+    rig_.camera().set_visibility_range(usable_range_m);
     map_truth_ = std::make_unique<sim::MapTruth>(truth_, lattice);
   }
   void frame_perceived() override {

@@ -5,6 +5,8 @@
 // docs/app.md describes it all for users.
 #include "run/loop.h"
 
+#include <time.h>
+
 #include <cmath>
 #include <cstdio>
 
@@ -24,6 +26,13 @@ control::DriveStatus drive_status(hal::DriveState s) {
     case hal::DriveState::kFault: return control::DriveStatus::kFault;
     default: return control::DriveStatus::kNotReady;
   }
+}
+
+// CLOCK_REALTIME in seconds: the clock of candump's stamps (the HIL checks).
+double realtime_s() {
+  timespec ts{};
+  clock_gettime(CLOCK_REALTIME, &ts);
+  return static_cast<double>(ts.tv_sec) + static_cast<double>(ts.tv_nsec) * 1e-9;
 }
 
 }  // namespace
@@ -139,6 +148,8 @@ void RunLoop::Impl::cycle(std::int64_t now_ns) {
   const std::int64_t wall_ns = wall.now_ns();
   if (last_cycle_wall_ns >= 0) periods.add(wall_ns - last_cycle_wall_ns);
   last_cycle_wall_ns = wall_ns;
+  cycle_wall_start_ns = wall_ns;
+  reaction.cycle_start(now_ns, cycle_compute_ns);
   hal::WheelDrive& drive = *ports.drive;
   drive.poll(now_ns);
   const hal::WheelFeedback fb = drive.feedback();
@@ -157,8 +168,10 @@ void RunLoop::Impl::cycle(std::int64_t now_ns) {
   }
   bool perceived = false;
   if (fs == hal::FrameStatus::kOk) {
+    if (ports.sim != nullptr) watch_obstacles(now_ns);
     perceived = perception.process_frame(now_ns, seconds(now_ns), pose());
     if (perceived && ports.sim != nullptr) ports.sim->frame_perceived();
+    if (perceived && reaction.pending() > 0) reaction.map_updated(perception.states());
   } else if (fs == hal::FrameStatus::kTimeout) {
     ++frame_timeouts;
   } else {
@@ -256,12 +269,64 @@ void RunLoop::Impl::drive_setpoint(std::int64_t now_ns, const control::GateOutpu
   if (o == SetpointOutcome::kScaled) ++cc.setpoints_scaled;
   drive.command(axis, now_ns);
   ++setpoints;
+  if (reaction.pending() > 0) meter_reaction(g.cmd, axis);
   if (rec) record_setpoint(now_ns, g.cmd, axis);
   if (o == SetpointOutcome::kRefused) {
     ++cc.setpoints_refused;
     last_cmd = {};
   } else {
     last_cmd = {static_cast<float>(g.cmd.v_mps), static_cast<float>(g.cmd.omega_radps)};
+  }
+}
+
+// Obstacles the frame just grabbed shows coming into view (the simulator's truth); the capture's
+// CLOCK_REALTIME is logged for the HIL check against the bus log.
+void RunLoop::Impl::watch_obstacles(std::int64_t now_ns) {
+  ShownObstacle shown[32];
+  const std::size_t n = ports.sim->shown_obstacles(shown, 32);
+  PathAhead path;
+  const Pose2 p = pose();
+  path.robot_x_m = p.x_m;
+  path.robot_y_m = p.y_m;
+  // In the way: within the robot's radius and a margin of the path it follows (none: nothing is).
+  if (has_goal && nav_status.has_path && !nav->waypoints().done()) {
+    path.points = nav->waypoints().window();
+    path.count = nav->waypoints().size() - nav->waypoints().next_index();
+    path.corridor_m = board.robot_radius_m + kInTheWayMarginM;
+  }
+  const hal::StereoFrame& f = perception.frame();
+  const std::size_t started = reaction.frame(f.sequence, f.timestamp_ns, shown, n, path, perception.states());
+  for (std::size_t j = started; j-- > 0;) {
+    const ObstacleAppearance& a = reaction.newest(j);
+    // CLOCK_REALTIME at this cycle's start (the grab), less the frame's age then.
+    const double start_rt = realtime_s() - static_cast<double>(wall.now_ns() - cycle_wall_start_ns) * 1e-9;
+    const double capture_rt = start_rt - static_cast<double>(now_ns - a.stamp_ns) * 1e-9;
+    std::snprintf(text, sizeof text, "reaction: obstacle %u comes into view in the way in frame %llu, captured at t=%.3fs realtime=%.6f",
+                  a.id, static_cast<unsigned long long>(a.frame_sequence), seconds(a.stamp_ns), capture_rt);
+    log_line(text);
+  }
+}
+
+// A setpoint that reacts (reaction.h): a stop, a slowdown, a steer (the band deformed) or a path
+// regenerated because something blocks it.
+bool RunLoop::Impl::reacts(const Twist2d& cmd) const {
+  if (cmd.v_mps == 0.0 && cmd.omega_radps == 0.0) return true;
+  if (nav_status.replanned == plan::ReplanReason::kBlockedAhead || nav_status.replanned == plan::ReplanReason::kLocalBlocked) return true;
+  if (nav_status.local_stop == plan::TebStop::kNoFeasibleBand) return true;
+  if (std::fabs(cmd.v_mps) < std::fabs(static_cast<double>(last_cmd.v_mps)) - kReactDv) return true;
+  return std::fabs(cmd.omega_radps - static_cast<double>(last_cmd.omega_radps)) > kReactDomega;
+}
+
+// Called after the setpoint went to the driver (last_cmd is still the one before it).
+void RunLoop::Impl::meter_reaction(const Twist2d& cmd, const double axis[2]) {
+  const bool r = reacts(cmd);
+  const std::int64_t compute = wall.now_ns() - cycle_wall_start_ns;
+  double ms = 0.0;
+  while (const ObstacleAppearance* a = reaction.setpoint(r, compute, &ms)) {
+    std::snprintf(text, sizeof text,
+                  "reaction: obstacle %u, %.1f ms from capture to setpoint v=%.3f w=%.3f (axis %.9g %.9g turns/s) sent at realtime=%.6f",
+                  a->id, ms, cmd.v_mps, cmd.omega_radps, axis[0], axis[1], realtime_s());
+    log_line(text);
   }
 }
 
@@ -407,6 +472,7 @@ bool RunLoop::step() {
     return false;
   }
   m.cycle(m.now);
+  m.cycle_compute_ns = m.wall.now_ns() - m.cycle_wall_start_ns;
   m.show_status(m.now, false);
   m.watchdog.feed(m.wall.now_ns());
   if (m.state == RunState::kFault && (m.ports.sim != nullptr || !m.log.empty())) {

@@ -15,6 +15,7 @@
 #include "out/record_topics.h"
 #include "run/config.h"
 #include "run/outputs.h"
+#include "run/reaction.h"
 #include "stereonav/algo/cloud/extrinsics.h"
 #include "stereonav/algo/cloud/point_cloud.h"
 #include "stereonav/algo/cloud/reproject.h"
@@ -66,6 +67,9 @@ class SimHooks {
   // The run ends when the goal (or the closest reachable point) is reached: the simulator's runs.
   // A replay of a real board's run goes on as the robot did.
   virtual bool ends_at_goal() const { return true; }
+  // The boxes the frame just grabbed shows that may appear in the way (reaction time,
+  // run/reaction.h), at most `max`; the simulator knows, a replay does not. Never allocates.
+  virtual std::size_t shown_obstacles(ShownObstacle* /*out*/, std::size_t /*max*/) { return 0; }
   virtual std::uint32_t collisions() const = 0;
   virtual float min_clearance_m() const = 0;
   virtual Pose2 true_pose() const = 0;

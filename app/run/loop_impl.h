@@ -17,6 +17,7 @@
 #include "run/loop.h"
 #include "run/perception.h"
 #include "run/period_stats.h"
+#include "run/reaction.h"
 #include "run/realtime.h"
 #include "run/run_state.h"
 #include "run/signals.h"
@@ -85,6 +86,8 @@ struct RunLoop::Impl final : GoalSink {
   std::int64_t next_progress_ns = 0, next_counters_ns = 0;
   std::uint64_t alloc_at_loop_start = 0;
   std::uint64_t heap_after_init = 0;
+  ReactionMeter reaction;               // obstacle appearance -> reacting setpoint (summary.json reaction)
+  std::int64_t cycle_wall_start_ns = 0, cycle_compute_ns = 0;  // this cycle's start, the last one's compute
   PeriodStats periods;                  // wall-clock time between cycle starts (summary.json loop)
   std::int64_t last_cycle_wall_ns = -1;
   RealtimeApplied realtime;             // what `realtime:` got from the kernel
@@ -150,6 +153,11 @@ struct RunLoop::Impl final : GoalSink {
   bool start_sequence(std::int64_t now_ns, hal::WheelDrive& drive);
   void show_status(std::int64_t now_ns, bool ended);
   void drive_setpoint(std::int64_t now_ns, const control::GateOutput& g, hal::WheelDrive& drive);
+  static constexpr double kReactDv = 0.02, kReactDomega = 0.15;  // m/s, rad/s: a slowdown, a steer
+  static constexpr float kInTheWayMarginM = 0.15f;  // beyond the robot's radius, of the path ahead
+  void watch_obstacles(std::int64_t now_ns);
+  bool reacts(const Twist2d& cmd) const;
+  void meter_reaction(const Twist2d& cmd, const double axis[2]);
   void update_state(std::int64_t now_ns, const control::GateOutput& g);
   void describe_hold(HoldCause c, std::int64_t now_ns);
   void print_progress(std::int64_t now_ns);

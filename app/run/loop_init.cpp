@@ -52,6 +52,7 @@ void RunLoop::Impl::init() {
   init_recording();  // after the out dir: the recording may go into it
   latch.open(cfg.state_dir);
   periods.init();
+  reaction.init();
 
   // Last: the control thread real-time, with everything above allocated (and so locked).
   realtime = apply_realtime(cfg.realtime, ports.realtime_os != nullptr ? *ports.realtime_os : system_realtime_os());

@@ -45,6 +45,20 @@ void write_summary_json(const std::string& path, const RunReport& r) {
   w.value("cpu", static_cast<std::int64_t>(r.rt_cpu));
   w.end_object();
   w.end_object();
+  {
+    const ReactionReport& x = r.reaction;
+    w.begin_object("reaction");
+    w.value("events", x.events);
+    w.value("p50_ms", x.p50_ms);
+    w.value("max_ms", x.max_ms);
+    w.value("appeared", x.appeared);
+    w.value("unmapped", x.unmapped);
+    w.value("unreacted", x.unreacted);
+    w.value("dropped", x.dropped);
+    w.value("mapped_p50_ms", x.mapped_p50_ms);
+    w.value("cycles_max", x.cycles_max);
+    w.end_object();
+  }
   if (r.has_live) {
     w.begin_object("live");
     w.value("endpoint", r.live_endpoint);

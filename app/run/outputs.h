@@ -10,6 +10,7 @@
 #include "stereonav/algo/map/grid.h"
 #include "stereonav/algo/common/pose2.h"
 #include "stereonav/algo/plan/navigator.h"
+#include "run/reaction.h"
 
 namespace stereonav::app {
 
@@ -22,6 +23,7 @@ struct MapQualityReport {
 };
 
 struct RunReport {
+  ReactionReport reaction;  // summary.json `reaction` (run/reaction.h)
   std::string board, scenario;
   bool reached = false;
   std::string reason;            // why not reached (empty when reached)

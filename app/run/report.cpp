@@ -109,6 +109,7 @@ void RunLoop::Impl::write_outputs(std::int64_t now_ns) {
     r.can_errors = can.tx_errors + can.rx_errors + can.dropped + can.error_frames;
   }
   r.setpoints = setpoints;
+  r.reaction = reaction.report();
   r.loop_rate_hz = cfg.rate_hz;
   r.loop_periods = periods.count();
   r.period_ms_p50 = periods.quantile_ms(0.5);

@@ -198,6 +198,24 @@ sim::Scenario parse_scenario(const std::string& text, const std::string& source)
         b.appear_s = at;
         sc.boxes.push_back(b);
       }
+      const std::vector<double> ahead = es.numbers("add_box_ahead", 4, 0.0, 100.0);
+      if (!ahead.empty()) {
+        ++kinds;
+        if (!(ahead[0] > 0.0) || !(ahead[1] > 0.0) || !(ahead[2] > 0.0) || !(ahead[3] > 0.0)) {
+          es.fail("add_box_ahead", "must be [ahead_m, width_m, depth_m, height_m], all > 0");
+        }
+        // Placed where the robot is when the event fires (sim::SimRig); until then a placeholder.
+        sim::WorldBox b = make_box(sc.start_x_m, sc.start_y_m, sc.start_x_m, sc.start_y_m, sc.floor_z_m,
+                                   sc.floor_z_m + ahead[3], seed++, box_tex);
+        b.appear_s = at;
+        e.kind = sim::EventKind::kBoxAhead;
+        e.box_index = static_cast<std::uint32_t>(sc.boxes.size());
+        e.ahead_m = static_cast<float>(ahead[0]);
+        e.width_m = static_cast<float>(ahead[1]);
+        e.depth_m = static_cast<float>(ahead[2]);
+        sc.boxes.push_back(b);
+        sc.events.push_back(e);
+      }
       const std::vector<double> push = es.numbers("push", 3, -kBig, kBig);
       if (!push.empty()) {
         ++kinds;

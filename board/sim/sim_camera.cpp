@@ -14,6 +14,26 @@ namespace stereonav::sim {
 SimCamera::SimCamera(const SimCameraConfig& c, const World& world, const SimRobot& robot, const hal::Clock& clock)
     : config_(c), world_(world), robot_(robot), clock_(clock), scene_(new Scene), dropout_logged_(c.dropouts_s.size(), 0) {
   robot_from_optical_ = cloud::optical_to_robot(c.extrinsics);
+  const Scenario& sc = world.scenario();
+  watch_.assign(world.id_count(), 0);
+  for (std::size_t k = 0; k < sc.boxes.size(); ++k) watch_[k] = sc.boxes[k].appear_s > 0.0 ? 1 : 0;
+  for (std::size_t k = 0; k < sc.movers.size(); ++k) watch_[sc.boxes.size() + k] = 1;
+  for (std::uint8_t w : watch_) watched_ += w;
+  pixel_counts_.assign(Scene::kMaxBoxes, 0);
+}
+
+void SimCamera::find_shown(const Eigen::Isometry3f& world_from_optical) {
+  shown_count_ = 0;
+  if (watched_ == 0) return;
+  const std::uint32_t step = std::max<std::uint32_t>(1, config_.camera.width / 80);
+  renderer_.count_box_pixels(*scene_, world_from_optical, step, visibility_range_m_, pixel_counts_.data());
+  const std::size_t movers_from = world_.scenario().boxes.size();
+  for (std::size_t k = 0; k < scene_->box_count && k < world_.box_count() && shown_count_ < kMaxShown; ++k) {
+    const std::uint32_t id = world_.box_id(k);
+    if (!watch_[id] || pixel_counts_[k] < kMinSamples) continue;
+    const Box& b = world_.boxes()[k].box;
+    shown_list_[shown_count_++] = ShownBox{id, id >= movers_from, b.min_m.x(), b.min_m.y(), b.max_m.x(), b.max_m.y()};
+  }
 }
 
 bool SimCamera::open(std::string* error) {
@@ -128,6 +148,7 @@ hal::FrameStatus SimCamera::grab_frame(hal::StereoFrame& frame) {
   } else {
     renderer_.render_disparity(*scene_, world_from_optical, frame.disparity, config_.disparity_scale);
   }
+  find_shown(world_from_optical);
   frame.timestamp_ns = now;
   frame.sequence = sequence_++;
   ++counters_.frames_ok;

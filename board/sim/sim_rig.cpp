@@ -2,6 +2,7 @@
 #include "stereonav/sim/sim_rig.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 
 #include "stereonav/hal/wheel_drive.h"
@@ -133,6 +134,28 @@ void SimRig::pace(std::int64_t now_ns) {
   real_waiter_.wait_until_ns(deadline);
 }
 
+// The footprint ahead_m .. ahead_m + depth_m along the heading, width_m across it, bounded by an
+// axis-aligned box (the world's boxes are); its height is the scenario box's.
+void SimRig::place_ahead(const ScenarioEvent& e) {
+  const Pose2 p = robot_.pose();
+  const float c = std::cos(p.yaw_rad), s = std::sin(p.yaw_rad);
+  const float mid = e.ahead_m + 0.5f * e.depth_m;
+  const float cx = p.x_m + c * mid, cy = p.y_m + s * mid;
+  const float hx = 0.5f * (std::fabs(c) * e.depth_m + std::fabs(s) * e.width_m);
+  const float hy = 0.5f * (std::fabs(s) * e.depth_m + std::fabs(c) * e.width_m);
+  if (e.box_index >= scenario_.boxes.size()) return;
+  Box b = scenario_.boxes[e.box_index].box;
+  b.min_m.x() = cx - hx;
+  b.min_m.y() = cy - hy;
+  b.max_m.x() = cx + hx;
+  b.max_m.y() = cy + hy;
+  world_.place_box(e.box_index, b);
+  char what[128];
+  std::snprintf(what, sizeof what, "box placed ahead [%.2f, %.2f, %.2f, %.2f]", static_cast<double>(b.min_m.x()),
+                static_cast<double>(b.min_m.y()), static_cast<double>(b.max_m.x()), static_cast<double>(b.max_m.y()));
+  log_event(what, static_cast<double>(sim_ns_) * 1e-9);
+}
+
 // Real bus: scripted events with their CLOCK_REALTIME, for the candump checks.
 void SimRig::log_event(const char* what, double t_s) const {
   if (!real_bus()) return;
@@ -162,6 +185,7 @@ void SimRig::apply_events(double t_s) {
           goal_x_ = e.x_m;
           goal_y_ = e.y_m;
           break;
+        case EventKind::kBoxAhead: place_ahead(e); break;
         case EventKind::kCameraDropout: break;  // the camera holds its windows
       }
     }

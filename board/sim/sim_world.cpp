@@ -12,6 +12,7 @@ const char* to_string(EventKind k) {
     case EventKind::kCameraDropout: return "camera_dropout";
     case EventKind::kEstop: return "estop";
     case EventKind::kGoal: return "goal";
+    case EventKind::kBoxAhead: return "add_box_ahead";
   }
   return "unknown";
 }
@@ -24,6 +25,7 @@ float distance_to_box_m(const Box& b, float x, float y) {
 
 World::World(const Scenario& scenario) : scenario_(scenario) {
   active_.resize(scenario_.boxes.size() + scenario_.movers.size());
+  active_ids_.resize(active_.size());
   update(0.0);
 }
 
@@ -63,12 +65,16 @@ void mover_centre(const MovingBox& m, double t, float* cx, float* cy) {
 
 void World::update(double t_s) {
   std::size_t n = 0;
-  for (const WorldBox& b : scenario_.boxes) {
-    if (b.appear_s <= t_s) active_[n++] = b;
+  for (std::size_t k = 0; k < scenario_.boxes.size(); ++k) {
+    if (scenario_.boxes[k].appear_s > t_s) continue;
+    active_ids_[n] = static_cast<std::uint32_t>(k);
+    active_[n++] = scenario_.boxes[k];
   }
-  for (const MovingBox& m : scenario_.movers) {
+  for (std::size_t k = 0; k < scenario_.movers.size(); ++k) {
+    const MovingBox& m = scenario_.movers[k];
     float cx, cy;
     mover_centre(m, t_s, &cx, &cy);
+    active_ids_[n] = static_cast<std::uint32_t>(scenario_.boxes.size() + k);
     WorldBox& b = active_[n++];
     b.box.min_m = {cx - 0.5f * m.size_x_m, cy - 0.5f * m.size_y_m, scenario_.floor_z_m};
     b.box.max_m = {cx + 0.5f * m.size_x_m, cy + 0.5f * m.size_y_m, scenario_.floor_z_m + m.height_m};

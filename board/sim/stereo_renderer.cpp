@@ -308,6 +308,23 @@ void StereoRenderer::render_per_pixel(const Scene& scene, const Eigen::Isometry3
   }
 }
 
+void StereoRenderer::count_box_pixels(const Scene& scene, const Eigen::Isometry3f& world_from_left_optical,
+                                      std::uint32_t step, float max_depth_m, std::uint32_t* counts) const {
+  const std::size_t n = std::min(scene.box_count, Scene::kMaxBoxes);
+  for (std::size_t i = 0; i < n; ++i) counts[i] = 0;
+  if (step == 0) step = 1;
+  const Eigen::Matrix3f R = world_from_left_optical.linear();
+  const Eigen::Vector3f o = world_from_left_optical.translation();
+  for (std::uint32_t v = step / 2; v < camera_.height; v += step) {
+    for (std::uint32_t u = step / 2; u < camera_.width; u += step) {
+      const Hit h = cast(scene, o, R * Eigen::Vector3f(ray_x_[u], ray_y_[v], 1.f));
+      if (h.surface == kNoSurface || h.surface < kBoxSurfaceBase || !(h.t <= max_depth_m)) continue;
+      const std::uint32_t box = (h.surface - kBoxSurfaceBase) / 8;
+      if (box < n) ++counts[box];
+    }
+  }
+}
+
 void StereoRenderer::render_depth(const Scene& scene, const Eigen::Isometry3f& world_from_left_optical,
                                   float* depth_m) const {
   render_per_pixel(scene, world_from_left_optical, depth_m, false);

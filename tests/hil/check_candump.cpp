@@ -53,6 +53,11 @@
 //                something moved in the second before L; the last non-zero Set_Input_Vel in [L, E)
 //                is no later than L + stale + one period + 10 ms, and a zero follows it per node
 //   --stale-ms   the frame age limit for --camera-stop (the app's camera.max_frame_age_ms, 200)
+//   --reaction C,S,A0,A1[,MAX]  reaction time on the bus: an obstacle came into the way in the frame
+//                captured at realtime C; the app sent the reacting setpoint (axis A0 to the first
+//                node, A1 to the second, turns/s) at S. Per node the first Set_Input_Vel from S - 2 ms
+//                on equal to it (within 1e-5) is on the bus within 50 ms of S; the reaction is that
+//                frame's stamp - C (printed; at most MAX ms when given)
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -163,6 +168,7 @@ int main(int argc, char** argv) {
   double watchdog_stop_ms = -1, estop_m = -1;
   long watchdog_endpoint = 200;
   double estop_a = -1, estop_r = -1, cam_last = -1, cam_end = -1, stale_ms = 200;
+  double react_c = -1, react_s = -1, react_a[2] = {0, 0}, react_max_ms = -1;
   for (int i = 2; i < argc; i += 2) {
     const std::string o = argv[i];
     if (o == "--garbage-may-fault" || o == "--ends-stopped") {
@@ -202,6 +208,9 @@ int main(int argc, char** argv) {
       if (!(watchdog_stop_ms > 0)) return 2;
     } else if (o == "--camera-stop") {
       if (std::sscanf(v, "%lf,%lf", &cam_last, &cam_end) != 2 || cam_end <= cam_last) return 2;
+    } else if (o == "--reaction") {
+      const int got = std::sscanf(v, "%lf,%lf,%lf,%lf,%lf", &react_c, &react_s, &react_a[0], &react_a[1], &react_max_ms);
+      if (got < 4 || !(react_s >= react_c)) return 2;
     } else if (o == "--stale-ms") {
       stale_ms = std::atof(v);
     } else if (o == "--window-id") {
@@ -488,6 +497,31 @@ int main(int argc, char** argv) {
         zero_after = zero_after || (is(f, n, 0x0D) && f.len >= 4 && f.t > std::max(last_move, cam_last) &&
                                     f.t < cam_end && f32(f.d) == 0.0f);
       result(zero_after, "node" + std::to_string(n) + "_zero_sent_after_camera_stop", zero_after ? "a zero Set_Input_Vel" : "none: silence is not a stop");
+    }
+  }
+  if (react_c >= 0) {
+    double t_bus = -1;
+    for (int k = 0; k < 2; ++k) {
+      const unsigned n = nodes[k];
+      double t = -1;
+      for (const Frame& f : frames) {
+        if (is(f, n, 0x0D) && f.len >= 4 && f.t >= react_s - 0.002 &&
+            std::fabs(f32(f.d) - react_a[k]) <= 1e-5 * std::max(1.0, std::fabs(react_a[k]))) {
+          t = f.t;
+          break;
+        }
+      }
+      const std::string nn = "node" + std::to_string(n) + "_";
+      result(t >= 0 && t - react_s <= 0.050, nn + "reacting_setpoint_on_bus",
+             t < 0 ? fmt("no Set_Input_Vel of %.6f turns/s after the app's send", react_a[k])
+                   : fmt("%.1f ms after the app's send", (t - react_s) * 1e3));
+      t_bus = std::max(t_bus, t);
+    }
+    if (t_bus >= 0) {
+      const double ms = (t_bus - react_c) * 1e3;
+      std::printf("reaction on the bus: %.1f ms from the capture to the reacting setpoint (the app's send: %.1f ms)\n", ms,
+                  (react_s - react_c) * 1e3);
+      if (react_max_ms > 0) result(ms <= react_max_ms, "reaction_time", fmt("%.1f ms (limit %.0f ms)", ms, react_max_ms));
     }
   }
   if (watchdog_stop_ms > 0) {

@@ -146,6 +146,33 @@ TEST_F(Scenario, MovingObstacleCrossing) {
   const Json s = run_scenario("moving_obstacle", "out");
   expect_safe(s);
   expect_reached(s);
+  // The box crossing the path is an obstacle that comes into the way: its reaction is measured.
+  EXPECT_GE(u64(at(s, "reaction"), "events"), 1u);
+}
+
+// Reaction time (summary.json `reaction`): a box appears across the corridor 1.2 m ahead at full
+// speed; the robot stops short of it (the goal beyond is unreachable), and the reaction came
+// within two control cycles of the frame that showed it (simulated time: exact, whatever the load).
+TEST_F(Scenario, SuddenObstacleStopsShortOfItAndTheReactionIsMeasured) {
+  const Json s = run_scenario("sudden_obstacle", "out");
+  expect_safe(s);
+  expect_closest_reachable(s);
+  const Json& r = at(s, "reaction");
+  EXPECT_EQ(u64(r, "appeared"), 1u);
+  EXPECT_EQ(u64(r, "events"), 1u);
+  EXPECT_EQ(u64(r, "unmapped"), 0u);
+  EXPECT_EQ(u64(r, "unreacted"), 0u);
+  EXPECT_LE(u64(r, "cycles_max"), 2u);
+  EXPECT_GT(num(r, "max_ms"), 0.0);
+  EXPECT_DOUBLE_EQ(num(r, "p50_ms"), num(r, "max_ms"));  // one event
+  EXPECT_CONTAINS(last_.out, "reaction: obstacle ");
+  // Full speed when it appeared, stopped short of it (its near face 1.2 m ahead of where it was).
+  const Json& pose = at(s, "final_pose");
+  EXPECT_GT(num(s, "min_clearance_m"), 0.1);
+  EXPECT_GT(pose.items[0].number, 3.0);
+  // The goal and the camera period / loop rate the goal of the issue is checked against.
+  EXPECT_GT(num(at(s, "camera"), "fps"), 5.0);
+  EXPECT_EQ(num(at(s, "loop"), "rate_hz"), 10.0);
 }
 
 TEST_F(Scenario, CameraDropoutHoldsThenResumes) {
@@ -344,6 +371,11 @@ TEST_F(BadConfig, BadStereoMatcherIsNamed) {
   expect_refused("stereo:\n  sgm_paths: 6\n", "'stereo.sgm_paths': must be one of 4, 5, 8");
 }
 TEST_F(BadConfig, MissingMapFileIsNamed) { expect_refused("map:\n  load: nowhere.yaml\n", "'map.load': file not found"); }
+// A name the OS refuses to check (a component longer than NAME_MAX) is the key's error, not a
+// std::filesystem_error past the loader (found with tests/fuzz/config_files_fuzz).
+TEST_F(BadConfig, MapFileNameTheOsRefusesIsNamed) {
+  expect_refused("map:\n  load: " + std::string(300, 'm') + ".yaml\n", "'map.load': cannot check the file (");
+}
 TEST_F(BadConfig, BooleanTypeIsNamed) { expect_refused("map:\n  save: maybe\n", "'map.save': must be true or false"); }
 TEST_F(BadConfig, YamlSyntaxErrorHasTheLine) { expect_refused("control:\n\trate_hz: 10\n", "bad.yaml:2"); }
 

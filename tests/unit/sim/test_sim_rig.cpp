@@ -149,6 +149,55 @@ TEST(SimRig, ScriptedEventsFireAtTheirTimes) {
   EXPECT_EQ(rig.push_points_xy().size(), 2u);
 }
 
+// add_box_ahead (the sudden_obstacle scenario): the box is placed across the heading the robot has
+// when the event fires, and the camera shows it from that frame on, not before.
+TEST(SimRig, ABoxAheadIsPlacedAcrossTheHeadingAndTheCameraShowsItFromThen) {
+  sim::Scenario s = open_floor();
+  sim::WorldBox placeholder;
+  placeholder.box.max_m = {0.f, 0.f, 0.8f};
+  placeholder.appear_s = 1.0;
+  s.boxes.push_back(placeholder);
+  sim::ScenarioEvent turn = event(sim::EventKind::kPush, 0.5);
+  turn.dyaw_rad = static_cast<float>(kTwoPi / 4);  // facing +y
+  sim::ScenarioEvent ahead = event(sim::EventKind::kBoxAhead, 1.0);
+  ahead.box_index = 0;
+  ahead.ahead_m = 1.2f;
+  ahead.width_m = 2.f;
+  ahead.depth_m = 0.4f;
+  s.events = {turn, ahead};
+  hal::FakeClock real;
+  hal::FakeClockWaiter real_waiter(real);
+  sim::SimRig rig(rig_config(), s, real, real_waiter);
+  std::string err;
+  ASSERT_TRUE(rig.camera().open(&err) && rig.camera().start(&err)) << err;
+  hal::StereoFrame frame;
+  auto grab_at = [&](std::int64_t t) {
+    rig.clock().set_ns(t);
+    rig.advance_to(t);
+    return rig.camera().grab(frame, 0);
+  };
+  ASSERT_EQ(grab_at(900 * kMs), hal::FrameStatus::kOk);
+  EXPECT_EQ(rig.world().box_count(), 0u);
+  EXPECT_EQ(rig.camera().shown_count(), 0u);
+  ASSERT_EQ(grab_at(1000 * kMs), hal::FrameStatus::kOk);
+  ASSERT_EQ(rig.world().box_count(), 1u);
+  const sim::Box& b = rig.world().boxes()[0].box;
+  EXPECT_NEAR(b.min_m.x(), -1.f, 1e-5);
+  EXPECT_NEAR(b.max_m.x(), 1.f, 1e-5);
+  EXPECT_NEAR(b.min_m.y(), 1.2f, 1e-5);
+  EXPECT_NEAR(b.max_m.y(), 1.6f, 1e-5);
+  EXPECT_FLOAT_EQ(b.max_m.z(), 0.8f);
+  ASSERT_EQ(rig.camera().shown_count(), 1u);
+  const sim::ShownBox& shown = rig.camera().shown()[0];
+  EXPECT_EQ(shown.box_id, 0u);
+  EXPECT_FALSE(shown.moving);
+  EXPECT_NEAR(shown.min_y_m, 1.2f, 1e-5);
+  // Beyond the visibility range (what perception keeps) the frame does not show it.
+  rig.camera().set_visibility_range(1.0f);
+  ASSERT_EQ(grab_at(1100 * kMs), hal::FrameStatus::kOk);
+  EXPECT_EQ(rig.camera().shown_count(), 0u);
+}
+
 TEST(SimRig, CameraDropoutEventsBecomeTheCamerasWindows) {
   sim::Scenario s = open_floor();
   s.events = {event(sim::EventKind::kCameraDropout, 0.5, 1.0)};

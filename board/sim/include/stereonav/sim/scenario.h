@@ -39,6 +39,7 @@ enum class EventKind : std::uint8_t {
   kCameraDropout,  // the camera delivers nothing from at_s to until_s
   kEstop,          // the e-stop input is asserted from at_s to until_s (then released)
   kGoal,           // a new goal (x, y) at at_s
+  kBoxAhead,       // scenario box `box_index` is placed ahead of the robot at at_s (it appears then)
 };
 const char* to_string(EventKind k);
 
@@ -48,6 +49,10 @@ struct ScenarioEvent {
   double until_s = 0.0;                 // dropout / e-stop end
   float dx_m = 0.f, dy_m = 0.f, dyaw_rad = 0.f;  // push
   float x_m = 0.f, y_m = 0.f;           // goal
+  // Box ahead: its near face ahead_m from the robot's centre along the heading, width_m across it,
+  // depth_m along it; axis-aligned (a heading off the axes gets the rotated footprint's bounds).
+  std::uint32_t box_index = 0;
+  float ahead_m = 0.f, width_m = 0.f, depth_m = 0.f;
 };
 
 struct Scenario {

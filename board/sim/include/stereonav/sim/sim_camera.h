@@ -44,6 +44,15 @@ struct SimCameraConfig {
   bool log_dropouts = false;
 };
 
+// A box the last frame shows (summary.json `reaction`): of the boxes that appear during the run
+// (add_box events) and the moving boxes, those at least kMinSamples of an 80-column lattice of
+// left pixels see within the visibility range.
+struct ShownBox {
+  std::uint32_t box_id = 0;           // World::box_id
+  bool moving = false;
+  float min_x_m = 0.f, min_y_m = 0.f, max_x_m = 0.f, max_y_m = 0.f;  // its footprint then (world)
+};
+
 class SimCamera final : public hal::StereoCamera {
  public:
   SimCamera(const SimCameraConfig& c, const World& world, const SimRobot& robot, const hal::Clock& clock);
@@ -58,11 +67,20 @@ class SimCamera final : public hal::StereoCamera {
   // The pose the last frame was rendered from (robot, world frame), for tests.
   const Pose2& last_pose() const { return last_pose_; }
 
+  static constexpr std::uint32_t kMinSamples = 3;
+  static constexpr std::size_t kMaxShown = 32;
+  // Shown boxes count pixels nearer than this (optical depth): the range perception keeps.
+  void set_visibility_range(float max_depth_m) { visibility_range_m_ = max_depth_m; }
+  // The watched boxes the last delivered frame shows (at most kMaxShown). Never allocates.
+  const ShownBox* shown() const { return shown_list_; }
+  std::size_t shown_count() const { return shown_count_; }
+
  private:
   hal::FrameStatus grab_frame(hal::StereoFrame& frame);
   void log_dropout(hal::FrameStatus s, const hal::StereoFrame& frame);
   void fill_scene();
   bool in_dropout(double t_s) const;
+  void find_shown(const Eigen::Isometry3f& world_from_optical);
 
   SimCameraConfig config_;
   const World& world_;
@@ -82,6 +100,13 @@ class SimCamera final : public hal::StereoCamera {
   bool have_frame_ = false;
   double last_t_s_ = 0.0, last_rt_s_ = 0.0;
   std::uint64_t last_seq_ = 0;
+  // Shown boxes: per box id 1 when watched (appears during the run, or moves); the last frame's.
+  std::vector<std::uint8_t> watch_;
+  std::size_t watched_ = 0;
+  std::vector<std::uint32_t> pixel_counts_;
+  float visibility_range_m_ = 5.f;
+  ShownBox shown_list_[kMaxShown];
+  std::size_t shown_count_ = 0;
 };
 
 }  // namespace stereonav::sim

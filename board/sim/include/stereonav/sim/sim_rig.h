@@ -92,6 +92,7 @@ class SimRig {
  private:
   void pace(std::int64_t now_ns);
   void apply_events(double t_s);
+  void place_ahead(const ScenarioEvent& e);
   void log_event(const char* what, double t_s) const;
 
   SimRigConfig config_;

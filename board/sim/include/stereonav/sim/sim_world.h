@@ -5,6 +5,7 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
 #include <vector>
 
 #include "stereonav/sim/scenario.h"
@@ -21,6 +22,14 @@ class World {
   // The boxes that exist at the last update() time (static ones first, then the movers).
   const WorldBox* boxes() const { return active_.data(); }
   std::size_t box_count() const { return active_count_; }
+  // A stable identity of active box k: its index among the scenario's boxes, or the number of
+  // boxes plus its index among the movers.
+  std::uint32_t box_id(std::size_t k) const { return active_ids_[k]; }
+  std::size_t id_count() const { return scenario_.boxes.size() + scenario_.movers.size(); }
+  // Moves scenario box `index` (a box placed when its event fires); takes effect at the next update().
+  void place_box(std::size_t index, const Box& b) {
+    if (index < scenario_.boxes.size()) scenario_.boxes[index].box = b;
+  }
   const Scenario& scenario() const { return scenario_; }
 
   // Distance (m) from the disc of radius radius_m centred at (x, y) to the nearest box whose bottom
@@ -31,6 +40,7 @@ class World {
  private:
   Scenario scenario_;
   std::vector<WorldBox> active_;  // capacity: every box and mover
+  std::vector<std::uint32_t> active_ids_;
   std::size_t active_count_ = 0;
 };
 

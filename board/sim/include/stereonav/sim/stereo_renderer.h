@@ -105,6 +105,11 @@ class StereoRenderer {
   // the truth that sorts a matcher's errors by texture. Never allocates.
   void render_texture_strength(const Scene& scene, const Eigen::Isometry3f& world_from_left_optical,
                                float* strength) const;
+  // Per scene box: how many left pixels of the lattice every `step` pixels (from step / 2) see it
+  // nearer than max_depth_m (optical depth) — what a frame shows of each box. counts: box_count
+  // entries. Never allocates.
+  void count_box_pixels(const Scene& scene, const Eigen::Isometry3f& world_from_left_optical, std::uint32_t step,
+                        float max_depth_m, std::uint32_t* counts) const;
   // The texture's intensity (0..255) at world point `p` on the surface `surface` (see hit ids in
   // stereo_renderer.cpp) seen at optical depth `depth_m`: octaves finer than ~1.5 pixels at that
   // depth fade out, so both views (same depth for the same point in a rectified pair) agree.
