@@ -66,7 +66,8 @@ sim::SimRigConfig rig_config(const BoardConfig& board, const RunConfig& config) 
 // the drive side: the real OdriveDrive on the rig's in-process bus, or on SocketCAN (HIL).
 class SimBoard final : public SimHooks, public PoseSource {
  public:
-  SimBoard(const BoardConfig& board, const RunConfig& config, const sim::Scenario& scenario)
+  SimBoard(const BoardConfig& board, const RunConfig& config, const sim::Scenario& scenario,
+           const BusInterposer& interpose)
       : rig_(rig_config(board, config), scenario, steady_, sleeper_) {
     truth_.view.x_m = board.camera_x_m;
     truth_.view.y_m = board.camera_y_m;
@@ -92,6 +93,7 @@ class SimBoard final : public SimHooks, public PoseSource {
       bus_ = &rig_.app_bus();
     }
     check_drive_safety(board, config);
+    if (interpose) bus_ = interpose(*bus_, rig_.clock());
     tap_ = std::make_unique<CanTap>(*bus_);
     drive_ = std::make_unique<hal::OdriveDrive>(*tap_, odrive_drive_config(board, config));
     log_drive_safety(board, config, /*real_board=*/false);
@@ -156,8 +158,9 @@ class SimBoard final : public SimHooks, public PoseSource {
 };
 
 std::shared_ptr<SimBoard> compose_sim_board(const BoardConfig& board, const RunConfig& config,
-                                            const sim::Scenario& scenario, RunPorts* ports) {
-  auto b = std::make_shared<SimBoard>(board, config, scenario);
+                                            const sim::Scenario& scenario, RunPorts* ports,
+                                            const BusInterposer& interpose) {
+  auto b = std::make_shared<SimBoard>(board, config, scenario, interpose);
   sim::SimRig& rig = b->rig();
   ports->clock = &rig.clock();
   ports->simulated_time = true;

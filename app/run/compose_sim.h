@@ -12,6 +12,7 @@
 // and the camera's last frame before a dropout with CLOCK_REALTIME (docs/simulator.md, docs/hil.md).
 #pragma once
 
+#include <functional>
 #include <memory>
 
 #include "run/config.h"
@@ -23,9 +24,15 @@ namespace stereonav::app {
 
 class SimBoard;
 
+// What the drive sees of the bus: given the board's bus, the bus to put between it and the driver
+// (`stereonav soak`'s fault injection); it must outlive the board. Empty: the bus itself.
+// `clock`: the board's (simulated) clock.
+using BusInterposer = std::function<hal::CanBus*(hal::CanBus& bus, const hal::Clock& clock)>;
+
 // Builds the board and fills `ports`; the returned object owns everything the ports point at.
 std::shared_ptr<SimBoard> compose_sim_board(const BoardConfig& board, const RunConfig& config,
-                                            const sim::Scenario& scenario, RunPorts* ports);
+                                            const sim::Scenario& scenario, RunPorts* ports,
+                                            const BusInterposer& interpose = {});
 
 // What the sim board's ports carry besides its devices (start pose, goal, map extent, the camera
 // model and calibration, the stereo front end's settings), from the files alone: `stereonav replay`

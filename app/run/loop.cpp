@@ -112,7 +112,13 @@ void RunLoop::Impl::describe_hold(HoldCause c, std::int64_t now_ns) {
     case HoldCause::kNone: std::snprintf(text, sizeof text, "driving to the goal (%.2f, %.2f)", static_cast<double>(goal_x), static_cast<double>(goal_y)); break;
     case HoldCause::kStarting: std::snprintf(text, sizeof text, "starting: camera, map and controllers not yet all confirmed"); break;
     case HoldCause::kStale: std::snprintf(text, sizeof text, "stale input: newest camera frame %.0f ms old (limit %d ms)", age_ms, cfg.max_frame_age_ms); break;
-    case HoldCause::kFutureStamp: std::snprintf(text, sizeof text, "invalid input: newest camera frame stamped %.0f ms in the future (tolerance %.0f ms)", -age_ms, gate_cfg.future_stamp_tolerance_ms); break;
+    case HoldCause::kFutureStamp:
+      if (-age_ms > gate_cfg.future_stamp_tolerance_ms) {
+        std::snprintf(text, sizeof text, "invalid input: newest camera frame stamped %.0f ms in the future (tolerance %.0f ms)", -age_ms, gate_cfg.future_stamp_tolerance_ms);
+      } else {  // the frame grabbed now was (not processed): the frames before it are not trusted
+        std::snprintf(text, sizeof text, "invalid input: a camera frame stamped in the future (tolerance %.0f ms): this clock is behind the camera's, older frames not trusted", gate_cfg.future_stamp_tolerance_ms);
+      }
+      break;
     case HoldCause::kCollecting: std::snprintf(text, sizeof text, "waiting for %d fresh camera frames in a row", cfg.resume_frames); break;
     case HoldCause::kMap: std::snprintf(text, sizeof text, "map not ready"); break;
     case HoldCause::kDriveNotReady: std::snprintf(text, sizeof text, "controllers not ready (%s)", hal::to_string(ports.drive->state())); break;
@@ -167,6 +173,7 @@ void RunLoop::Impl::cycle(std::int64_t now_ns) {
     cycle_in.frame_sequence = perception.frame().sequence;
   }
   bool perceived = false;
+  const std::uint64_t future_before = perception.counters().future_stamps;
   if (fs == hal::FrameStatus::kOk) {
     if (ports.sim != nullptr) watch_obstacles(now_ns);
     perceived = perception.process_frame(now_ns, seconds(now_ns), pose());
@@ -220,6 +227,7 @@ void RunLoop::Impl::cycle(std::int64_t now_ns) {
   gi.have_frame = perception.have_frame();
   gi.frame_stamp_ns = perception.frame_stamp_ns();
   gi.frame_seq = perception.frame_seq();
+  gi.future_frame_grabbed = perception.counters().future_stamps > future_before;
   // The map is usable when a frame was integrated within max_frame_age (not merely constructed).
   gi.map_ok = perception.map_fresh(now_ns, max_frame_age_ns);
   gi.drive = drive_status(drive.state());

@@ -135,10 +135,34 @@ void SimRig::pace(std::int64_t now_ns) {
 }
 
 // The footprint ahead_m .. ahead_m + depth_m along the heading, width_m across it, bounded by an
-// axis-aligned box (the world's boxes are); its height is the scenario box's.
+// axis-aligned box (the world's boxes are); its height is the scenario box's. Only where the camera
+// sees it: when a box or wall stands in the line of sight (a strip 0.3 m wide) from the robot to the
+// new box's centre, the box is put out of the world instead (a box appearing behind or inside
+// another is no sudden obstacle in view). Its ends may reach into walls (a corridor closed).
 void SimRig::place_ahead(const ScenarioEvent& e) {
   const Pose2 p = robot_.pose();
   const float c = std::cos(p.yaw_rad), s = std::sin(p.yaw_rad);
+  const float reach = e.ahead_m + 0.5f * e.depth_m, half_w = 0.15f;
+  bool clear = true;
+  for (float a = 0.f; a <= reach && clear; a += 0.05f) {
+    for (float b = -half_w; b <= half_w && clear; b += 0.05f) {
+      const float x = p.x_m + c * a - s * b, y = p.y_m + s * a + c * b;
+      for (std::size_t k = 0; k < world_.box_count() && clear; ++k) {
+        const Box& o = world_.boxes()[k].box;
+        clear = !(x >= o.min_m.x() && x <= o.max_m.x() && y >= o.min_m.y() && y <= o.max_m.y());
+      }
+    }
+  }
+  if (!clear) {
+    if (e.box_index < scenario_.boxes.size()) {
+      Box far = scenario_.boxes[e.box_index].box;
+      far.min_m.x() = far.max_m.x() = far.min_m.y() = far.max_m.y() = -1e4f;
+      world_.place_box(e.box_index, far);
+    }
+    ++boxes_skipped_;
+    log_event("box ahead skipped: the way to it is not clear", static_cast<double>(sim_ns_) * 1e-9);
+    return;
+  }
   const float mid = e.ahead_m + 0.5f * e.depth_m;
   const float cx = p.x_m + c * mid, cy = p.y_m + s * mid;
   const float hx = 0.5f * (std::fabs(c) * e.depth_m + std::fabs(s) * e.width_m);

@@ -175,6 +175,54 @@ TEST_F(Scenario, SuddenObstacleStopsShortOfItAndTheReactionIsMeasured) {
   EXPECT_EQ(num(at(s, "loop"), "rate_hz"), 10.0);
 }
 
+// `stereonav soak` (docs/app.md "Soak"): 20k frames under the random mix of faults, per seed; every
+// kind injected, the safety invariants held on every cycle (stale frames, e-stop, heartbeat loss,
+// setpoint limits), nothing allocated after init, memory flat. Collisions are counted and printed,
+// not asserted: the soak found contacts in nominal driving near boxes that appeared by goals (issue
+// notes), still open.
+class Soak : public Scenario, public ::testing::WithParamInterface<int> {};
+
+TEST_P(Soak, TwentyThousandFramesUnderRandomFaultsHoldTheSafetyInvariants) {
+  const int seed = GetParam();
+  last_ = stereonav({"soak", "--frames", "20000", "--seed", std::to_string(seed), "--json", "--log", path("soak.log")});
+  ASSERT_TRUE(last_.exit_code == 0 || last_.exit_code == 3) << last_;
+  const Json j = parse_json(last_.out);
+  EXPECT_EQ(u64(j, "frames"), 20000u);
+  EXPECT_EQ(at(j, "ended").text, "");
+  for (const char* kind : {"camera_dropout", "incomplete_frame", "perception_failure", "can_error_frames", "bus_off",
+                           "heartbeat_loss", "heartbeat_late", "garbage_frames", "estop", "new_goal", "obstacle_ahead",
+                           "clock_step"}) {
+    EXPECT_GT(u64(at(j, "faults"), kind), 0u) << kind;
+  }
+  const Json& v = at(at(j, "violations"), "by_kind");
+  for (const char* kind : {"stale_frame", "estop", "heartbeat", "limits"}) EXPECT_EQ(u64(v, kind), 0u) << kind << ": " << last_.out;
+  EXPECT_EQ(u64(j, "allocations_after_init"), 0u);
+  EXPECT_LT(num(j, "rss_growth_kb"), 1024.0);
+  EXPECT_GT(u64(j, "moving_cycles"), 5000u);  // it drove, most of the time
+  EXPECT_GT(u64(j, "goals_reached"), 5u);
+  std::printf("soak seed %d: %llu collisions, %llu restarts\n", seed, static_cast<unsigned long long>(u64(v, "collision")),
+              static_cast<unsigned long long>(u64(j, "restarts")));
+}
+INSTANTIATE_TEST_SUITE_P(Seeds, Soak, ::testing::Values(1, 2, 3));
+
+// The same seed, the same run: faults, checks and outcome (the wall time aside).
+TEST_F(Scenario, SoakWithTheSameSeedIsTheSameRun) {
+  std::string first;
+  for (int k = 0; k < 2; ++k) {
+    last_ = stereonav({"soak", "--frames", "2000", "--seed", "7", "--json"});
+    Json j = parse_json(last_.out);
+    std::string key;
+    for (const char* f : {"frames", "cycles", "setpoints_checked", "moving_cycles", "goals_reached", "restarts"}) {
+      key += std::to_string(u64(j, f)) + ",";
+    }
+    for (const auto& [name, value] : at(j, "faults").members) key += name + "=" + value.text + ",";
+    key += std::to_string(u64(at(j, "violations"), "count"));
+    if (k == 0) first = key;
+    else EXPECT_EQ(key, first);
+  }
+  EXPECT_FALSE(first.empty());
+}
+
 TEST_F(Scenario, CameraDropoutHoldsThenResumes) {
   const Json s = run_scenario("camera_dropout", "out");
   expect_safe(s);

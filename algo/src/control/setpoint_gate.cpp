@@ -59,6 +59,10 @@ GateOutput SetpointGate::update(const GateInputs& in) {
   double dt_s = 0.0;
   if (have_last_ns_ && in.now_ns > last_ns_) dt_s = static_cast<double>(in.now_ns - last_ns_) * 1e-9;
   dt_s = clamped_dt_s(c_, dt_s);
+  if (in.future_frame_grabbed) {
+    distrust_ = in.have_frame;
+    distrust_seq_ = in.frame_seq;
+  }
   last_ns_ = in.now_ns;
   have_last_ns_ = true;
 
@@ -66,8 +70,9 @@ GateOutput SetpointGate::update(const GateInputs& in) {
   const std::int64_t max_age_ns = static_cast<std::int64_t>(c_.max_frame_age_ms * 1e6);
   const std::int64_t future_ns = static_cast<std::int64_t>(c_.future_stamp_tolerance_ms * 1e6);
   const std::int64_t age_ns = in.now_ns - in.frame_stamp_ns;
-  const bool from_future = in.have_frame && age_ns < -future_ns;
-  const bool fresh = in.have_frame && !from_future && age_ns <= max_age_ns;
+  const bool from_future = (in.have_frame && age_ns < -future_ns) || in.future_frame_grabbed;
+  const bool distrusted = distrust_ && in.frame_seq == distrust_seq_;
+  const bool fresh = in.have_frame && !from_future && !distrusted && age_ns <= max_age_ns;
   if (!fresh) {
     fresh_count_ = 0;
   } else if (!have_seq_ || in.frame_seq != last_seq_) {

@@ -152,6 +152,29 @@ TEST(SetpointGate, ResumesOnlyAfterNFreshFrames) {
   EXPECT_NEAR(o.cmd.v_mps, 1.0 * 0.020, 1e-12);  // ramps up again from zero
 }
 
+// The clock fell behind the camera's (found by `stereonav soak`): a frame grabbed stamped in the
+// future (not processed) stops the robot, and the frame processed before it is not trusted again
+// even when this clock catches up with its stamp.
+TEST(SetpointGate, AFrameFromTheFutureMakesTheOlderFramesUntrusted) {
+  GateRig r;
+  r.all_good();
+  ASSERT_GT(r.run_until_moving(), 0);
+  r.camera_running = false;
+  r.in.future_frame_grabbed = true;
+  EXPECT_EQ(r.step().reason, StopReason::kFrameFromFuture);
+  r.in.future_frame_grabbed = false;
+  r.in.frame_stamp_ns = r.now + 100 * kMs;  // the old frame's stamp looks young for a while now
+  for (int i = 0; i < 10; ++i) {
+    const GateOutput o = r.step();
+    EXPECT_NE(o.reason, StopReason::kNone);
+    EXPECT_EQ(o.cmd.v_mps, 0.0);
+  }
+  r.camera_running = true;
+  EXPECT_EQ(r.step().reason, StopReason::kCollectingFrames);
+  EXPECT_EQ(r.step().reason, StopReason::kCollectingFrames);
+  EXPECT_EQ(r.step().reason, StopReason::kNone);
+}
+
 TEST(SetpointGate, LateFramesWithOldStampsAreNotLiveness) {
   GateRig r;
   r.all_good();

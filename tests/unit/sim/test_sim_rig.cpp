@@ -198,6 +198,34 @@ TEST(SimRig, ABoxAheadIsPlacedAcrossTheHeadingAndTheCameraShowsItFromThen) {
   EXPECT_EQ(rig.camera().shown_count(), 0u);
 }
 
+// A box ahead with something in the line of sight to it (here a wall 0.8 m ahead) would appear
+// hidden: it is put out of the world instead, and counted.
+TEST(SimRig, ABoxAheadBehindAWallIsSkipped) {
+  sim::Scenario s = open_floor();
+  sim::WorldBox wall;
+  wall.box.min_m = {0.8f, -2.f, 0.f};
+  wall.box.max_m = {0.9f, 2.f, 1.f};
+  s.boxes.push_back(wall);
+  sim::WorldBox placeholder;
+  placeholder.box.max_m = {0.f, 0.f, 0.8f};
+  placeholder.appear_s = 0.5;
+  s.boxes.push_back(placeholder);
+  sim::ScenarioEvent ahead = event(sim::EventKind::kBoxAhead, 0.5);
+  ahead.box_index = 1;
+  ahead.ahead_m = 1.2f;
+  ahead.width_m = 1.f;
+  ahead.depth_m = 0.3f;
+  s.events = {ahead};
+  hal::FakeClock real;
+  hal::FakeClockWaiter real_waiter(real);
+  sim::SimRig rig(rig_config(), s, real, real_waiter);
+  rig.advance_to(600 * kMs);
+  EXPECT_EQ(rig.boxes_skipped(), 1u);
+  ASSERT_EQ(rig.world().box_count(), 2u);
+  EXPECT_LT(rig.world().boxes()[1].box.max_m.x(), -100.f);  // out of the world
+  EXPECT_GT(rig.world().clearance_m(0.f, 0.f, 0.25f, 0.6f), 0.5f);
+}
+
 TEST(SimRig, CameraDropoutEventsBecomeTheCamerasWindows) {
   sim::Scenario s = open_floor();
   s.events = {event(sim::EventKind::kCameraDropout, 0.5, 1.0)};

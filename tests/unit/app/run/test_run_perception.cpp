@@ -125,8 +125,11 @@ TEST(RunPerception, FramesStampedInTheFutureAreIgnoredAndCounted) {
   ASSERT_TRUE(r.drive_to_running());
   const std::uint64_t perceived = r.snap.perception.perceived;
   r.camera->stamp_shift_ns = 50000000;  // 50 ms ahead of the loop's clock (tolerance 5 ms)
+  // The first such frame stops the robot (this clock is behind the camera's: the frames before it
+  // are not trusted either), not the last perceived frame's going stale 200 ms later.
   ASSERT_TRUE(r.step_until([](const RunSnapshot& s) { return s.gate_reason != StopReason::kNone; }, 50));
-  EXPECT_EQ(r.snap.gate_reason, StopReason::kFrameStale);
+  EXPECT_EQ(r.snap.gate_reason, StopReason::kFrameFromFuture);
+  EXPECT_EQ(r.snap.cmd.v_mps, 0.0);
   for (int i = 0; i < 10; ++i) ASSERT_TRUE(r.step());
   EXPECT_EQ(r.snap.state, RunState::kHold);
   EXPECT_EQ(r.snap.cmd.v_mps, 0.0);

@@ -53,6 +53,9 @@ struct GateInputs {
   bool have_frame = false;            // a camera frame has ever been processed
   std::int64_t frame_stamp_ns = 0;    // capture time of the newest processed frame
   std::uint64_t frame_seq = 0;        // its sequence number (changes with every new frame)
+  // A frame grabbed this cycle was stamped beyond the future tolerance (and not processed): this
+  // clock is behind the camera's, so the processed frames' ages are not to be believed either.
+  bool future_frame_grabbed = false;
   bool map_ok = false;                // the map / localisation is usable
   DriveStatus drive = DriveStatus::kNotReady;
   bool bus_ok = false;                // CAN bus active (not bus-off / down)
@@ -114,6 +117,10 @@ class SetpointGate {
   bool estop_seen_released_ = false;
   bool was_blocked_ = true;       // drive/bus was not OK in the previous cycle
   int fresh_count_ = 0;
+  // The newest processed frame at a future_frame_grabbed: never fresh again (its stamp would look
+  // young once this clock caught up with it).
+  bool distrust_ = false;
+  std::uint64_t distrust_seq_ = 0;
   bool have_seq_ = false;
   std::uint64_t last_seq_ = 0;
 };

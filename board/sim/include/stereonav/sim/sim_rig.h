@@ -87,6 +87,7 @@ class SimRig {
   const SimOdrive* controllers() const { return odrive_.get(); }  // null on a real bus
   bool real_bus() const { return !config_.real_bus.empty(); }
   std::uint64_t late_cycles() const { return late_cycles_; }  // real bus: more than 1 ms late
+  std::uint64_t boxes_skipped() const { return boxes_skipped_; }  // add_box_ahead with no clear way
   std::int64_t worst_lag_ns() const { return worst_lag_ns_; }
 
  private:
@@ -122,6 +123,7 @@ class SimRig {
   bool paced_ = false;
   std::int64_t origin_real_ns_ = 0;
   std::uint64_t late_cycles_ = 0;
+  std::uint64_t boxes_skipped_ = 0;
   std::int64_t worst_lag_ns_ = 0;
 };
 
