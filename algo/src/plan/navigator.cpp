@@ -93,7 +93,8 @@ NavigatorStatus Navigator::step(const map::StateGrid& states, bool map_changed, 
   }
   if (map_changed) map_changed_since_plan_ = true;
   ReplanReason why = pending_;
-  if (why == ReplanReason::kNone && map_changed && tracker_.blocked_ahead(costmap_)) why = ReplanReason::kBlockedAhead;
+  // (Arrived: standing still, nothing to regenerate for.)
+  if (why == ReplanReason::kNone && map_changed && !arrived_ && tracker_.blocked_ahead(costmap_)) why = ReplanReason::kBlockedAhead;
   if (why == ReplanReason::kNone && !arrived_) {
     s.waypoint_event = tracker_.update(pose);
     if (s.waypoint_event == WaypointEvent::kStrayed) why = ReplanReason::kStrayed;

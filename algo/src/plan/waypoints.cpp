@@ -110,8 +110,14 @@ WaypointEvent WaypointTracker::update(const Pose2& robot) {
 }
 
 bool WaypointTracker::blocked_ahead(const Costmap& cm) const {
-  if (next_ >= points_.size()) return false;
+  if (points_.empty()) return false;
   const float need = cm.lethal_radius_m() - kClearanceToleranceM;
+  if (next_ >= points_.size()) {
+    // Within the tolerance of the stop point the band still drives to it: it must stay clear (a
+    // box that appeared beside it; `stereonav soak` found the robot driving into one).
+    const Point2 e = points_[points_.size() - 1];
+    return cm.segment_clearance_m(e.x_m, e.y_m, e.x_m, e.y_m, need) < need;
+  }
   // The first leg from the start is not checked: it may begin inside the inflation (an escape).
   std::size_t k = next_ == 0 ? 1 : next_;
   Point2 a = points_[k - 1];

@@ -85,6 +85,25 @@ TEST(Waypoints, ANewObstacleOnALegAheadIsReported) {
   EXPECT_FALSE(t.blocked_ahead(cm));
 }
 
+// Within the tolerance of the stop point every waypoint counts as passed, but the local planner
+// still drives to it: an obstacle that appears beside it must be reported (found by `stereonav
+// soak`: the robot drove into a box that appeared next to its goal).
+TEST(Waypoints, ANewObstacleBesideTheStopPointIsReportedOnceAllWaypointsArePassed) {
+  map::StateGrid g;
+  test::free_grid(60, 30, 0.1f, &g);
+  InflationConfig ic;
+  Costmap cm(60, 30);
+  ASSERT_EQ(cm.build(g, ic), Status::kOk);
+  WaypointTracker t(WaypointConfig{}, 64);
+  ASSERT_EQ(t.set_path(polyline({{0.5f, 1.5f}, {5.0f, 1.5f}}), true), Status::kOk);
+  t.update({4.9f, 1.5f, 0.0f});
+  ASSERT_TRUE(t.done());
+  EXPECT_FALSE(t.blocked_ahead(cm));
+  test::fill_rect(&g, 5.2f, 1.0f, 5.4f, 2.0f, map::CellState::kOccupied);  // 0.2 m beyond the stop point
+  ASSERT_EQ(cm.build(g, ic), Status::kOk);
+  EXPECT_TRUE(t.blocked_ahead(cm));
+}
+
 TEST(Waypoints, OverflowEmptiesTheTrackerAndBadConfigIsNamed) {
   WaypointTracker t(WaypointConfig{}, 4);
   EXPECT_EQ(t.set_path(polyline({{0, 0}, {10.0f, 0}}), true), Status::kCapacityExceeded);

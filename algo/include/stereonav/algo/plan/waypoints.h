@@ -45,8 +45,9 @@ class WaypointTracker {
   // Advances past reached waypoints and checks the robot against the current leg.
   WaypointEvent update(const Pose2& robot);
 
-  // True when a leg still ahead now passes closer than the lethal radius to a blocked cell (a new
-  // obstacle on the path): regenerate.
+  // True when a leg still ahead (once all are passed: the stop point, which the local planner still
+  // drives to) now passes closer than the lethal radius to a blocked cell (a new obstacle on the
+  // path): regenerate.
   bool blocked_ahead(const Costmap& cm) const;
 
   // The window Q: up to `window` waypoints from the next unreached one.
