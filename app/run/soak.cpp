@@ -622,7 +622,6 @@ bool soak_session(const SoakOptions& o, std::uint64_t frames, Rng& rng, Rng& wor
   rep.frames += loop.snapshot().perception.frames;
   rep.sim_time_s += static_cast<double>(truth->now_ns()) * 1e-9;
   rep.collisions += hooks.collisions();
-  (void)o;
   loop.end();
   return ran_through;
 }

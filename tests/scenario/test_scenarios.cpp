@@ -163,7 +163,9 @@ TEST_F(Scenario, SuddenObstacleStopsShortOfItAndTheReactionIsMeasured) {
   EXPECT_EQ(u64(r, "unmapped"), 0u);
   EXPECT_EQ(u64(r, "unreacted"), 0u);
   EXPECT_LE(u64(r, "cycles_max"), 2u);
-  EXPECT_GT(num(r, "max_ms"), 0.0);
+  // No duration asserted (it holds real compute): only that the reaction comes after the map held
+  // the box, which the meter's sum guarantees whatever the load.
+  EXPECT_GE(num(r, "max_ms"), num(r, "mapped_p50_ms"));
   EXPECT_DOUBLE_EQ(num(r, "p50_ms"), num(r, "max_ms"));  // one event
   EXPECT_CONTAINS(last_.out, "reaction: obstacle ");
   // Full speed when it appeared, stopped short of it (its near face 1.2 m ahead of where it was).
@@ -171,7 +173,7 @@ TEST_F(Scenario, SuddenObstacleStopsShortOfItAndTheReactionIsMeasured) {
   EXPECT_GT(num(s, "min_clearance_m"), 0.1);
   EXPECT_GT(pose.items[0].number, 3.0);
   // The goal and the camera period / loop rate the goal of the issue is checked against.
-  EXPECT_GT(num(at(s, "camera"), "fps"), 5.0);
+  EXPECT_NEAR(num(at(s, "camera"), "fps"), 10.0, 0.5);  // frames per second of simulated time: exact
   EXPECT_EQ(num(at(s, "loop"), "rate_hz"), 10.0);
 }
 
