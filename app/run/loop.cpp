@@ -237,7 +237,7 @@ void RunLoop::Impl::cycle(std::int64_t now_ns) {
 
   if (state == RunState::kRunning || state == RunState::kHold) {
     if (has_goal) {
-      nav_status = nav->step(perception.states(), perception.take_map_dirty(), p, twist());
+      nav_status = nav->step(perception.states(), perception.take_map_dirty(), p, twist(), perception.grid().stale());
       // No path (start refused): ask again every second; the map may have changed.
       if (!nav_status.has_path && now_ns >= next_goal_retry_ns) {
         next_goal_retry_ns = now_ns + 1000000000;

@@ -81,6 +81,7 @@ ConfigError validate(const OccupancyConfig& c) {
   if (c.miss < 1 || c.miss > 127) return "miss";
   if (!(c.max_ray_m > 0.0f && c.max_ray_m / c.resolution_m <= kMaxRayCells)) return "max_ray_m";
   if (!(c.decay_interval_s >= 0.0f && finite(c.decay_interval_s))) return "decay_interval_s";
+  if (!(c.stale_radius_m >= 0.0f && c.stale_radius_m / c.resolution_m <= 64.0f)) return "stale_radius_m";
   return nullptr;
 }
 
@@ -123,6 +124,12 @@ OccupancyGrid::OccupancyGrid(const OccupancyConfig& c) : config_(c) {
   for (std::uint16_t& s : stamp_) s = 0;
   support_.reserve_at_init(g.cell_count());
   support_.resize(g.cell_count());
+  stale_.reserve_at_init(g.cell_count());
+  stale_.resize(g.cell_count());
+  for (std::uint8_t& v : stale_) v = 0;
+  track_.reserve_at_init(g.cell_count());
+  track_.resize(g.cell_count());
+  for (std::uint8_t& v : track_) v = 0;
   for (int v = -128; v < 128; ++v) {
     const std::uint8_t u = static_cast<std::uint8_t>(v);
     // A hit first discards free evidence: eq. 9, a cell with an obstacle point is not free.
@@ -159,6 +166,22 @@ void OccupancyGrid::note_change(std::size_t k, CellState now) {
   change_.newly_free += now == CellState::kFree ? 1u : 0u;
 }
 
+// Stale until known again: one weak hit or miss that leaves the cell unknown is not enough. A cell
+// that was free until hits came (in this frame or since, with evidence that accumulates) and is
+// occupied now is new: mark_stale() looks around it in the same integrate().
+inline void OccupancyGrid::track(std::size_t k, CellState now, CellState was, bool hit) {
+  if (!(config_.stale_radius_m > 0.0f)) return;
+  std::uint8_t& t = track_[k];
+  if (now == CellState::kUnknown) {
+    if (hit && was == CellState::kFree) t = kWasFreeBit;
+    return;
+  }
+  stale_[k] = 0;
+  t = now == CellState::kOccupied && was != CellState::kOccupied && (was == CellState::kFree || (t & kWasFreeBit) != 0)
+          ? kNewObstacleBit
+          : 0;
+}
+
 // A hit of the weight the distance gives (full within full_weight_range_m).
 void OccupancyGrid::apply_hit(std::size_t k, float gx, float gy, const RayFrame& f) {
   const float dx = gx - f.sgx, dy = gy - f.sgy, r2 = dx * dx + dy * dy;
@@ -171,8 +194,9 @@ void OccupancyGrid::apply_hit(std::size_t k, float gx, float gy, const RayFrame&
   const std::int8_t e = ev[k];
   const std::int8_t ne = clamp8((e > 0 ? e : 0) + (w > 1 ? w : 1), config_.evidence_min, config_.evidence_max);
   ev[k] = ne;
-  const CellState now = state_lut_[static_cast<std::uint8_t>(ne)];
-  if (now != state_lut_[static_cast<std::uint8_t>(e)]) note_change(k, now);
+  const CellState now = state_lut_[static_cast<std::uint8_t>(ne)], was = state_lut_[static_cast<std::uint8_t>(e)];
+  track(k, now, was, true);
+  if (now != was) note_change(k, now);
 }
 
 inline void OccupancyGrid::apply(std::size_t k, const std::int8_t* lut) {
@@ -180,8 +204,9 @@ inline void OccupancyGrid::apply(std::size_t k, const std::int8_t* lut) {
   const std::int8_t e = ev[k];
   const std::int8_t ne = lut[static_cast<std::uint8_t>(e)];
   ev[k] = ne;
-  const CellState now = state_lut_[static_cast<std::uint8_t>(ne)];
-  if (now != state_lut_[static_cast<std::uint8_t>(e)]) note_change(k, now);
+  const CellState now = state_lut_[static_cast<std::uint8_t>(ne)], was = state_lut_[static_cast<std::uint8_t>(e)];
+  track(k, now, was, lut == hit_lut_);
+  if (now != was) note_change(k, now);
 }
 
 Status OccupancyGrid::integrate(cloud::CloudView obstacles_robot, cloud::CloudView floor_robot, const Pose2& robot_in_map,
@@ -283,6 +308,7 @@ Status OccupancyGrid::integrate(cloud::CloudView obstacles_robot, cloud::CloudVi
     if (rf.rays) cast_ray(gx, gy, rf, st);
   }
 
+  if (config_.stale_radius_m > 0.0f && change_.newly_occupied > 0) mark_stale(rf.base, st);  // before decay: its changes are not hits
   if (config_.decay_interval_s > 0.0f) {
     decay_clock_s_ += static_cast<double>(dt_s);
     const double steps = std::floor(decay_clock_s_ / static_cast<double>(config_.decay_interval_s));
@@ -366,6 +392,41 @@ void OccupancyGrid::cast_ray(float gx, float gy, const RayFrame& f, UpdateStats&
   st.miss_cells += missed;
 }
 
+// Around each cell that turned from free to occupied this frame: free cells within stale_radius_m that this
+// frame did not observe become unknown and stale. Only the change box is scanned.
+void OccupancyGrid::mark_stale(std::uint16_t base, UpdateStats& st) {
+  const GridGeometry& g = geometry();
+  const float r = config_.stale_radius_m / g.resolution_m, r2 = r * r;
+  const int ri = static_cast<int>(r);
+  const std::uint16_t* stamp = stamp_.data();
+  std::int8_t* ev = evidence_.data();
+  std::uint8_t* sl = stale_.data();
+  std::uint8_t* tr = track_.data();
+  const int i0 = change_.min_i, i1 = change_.max_i, j0 = change_.min_j, j1 = change_.max_j;
+  for (int j = j0; j <= j1; ++j) {
+    for (int i = i0; i <= i1; ++i) {
+      const std::size_t k = g.index(i, j);
+      if ((tr[k] & kNewObstacleBit) == 0) continue;
+      tr[k] = 0;
+      for (int dj = -ri; dj <= ri; ++dj) {
+        const int nj = j + dj;
+        if (nj < 0 || nj >= g.height) continue;
+        for (int di = -ri; di <= ri; ++di) {
+          const int ni = i + di;
+          if (ni < 0 || ni >= g.width || static_cast<float>(di * di + dj * dj) > r2) continue;
+          const std::size_t n = g.index(ni, nj);
+          if (stamp[n] >= base || state_lut_[static_cast<std::uint8_t>(ev[n])] != CellState::kFree) continue;
+          ev[n] = 0;
+          sl[n] = 1;
+          tr[n] = kWasFreeBit;  // an obstacle found there is new too
+          ++st.staled_cells;
+          note_change(n, CellState::kUnknown);
+        }
+      }
+    }
+  }
+}
+
 void OccupancyGrid::decay(std::uint32_t steps, UpdateStats& st) {
   st.decay_steps = steps;
   const int n = static_cast<int>(steps);
@@ -399,6 +460,8 @@ Status OccupancyGrid::recenter(const Pose2& robot_in_map) {
   change_ = ChangeSummary{};  // its box is in the cells of the old window
   shift_cells(evidence_.data(), g.width, g.height, si, sj, std::int8_t{0});
   shift_cells(prior_.data(), g.width, g.height, si, sj, std::int8_t{0});
+  shift_cells(stale_.data(), g.width, g.height, si, sj, std::uint8_t{0});
+  shift_cells(track_.data(), g.width, g.height, si, sj, std::uint8_t{0});
   // Stamps need no shift: the next integrate() starts a new frame, which makes them all stale.
   window_i_ = ni;
   window_j_ = nj;
@@ -444,6 +507,8 @@ Status OccupancyGrid::load_prior(const StateGrid& recorded, PriorStats* stats) {
   };
   evidence_.fill(0);
   prior_.fill(0);
+  for (std::uint8_t& v : stale_) v = 0;
+  for (std::uint8_t& v : track_) v = 0;
   PriorStats ps;
   const int i_lo = oi > 0 ? oi : 0, i_hi = oi + rg.width < g.width ? oi + rg.width : g.width;
   const int j_lo = oj > 0 ? oj : 0, j_hi = oj + rg.height < g.height ? oj + rg.height : g.height;

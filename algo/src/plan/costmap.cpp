@@ -38,7 +38,8 @@ void Costmap::reserve_at_init(int max_width, int max_height) {
   cost_.clear_geometry();
 }
 
-Status Costmap::build(const map::StateGrid& states, const InflationConfig& c, const Point2* robot) {
+Status Costmap::build(const map::StateGrid& states, const InflationConfig& c, const Point2* robot,
+                      const std::uint8_t* stale) {
   const map::GridGeometry& g = states.geometry();
   if (validate(c) || !g.valid() || g.cell_count() > blocked_.capacity() ||
       g.cell_count() > cost_.capacity()) {
@@ -57,6 +58,21 @@ Status Costmap::build(const map::StateGrid& states, const InflationConfig& c, co
                                      (unknown_blocks && s[k] == map::CellState::kUnknown));
   }
   const float res = g.resolution_m;
+  if (stale != nullptr) {
+    // Free space seen before an obstacle appeared beside it: its unseen sides may be there.
+    float rx = 0.0f, ry = 0.0f;
+    if (robot != nullptr) g.world_to_grid(robot->x_m, robot->y_m, &rx, &ry);
+    const float r_cells = c.robot_radius_m / res, r2 = r_cells * r_cells;
+    for (int j = 0; j < g.height; ++j) {
+      for (int i = 0; i < g.width; ++i) {
+        const std::size_t k = g.index(i, j);
+        if (stale[k] == 0 || b[k] != 0) continue;
+        const float dx = static_cast<float>(i) + 0.5f - rx, dy = static_cast<float>(j) + 0.5f - ry;
+        if (robot != nullptr && dx * dx + dy * dy <= r2) continue;
+        b[k] = 1;
+      }
+    }
+  }
   if (c.allow_unknown && c.unknown_shadow_m > 0.0f) {
     // The occupied cells' distance field (only as far as the shadow), then the unknown cells within
     // the shadow join the blocked ones, but for those under the robot.

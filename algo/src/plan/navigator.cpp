@@ -80,11 +80,11 @@ bool Navigator::replan(const Pose2& pose, NavigatorStatus* s) {
 }
 
 NavigatorStatus Navigator::step(const map::StateGrid& states, bool map_changed, const Pose2& pose,
-                                const Twist2& velocity) {
+                                const Twist2& velocity, const std::uint8_t* stale) {
   NavigatorStatus s;
   if (map_changed || !costmap_ready_) {
     const Point2 at{pose.x_m, pose.y_m};
-    costmap_ready_ = costmap_.build(states, config_.inflation, std::isfinite(pose.x_m) && std::isfinite(pose.y_m) ? &at : nullptr) == Status::kOk;
+    costmap_ready_ = costmap_.build(states, config_.inflation, std::isfinite(pose.x_m) && std::isfinite(pose.y_m) ? &at : nullptr, stale) == Status::kOk;
   }
   if (!has_goal_ || !costmap_ready_ || !std::isfinite(pose.x_m) || !std::isfinite(pose.y_m) ||
       !std::isfinite(pose.yaw_rad)) {

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <random>
+#include <vector>
 
 #include "grid_builders.h"
 #include "stereonav/algo/plan/costmap.h"
@@ -177,6 +178,38 @@ TEST(Costmap, UnknownCellsInTheShadowOfAnObstacleAreBlocked) {
   EXPECT_EQ(cm.blocked()[g.geometry().index(17, 10)], 1);  // without a robot: 0.25 m from the face
   c.unknown_shadow_m = -1.0f;
   EXPECT_STREQ(validate(c).field, "unknown_shadow_m");
+}
+
+// The occupancy grid's stale cells (free once, unknown since an obstacle appeared beside them)
+// plan as blocked even where unknown space is explorable, but for those under the robot.
+TEST(Costmap, StaleCellsBesideANewObstacleAreBlockedButUnderTheRobot) {
+  map::StateGrid g;
+  test::free_grid(40, 20, 0.1f, &g);
+  test::fill_rect(&g, 2.0f, 0.5f, 2.1f, 1.5f, CellState::kOccupied);  // a face seen at x = 2.0 .. 2.1
+  test::fill_rect(&g, 2.1f, 0.5f, 2.5f, 1.5f, CellState::kUnknown);   // the stale cells behind it
+  test::fill_rect(&g, 3.0f, 0.5f, 3.5f, 1.5f, CellState::kUnknown);   // never seen: not stale
+  std::vector<std::uint8_t> stale(g.size(), 0);
+  for (int j = 5; j < 15; ++j) {
+    for (int i = 21; i < 25; ++i) stale[g.geometry().index(i, j)] = 1;
+  }
+  InflationConfig c;
+  c.robot_radius_m = 0.1f;
+  c.drift_margin_m = 0.0f;
+  c.min_passage_width_m = 0.0f;
+  c.allow_unknown = true;
+  Costmap cm(40, 20);
+  ASSERT_EQ(cm.build(g, c), Status::kOk);
+  EXPECT_TRUE(cm.traversable(23, 10));  // without the stale cells: explorable unknown
+  ASSERT_EQ(cm.build(g, c, nullptr, stale.data()), Status::kOk);
+  for (int i : {21, 22, 23, 24}) EXPECT_EQ(cm.blocked()[g.geometry().index(i, 10)], 1) << i;
+  EXPECT_EQ(cm.costs().at(23, 10), cost::kUnknown);
+  EXPECT_TRUE(cm.traversable(32, 10));  // unknown, not stale: explorable
+  EXPECT_GT(cm.clearance_m().at(26, 10), 0.1f);
+  EXPECT_LT(cm.clearance_m().at(26, 10), 0.2f);  // 0.15 m from the stale cells, not 0.55 from the face
+  const Point2 robot{2.35f, 1.05f};  // standing in them
+  ASSERT_EQ(cm.build(g, c, &robot, stale.data()), Status::kOk);
+  EXPECT_EQ(cm.blocked()[g.geometry().index(23, 10)], 0);
+  EXPECT_EQ(cm.blocked()[g.geometry().index(21, 10)], 1);  // 0.2 m from it: outside its 0.1 m radius
 }
 
 TEST(Costmap, RefusesBadConfigAndOversizedMaps) {

@@ -665,5 +665,119 @@ TEST(OccupancyGrid, HundredIntegrateAndRecenterCallsAllocateNothing) {
   EXPECT_GT(shifts, 50u);
 }
 
+// A box dropped in space already seen free is seen from one side: the free cells beside and
+// behind its face that the frame did not observe are no longer known free (stale_radius_m).
+TEST(OccupancyGrid, FreeSpaceBesideANewObstacleIsStaleUntilObservedAgain) {
+  for (const float radius : {0.4f, 0.0f}) {
+    SCOPED_TRACE(radius);
+    OccupancyConfig c;
+    c.stale_radius_m = radius;
+    OccupancyGrid g(c);
+    ASSERT_TRUE(g.ready());
+    XY floor;
+    for (int i = 0; i <= 10; ++i) {
+      for (int j = -5; j <= 5; ++j) floor.emplace_back(1.05f + 0.1f * static_cast<float>(i), 0.05f + 0.1f * static_cast<float>(j));
+    }
+    ASSERT_EQ(frame(g, {}, floor), Status::kOk);
+    ASSERT_EQ(state_at(g, 1.45f, 0.05f), CellState::kFree);
+    // The box's face at x = 1.25, y -0.15 .. 0.15, faces the robot at the origin.
+    XY face;
+    for (int j = -1; j <= 1; ++j) face.emplace_back(1.25f, 0.05f + 0.1f * static_cast<float>(j));
+    UpdateStats st;
+    ASSERT_EQ(frame(g, face, {}, {}, 0.0f, 0.0f, 0.0f, &st), Status::kOk);
+    ASSERT_EQ(state_at(g, 1.25f, 0.05f), CellState::kOccupied);
+    const bool on = radius > 0.0f;
+    // Behind the face (occluded) and beside it (no ray this frame), within 0.4 m: stale.
+    for (const auto& [x, y] : XY{{1.35f, 0.05f}, {1.55f, -0.05f}, {1.25f, 0.45f}, {1.45f, -0.25f}}) {
+      EXPECT_EQ(state_at(g, x, y), on ? CellState::kUnknown : CellState::kFree) << x << "," << y;
+      int i, j;
+      ASSERT_TRUE(g.geometry().world_to_cell(x, y, &i, &j));
+      EXPECT_EQ(g.stale(i, j), on) << x << "," << y;
+    }
+    // In front, on this frame's rays: still free; farther than the radius: still free.
+    for (const auto& [x, y] : XY{{1.15f, 0.05f}, {0.85f, 0.05f}, {1.95f, 0.05f}, {1.75f, 0.35f}}) {
+      EXPECT_EQ(state_at(g, x, y), CellState::kFree) << x << "," << y;
+      int i, j;
+      ASSERT_TRUE(g.geometry().world_to_cell(x, y, &i, &j));
+      EXPECT_FALSE(g.stale(i, j)) << x << "," << y;
+    }
+    EXPECT_EQ(st.staled_cells > 0, on);
+    EXPECT_GE(g.last_change().changed_cells, 1u + st.staled_cells);  // the face and the stale cells
+    // The same face again: nothing new turns occupied, nothing more turns stale.
+    ASSERT_EQ(frame(g, face, {}, {}, 0.0f, 0.0f, 0.0f, &st), Status::kOk);
+    EXPECT_EQ(st.staled_cells, 0u);
+    // Seen again, from beside the box (robot at (1.55, -1.0) facing +y: the floor point 0.95 m
+    // ahead): one miss makes it free (0 - miss), and no longer stale.
+    ASSERT_EQ(frame(g, {}, XY{{0.95f, 0.0f}}, Pose2{1.55f, -1.0f, 1.5707963f}), Status::kOk);
+    int i, j;
+    ASSERT_TRUE(g.geometry().world_to_cell(1.55f, -0.05f, &i, &j));
+    EXPECT_EQ(g.state(i, j), CellState::kFree);
+    EXPECT_FALSE(g.stale(i, j));
+    ASSERT_TRUE(g.geometry().world_to_cell(1.35f, 0.05f, &i, &j));
+    EXPECT_EQ(g.stale(i, j), on);  // not seen by that frame
+  }
+}
+
+// An obstacle found where the map knew nothing (its cells unknown until now) is no change in the
+// world: the free cells around it stay known free.
+TEST(OccupancyGrid, AnObstacleFoundInUnseenSpaceStalesNothing) {
+  OccupancyConfig c;
+  c.stale_radius_m = 0.4f;
+  OccupancyGrid g(c);
+  XY floor;
+  for (int i = 0; i <= 10; ++i) {
+    for (int j = -5; j <= 5; ++j) floor.emplace_back(1.05f + 0.1f * static_cast<float>(i), 0.05f + 0.1f * static_cast<float>(j));
+  }
+  ASSERT_EQ(frame(g, {}, floor), Status::kOk);  // free up to x = 2.1
+  ASSERT_EQ(state_at(g, 2.25f, 0.05f), CellState::kUnknown);
+  UpdateStats st;
+  ASSERT_EQ(frame(g, XY{{2.25f, 0.05f}, {2.25f, 0.15f}}, {}, {}, 0.0f, 0.0f, 0.0f, &st), Status::kOk);
+  ASSERT_EQ(state_at(g, 2.25f, 0.05f), CellState::kOccupied);
+  EXPECT_EQ(st.staled_cells, 0u);
+  EXPECT_EQ(state_at(g, 2.05f, 0.45f), CellState::kFree);  // 0.32 m away, not observed by that frame
+  EXPECT_EQ(state_at(g, 2.05f, -0.25f), CellState::kFree);
+}
+
+// With evidence that accumulates (the run's map: hit 4, miss 2, occupied above 5), one weak hit or
+// miss leaves a stale cell unknown: it stays stale until it is free or occupied again.
+TEST(OccupancyGrid, AStaleCellStaysStaleUntilItsEvidenceIsDecided) {
+  OccupancyConfig c;
+  c.hit = 4;
+  c.miss = 2;
+  c.occupied_above = 5;
+  c.stale_radius_m = 0.4f;
+  OccupancyGrid g(c);
+  XY floor;
+  for (int i = 0; i <= 6; ++i) floor.emplace_back(1.05f + 0.1f * static_cast<float>(i), 0.05f);
+  for (int k = 0; k < 3; ++k) ASSERT_EQ(frame(g, {}, floor), Status::kOk);  // -6: free
+  const XY face{{1.25f, 0.05f}};
+  for (int k = 0; k < 2; ++k) ASSERT_EQ(frame(g, face, {}), Status::kOk);  // 0 + 4 + 4 > 5: occupied
+  ASSERT_EQ(state_at(g, 1.25f, 0.05f), CellState::kOccupied);
+  int i, j;
+  ASSERT_TRUE(g.geometry().world_to_cell(1.45f, 0.05f, &i, &j));
+  ASSERT_TRUE(g.stale(i, j));
+  // Seen from above the box (robot at (1.45, 1.0) facing -y): one miss, 0 - 2: unknown, still stale.
+  const Pose2 beside{1.45f, 1.0f, -1.5707963f};
+  ASSERT_EQ(frame(g, {}, XY{{0.95f, 0.0f}}, beside), Status::kOk);
+  EXPECT_EQ(g.state(i, j), CellState::kUnknown);
+  EXPECT_TRUE(g.stale(i, j));
+  ASSERT_EQ(frame(g, {}, XY{{0.95f, 0.0f}}, beside), Status::kOk);  // -4: free
+  EXPECT_EQ(g.state(i, j), CellState::kFree);
+  EXPECT_FALSE(g.stale(i, j));
+  // One hit on another stale cell (0 + 4, unknown): still stale; a second occupies it.
+  ASSERT_TRUE(g.geometry().world_to_cell(1.55f, 0.05f, &i, &j));
+  ASSERT_TRUE(g.stale(i, j));
+  ASSERT_EQ(frame(g, {}, XY{{1.55f, 0.05f}}), Status::kOk);  // a floor point there: one miss first
+  ASSERT_TRUE(g.stale(i, j));
+  const XY hit{{0.95f, 0.0f}};
+  const Pose2 facing{0.6f, 0.05f, 0.0f};
+  ASSERT_EQ(frame(g, hit, {}, facing), Status::kOk);
+  EXPECT_EQ(g.state(i, j), CellState::kUnknown);
+  EXPECT_TRUE(g.stale(i, j));
+  ASSERT_EQ(frame(g, hit, {}, facing), Status::kOk);
+  EXPECT_EQ(g.state(i, j), CellState::kOccupied);
+  EXPECT_FALSE(g.stale(i, j));
+}
+
 }  // namespace
 }  // namespace stereonav::map

@@ -51,6 +51,14 @@ struct OccupancyConfig {
   // prior was loaded). 0 disables decay: the default, because a fixed map that is being recorded
   // must not forget what it saw. Time comes in through integrate(dt_s); nothing reads a clock.
   float decay_interval_s = 0.0f;
+
+  // Free space seen before an obstacle appeared beside it is stale: when a free cell turns occupied
+  // (something new stands there; a first sighting of unknown space does not count), the free cells
+  // within this radius that the same frame did not observe (out of view, or behind the
+  // new obstacle) become unknown, flagged stale until evidence makes them free or occupied again.
+  // The obstacle's unseen sides are then not "known free" (a box dropped in a seen-free room is
+  // seen from one side). 0: off.
+  float stale_radius_m = 0.0f;
 };
 
 // The first invalid field (`.field`); false when the config is usable.
@@ -71,6 +79,7 @@ struct UpdateStats {
   std::uint32_t points_invalid = 0;   // non-finite x or y: skipped
   std::uint32_t decay_steps = 0;      // evidence units of decay applied this frame
   std::uint32_t decayed_cells = 0;    // cells whose evidence the decay moved
+  std::uint32_t staled_cells = 0;     // free cells made unknown and stale beside a new obstacle
 };
 
 // What the last integrate() changed in the trinary view: the planner replans when this touches its
@@ -129,6 +138,10 @@ class OccupancyGrid {
   CellState state_of(std::int8_t evidence) const { return state_lut_[static_cast<std::uint8_t>(evidence)]; }
   const ChangeSummary& last_change() const { return change_; }
   const Grid<std::int8_t>& evidence() const { return evidence_; }
+  // Per cell, row-major in geometry(): 1 while the cell is stale (stale_radius_m), i.e. unknown
+  // since an obstacle appeared beside it, and not free or occupied again since; else 0.
+  const std::uint8_t* stale() const { return stale_.data(); }
+  bool stale(int i, int j) const { return stale_[geometry().index(i, j)] != 0; }
   const GridGeometry& geometry() const { return evidence_.geometry(); }
 
  private:
@@ -139,6 +152,10 @@ class OccupancyGrid {
   void note_change(std::size_t k, CellState now);
   void cast_ray(float gx, float gy, const RayFrame& f, UpdateStats& st);
   void decay(std::uint32_t steps, UpdateStats& st);
+  void mark_stale(std::uint16_t base, UpdateStats& st);
+  void track(std::size_t k, CellState now, CellState was, bool hit);
+  static constexpr std::uint8_t kNewObstacleBit = 1;  // track_: turned occupied from free this frame
+  static constexpr std::uint8_t kWasFreeBit = 2;      // track_: hits took it out of free, not yet occupied
 
   OccupancyConfig config_;
   bool ready_ = false;
@@ -149,6 +166,8 @@ class OccupancyGrid {
   // same cell share one traversal.
   FixedVector<std::uint16_t> stamp_;
   FixedVector<std::uint8_t> support_;  // obstacle points in the cell this frame (valid with the hit bit)
+  FixedVector<std::uint8_t> stale_;    // 1: stale (stale())
+  FixedVector<std::uint8_t> track_;    // kNewObstacleBit, kWasFreeBit (stale_radius_m > 0 only)
   std::uint16_t frame_ = 0;
   std::int8_t hit_lut_[256] = {};
   std::int8_t miss_lut_[256] = {};

@@ -62,7 +62,10 @@ class Costmap {
 
   // Rebuilds everything from states with config c. kInvalidArgument for a bad config or a map
   // larger than the init size (the costmap is then empty: nothing is traversable). No allocation.
-  Status build(const map::StateGrid& states, const InflationConfig& c, const Point2* robot = nullptr);
+  // `stale` (optional, per cell like states: the occupancy grid's stale()): non-zero cells are
+  // blocked like unknown ones in the shadow, but for those under the robot.
+  Status build(const map::StateGrid& states, const InflationConfig& c, const Point2* robot = nullptr,
+               const std::uint8_t* stale = nullptr);
 
   const map::GridGeometry& geometry() const { return cost_.geometry(); }
   const InflationConfig& config() const { return config_; }

@@ -56,9 +56,10 @@ class Navigator {
   void clear_goal();
 
   // One control cycle. map_changed: `states` differs from the previous call's (rebuilds the
-  // costmap and checks the path ahead). Allocates nothing.
+  // costmap and checks the path ahead). stale: the occupancy grid's stale cells (optional; see
+  // Costmap::build). Allocates nothing.
   NavigatorStatus step(const map::StateGrid& states, bool map_changed, const Pose2& pose,
-                       const Twist2& velocity);
+                       const Twist2& velocity, const std::uint8_t* stale = nullptr);
 
   const Costmap& costmap() const { return costmap_; }
   const GlobalPlanner& planner() const { return planner_; }
