@@ -266,6 +266,7 @@ RunConfig parse_run_config(const io::yaml::Node& root, const std::string& base_d
     r.map_miss = c.integer("miss", r.map_miss, 1, 127);
     r.map_occupied_above = c.integer("occupied_above", r.map_occupied_above, 0, 34);
     r.map_free_below = c.integer("free_below", r.map_free_below, -19, 0);
+    r.map_stale_radius_m = c.number("stale_radius_m", r.map_stale_radius_m, 0.0, 2.0);
     r.map_load = resolve(c.text("load", ""));
     // The error_code form: a name the OS refuses (too long, no permission) is this key's error too,
     // not a filesystem_error past the callers (regression input in tests/fuzz/corpus/config_files_fuzz).
@@ -280,6 +281,7 @@ RunConfig parse_run_config(const io::yaml::Node& root, const std::string& base_d
     Section c = top.sub("planner");
     r.min_passage_width_m = c.number("min_passage_width_m", r.min_passage_width_m, 0.0, 10.0);
     r.drift_margin_m = c.number("drift_margin_m", r.drift_margin_m, 0.0, 2.0);
+    r.collision_margin_m = c.number("collision_margin_m", r.collision_margin_m, 0.0, 0.5);
     r.inflation_m = c.number("inflation_m", r.inflation_m, 0.0, 10.0);
     r.allow_unknown = c.flag("allow_unknown", r.allow_unknown);
     r.unknown_shadow_m = c.number("unknown_shadow_m", r.unknown_shadow_m, 0.0, 10.0);

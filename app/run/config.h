@@ -95,10 +95,12 @@ struct RunConfig {
   double map_width_m = 0.0, map_height_m = 0.0, map_origin_x_m = 0.0, map_origin_y_m = 0.0;  // 0 size: scenario's
   // evidence per frame (log-odds, 0.1 nat units): a hit, a miss, the occupied / free thresholds
   int map_hit = 4, map_miss = 2, map_occupied_above = 5, map_free_below = -2;
+  double map_stale_radius_m = 0.4;  // free cells beside a new obstacle, unobserved since: unknown and blocked
   std::string map_load;   // a recorded map (ROS YAML) to start from
   bool map_save = true;   // save the recorded map at exit (into --out)
   // planner
   double min_passage_width_m = 0.7, drift_margin_m = 0.05, inflation_m = 0.5;
+  double collision_margin_m = 0.03;  // the local planner's hard clearance beyond the robot radius
   bool allow_unknown = true;
   // Unknown cells this close to an occupied one plan as blocked (plan::InflationConfig); 0 = off,
   // the default: 0.3 removed a wall-end contact but cost elsewhere (docs/mapping.md).

@@ -95,6 +95,7 @@ map::OccupancyConfig occupancy_config(const RunConfig& cfg, const MapExtent& fal
   occ.miss = cfg.map_miss;
   occ.occupied_above = cfg.map_occupied_above;
   occ.free_below = cfg.map_free_below;
+  occ.stale_radius_m = static_cast<float>(cfg.map_stale_radius_m);
   occ.min_support = cfg.min_support;
   if (const char* f = map::validate(occ).field) throw ConfigFileError(std::string("map: invalid occupancy setting ") + f);
   return occ;
@@ -110,6 +111,7 @@ plan::NavigatorConfig navigator_config(const BoardConfig& board, const RunConfig
   nc.inflation.allow_unknown = cfg.allow_unknown;
   nc.inflation.unknown_shadow_m = static_cast<float>(cfg.unknown_shadow_m);
   nc.teb.robot_radius_m = board.robot_radius_m;
+  nc.teb.collision_margin_m = static_cast<float>(cfg.collision_margin_m);
   nc.teb.v_max_mps = static_cast<float>(lim.v_max_mps);
   nc.teb.omega_max_radps = static_cast<float>(lim.omega_max_radps);
   nc.teb.acc_lin_mps2 = static_cast<float>(lim.acc_lin_mps2);

@@ -7,7 +7,8 @@ target_link_libraries(test_scenarios PRIVATE stereonav_io stereonav_algo stereon
 target_include_directories(test_scenarios PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
 target_compile_definitions(test_scenarios PRIVATE STEREONAV_BIN="$<TARGET_FILE:stereonav>")
 add_dependencies(test_scenarios stereonav)
-gtest_discover_tests(test_scenarios PROPERTIES LABELS scenario TIMEOUT 180 DISCOVERY_TIMEOUT 120)
+# 300 s: the two pair-mode runs of SecondRunUsesTheRecordedMapOfTheFirst take 160 s on two busy cores.
+gtest_discover_tests(test_scenarios PROPERTIES LABELS scenario TIMEOUT 300 DISCOVERY_TIMEOUT 120)
 
 # The recording of a sim run (--record), read by @mcap/core and checked against Foxglove's schemas.
 add_test(NAME RecordedRun.ReadByMcapCoreWithFoxgloveSchemas

@@ -179,9 +179,8 @@ TEST_F(Scenario, SuddenObstacleStopsShortOfItAndTheReactionIsMeasured) {
 
 // `stereonav soak` (docs/app.md "Soak"): 20k frames under the random mix of faults, per seed; every
 // kind injected, the safety invariants held on every cycle (stale frames, e-stop, heartbeat loss,
-// setpoint limits), nothing allocated after init, memory flat. Collisions are counted and printed,
-// not asserted: the soak found contacts in nominal driving near boxes that appeared by goals (issue
-// notes), still open.
+// setpoint limits, no collision), nothing allocated after init, memory flat. Seeds 2 and 3 touched
+// the unseen side of a box dropped by the goal until the map made such cells stale (docs/mapping.md).
 class Soak : public Scenario, public ::testing::WithParamInterface<int> {};
 
 TEST_P(Soak, TwentyThousandFramesUnderRandomFaultsHoldTheSafetyInvariants) {
@@ -197,12 +196,15 @@ TEST_P(Soak, TwentyThousandFramesUnderRandomFaultsHoldTheSafetyInvariants) {
     EXPECT_GT(u64(at(j, "faults"), kind), 0u) << kind;
   }
   const Json& v = at(at(j, "violations"), "by_kind");
-  for (const char* kind : {"stale_frame", "estop", "heartbeat", "limits"}) EXPECT_EQ(u64(v, kind), 0u) << kind << ": " << last_.out;
+  for (const char* kind : {"stale_frame", "estop", "heartbeat", "limits", "collision"}) {
+    EXPECT_EQ(u64(v, kind), 0u) << kind << ": " << last_.out;
+  }
+  EXPECT_EQ(u64(at(j, "violations"), "count"), 0u);
   EXPECT_EQ(u64(j, "allocations_after_init"), 0u);
   EXPECT_LT(num(j, "rss_growth_kb"), 1024.0);
   EXPECT_GT(u64(j, "moving_cycles"), 5000u);  // it drove, most of the time
   EXPECT_GT(u64(j, "goals_reached"), 5u);
-  std::printf("soak seed %d: %llu collisions, %llu restarts\n", seed, static_cast<unsigned long long>(u64(v, "collision")),
+  std::printf("soak seed %d: %llu goals reached, %llu restarts\n", seed, static_cast<unsigned long long>(u64(j, "goals_reached")),
               static_cast<unsigned long long>(u64(j, "restarts")));
 }
 INSTANTIATE_TEST_SUITE_P(Seeds, Soak, ::testing::Values(1, 2, 3));

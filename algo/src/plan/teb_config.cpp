@@ -37,6 +37,7 @@ ConfigError validate(const TebConfig& c) {
   if (!positive(c.acc_ang_radps2, 1000.0f)) return "acc_ang_radps2";
   if (!positive(c.robot_radius_m, 100.0f)) return "robot_radius_m";
   if (!non_negative(c.clearance_margin_m, 100.0f)) return "clearance_margin_m";
+  if (!non_negative(c.collision_margin_m, 1.0f)) return "collision_margin_m";
   if (!positive(c.cruise_fraction, 1.0f)) return "cruise_fraction";
   if (!positive(c.horizon_m, 1000.0f)) return "horizon_m";
   if (const char* f = validate_weights(c.weights)) return f;

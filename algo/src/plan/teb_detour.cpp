@@ -141,11 +141,11 @@ std::uint32_t TebPlanner::seed_detours(const map::Grid<float>& clearance, const 
 }
 
 // The first feasibility_poses poses and the segments to them, sampled every half cell, must keep
-// the robot radius from every blocked cell; outside the grid counts as blocked. A robot already
-// closer than its radius may still leave: samples no closer than it is now are accepted.
+// the robot radius + collision margin from every blocked cell; outside the grid counts as blocked.
+// A robot already closer may still leave: samples no closer than it is now are accepted.
 bool TebPlanner::feasible(const map::Grid<float>& clearance, std::int32_t* first_bad) const {
   const ClearanceField field(clearance);
-  const double rr = config_.robot_radius_m;
+  const double rr = static_cast<double>(config_.robot_radius_m) + config_.collision_margin_m;
   const std::size_t n = band_.size();
   // Once stopped for an infeasible band, resuming needs twice the span free: without this
   // hysteresis a band whose first collision sits right at the edge of the span flips the
@@ -174,12 +174,12 @@ bool TebPlanner::feasible(const map::Grid<float>& clearance, std::int32_t* first
 }
 
 // Where the robot goes if it drives `cmd` for one control period and then brakes at the
-// acceleration limits; true when that whole stopping path keeps the robot radius (or, for a
-// robot already closer, does not get closer). The band is checked pose by pose; this checks the
-// motion actually commanded, which lags the band when the limits clip it.
+// acceleration limits; true when that whole stopping path keeps the robot radius + collision
+// margin (or, for a robot already closer, does not get closer). The band is checked pose by pose;
+// this checks the motion actually commanded, which lags the band when the limits clip it.
 bool TebPlanner::stop_path_clear(const Pose2& pose, const Twist2& cmd, const map::Grid<float>& clearance) const {
   const ClearanceField field(clearance);
-  const double rr = config_.robot_radius_m;
+  const double rr = static_cast<double>(config_.robot_radius_m) + config_.collision_margin_m;
   double x = pose.x_m, y = pose.y_m, th = pose.yaw_rad;
   const double c0 = field.inside(x, y) ? field.at(x, y) : 0.0;
   double v = cmd.v_mps, w = cmd.omega_radps;

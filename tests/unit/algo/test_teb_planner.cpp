@@ -321,6 +321,31 @@ TEST(TebPlanner, PassageWiderThanTheRobotIsDrivenThrough) {
   EXPECT_GT(loop.min_clearance, loop.config.robot_radius_m);
 }
 
+// The hard check keeps radius + collision margin: a gap whose middle is within the margin of the
+// robot's radius stops the robot; without the margin it is driven through.
+TEST(TebPlanner, PassageWithinTheCollisionMarginStopsWithNoFeasibleBand) {
+  map::StateGrid state;
+  map::Grid<float> field;
+  blocked_corridor(0.5f, 0.5f, &state, &field);
+  float gx, gy;
+  field.geometry().world_to_grid(2.75f, 0.0f, &gx, &gy);
+  const float middle = map::sample_bilinear(field, gx, gy);
+  TebConfig c;
+  ASSERT_GT(middle, c.robot_radius_m);  // the robot fits
+  const auto path = line_path(0, 0, 5, 0);
+  c.collision_margin_m = 0.0f;
+  {
+    Loop loop(c, pose_at(0, 0, 0));
+    EXPECT_TRUE(loop.run_until(TebStop::kGoalReached, 500, path, field));
+  }
+  c.collision_margin_m = middle - c.robot_radius_m + 0.01f;
+  Loop loop(c, pose_at(0, 0, 0));
+  ASSERT_TRUE(loop.run_until(TebStop::kNoFeasibleBand, 400, path, field));
+  for (int k = 0; k < 100; ++k) loop.cycle(path, field);
+  EXPECT_LT(loop.pose.x_m, 2.5f - c.robot_radius_m);  // held before the gap
+  EXPECT_GT(loop.min_clearance, c.robot_radius_m + c.collision_margin_m);
+}
+
 TEST(TebPlanner, RobotStartingOffThePathFacingAwayConvergesWithoutReversing) {
   const FreeScene s;
   const auto path = line_path(0, 0, 5, 0);
@@ -797,6 +822,7 @@ TEST(TebPlanner, InvalidConfigIsNamed) {
       {"acc_ang_radps2", [](TebConfig& c) { c.acc_ang_radps2 = INFINITY; }},
       {"robot_radius_m", [](TebConfig& c) { c.robot_radius_m = 0.0f; }},
       {"clearance_margin_m", [](TebConfig& c) { c.clearance_margin_m = -0.1f; }},
+      {"collision_margin_m", [](TebConfig& c) { c.collision_margin_m = -0.01f; }},
       {"cruise_fraction", [](TebConfig& c) { c.cruise_fraction = 1.5f; }},
       {"weights.obstacle", [](TebConfig& c) { c.weights.obstacle = -1.0f; }},
       {"weights.goal", [](TebConfig& c) { c.weights.goal = 0.0f; }},

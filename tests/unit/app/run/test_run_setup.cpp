@@ -141,6 +141,14 @@ TEST(RunSetup, BoardValuesLandInTheStageConfigs) {
   EXPECT_FLOAT_EQ(nc.inflation.unknown_shadow_m, 0.0f);  // off unless asked for
   const RunConfig shadow = run_config("planner:\n  unknown_shadow_m: 0.3\n");
   EXPECT_FLOAT_EQ(navigator_config(b, shadow, motion_limits(b, shadow), 0.1, 100).inflation.unknown_shadow_m, 0.3f);
+  // The local planner's hard margin and the stale radius: on by default, each settable.
+  EXPECT_FLOAT_EQ(nc.teb.collision_margin_m, 0.03f);
+  EXPECT_FLOAT_EQ(occupancy_config(RunConfig{}, MapExtent{0.f, 0.f, 4.f, 4.f}, nullptr).stale_radius_m, 0.4f);
+  const RunConfig off = run_config("planner:\n  collision_margin_m: 0\nmap:\n  stale_radius_m: 0\n");
+  EXPECT_FLOAT_EQ(navigator_config(b, off, motion_limits(b, off), 0.1, 100).teb.collision_margin_m, 0.0f);
+  EXPECT_FLOAT_EQ(occupancy_config(off, MapExtent{0.f, 0.f, 4.f, 4.f}, nullptr).stale_radius_m, 0.0f);
+  EXPECT_NE(refusal([] { run_config("planner:\n  collision_margin_m: 0.6\n"); }).find("planner.collision_margin_m"), std::string::npos);
+  EXPECT_NE(refusal([] { run_config("map:\n  stale_radius_m: -1\n"); }).find("map.stale_radius_m"), std::string::npos);
 }
 
 TEST(RunSetup, BadValuesAreRefusedNamingTheKey) {

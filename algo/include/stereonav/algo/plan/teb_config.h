@@ -31,6 +31,10 @@ struct TebConfig {
   float acc_lin_mps2 = 0.5f;
   float acc_ang_radps2 = 1.5f;
   float robot_radius_m = 0.2f;         // collision: clearance below this
+  // The hard check (the first poses, the commanded stopping path) keeps radius + this: the pose
+  // the robot is at drifts from the pose odometry gives, and it moves between cycles. A robot
+  // already closer may turn or leave, never get closer. The run sets 0.03 (planner.collision_margin_m).
+  float collision_margin_m = 0.0f;
   float clearance_margin_m = 0.15f;    // the obstacle cost starts at radius + margin
   float cruise_fraction = 0.8f;        // the band is laid out at this fraction of v_max / omega_max
   float horizon_m = 3.0f;              // how far along the path the band reaches
