@@ -275,9 +275,12 @@ void RunLoop::Impl::drive_setpoint(std::int64_t now_ns, const control::GateOutpu
   double axis[2] = {0.0, 0.0};
   const SetpointOutcome o = axis_setpoint(*kin, g.cmd, axis);
   if (o == SetpointOutcome::kScaled) ++cc.setpoints_scaled;
+  // The send's wall time is taken as the setpoint goes to the driver: its first axis's frame may
+  // be on the bus before the call returns (the HIL check matches the bus log against it).
+  const double sent_rt = reaction.pending() > 0 ? realtime_s() : 0.0;
   drive.command(axis, now_ns);
   ++setpoints;
-  if (reaction.pending() > 0) meter_reaction(g.cmd, axis);
+  if (reaction.pending() > 0) meter_reaction(g.cmd, axis, sent_rt);
   if (rec) record_setpoint(now_ns, g.cmd, axis);
   if (o == SetpointOutcome::kRefused) {
     ++cc.setpoints_refused;
@@ -326,14 +329,14 @@ bool RunLoop::Impl::reacts(const Twist2d& cmd) const {
 }
 
 // Called after the setpoint went to the driver (last_cmd is still the one before it).
-void RunLoop::Impl::meter_reaction(const Twist2d& cmd, const double axis[2]) {
+void RunLoop::Impl::meter_reaction(const Twist2d& cmd, const double axis[2], double sent_rt) {
   const bool r = reacts(cmd);
   const std::int64_t compute = wall.now_ns() - cycle_wall_start_ns;
   double ms = 0.0;
   while (const ObstacleAppearance* a = reaction.setpoint(r, compute, &ms)) {
     std::snprintf(text, sizeof text,
                   "reaction: obstacle %u, %.1f ms from capture to setpoint v=%.3f w=%.3f (axis %.9g %.9g turns/s) sent at realtime=%.6f",
-                  a->id, ms, cmd.v_mps, cmd.omega_radps, axis[0], axis[1], realtime_s());
+                  a->id, ms, cmd.v_mps, cmd.omega_radps, axis[0], axis[1], sent_rt);
     log_line(text);
   }
 }

@@ -157,7 +157,7 @@ struct RunLoop::Impl final : GoalSink {
   static constexpr float kInTheWayMarginM = 0.15f;  // beyond the robot's radius, of the path ahead
   void watch_obstacles(std::int64_t now_ns);
   bool reacts(const Twist2d& cmd) const;
-  void meter_reaction(const Twist2d& cmd, const double axis[2]);
+  void meter_reaction(const Twist2d& cmd, const double axis[2], double sent_rt);
   void update_state(std::int64_t now_ns, const control::GateOutput& g);
   void describe_hold(HoldCause c, std::int64_t now_ns);
   void print_progress(std::int64_t now_ns);
