@@ -58,24 +58,26 @@ Status Costmap::build(const map::StateGrid& states, const InflationConfig& c, co
                                      (unknown_blocks && s[k] == map::CellState::kUnknown));
   }
   const float res = g.resolution_m;
-  if (stale != nullptr) {
-    // Free space seen before an obstacle appeared beside it: its unseen sides may be there.
-    float rx = 0.0f, ry = 0.0f;
-    if (robot != nullptr) g.world_to_grid(robot->x_m, robot->y_m, &rx, &ry);
-    const float r_cells = c.robot_radius_m / res, r2 = r_cells * r_cells;
+  // Blocks the cells `pick` names, but for those under the robot (it stands there).
+  float rx = 0.0f, ry = 0.0f;
+  if (robot != nullptr) g.world_to_grid(robot->x_m, robot->y_m, &rx, &ry);
+  const float r_cells = c.robot_radius_m / res, r2 = r_cells * r_cells;
+  auto block_but_under_robot = [&](auto pick) {
     for (int j = 0; j < g.height; ++j) {
       for (int i = 0; i < g.width; ++i) {
         const std::size_t k = g.index(i, j);
-        if (stale[k] == 0 || b[k] != 0) continue;
+        if (b[k] != 0 || !pick(k)) continue;
         const float dx = static_cast<float>(i) + 0.5f - rx, dy = static_cast<float>(j) + 0.5f - ry;
         if (robot != nullptr && dx * dx + dy * dy <= r2) continue;
         b[k] = 1;
       }
     }
-  }
+  };
+  // Free space seen before an obstacle appeared beside it: its unseen sides may be there.
+  if (stale != nullptr) block_but_under_robot([&](std::size_t k) { return stale[k] != 0; });
   if (c.allow_unknown && c.unknown_shadow_m > 0.0f) {
     // The occupied cells' distance field (only as far as the shadow), then the unknown cells within
-    // the shadow join the blocked ones, but for those under the robot.
+    // the shadow join the blocked ones.
     const float shadow_cells = c.unknown_shadow_m / res;
     if (edt_.squared(b, g, DistanceTo::kCellSquares, false, &clearance_, shadow_cells + 1.0f) != Status::kOk) {
       cost_.clear_geometry();
@@ -84,18 +86,7 @@ Status Costmap::build(const map::StateGrid& states, const InflationConfig& c, co
     }
     const float* d2 = clearance_.data();
     const float limit2 = shadow_cells * shadow_cells + 1e-4f;
-    float rx = 0.0f, ry = 0.0f;
-    if (robot != nullptr) g.world_to_grid(robot->x_m, robot->y_m, &rx, &ry);
-    const float r_cells = c.robot_radius_m / res, r2 = r_cells * r_cells;
-    for (int j = 0; j < g.height; ++j) {
-      for (int i = 0; i < g.width; ++i) {
-        const std::size_t k = g.index(i, j);
-        if (s[k] != map::CellState::kUnknown || d2[k] > limit2) continue;
-        const float dx = static_cast<float>(i) + 0.5f - rx, dy = static_cast<float>(j) + 0.5f - ry;
-        if (robot != nullptr && dx * dx + dy * dy <= r2) continue;
-        b[k] = 1;
-      }
-    }
+    block_but_under_robot([&](std::size_t k) { return s[k] == map::CellState::kUnknown && d2[k] <= limit2; });
   }
   const float lethal = c.lethal_radius_m(), reach = lethal + c.inflation_m;
   cap_m_ = reach + 0.5f;
