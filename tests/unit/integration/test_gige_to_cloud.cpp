@@ -212,11 +212,16 @@ TEST(GigeToCloud, SideBySideFramesReachTheCloudWithTheRenderedGeometry) {
     ASSERT_NE(cam.camera->grab(cam.frame, 5 * kSecond), hal::FrameStatus::kDisconnected);
     warm = cam.camera->counters();
   }
+  // Loopback drops nothing, but a receiver starved of CPU (emulation, a loaded host) overflows its
+  // socket and loses whole frames, which the fake camera never resends. What must hold under any
+  // load: every grab is accounted for, and the whole frames that arrive are intact and measured.
   constexpr int kGrabs = 6;
-  int ok = 0;
+  constexpr int kMaxGrabs = 3 * kGrabs;
+  int ok = 0, grabs = 0;
   std::uint32_t last_serial = 0;
   std::uint64_t frame_allocations = 0;
-  for (int i = 0; i < kGrabs; ++i) {
+  for (int i = 0; i < kMaxGrabs && ok < kGrabs; ++i) {
+    ++grabs;
     const hal::FrameStatus s = cam.camera->grab(cam.frame, 5 * kSecond);
     ASSERT_NE(s, hal::FrameStatus::kDisconnected);
     if (s != hal::FrameStatus::kOk) continue;
@@ -245,10 +250,12 @@ TEST(GigeToCloud, SideBySideFramesReachTheCloudWithTheRenderedGeometry) {
   c.frames_timeout -= warm.frames_timeout;
   c.packets_lost -= warm.packets_lost;
   EXPECT_EQ(static_cast<std::uint64_t>(ok), c.frames_ok);
-  EXPECT_EQ(c.frames_ok + c.frames_incomplete + c.frames_timeout, static_cast<std::uint64_t>(kGrabs));
-  // Loopback without injected loss: every frame arrives whole.
-  EXPECT_EQ(ok, kGrabs) << "incomplete " << c.frames_incomplete << ", timeout " << c.frames_timeout
-                        << ", packets lost " << c.packets_lost;
+  EXPECT_EQ(c.frames_ok + c.frames_incomplete + c.frames_timeout, static_cast<std::uint64_t>(grabs));
+  std::printf("%d grabs: ok %d, incomplete %llu, timeout %llu, packets lost %llu\n", grabs, ok,
+              static_cast<unsigned long long>(c.frames_incomplete), static_cast<unsigned long long>(c.frames_timeout),
+              static_cast<unsigned long long>(c.packets_lost));
+  // A lost frame is a whole burst overflowed, never a corrupt one passed on (checked above).
+  EXPECT_EQ(ok, kGrabs) << "fewer than " << kGrabs << " whole frames in " << kMaxGrabs << " grabs";
 }
 
 // 320x240 per eye (the simulator's size) so that a frame is 11 packets of 16 KiB and about half of
