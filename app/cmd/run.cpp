@@ -14,8 +14,10 @@
 #include "run/compose_hw.h"
 #include "run/compose_sim.h"
 #include "run/config.h"
+#include "run/exit_status.h"
 #include "run/loop.h"
 #include "run/scenario_file.h"
+#include "stereonav/io/ros_map.h"
 
 namespace stereonav::app {
 namespace {
@@ -40,8 +42,10 @@ constexpr const char* kHelp =
     "                     that reports an error at start is a FAULT (logged when used)\n"
     "Exit status: 0 the run ended normally (goal reached, closest reachable point reached, or SIGINT/SIGTERM/\n"
     "SIGHUP/SIGQUIT: zero velocity, controllers idle, outputs written);\n"
-    "1 bad config / board / scenario or a start failure (nothing driven); 2 usage error; 3 the run ended\n"
-    "without reaching (time limit, FAULT).\n";
+    "2 usage error; 3 the run ended without reaching (time limit, FAULT); 69 a device (camera, CAN, GPIO) not\n"
+    "there at start, after waiting control.wait_camera_s (nothing driven; systemd retries);\n"
+    "78 bad board / config / calibration / map / scenario (nothing driven; `stereonav check-config` lists every\n"
+    "problem; systemd does not retry); 1 any other failure before driving.\n";
 
 }  // namespace
 
@@ -155,10 +159,19 @@ int cmd_run(int argc, char** argv) {
     return r.exit_code;
   } catch (const ConfigFileError& e) {
     std::fprintf(stderr, "stereonav run: %s\nnothing was driven.\n", e.what());
-    return 1;
+    return kExitConfig;
   } catch (const io::yaml::YamlError& e) {
     std::fprintf(stderr, "stereonav run: %s\nnothing was driven.\n", e.what());
-    return 1;
+    return kExitConfig;
+  } catch (const io::RosMapError& e) {
+    std::fprintf(stderr, "stereonav run: map.load: %s\nnothing was driven.\n", e.what());
+    return kExitConfig;
+  } catch (const DeviceError& e) {
+    std::fprintf(stderr, "stereonav run: %s\nnothing was driven.\n", e.what());
+    return kExitUnavailable;
+  } catch (const StartError& e) {
+    std::fprintf(stderr, "stereonav run: %s\nnothing was driven.\n", e.what());
+    return kExitFailure;
   }
 }
 

@@ -8,6 +8,7 @@
 
 #include "run/can_tap.h"
 #include "run/drive_config.h"
+#include "run/exit_status.h"
 #include "stereonav/hal/motor/canopen_drive.h"
 #include "stereonav/hal/motor/odrive_drive.h"
 #if __has_include("stereonav/hal/socketcan/socketcan_bus.h")
@@ -55,7 +56,7 @@ std::shared_ptr<HardwareBoard> compose_hardware_board(const BoardConfig& board, 
   hal::CanBus* bus_ptr = nullptr;
 #ifdef STEREONAV_RUN_HAVE_SOCKETCAN
   hw->bus = std::make_unique<hal::SocketCanBus>(hw->clock);
-  if (!hw->bus->open(board.can_interface.c_str())) throw ConfigFileError(who + "CAN: " + hw->bus->error());
+  if (!hw->bus->open(board.can_interface.c_str())) throw DeviceError(who + "CAN: " + hw->bus->error());
   bus_ptr = hw->bus.get();
 #endif
   if (bus_ptr == nullptr) throw ConfigFileError(who + "CAN: this build has no SocketCAN backend (hal/socketcan)");
@@ -69,7 +70,7 @@ std::shared_ptr<HardwareBoard> compose_hardware_board(const BoardConfig& board, 
     gc.chip = board.estop_chip.c_str();
     gc.offset = static_cast<unsigned>(board.estop_line);
     gc.active_low = board.estop_active_low;
-    if (!hw->estop.open(gc)) throw ConfigFileError(who + "e-stop: " + hw->estop.error());
+    if (!hw->estop.open(gc)) throw DeviceError(who + "e-stop: " + hw->estop.error());
     ports->estop = &hw->estop;
 #else
     throw ConfigFileError(who + "e-stop line configured but this build has no libgpiod backend (hal/gpiod)");
@@ -82,7 +83,7 @@ std::shared_ptr<HardwareBoard> compose_hardware_board(const BoardConfig& board, 
     lc.chip = board.led_chip.c_str();
     lc.offset = static_cast<unsigned>(board.led_line);
     lc.active_low = board.led_active_low;
-    if (!hw->status_led.open(lc, false)) throw ConfigFileError(who + "status LED: " + hw->status_led.error());
+    if (!hw->status_led.open(lc, false)) throw DeviceError(who + "status LED: " + hw->status_led.error());
     ports->status_led = &hw->status_led;
 #else
     throw ConfigFileError(who + "status LED line configured but this build has no libgpiod backend (hal/gpiod)");
@@ -100,9 +101,16 @@ std::shared_ptr<HardwareBoard> compose_hardware_board(const BoardConfig& board, 
   return hw;
 }
 
+std::string missing_calibration_text() {
+  return "is required for a real camera. A calibration belongs to one camera, so no "
+         "board ships one: make it with `stereonav calibrate --left 'L*.png' --right 'R*.png' --board COLSxROWS "
+         "--square M --out stereo.yaml` (docs/calibration.md), put it beside the board file (e.g. "
+         "/etc/stereonav/stereo.yaml) and name it here (camera: calibration: stereo.yaml)";
+}
+
 void fill_hw_setup(const BoardConfig& board, const RunConfig& config, RunPorts* ports) {
   const std::string who = "board " + board.name + ": ";
-  if (board.camera_calibration.empty()) throw ConfigFileError(who + "'camera.calibration' is required for a real camera");
+  if (board.camera_calibration.empty()) throw ConfigFileError(who + "'camera.calibration' " + missing_calibration_text());
   try {
     ports->calibration = stereo::load_calibration(board.camera_calibration);
   } catch (const stereo::CalibrationError& e) {

@@ -103,9 +103,9 @@ BoardConfig parse_board(const io::yaml::Node& root, const std::string& base_dir)
     }
     // A real robot needs a way to stop it by hand; running without one must be written down.
     if (b.camera_uri != "sim:" && !has_line && !b.estop_none) {
-      throw ConfigFileError("board " + b.name +
-                            ": a real board needs an e-stop: set gpio.estop_chip and gpio.estop_line, or write "
-                            "'estop: none' in the gpio section to run without one (logged at every start)");
+      report_problem(root.source() + ": 'gpio.estop': board " + b.name +
+                     ": a real board needs an e-stop: set gpio.estop_chip and gpio.estop_line, or write "
+                     "'estop: none' in the gpio section to run without one (logged at every start)");
     }
     b.estop_active_low = c.flag("estop_active_low", b.estop_active_low);
     b.led_chip = c.text("led_chip", b.led_chip);

@@ -13,6 +13,7 @@
 #include "run/can_tap.h"
 #include "run/loop_impl.h"
 #include "run/robot_motion.h"
+#include "run/version.h"
 #include "stereonav/hal/alloc_guard.h"
 
 namespace stereonav::app {
@@ -355,26 +356,39 @@ void RunLoop::Impl::show_status(std::int64_t now_ns, bool ended) {
   }
 }
 
-// INIT -> WAIT_CAMERA -> WAIT_CONTROLLERS -> HOLD, or FAULT with the reason. False: the camera did
-// not start (FAULT), nothing more this cycle.
+// INIT -> WAIT_CAMERA -> WAIT_CONTROLLERS -> HOLD, or FAULT with the reason. False: nothing more
+// this cycle.
 bool RunLoop::Impl::start_sequence(std::int64_t now_ns, hal::WheelDrive& drive) {
-  if (state == RunState::kInit) {
-    std::string error;
-    if (!ports.camera->start(&error)) {
-      enter(RunState::kFault, now_ns, "camera did not start");
-      return false;
+  // A camera that does not start (not there yet, its stream refused) is retried every second for
+  // control.wait_camera_s in WAIT_CAMERA, not a FAULT at the first try.
+  const bool first = state == RunState::kInit;
+  if ((first || state == RunState::kWaitCamera) && !camera_started && now_ns >= next_camera_start_ns) {
+    camera_error.clear();
+    camera_started = ports.camera->start(&camera_error);
+    if (camera_started) {
+      std::snprintf(text, sizeof text, "camera started (%s)", ports.camera->info().description.c_str());
+    } else {
+      std::snprintf(text, sizeof text, "camera did not start (%s): retrying every 1 s", camera_error.c_str());
+      next_camera_start_ns = now_ns + 1000000000LL;
     }
-    std::snprintf(text, sizeof text, "camera started (%s)", ports.camera->info().description.c_str());
-    enter(RunState::kWaitCamera, now_ns, text);
+    if (first) {
+      enter(RunState::kWaitCamera, now_ns, text);
+    } else {
+      log_line(text);
+    }
   }
   if (state == RunState::kWaitCamera) {
     if (perception.have_frame()) {
       drive.start(now_ns);
       enter(RunState::kWaitControllers, now_ns, "first camera frame processed; starting the controllers");
     } else if (static_cast<double>(now_ns - state_since_ns) * 1e-9 > cfg.wait_camera_s) {
-      std::snprintf(text, sizeof text, "no camera frame within %.1f s (%llu received, %llu not perceived)",
-                    cfg.wait_camera_s, static_cast<unsigned long long>(perception.counters().frames),
+      std::snprintf(text, sizeof text, "%s within %.1f s (%llu received, %llu not perceived)",
+                    camera_started ? "no camera frame" : "camera did not start", cfg.wait_camera_s,
+                    static_cast<unsigned long long>(perception.counters().frames),
                     static_cast<unsigned long long>(perception.counters().failed));
+      // No frame at all: a camera that may come back, retried by systemd. Frames that our own
+      // perception refused are our failure: FAULT, for an operator to look at.
+      if (perception.counters().frames == 0) fault_exit = kExitUnavailable;
       enter(RunState::kFault, now_ns, text);
     }
   }
@@ -386,6 +400,9 @@ bool RunLoop::Impl::start_sequence(std::int64_t now_ns, hal::WheelDrive& drive) 
                static_cast<double>(now_ns - state_since_ns) * 1e-9 > cfg.wait_controllers_s) {
       std::snprintf(text, sizeof text, "controllers not ready within %.1f s (%s%s%s)", cfg.wait_controllers_s,
                     hal::to_string(drive.state()), drive.fault_reason()[0] ? ": " : "", drive.fault_reason());
+      // A controller that reported a fault is an operator's to look at; one that never answered
+      // (powered off, the bus not up yet) may come: systemd retries.
+      if (drive.state() != hal::DriveState::kFault) fault_exit = kExitUnavailable;
       enter(RunState::kFault, now_ns, text);
     }
   }
@@ -455,8 +472,8 @@ void RunLoop::begin() {
   if (goal_source != nullptr) m.set_goal(gx, gy, m.t0_ns, goal_source);
   m.limit_s = m.cfg.time_limit_s > 0.0 ? m.cfg.time_limit_s : (m.ports.sim ? m.ports.sim->time_limit_s() : 0.0);
   const map::GridGeometry& geo = m.perception.grid().geometry();
-  std::snprintf(m.text, sizeof m.text, "init done: board %s, %s, map %dx%d cells of %.2f m, control %.1f Hz%s",
-                m.board.name.c_str(), m.ports.camera->info().description.c_str(), geo.width, geo.height,
+  std::snprintf(m.text, sizeof m.text, "init done: stereonav %s (%s), board %s, %s, map %dx%d cells of %.2f m, control %.1f Hz%s",
+                version(), git_describe(), m.board.name.c_str(), m.ports.camera->info().description.c_str(), geo.width, geo.height,
                 static_cast<double>(geo.resolution_m), m.cfg.rate_hz,
                 m.ports.simulated_time ? ", simulated time" : "");
   log_line(m.text);
@@ -488,7 +505,7 @@ bool RunLoop::step() {
   m.watchdog.feed(m.wall.now_ns());
   if (m.state == RunState::kFault && (m.ports.sim != nullptr || !m.log.empty())) {
     std::snprintf(m.end_reason, sizeof m.end_reason, "%s", m.log.empty() ? "fault" : m.log.last_reason());
-    m.exit_code = 3;
+    m.exit_code = m.fault_exit;
     return false;
   }
   if (m.ports.sim != nullptr && m.ports.sim->ends_at_goal() && m.state == RunState::kHold &&

@@ -15,6 +15,7 @@
 #include "run/goal_inputs.h"
 #include "run/latch_store.h"
 #include "run/loop.h"
+#include "run/exit_status.h"
 #include "run/perception.h"
 #include "run/period_stats.h"
 #include "run/reaction.h"
@@ -116,7 +117,12 @@ struct RunLoop::Impl final : GoalSink {
   bool reached = false;
   char end_reason[256] = {};  // no std::string: it is set inside the allocation-free loop
   int exit_code = 0;
+  int fault_exit = kExitFault;  // the exit status a FAULT ends the run with (a wait that ran out: 69)
   char text[256] = {};
+  // The camera's start, retried while WAIT_CAMERA lasts when it failed (a camera not there yet).
+  bool camera_started = false;
+  std::string camera_error;  // reserved at init: a failed start's message needs no allocation
+  std::int64_t next_camera_start_ns = 0;
 
   double seconds(std::int64_t now_ns) const { return static_cast<double>(now_ns - t0_ns) * 1e-9; }
   void enter(RunState to, std::int64_t now_ns, const char* reason) {
@@ -146,6 +152,9 @@ struct RunLoop::Impl final : GoalSink {
   std::uint64_t record_time(std::int64_t now_ns) const { return now_ns > 0 ? static_cast<std::uint64_t>(now_ns) : 0u; }
 
   void init();
+  // Opens the camera, waiting for one that is not there yet (retried every second for
+  // control.wait_camera_s, each try logged and told to systemd); then DeviceError.
+  void open_camera();
   void init_persistence();
   void persist_latch(bool latched);
   void poll_goal_inputs(std::int64_t now_ns);

@@ -2,6 +2,7 @@
 // kinematics, gate, odometry, goal inputs, state directory), every buffer sized here; and, at
 // begin(), the e-stop latch persisted across restarts.
 #include <cerrno>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -19,8 +20,8 @@ void RunLoop::Impl::init() {
   period_ns = app::period_ns(cfg);
 
   // Camera: open it, then perception sizes its buffers from what it will deliver.
-  std::string error;
-  if (!ports.camera->open(&error)) throw ConfigFileError("camera: " + error);
+  open_camera();
+  camera_error.reserve(512);
   perception.init(ports.camera->info(), ports, board, cfg);
 
   // The map: a recorded one (its geometry), the config's extent, or the board's / scenario's.
@@ -66,6 +67,34 @@ void RunLoop::Impl::init() {
                   realtime.priority > 0 ? "SCHED_FIFO priority " : "SCHED_OTHER ", realtime.priority,
                   realtime.cpu >= 0 ? "" : "any ", realtime.cpu);
     log_line(text);
+  }
+}
+
+void RunLoop::Impl::open_camera() {
+  const hal::SystemdNotifier systemd = hal::SystemdNotifier::from_environment();
+  const std::int64_t t0 = ports.clock->now_ns();
+  std::string error;
+  for (int tries = 1;; ++tries) {
+    if (ports.camera->open(&error)) {
+      if (tries > 1) {
+        std::snprintf(text, sizeof text, "camera there after %d tries (%.1f s)", tries,
+                      static_cast<double>(ports.clock->now_ns() - t0) * 1e-9);
+        log_line(text);
+      }
+      return;
+    }
+    const double waited_s = static_cast<double>(ports.clock->now_ns() - t0) * 1e-9;
+    if (waited_s >= cfg.wait_camera_s) {
+      char why[64];
+      std::snprintf(why, sizeof why, " (waited %.1f s, %d tries)", waited_s, tries);
+      throw DeviceError("camera: " + error + why);
+    }
+    const std::string line = "WAIT_CAMERA: camera not there yet: " + error + "; retrying every 1 s for up to " +
+                             std::to_string(static_cast<int>(std::ceil(cfg.wait_camera_s))) + " s (control.wait_camera_s)";
+    log_line(line.c_str());
+    // Start-up takes longer than TimeoutStartSec allows while we wait: tell systemd so.
+    systemd.notify("STATUS=" + line + "\nEXTEND_TIMEOUT_USEC=3000000");
+    waiter->wait_until_ns(ports.clock->now_ns() + 1000000000LL);
   }
 }
 

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "run/can_tap.h"
+#include "run/exit_status.h"
 #include "run/loop_impl.h"
 
 namespace stereonav::app {
@@ -23,7 +24,7 @@ void RunLoop::Impl::init_recording() {
   const std::size_t pixels = static_cast<std::size_t>(info.width) * static_cast<std::size_t>(info.height);
   limits.encoded_bytes = std::max<std::size_t>(limits.encoded_bytes, pixels * 2 * 4 / 3 + 4096);
   limits.ring_bytes = std::max<std::size_t>(limits.ring_bytes, pixels * 2 * 16);
-  if (!rec->open(cfg.record_path, limits)) throw ConfigFileError("--record: " + rec->error());
+  if (!rec->open(cfg.record_path, limits)) throw StartError("--record: " + rec->error());
   if (!cfg.live_endpoint.empty()) {
     std::string address, error;
     int port = 0;
@@ -31,11 +32,11 @@ void RunLoop::Impl::init_recording() {
     live = std::make_unique<LiveServer>();
     LiveLimits ll;
     ll.largest_message = limits.encoded_bytes;
-    if (!live->open(address, port, ll, &error)) throw ConfigFileError(error);
+    if (!live->open(address, port, ll, &error)) throw StartError(error);
     live_endpoint = "ws://" + address + ":" + std::to_string(live->port());
     rec->set_sink(live.get());
   }
-  if (!add_run_topics(*rec, &rt)) throw ConfigFileError("--record: " + rec->error());
+  if (!add_run_topics(*rec, &rt)) throw StartError("--record: " + rec->error());
   // What replay rebuilds the run from: the command's setup, the camera, the loop's period.
   std::vector<std::pair<std::string, std::string>> setup = cfg.record_setup;
   setup.emplace_back("format", "1");
@@ -50,7 +51,7 @@ void RunLoop::Impl::init_recording() {
   setup.emplace_back("camera_description", info.description);
   setup.emplace_back("pose_source", ports.pose != nullptr ? "board" : "odometry");
   setup.emplace_back("compute", cfg.compute);
-  if (!rec->add_metadata("stereonav.replay", setup)) throw ConfigFileError("--record: " + rec->error());
+  if (!rec->add_metadata("stereonav.replay", setup)) throw StartError("--record: " + rec->error());
   const cloud::RigidTransform& s2r = perception.sensor_to_robot();
   const Eigen::Quaternionf q(s2r.R);
   camera_xyz[0] = s2r.t.x();

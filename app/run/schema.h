@@ -19,10 +19,30 @@ class ConfigFileError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// check-config's mode: while one is alive on this thread, Section records each problem and goes
+// on with the key's fallback instead of throwing at the first, so one pass lists them all.
+class ProblemCollector {
+ public:
+  ProblemCollector();
+  ~ProblemCollector();
+  ProblemCollector(const ProblemCollector&) = delete;
+  ProblemCollector& operator=(const ProblemCollector&) = delete;
+  void add(const std::string& problem) { problems_.push_back(problem); }
+  const std::vector<std::string>& problems() const { return problems_; }
+  static ProblemCollector* active();  // this thread's innermost, or null (then problems throw)
+
+ private:
+  std::vector<std::string> problems_;
+  ProblemCollector* previous_;
+};
+
+// A config problem: recorded when a ProblemCollector is active, else thrown (ConfigFileError).
+void report_problem(const std::string& problem);
+
 class Section {
  public:
   // `node` null or a mapping (anything else is an error naming `path`).
-  Section(const io::yaml::Node* node, const std::string& path);
+  Section(const io::yaml::Node* node, const std::string& path, const std::string& where = "");
 
   bool present() const { return node_ != nullptr; }
   bool has(const std::string& key) const;
@@ -37,13 +57,15 @@ class Section {
   std::vector<double> numbers(const std::string& key, std::size_t n, double min, double max);
   Section sub(const std::string& key);  // a nested mapping (absent: an empty Section)
 
-  // Throws naming the first key that no read asked for: call it after reading every key.
+  // Reports every key that no read asked for: call it after reading every key.
   void finish();
-  [[noreturn]] void fail(const std::string& key, const std::string& what) const;
+  // Reports a problem with `key` (report_problem: throws unless collecting, then returns).
+  void fail(const std::string& key, const std::string& what) const;
 
  private:
   const io::yaml::Node* node_;
   std::string path_;
+  std::string where_;  // "file:line" of the nearest mapping that exists, for keys that do not
   std::set<std::string> known_;
 };
 

@@ -398,14 +398,14 @@ TEST_F(Scenario, UnderSystemdTheLoopSignalsReadyFeedsTheWatchdogAndSaysStopping)
   EXPECT_EQ(u64(s, "heap_allocations_after_init"), 0u);  // feeding the watchdog allocates nothing
 }
 
-// --- Bad configs: a message naming the key, exit 1, nothing driven (no summary written). ---
+// --- Bad configs: a message naming the key, exit 78 (EX_CONFIG), nothing driven (no summary written). ---
 
 class BadConfig : public StereonavRun {
  protected:
   void expect_refused(const std::string& yaml, const std::string& fragment) {
     write_file(path("bad.yaml"), yaml);
     const RunResult r = stereonav({"run", "--board", "sim", "--config", path("bad.yaml"), "--out", path("out")});
-    EXPECT_EQ(r.exit_code, 1) << r;
+    EXPECT_EQ(r.exit_code, 78) << r;
     EXPECT_CONTAINS(r.err, fragment);
     EXPECT_CONTAINS(r.err, "nothing was driven");
     EXPECT_FALSE(fs::exists(path("out/summary.json")));
@@ -433,16 +433,16 @@ TEST_F(BadConfig, YamlSyntaxErrorHasTheLine) { expect_refused("control:\n\trate_
 
 TEST_F(BadConfig, MissingConfigFileIsRefused) {
   const RunResult r = stereonav({"run", "--board", "sim", "--config", path("absent.yaml")});
-  EXPECT_EQ(r.exit_code, 1) << r;
+  EXPECT_EQ(r.exit_code, 78) << r;
   EXPECT_CONTAINS(r.err, "--config: file not found");
 }
 
 TEST_F(BadConfig, UnknownBoardAndScenarioAreRefused) {
   RunResult r = stereonav({"run", "--board", "nosuch"});
-  EXPECT_EQ(r.exit_code, 1) << r;
+  EXPECT_EQ(r.exit_code, 78) << r;
   EXPECT_CONTAINS(r.err, "no board named 'nosuch'");
   r = stereonav({"run", "--board", "sim", "--scenario", "nosuch"});
-  EXPECT_EQ(r.exit_code, 1) << r;
+  EXPECT_EQ(r.exit_code, 78) << r;
   EXPECT_CONTAINS(r.err, "no bundled scenario named 'nosuch'");
   EXPECT_CONTAINS(r.err, "default");
 }
@@ -450,7 +450,7 @@ TEST_F(BadConfig, UnknownBoardAndScenarioAreRefused) {
 TEST_F(BadConfig, BadScenarioFileNamesTheKey) {
   write_file(path("s.yaml"), "name: x\nrobot:\n  start: [0, 0, 0]\nworld:\n  walls:\n    - [0, 0, 1, 1]\n");
   const RunResult r = stereonav({"run", "--board", "sim", "--scenario", path("s.yaml")});
-  EXPECT_EQ(r.exit_code, 1) << r;
+  EXPECT_EQ(r.exit_code, 78) << r;
   EXPECT_CONTAINS(r.err, "world.walls");
   EXPECT_CONTAINS(r.err, "axis-aligned");
 }
@@ -466,7 +466,7 @@ namespace {
 TEST_F(BadConfig, RealBoardsParseAndRefuseToStartWithoutTheirHardware) {
   for (const char* b : {"jetson-orin-nano", "jetson-agx-orin", "jetson-xavier-nx"}) {
     const RunResult r = stereonav({"run", "--board", b, "--out", path(b)});
-    EXPECT_EQ(r.exit_code, 1) << r;
+    EXPECT_EQ(r.exit_code, 78) << r;
     EXPECT_CONTAINS(r.err, std::string("board ") + b + ": ");
     EXPECT_CONTAINS(r.err, "nothing was driven");
     EXPECT_EQ(r.out.find("state "), std::string::npos) << r;
@@ -496,7 +496,7 @@ class BoardSafety : public StereonavRun {
 
 TEST_F(BoardSafety, RealBoardWithoutEstopIsAConfigError) {
   const RunResult r = run_board(kRealBoard);
-  EXPECT_EQ(r.exit_code, 1) << r;
+  EXPECT_EQ(r.exit_code, 78) << r;
   EXPECT_CONTAINS(r.err, "board bare: a real board needs an e-stop");
   EXPECT_CONTAINS(r.err, "'estop: none'");
   EXPECT_CONTAINS(r.err, "nothing was driven");
@@ -504,7 +504,7 @@ TEST_F(BoardSafety, RealBoardWithoutEstopIsAConfigError) {
 
 TEST_F(BoardSafety, RealBoardWithEstopNoneStartsAndSaysSo) {
   const RunResult r = run_board(std::string(kRealBoard) + "gpio:\n  estop: none\n");
-  EXPECT_EQ(r.exit_code, 1) << r;  // no calibration, camera or CAN here: refused later
+  EXPECT_EQ(r.exit_code, 78) << r;  // no calibration, camera or CAN here: refused later
   EXPECT_EQ(r.err.find("needs an e-stop"), std::string::npos) << r;
   EXPECT_CONTAINS(r.err, "WARNING board bare: gpio.estop none: this robot runs WITHOUT an e-stop");
   EXPECT_CONTAINS(r.err, "'camera.calibration' is required");
@@ -512,20 +512,20 @@ TEST_F(BoardSafety, RealBoardWithEstopNoneStartsAndSaysSo) {
 
 TEST_F(BoardSafety, EstopNoneAndAnEstopLineContradict) {
   const RunResult r = run_board(std::string(kRealBoard) + "gpio:\n  estop: none\n  estop_chip: gpiochip0\n  estop_line: 3\n");
-  EXPECT_EQ(r.exit_code, 1) << r;
+  EXPECT_EQ(r.exit_code, 78) << r;
   EXPECT_CONTAINS(r.err, "'gpio.estop'");
   EXPECT_CONTAINS(r.err, "contradict");
 }
 
 TEST_F(BoardSafety, EstopOtherThanNoneIsRefused) {
   const RunResult r = run_board(std::string(kRealBoard) + "gpio:\n  estop: later\n");
-  EXPECT_EQ(r.exit_code, 1) << r;
+  EXPECT_EQ(r.exit_code, 78) << r;
   EXPECT_CONTAINS(r.err, "'gpio.estop': must be one of none");
 }
 
 TEST_F(BoardSafety, WatchdogShorterThanTwoControlPeriodsIsRefused) {
   const RunResult r = run_board("name: simx\ncan:\n  watchdog_timeout_ms: 150\n");
-  EXPECT_EQ(r.exit_code, 1) << r;
+  EXPECT_EQ(r.exit_code, 78) << r;
   EXPECT_CONTAINS(r.err, "board simx: can.watchdog_timeout_ms 150 is not more than 2 control periods (200 ms at 10.0 Hz)");
 }
 

@@ -25,7 +25,7 @@ class YamlLimitsCommand : public StereonavRun {
   }
   void expect_refused(const std::vector<std::string>& args) {
     const RunResult r = stereonav(args);
-    EXPECT_EQ(r.exit_code, 1) << r;
+    EXPECT_EQ(r.exit_code, args[0] == "run" ? 78 : 1) << r;  // run: EX_CONFIG
     EXPECT_CONTAINS(r.err, deep_ + ":1: nesting deeper than 64 levels of sequences and mappings");
     expect_no_json(r);
   }

@@ -30,9 +30,25 @@ inline constexpr const char* kLongRoom =
 class FaultyCamera final : public hal::StereoCamera {
  public:
   explicit FaultyCamera(hal::StereoCamera& inner) : inner_(inner) {}
-  bool open(std::string* error) override { return inner_.open(error); }
+  bool open(std::string* error) override {
+    ++opens;
+    if (fail_opens > 0) {  // a camera not there yet: the next fail_opens tries fail
+      --fail_opens;
+      *error = "no device (test)";
+      return false;
+    }
+    return inner_.open(error);
+  }
   const hal::CameraInfo& info() const override { return inner_.info(); }
-  bool start(std::string* error) override { return inner_.start(error); }
+  bool start(std::string* error) override {
+    ++starts;
+    if (fail_starts > 0) {
+      --fail_starts;
+      *error = "stream refused (test)";
+      return false;
+    }
+    return inner_.start(error);
+  }
   void stop() override { inner_.stop(); }
   hal::CameraCounters counters() const override { return inner_.counters(); }
   hal::FrameStatus grab(hal::StereoFrame& frame, std::int64_t timeout_ns) override {
@@ -56,6 +72,8 @@ class FaultyCamera final : public hal::StereoCamera {
 
   bool break_disparity = false;
   std::int64_t stamp_shift_ns = 0;  // > 0: frames stamped in the future
+  int fail_opens = 0, fail_starts = 0;  // how many of the next open() / start() calls fail
+  int opens = 0, starts = 0;
 
  private:
   hal::StereoCamera& inner_;
@@ -156,6 +174,8 @@ struct RunRig {
   void start() {
     sim = compose_sim_board(board, config, scenario, &ports);
     camera = std::make_unique<FaultyCamera>(*ports.camera);
+    camera->fail_opens = camera_fail_opens;
+    camera->fail_starts = camera_fail_starts;
     ports.camera = camera.get();
     drive = std::make_unique<RecordingDrive>(*ports.drive);
     ports.drive = drive.get();
@@ -196,6 +216,7 @@ struct RunRig {
   bool use_led = false;
   FakeCompute compute;
   bool use_fake_compute = false;
+  int camera_fail_opens = 0, camera_fail_starts = 0;  // a camera not there yet at start
   std::string out_dir;
   std::unique_ptr<RunLoop> loop;
   RunSnapshot snap;

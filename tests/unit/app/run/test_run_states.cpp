@@ -57,7 +57,7 @@ TEST(RunStates, NoUsableCameraFrameInTimeIsAFault) {
   EXPECT_TRUE(has(log.back(), "no camera frame within 1.0 s")) << log.back().reason;
   EXPECT_TRUE(has(log.back(), "not perceived")) << log.back().reason;
   const RunResult res = r.loop->end();
-  EXPECT_EQ(res.exit_code, 3);
+  EXPECT_EQ(res.exit_code, 3);  // frames came but perception refused them: ours, not a device away
   EXPECT_NE(res.reason.find("no camera frame"), std::string::npos) << res.reason;
   // Nothing was commanded: the controllers were never started.
   for (const RecordingDrive::Call& c : r.drive->calls) EXPECT_NE(c.what, 'S');
@@ -74,6 +74,9 @@ TEST(RunStates, ControllersThatDoNotComeUpInTimeAreAFault) {
   ASSERT_FALSE(log.empty());
   EXPECT_EQ(log.back().from, RunState::kWaitControllers);
   EXPECT_TRUE(has(log.back(), "controllers not ready within")) << log.back().reason;
+  // Controllers that never answered (powered off, the bus not up yet) may come: retried, unlike a
+  // controller that reported a fault (exit 3: an operator looks).
+  EXPECT_EQ(r.loop->end().exit_code, 69);
 }
 
 TEST(RunStates, HoldCauseTakesTheGateFirstThenTheNavigator) {
