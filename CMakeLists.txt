@@ -11,8 +11,10 @@ set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 option(STEREONAV_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
-option(STEREONAV_BUILD_TESTS "Build the unit tests" ON)
-option(STEREONAV_BUILD_BENCH "Build the benchmarks (Google Benchmark; PCL side-by-side when found)" ON)
+# Tests and benchmarks by default only when stereonav is the top-level project (not when a consumer
+# adds it with add_subdirectory / FetchContent).
+option(STEREONAV_BUILD_TESTS "Build the unit tests" ${PROJECT_IS_TOP_LEVEL})
+option(STEREONAV_BUILD_BENCH "Build the benchmarks (Google Benchmark; PCL side-by-side when found)" ${PROJECT_IS_TOP_LEVEL})
 # STEREONAV_CUDA=AUTO|ON|OFF: the CUDA kernels for Jetson (cuda/, docs/cuda.md); enables the CUDA language here.
 include(cuda/cmake/stereonav_cuda_option.cmake)
 

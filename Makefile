@@ -6,7 +6,8 @@
 JOBS ?= $(shell nproc 2>/dev/null || echo 2)
 RELEASE := build/host-release
 DEBUG := build/host-debug
-DEMO_DIR := $(RELEASE)/demo
+DEMO_BUILD := build/demo
+DEMO_DIR := $(DEMO_BUILD)/out
 
 .PHONY: all deps deps-bench build build-debug demo test test-release test-debug bench fuzz gpu-test cross-deps cross-sysroot cross-build cross-test clean
 
@@ -28,9 +29,13 @@ build-debug: deps
 
 # The embedded default: the simulator board, closed loop, on the default scenario (docs/simulator.md):
 # start to goal around obstacles, an obstacle appears mid-run, the robot is pushed off its path once.
-demo: build
+# Installs only the build packages (no test, HIL or benchmark ones) and builds only the binary.
+demo:
+	@toolchains/install-deps.sh --demo
+	cmake --preset demo
+	cmake --build --preset demo --target stereonav -j $(JOBS)
 	@mkdir -p $(DEMO_DIR)
-	$(RELEASE)/app/stereonav run --board sim --scenario default --out $(DEMO_DIR)
+	$(DEMO_BUILD)/app/stereonav run --board sim --scenario default --out $(DEMO_DIR)
 
 test-release: build
 	ctest --preset host-release -j $(JOBS)

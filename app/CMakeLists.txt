@@ -38,6 +38,18 @@ target_link_libraries(stereonav_out PUBLIC stereonav_io stereonav_algo stereonav
 find_package(Boost 1.71 REQUIRED)
 target_link_libraries(stereonav_out PRIVATE Boost::boost Threads::Threads)
 
+# The version and `git describe`, regenerated at every build (only rewritten when they change).
+set(_version_cpp ${CMAKE_CURRENT_BINARY_DIR}/generated/version.cpp)
+add_custom_target(stereonav_version_gen
+                  COMMAND ${CMAKE_COMMAND} -DSRC=${PROJECT_SOURCE_DIR} -DOUT=${_version_cpp} -DVERSION=${PROJECT_VERSION}
+                          -P ${PROJECT_SOURCE_DIR}/cmake/stereonav_version.cmake
+                  BYPRODUCTS ${_version_cpp} VERBATIM)
+execute_process(COMMAND ${CMAKE_COMMAND} -DSRC=${PROJECT_SOURCE_DIR} -DOUT=${_version_cpp} -DVERSION=${PROJECT_VERSION}
+                        -P ${PROJECT_SOURCE_DIR}/cmake/stereonav_version.cmake)  # exists before the first build
+add_library(stereonav_version STATIC ${_version_cpp})
+add_dependencies(stereonav_version stereonav_version_gen)
+target_include_directories(stereonav_version PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+
 # The run job (app/run/: the loop, its config, the board compositions, the outputs) as a library,
 # so tests/unit/app/run/ drives RunLoop in-process on fakes and an injected clock.
 file(GLOB _run_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/run/*.cpp)
@@ -51,7 +63,7 @@ target_link_libraries(stereonav_run PUBLIC stereonav_out stereonav_io stereonav_
                       $<TARGET_NAME_IF_EXISTS:stereonav_hal_fake>
                       $<TARGET_NAME_IF_EXISTS:stereonav_cuda>
                       $<TARGET_NAME_IF_EXISTS:stereonav_hal_systemd>
-                      stereonav_hal stereonav_alloc_guard PRIVATE stereonav_warnings)
+                      stereonav_hal stereonav_alloc_guard stereonav_version PRIVATE stereonav_warnings)
 
 # The binary: cli/ (entry, options, the command registry) and cmd/ (each file registers one
 # subcommand through cli/command_registry.h, so they are linked as objects, never from an archive).

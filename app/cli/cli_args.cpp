@@ -19,7 +19,8 @@ std::string format_bound(double v) {
 
 CliArgs::CliArgs(int argc, char** argv, int first, const std::vector<OptionSpec>& specs) {
   for (int i = first; i < argc; ++i) {
-    const std::string arg = argv[i];
+    std::string arg = argv[i];
+    if (arg == "-h") arg = "--help";  // the short form every command's --help also answers to
     if (arg.rfind("--", 0) != 0 || arg.size() < 3) throw UsageError("unexpected argument '" + arg + "'");
     std::string name = arg.substr(2);
     std::optional<std::string> inline_value;

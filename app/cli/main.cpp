@@ -6,6 +6,7 @@
 
 #include "cli/cli_args.h"
 #include "cli/command_registry.h"
+#include "run/version.h"
 
 namespace {
 
@@ -14,12 +15,16 @@ void print_usage(FILE* out) {
   int count = 0;
   const stereonav::app::Command* const* commands = stereonav::app::all_commands(&count);
   for (int i = 0; i < count; ++i) std::fprintf(out, "  %-10s %s\n", commands[i]->name, commands[i]->summary);
-  std::fputs("Run 'stereonav <command> --help' for a command's options.\n", out);
+  std::fputs("Run 'stereonav <command> --help' (or -h) for a command's options; 'stereonav --version' for the build.\n", out);
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
+  if (argc >= 2 && (std::strcmp(argv[1], "--version") == 0 || std::strcmp(argv[1], "-V") == 0)) {
+    std::printf("stereonav %s (git %s)\n", stereonav::app::version(), stereonav::app::git_describe());
+    return 0;
+  }
   if (argc < 2 || std::strcmp(argv[1], "--help") == 0 || std::strcmp(argv[1], "-h") == 0) {
     print_usage(argc < 2 ? stderr : stdout);
     return argc < 2 ? 2 : 0;

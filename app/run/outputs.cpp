@@ -8,6 +8,7 @@
 
 #include "out/json_writer.h"
 #include "run/loop.h"
+#include "run/version.h"
 #include "out/picture_canvas.h"
 #include "stereonav/io/png.h"
 
@@ -103,6 +104,10 @@ void write_summary_json(const std::string& path, const RunReport& r) {
   }
   w.end_array();
   w.value("state_changes_dropped", r.changes_dropped);
+  w.begin_object("stereonav");  // which build ran (stereonav --version)
+  w.value("version", version());
+  w.value("git", git_describe());
+  w.end_object();
   w.value("board", r.board);
   w.value("scenario", r.scenario);
   w.value("wall_s", r.wall_s);
