@@ -4,6 +4,8 @@
 #   /etc/stereonav/stereonav.yaml, board.yaml        run config and wiring (conffiles: kept on upgrade)
 #   /usr/share/stereonav/board/<name>/board.yaml     every board file (stereonav run --board NAME)
 #   /usr/lib/systemd/system/stereonav.service, stereonav-can@.service
+#   /usr/lib/systemd/system-generators/stereonav-can-generator  (the CAN unit from can.interface)
+#   /usr/lib/stereonav/stereonav-rotate-runs                    (the kept runs' outputs)
 #   /usr/lib/udev/rules.d/70-stereonav.rules, /usr/lib/sysctl.d/60-stereonav-gige.conf
 set(STEREONAV_DEB_BOARD "jetson-orin-nano" CACHE STRING "board/<name>/board.yaml copied to /etc/stereonav/board.yaml")
 if(NOT EXISTS "${PROJECT_SOURCE_DIR}/board/${STEREONAV_DEB_BOARD}/board.yaml")
@@ -20,6 +22,8 @@ foreach(_dir IN LISTS _boards)
   endif()
 endforeach()
 install(FILES systemd/stereonav.service systemd/stereonav-can@.service DESTINATION lib/systemd/system)
+install(PROGRAMS systemd/stereonav-can-generator DESTINATION lib/systemd/system-generators)
+install(PROGRAMS stereonav-rotate-runs DESTINATION lib/stereonav)
 install(FILES udev/70-stereonav.rules DESTINATION lib/udev/rules.d)
 install(FILES sysctl/60-stereonav-gige.conf DESTINATION lib/sysctl.d)
 install(FILES ${PROJECT_SOURCE_DIR}/docs/deploy.md DESTINATION share/doc/stereonav)
@@ -63,4 +67,8 @@ if(STEREONAV_BUILD_TESTS)
                                                        ${CMAKE_CURRENT_SOURCE_DIR}/systemd/stereonav.service
                                                        ${CMAKE_CURRENT_SOURCE_DIR}/stereonav.yaml)
   set_tests_properties(systemd_unit_fault_is_terminal PROPERTIES LABELS unit)
+  # The CAN unit instance from the board's can.interface; the kept runs' rotation.
+  add_test(NAME systemd_can_generator_and_run_rotation
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test-generator-and-rotation.sh ${CMAKE_CURRENT_SOURCE_DIR})
+  set_tests_properties(systemd_can_generator_and_run_rotation PROPERTIES LABELS unit)
 endif()

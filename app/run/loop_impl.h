@@ -127,6 +127,7 @@ struct RunLoop::Impl final : GoalSink {
   double seconds(std::int64_t now_ns) const { return static_cast<double>(now_ns - t0_ns) * 1e-9; }
   void enter(RunState to, std::int64_t now_ns, const char* reason) {
     log.record(seconds(now_ns), state, to, reason);
+    watchdog.status(to_string(to), reason);
     if (rec) post_state(*rec, rt.state, record_time(now_ns), to_string(state), to_string(to), reason);
     state = to;
     state_since_ns = now_ns;

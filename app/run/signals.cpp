@@ -2,6 +2,8 @@
 #include "run/signals.h"
 
 #include <chrono>
+#include <cstdio>
+#include <string_view>
 
 #include "run/loop.h"
 
@@ -46,6 +48,13 @@ bool SystemdWatchdog::feed(std::int64_t wall_now_ns) {
   notifier_.watchdog();
   next_ns_ = wall_now_ns + interval_ns_;
   return true;
+}
+
+void SystemdWatchdog::status(const char* state, const char* reason) const {
+  if (!notifier_.enabled()) return;
+  char text[320];
+  const int n = std::snprintf(text, sizeof text, "STATUS=%s: %s", state, reason);
+  if (n > 0) notifier_.notify(std::string_view(text, static_cast<std::size_t>(n) < sizeof text ? n : sizeof text - 1));
 }
 
 }  // namespace stereonav::app

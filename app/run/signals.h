@@ -24,6 +24,8 @@ class SystemdWatchdog {
   // Sends WATCHDOG=1 when due; true when it sent one.
   bool feed(std::int64_t wall_now_ns);
   void stopping() { notifier_.stopping(); }
+  // STATUS=STATE: reason (what `systemctl status` shows), at every state change; no allocation.
+  void status(const char* state, const char* reason) const;
   std::int64_t interval_ns() const { return interval_ns_; }
 
  private:

@@ -370,7 +370,7 @@ TEST_F(Scenario, UnderSystemdTheLoopSignalsReadyFeedsTheWatchdogAndSaysStopping)
   std::vector<std::string> messages;
   std::atomic<bool> done{false};
   std::thread reader([&] {
-    char buf[256];
+    char buf[512];
     for (;;) {
       const ssize_t n = recv(fd, buf, sizeof buf, 0);
       if (n >= 0) {
@@ -392,9 +392,19 @@ TEST_F(Scenario, UnderSystemdTheLoopSignalsReadyFeedsTheWatchdogAndSaysStopping)
   EXPECT_EQ(messages.front(), "READY=1");
   EXPECT_EQ(messages.back(), "STOPPING=1");
   std::size_t watchdogs = 0;
-  for (const std::string& m : messages) watchdogs += m == "WATCHDOG=1";
+  std::vector<std::string> statuses;  // STATUS=STATE: reason at every state change
+  for (const std::string& m : messages) {
+    watchdogs += m == "WATCHDOG=1";
+    if (m.rfind("STATUS=", 0) == 0) statuses.push_back(m);
+  }
   EXPECT_GE(watchdogs, 1u);
-  EXPECT_EQ(watchdogs + 2, messages.size());
+  EXPECT_EQ(watchdogs + statuses.size() + 2, messages.size());
+  ASSERT_GE(statuses.size(), 3u);
+  EXPECT_EQ(statuses[0].rfind("STATUS=WAIT_CAMERA: camera started (", 0), 0u) << statuses[0];
+  EXPECT_EQ(statuses[1].rfind("STATUS=WAIT_CONTROLLERS: ", 0), 0u) << statuses[1];
+  bool running = false;
+  for (const std::string& m : statuses) running = running || m.rfind("STATUS=RUNNING: ", 0) == 0;
+  EXPECT_TRUE(running);
   EXPECT_EQ(u64(s, "heap_allocations_after_init"), 0u);  // feeding the watchdog allocates nothing
 }
 
