@@ -108,4 +108,7 @@ cross-test: cross-build
 	ctest --test-dir $(CROSS) -L cross -j $(JOBS) --output-on-failure
 	cd $(CROSS) && cpack -G DEB
 	dpkg-deb --field $(DEB) Architecture | grep -qx arm64
+	@for f in usr/bin/stereonav usr/share/doc/stereonav/copyright usr/lib/systemd/system/stereonav.service \
+	  usr/lib/systemd/system-generators/stereonav-can-generator usr/lib/stereonav/stereonav-rotate-runs; do \
+	  dpkg-deb -c $(DEB) | grep -q " ./$$f$$" || { echo "the .deb lacks /$$f"; exit 1; }; done
 	flash/deploy.sh jetson.local --dry-run --deb $(DEB)

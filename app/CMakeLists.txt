@@ -26,7 +26,7 @@ add_library(stereonav_stereo STATIC ${_stereo_sources})
 add_library(stereonav::stereo ALIAS stereonav_stereo)
 target_include_directories(stereonav_stereo PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/stereo/include)
 target_include_directories(stereonav_stereo SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
-target_link_libraries(stereonav_stereo PUBLIC stereonav_algo stereonav_hal ${OpenCV_LIBS} Threads::Threads PRIVATE stereonav_warnings)
+target_link_libraries(stereonav_stereo PUBLIC stereonav_algo stereonav_hal ${OpenCV_LIBS} Threads::Threads PRIVATE stereonav_io stereonav_warnings)
 
 # What commands and the run job write for people: summary JSON, plan pictures, stage timings.
 file(GLOB _out_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/out/*.cpp)

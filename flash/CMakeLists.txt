@@ -7,6 +7,7 @@
 #   /usr/lib/systemd/system-generators/stereonav-can-generator  (the CAN unit from can.interface)
 #   /usr/lib/stereonav/stereonav-rotate-runs                    (the kept runs' outputs)
 #   /usr/lib/udev/rules.d/70-stereonav.rules, /usr/lib/sysctl.d/60-stereonav-gige.conf
+#   /usr/share/doc/stereonav/copyright (LICENSE), deploy.md
 set(STEREONAV_DEB_BOARD "jetson-orin-nano" CACHE STRING "board/<name>/board.yaml copied to /etc/stereonav/board.yaml")
 if(NOT EXISTS "${PROJECT_SOURCE_DIR}/board/${STEREONAV_DEB_BOARD}/board.yaml")
   message(FATAL_ERROR "STEREONAV_DEB_BOARD=${STEREONAV_DEB_BOARD}: no board/${STEREONAV_DEB_BOARD}/board.yaml")
@@ -27,6 +28,8 @@ install(PROGRAMS stereonav-rotate-runs DESTINATION lib/stereonav)
 install(FILES udev/70-stereonav.rules DESTINATION lib/udev/rules.d)
 install(FILES sysctl/60-stereonav-gige.conf DESTINATION lib/sysctl.d)
 install(FILES ${PROJECT_SOURCE_DIR}/docs/deploy.md DESTINATION share/doc/stereonav)
+# The licence as Debian's copyright file (Apache-2.0, the repository's LICENSE).
+install(FILES ${PROJECT_SOURCE_DIR}/LICENSE DESTINATION share/doc/stereonav RENAME copyright)
 
 # The package's runtime dependencies, by Debian 12 name (the sysroot's). dpkg-shlibdeps cannot work
 # from a bare sysroot (no dpkg database there), so they are listed; a JetPack (Ubuntu) target names
