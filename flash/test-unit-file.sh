@@ -16,6 +16,7 @@ has 'RestartPreventExitStatus=78'
 has 'StateDirectory=stereonav'
 # The shipped config's goal socket (the only way to `rearm` a latched start) lives in /run/stereonav.
 has 'RuntimeDirectory=stereonav'
+has 'RuntimeDirectoryMode=0750'
 if [[ -n "${2:-}" ]]; then
   grep -qE '^[[:space:]]+socket:[[:space:]]+/run/stereonav/' "$2" || fail "$2 configures no goal.socket in /run/stereonav"
 fi

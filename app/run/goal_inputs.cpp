@@ -65,6 +65,11 @@ void GoalInputs::open(const std::string& socket_path, const std::string& file_pa
   if (::bind(socket_fd_, reinterpret_cast<sockaddr*>(&addr), sizeof addr) != 0) {
     throw ConfigFileError("goal.socket: cannot bind " + socket_path + ": " + std::strerror(errno));
   }
+  // Sending needs write permission on the socket: the service's group (operators are added to it;
+  // docs/deploy.md) may send goals and `rearm`, others not, whatever the umask (the unit's is 027).
+  if (::chmod(socket_path.c_str(), 0660) != 0) {
+    throw ConfigFileError("goal.socket: cannot set the mode of " + socket_path + ": " + std::strerror(errno));
+  }
 }
 
 void GoalInputs::poll(std::int64_t now_ns, GoalSink& sink) {

@@ -207,8 +207,9 @@ void RunLoop::Impl::cycle(std::int64_t now_ns) {
   prev_pose = p;
   have_prev_pose = true;
   const Pose2 truth = ports.sim != nullptr ? ports.sim->true_pose() : p;
-  if (trajectory.size() < trajectory.capacity()) {
+  if (trajectory.size() < trajectory.capacity() && trajectory_t_s.size() < trajectory_t_s.capacity()) {
     trajectory.push_back(truth);
+    trajectory_t_s.push_back(static_cast<double>(now_ns) * 1e-9);
   } else {
     ++trajectory_dropped;
   }

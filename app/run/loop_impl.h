@@ -84,6 +84,7 @@ struct RunLoop::Impl final : GoalSink {
   Pose2 prev_pose;
   bool have_prev_pose = false;
   std::vector<Pose2> trajectory;
+  std::vector<double> trajectory_t_s;  // the run clock at each pose (trajectory.tum)
   std::int64_t next_progress_ns = 0, next_counters_ns = 0;
   std::uint64_t alloc_at_loop_start = 0;
   std::uint64_t heap_after_init = 0;

@@ -47,6 +47,7 @@ void RunLoop::Impl::init() {
   // Trajectory: one pose per cycle for the run's length (real boards: an hour at most, then counted).
   const double limit = cfg.time_limit_s > 0.0 ? cfg.time_limit_s : (ports.sim ? ports.sim->time_limit_s() : 3600.0);
   trajectory.reserve(static_cast<std::size_t>(limit * cfg.rate_hz) + 16);
+  trajectory_t_s.reserve(trajectory.capacity());
 
   goal_inputs.open(cfg.goal_socket, cfg.goal_file);
   if (!out_dir.empty()) fs::create_directories(out_dir);

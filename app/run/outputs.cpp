@@ -257,4 +257,17 @@ void write_run_picture(const std::string& path, const PictureInput& in) {
   io::write_png(path, w, h, 3, c.data());
 }
 
+void write_trajectory_tum(const std::string& path, const double* stamps_s, const Pose2* poses, std::size_t n) {
+  std::FILE* f = std::fopen(path.c_str(), "w");
+  if (f == nullptr) throw std::runtime_error("cannot write " + path);
+  std::fputs("# stereonav driven trajectory (TUM format): timestamp tx ty tz qx qy qz qw\n", f);
+  for (std::size_t k = 0; k < n; ++k) {
+    const double half = 0.5 * static_cast<double>(poses[k].yaw_rad);
+    std::fprintf(f, "%.9f %.6f %.6f 0 0 0 %.9f %.9f\n", stamps_s[k], static_cast<double>(poses[k].x_m),
+                 static_cast<double>(poses[k].y_m), std::sin(half), std::cos(half));
+  }
+  const bool ok = std::ferror(f) == 0;
+  if (std::fclose(f) != 0 || !ok) throw std::runtime_error("cannot write " + path);
+}
+
 }  // namespace stereonav::app

@@ -93,4 +93,9 @@ struct PictureInput {
 };
 void write_run_picture(const std::string& path, const PictureInput& in);
 
+// The driven trajectory in the TUM RGB-D format that evo (`evo_traj tum`) and most SLAM tools read:
+// one line "t x y z qx qy qz qw" per pose (t: the run clock in seconds, z 0, the yaw as a quaternion
+// about z), with a header comment. Throws std::runtime_error when the file cannot be written.
+void write_trajectory_tum(const std::string& path, const double* stamps_s, const Pose2* poses, std::size_t n);
+
 }  // namespace stereonav::app

@@ -174,6 +174,8 @@ void RunLoop::Impl::write_outputs(std::int64_t now_ns) {
   pic.robot_radius_m = board.robot_radius_m;
   write_run_picture((dir / "run.png").string(), pic);
   r.files.push_back("run.png");
+  write_trajectory_tum((dir / "trajectory.tum").string(), trajectory_t_s.data(), trajectory.data(), trajectory.size());
+  r.files.push_back("trajectory.tum");
   r.files.push_back("summary.json");
   write_summary_json((dir / "summary.json").string(), r);
 }

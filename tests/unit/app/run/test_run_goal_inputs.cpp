@@ -116,6 +116,20 @@ TEST(GoalInputs, SocketAndFileGoThroughTheOneDispatch) {
   fs::remove_all(dir);
 }
 
+TEST(GoalInputs, TheSocketIsWritableByTheServicesGroupWhateverTheUmask) {
+  const std::string dir = temp_dir("goal-mode");
+  const mode_t old = ::umask(027);  // the unit's UMask=0027
+  {
+    GoalInputs in;
+    in.open(dir + "/goal.sock", "");
+    struct stat st {};
+    ASSERT_EQ(::stat((dir + "/goal.sock").c_str(), &st), 0);
+    EXPECT_EQ(st.st_mode & 0777, 0660u);
+  }
+  ::umask(old);
+  fs::remove_all(dir);
+}
+
 TEST(GoalInputs, AnUnbindableSocketIsAConfigFileErrorNamingTheKey) {
   GoalInputs in;
   try {
