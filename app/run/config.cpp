@@ -306,6 +306,7 @@ RunConfig parse_run_config(const io::yaml::Node& root, const std::string& base_d
     r.abort_on_allocation = c.flag("abort_on_allocation", r.abort_on_allocation);
     r.progress_period_s = c.number("progress_period_s", r.progress_period_s, 0.1, 3600.0);
     r.counters_period_s = c.number("counters_period_s", r.counters_period_s, 0.1, 86400.0);
+    r.metrics_file = resolve(c.text("metrics_file", ""));
     r.progress = c.flag("progress", r.progress);
     r.state_dir = resolve(c.text("state_dir", ""));
     c.finish();

@@ -117,6 +117,7 @@ struct RunConfig {
   RealtimeConfig realtime;
   double progress_period_s = 1.0;
   double counters_period_s = 10.0;
+  std::string metrics_file;  // "": none; else the counters as a Prometheus textfile, every counters_period_s
   bool progress = true;
   // Where the e-stop latch and the unclean-exit marker persist across restarts ("" = not persisted;
   // `stereonav run` then takes $STATE_DIRECTORY, set by systemd's StateDirectory=).

@@ -529,6 +529,7 @@ bool RunLoop::step() {
   if (m.now >= m.next_counters_ns) {
     m.next_counters_ns += static_cast<std::int64_t>(m.cfg.counters_period_s * 1e9);
     m.print_counters(m.now, "periodic");
+    m.write_metrics(m.now);
   }
   ++m.k;
   hal::Clock& clock = *m.ports.clock;
@@ -553,6 +554,7 @@ RunResult RunLoop::end() {
   m.end_recording();
   m.show_status(m.now, true);
   m.print_counters(m.now, "exit");
+  m.write_metrics(m.now);
   if (m.heap_after_init > 0) {
     std::printf("warning: %llu heap allocations after init\n", static_cast<unsigned long long>(m.heap_after_init));
   }

@@ -15,6 +15,7 @@
 #include "run/goal_inputs.h"
 #include "run/latch_store.h"
 #include "run/loop.h"
+#include "run/metrics_file.h"
 #include "run/exit_status.h"
 #include "run/perception.h"
 #include "run/period_stats.h"
@@ -69,6 +70,7 @@ struct RunLoop::Impl final : GoalSink {
   control::StopReason last_reason = control::StopReason::kStarting;
 
   LatchStore latch;  // the e-stop latch across restarts (run.state_dir)
+  MetricsFile metrics;  // run.metrics_file: the counters for node_exporter
   bool latch_write_warned = false;
 
   // run() in pieces (begin / step / end).
@@ -154,6 +156,7 @@ struct RunLoop::Impl final : GoalSink {
   std::uint64_t record_time(std::int64_t now_ns) const { return now_ns > 0 ? static_cast<std::uint64_t>(now_ns) : 0u; }
 
   void init();
+  void write_metrics(std::int64_t now_ns);  // run.metrics_file, at each counters period and at exit
   // Opens the camera, waiting for one that is not there yet (retried every second for
   // control.wait_camera_s, each try logged and told to systemd); then DeviceError.
   void open_camera();

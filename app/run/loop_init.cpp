@@ -53,6 +53,7 @@ void RunLoop::Impl::init() {
   if (!out_dir.empty()) fs::create_directories(out_dir);
   init_recording();  // after the out dir: the recording may go into it
   latch.open(cfg.state_dir);
+  metrics.init(cfg.metrics_file);
   periods.init();
   reaction.init();
 

@@ -60,6 +60,38 @@ void RunLoop::Impl::print_counters(std::int64_t now_ns, const char* when) {
   log_line(line);
 }
 
+void RunLoop::Impl::write_metrics(std::int64_t now_ns) {
+  if (!metrics.enabled()) return;
+  static const char* const kStates[] = {"INIT", "WAIT_CAMERA", "WAIT_CONTROLLERS", "RUNNING", "HOLD", "FAULT"};
+  std::size_t current = 0;
+  for (std::size_t i = 0; i < 6; ++i) current = std::strcmp(kStates[i], to_string(state)) == 0 ? i : current;
+  const hal::CanCounters can = ports.bus != nullptr ? ports.bus->counters() : hal::CanCounters{};
+  const PerceptionCounters& pc = perception.counters();
+  const std::uint64_t allocs = loop_ended ? heap_after_init : hal::alloc_guard::process_allocations() - alloc_at_loop_start;
+  auto d = [](std::uint64_t v) { return static_cast<double>(v); };
+  const Metric m[] = {
+      {"stereonav_uptime_seconds", "Run clock since the start.", "gauge", seconds(now_ns)},
+      {"stereonav_cycles_total", "Control cycles.", "counter", d(cycles)},
+      {"stereonav_overruns_total", "Control cycles that started late.", "counter", d(overruns)},
+      {"stereonav_frames_total", "Camera frames received.", "counter", d(pc.frames)},
+      {"stereonav_frames_perceived_total", "Frames that reached the map.", "counter", d(pc.perceived)},
+      {"stereonav_frames_failed_total", "Frames perception refused.", "counter", d(pc.failed)},
+      {"stereonav_frame_timeouts_total", "Cycles without a new frame.", "counter", d(frame_timeouts)},
+      {"stereonav_frames_incomplete_total", "Frames the camera delivered incomplete.", "counter", d(frames_incomplete)},
+      {"stereonav_frames_degraded_total", "Frames with too little valid depth.", "counter", d(perception.frames_degraded())},
+      {"stereonav_replans_total", "Global plans made.", "counter", d(nav_status.replans)},
+      {"stereonav_setpoints_refused_total", "Setpoints the safety gate refused.", "counter", d(cc.setpoints_refused)},
+      {"stereonav_setpoints_scaled_total", "Setpoints the safety gate scaled to the limits.", "counter", d(cc.setpoints_scaled)},
+      {"stereonav_can_sent_total", "CAN frames sent.", "counter", d(can.sent)},
+      {"stereonav_can_received_total", "CAN frames received.", "counter", d(can.received)},
+      {"stereonav_can_errors_total", "CAN send/receive errors, drops and error frames.", "counter",
+       d(can.tx_errors + can.rx_errors + can.dropped + can.error_frames)},
+      {"stereonav_heap_allocations_after_init_total", "Heap allocations since the loop started (0 expected).", "counter", d(allocs)},
+      {"stereonav_metrics_write_failures_total", "Failed writes of this file.", "counter", d(metrics.failures())},
+  };
+  metrics.write(kStates, 6, current, m, sizeof m / sizeof m[0]);
+}
+
 void RunLoop::Impl::write_outputs(std::int64_t now_ns) {
   RunReport r;
   r.board = ports.board_name;
