@@ -26,7 +26,7 @@ constexpr const char* kHelp =
     "         [--floor-tolerance M] [--voxel M] [--max-voxels N] [--max-floor-tilt DEG]\n"
     "         [--distance-threshold M] [--min-obstacle-height M] [--min-range M] [--max-range M]\n"
     "         [--seed N] [--min-floor-fraction F] [--max-floor-offset M] [--unfused] [--repeat N]\n"
-    "         [--abort-on-allocation] [--allow-degraded] [--json]\n"
+    "         [--abort-on-allocation] [--allow-degraded] [--out-pcd FILE] [--json]\n"
     "  --frame optical (default): points in the camera optical frame (x right, y down, z forward),\n"
     "      converted to the robot frame with the camera extrinsics; without --camera-height no\n"
     "      passthrough is applied.\n"
@@ -36,6 +36,9 @@ constexpr const char* kHelp =
     "      (the firmware policy; heap_allocations counts them otherwise; null with --repeat 1).\n"
     "  --max-floor-offset M: a floor farther than M from z = 0 in the robot frame is rejected\n"
     "      (default 0.15 with --camera-height or --frame robot; unchecked otherwise).\n"
+    "  --out-pcd FILE: the processed cloud (the voxels, robot frame) with a `label` field per point:\n"
+    "      1 floor, 2 obstacle, 0 other (neither: below the obstacle height or above the ceiling);\n"
+    "      pcl_viewer colours it by label. Binary PCD, PCL's pcl::PointXYZL layout.\n"
     "  Exit 4 when the frame is degraded (capacity_exceeded), unless --allow-degraded.\n";
 
 // Exit code of a run whose last frame was degraded (docs/cli.md): the output is printed, but a
@@ -68,6 +71,27 @@ std::string explain(const ConfigError& e) {
   return std::string("configuration field ") + e.section + "." + e.field + " is out of range";
 }
 
+// The voxels with their class: the split keeps the voxels' order in its floor and obstacle
+// outputs, so one merge walk labels each voxel exactly (every voxel is in one of them, or neither).
+void write_labeled_cloud(const std::string& path, const pipeline::CoreFrame& f) {
+  const cloud::CloudView v = f.voxels.view(), fl = f.floor_points.view(), ob = f.obstacle_points.view();
+  std::vector<std::uint32_t> labels(v.size, 0u);
+  std::size_t a = 0, b = 0;
+  for (std::size_t i = 0; i < v.size; ++i) {
+    auto same = [&](cloud::CloudView c, std::size_t k) {
+      return k < c.size && c.x[k] == v.x[i] && c.y[k] == v.y[i] && c.z[k] == v.z[i];
+    };
+    if (same(fl, a)) {
+      labels[i] = 1;
+      ++a;
+    } else if (same(ob, b)) {
+      labels[i] = 2;
+      ++b;
+    }
+  }
+  io::write_labeled_pcd(path, v, labels.data(), io::PcdEncoding::kBinary);
+}
+
 }  // namespace
 
 int cmd_process(int argc, char** argv) {
@@ -77,7 +101,7 @@ int cmd_process(int argc, char** argv) {
       {"voxel", true}, {"max-voxels", true}, {"max-floor-tilt", true}, {"distance-threshold", true},
       {"min-obstacle-height", true}, {"min-range", true}, {"max-range", true}, {"seed", true},
       {"min-floor-fraction", true}, {"max-floor-offset", true}, {"unfused", false}, {"repeat", true},
-      {"abort-on-allocation", false}, {"allow-degraded", false}, {"json", false}};
+      {"abort-on-allocation", false}, {"allow-degraded", false}, {"out-pcd", true}, {"json", false}};
   const CliArgs args(argc, argv, 2, specs);
   if (args.has("help")) {
     std::fputs(kHelp, stdout);
@@ -187,6 +211,7 @@ int cmd_process(int argc, char** argv) {
                    to_string(status), kExitDegraded);
     }
   };
+  if (const auto out_pcd = args.str("out-pcd")) write_labeled_cloud(*out_pcd, f);
   const cloud::Plane floor_in_file = cloud::transform_plane(f.floor.plane, to_robot.inverse());
   auto ms = [&](pipeline::Stage s) { return median_ms(stage_ns[static_cast<std::size_t>(s)]); };
 

@@ -1,7 +1,9 @@
 // End-to-end tests of the stereonav binary (process, synth, dispatch) run as a child process.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <string>
 #include <vector>
@@ -112,6 +114,39 @@ TEST_F(ProcessCommand, JsonOutputHasTheContractFieldsAndFindsTheTrueFloor) {
   EXPECT_NEAR(norm(n), 1.0, 1e-4);
   EXPECT_LT(angle_deg(n, n_true), 1.0) << "normal (" << n[0] << ", " << n[1] << ", " << n[2] << ")";
   EXPECT_NEAR(num(j, "floor.d"), num(truth_, "floor_optical.d"), 0.01);
+}
+
+// --out-pcd: the voxels with a label per point (1 floor, 2 obstacle, 0 other), PCL's XYZL layout.
+TEST_F(ProcessCommand, OutPcdWritesTheLabelledCloudTheJsonCounts) {
+  const Json j = stereonav_json({"process", "--pcd", synth_pcd_, "--camera-height", "0.8", "--camera-pitch", "12",
+                                 "--out-pcd", path("labelled.pcd"), "--json"});
+  const std::string bytes = read_file(path("labelled.pcd"));
+  const std::size_t data = bytes.find("DATA binary\n");
+  ASSERT_NE(data, std::string::npos);
+  const std::string header = bytes.substr(0, data);
+  EXPECT_CONTAINS(header, "FIELDS x y z label\nSIZE 4 4 4 4\nTYPE F F F U\nCOUNT 1 1 1 1\n");
+  const std::uint64_t voxels = u64(j, "voxels");
+  EXPECT_CONTAINS(header, "POINTS " + std::to_string(voxels) + "\n");
+  const std::size_t body = data + std::string("DATA binary\n").size();
+  ASSERT_EQ(bytes.size() - body, voxels * 16);
+  std::uint64_t count[3] = {0, 0, 0};
+  double floor_z = 0.0, obstacle_z = 0.0;
+  for (std::uint64_t i = 0; i < voxels; ++i) {
+    std::uint32_t label = 0;
+    float z = 0.f;
+    std::memcpy(&z, bytes.data() + body + i * 16 + 8, 4);
+    std::memcpy(&label, bytes.data() + body + i * 16 + 12, 4);
+    ASSERT_LT(label, 3u);
+    ++count[label];
+    if (label == 1) floor_z = std::max(floor_z, std::fabs(static_cast<double>(z)));
+    if (label == 2) obstacle_z = std::max(obstacle_z, static_cast<double>(z));
+  }
+  EXPECT_EQ(count[1], u64(j, "floor_points"));
+  EXPECT_EQ(count[2], u64(j, "obstacle_points"));
+  EXPECT_GT(count[1], 100u);
+  EXPECT_GT(count[2], 10u);
+  EXPECT_LT(floor_z, 0.1);     // robot frame: the floor at z = 0
+  EXPECT_GT(obstacle_z, 0.1);  // obstacles stand above it
 }
 
 TEST_F(ProcessCommand, TextOutputReportsTheFloor) {

@@ -52,6 +52,11 @@ void write_pcd(const std::string& path, cloud::CloudView cloud, PcdEncoding enco
 // The bytes write_pcd would put in the file (for tests and callers that write elsewhere).
 std::string format_pcd(cloud::CloudView cloud, PcdEncoding encoding);
 
+// The same with a fourth field `label` (SIZE 4, TYPE U: PCL's pcl::PointXYZL, which pcl_viewer
+// colours by label), labels[i] for point i.
+void write_labeled_pcd(const std::string& path, cloud::CloudView cloud, const std::uint32_t* labels, PcdEncoding encoding);
+std::string format_labeled_pcd(cloud::CloudView cloud, const std::uint32_t* labels, PcdEncoding encoding);
+
 const char* to_string(PcdEncoding encoding);
 
 }  // namespace stereonav::io
