@@ -1,5 +1,8 @@
 cmake_minimum_required(VERSION 3.22)
 project(stereonav VERSION 0.1.0 DESCRIPTION "Stereo obstacle avoidance and navigation module" LANGUAGES CXX)
+# Install rules without a COMPONENT are the robot's runtime (the stereonav .deb); headers and the
+# CMake package are `dev` (stereonav-dev).
+set(CMAKE_INSTALL_DEFAULT_COMPONENT_NAME runtime)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -48,5 +51,10 @@ if(STEREONAV_BUILD_TESTS)
 endif()
 # After tests/: cuda/ adds its unit and gpu tests with stereonav_unit_test (a stub library without CUDA).
 add_subdirectory(cuda)
+# The CMake package for other projects (find_package(stereonav), the `dev` component).
+include(cmake/stereonav_package.cmake)
 # Packaging (CPack .deb with the systemd unit, udev rules, CAN bring-up) and deployment: flash/.
-add_subdirectory(flash)
+# Only for stereonav itself, not when a consumer adds it as a subdirectory.
+if(PROJECT_IS_TOP_LEVEL)
+  add_subdirectory(flash)
+endif()

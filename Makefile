@@ -95,6 +95,7 @@ CROSS := build/cross-aarch64
 SYSROOT := build/sysroot-aarch64
 VERSION := $(shell sed -n 's/^project.stereonav VERSION \([0-9.]*\).*/\1/p' CMakeLists.txt)
 DEB := $(CROSS)/package/stereonav_$(VERSION)_arm64.deb
+DEV_DEB := $(CROSS)/package/stereonav-dev_$(VERSION)_arm64.deb
 cross-deps:
 	@toolchains/install-cross-deps.sh
 cross-sysroot: cross-deps
@@ -111,4 +112,6 @@ cross-test: cross-build
 	@for f in usr/bin/stereonav usr/share/doc/stereonav/copyright usr/lib/systemd/system/stereonav.service \
 	  usr/lib/systemd/system-generators/stereonav-can-generator usr/lib/stereonav/stereonav-rotate-runs; do \
 	  dpkg-deb -c $(DEB) | grep -q " ./$$f$$" || { echo "the .deb lacks /$$f"; exit 1; }; done
+	@if dpkg-deb -c $(DEB) | grep -q '/include/'; then echo "the robot's .deb carries headers"; exit 1; fi
+	dpkg-deb -c $(DEV_DEB) | grep -q ' ./usr/lib/cmake/stereonav/stereonavConfig.cmake$$'
 	flash/deploy.sh jetson.local --dry-run --deb $(DEB)

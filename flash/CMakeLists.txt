@@ -30,6 +30,7 @@ install(FILES sysctl/60-stereonav-gige.conf DESTINATION lib/sysctl.d)
 install(FILES ${PROJECT_SOURCE_DIR}/docs/deploy.md DESTINATION share/doc/stereonav)
 # The licence as Debian's copyright file (Apache-2.0, the repository's LICENSE).
 install(FILES ${PROJECT_SOURCE_DIR}/LICENSE DESTINATION share/doc/stereonav RENAME copyright)
+install(FILES ${PROJECT_SOURCE_DIR}/LICENSE DESTINATION share/doc/stereonav-dev RENAME copyright COMPONENT dev)
 
 # The package's runtime dependencies, by Debian 12 name (the sysroot's). dpkg-shlibdeps cannot work
 # from a bare sysroot (no dpkg database there), so they are listed; a JetPack (Ubuntu) target names
@@ -44,6 +45,15 @@ elseif(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64)$")
   set(CPACK_DEBIAN_PACKAGE_ARCHITECTURE amd64)
 endif()
 set(CPACK_GENERATOR DEB)
+# Two packages from the install components: stereonav (the robot: runtime) and stereonav-dev (the
+# headers, static libraries and CMake package: cmake/stereonav_package.cmake).
+set(CPACK_DEB_COMPONENT_INSTALL ON)
+set(CPACK_COMPONENTS_ALL runtime dev)
+set(CPACK_DEBIAN_RUNTIME_PACKAGE_NAME stereonav)
+set(CPACK_DEBIAN_DEV_PACKAGE_NAME stereonav-dev)
+set(CPACK_COMPONENT_DEV_DESCRIPTION "stereonav libraries for other projects: find_package(stereonav)")
+set(CPACK_DEBIAN_DEV_PACKAGE_DEPENDS "libeigen3-dev, zlib1g-dev, libzstd-dev, pkg-config")
+set(CPACK_DEBIAN_DEV_PACKAGE_SECTION libdevel)
 set(CPACK_PACKAGE_NAME stereonav)
 set(CPACK_PACKAGE_VENDOR stereonav)
 set(CPACK_PACKAGE_CONTACT "stereonav maintainers <stereonav@localhost>")
@@ -52,8 +62,8 @@ set(CPACK_PACKAGING_INSTALL_PREFIX /usr)
 set(CPACK_STRIP_FILES ON)
 set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
 set(CPACK_DEBIAN_PACKAGE_SECTION misc)
-set(CPACK_DEBIAN_PACKAGE_DEPENDS "${STEREONAV_DEB_DEPENDS}")
-set(CPACK_DEBIAN_PACKAGE_CONTROL_EXTRA
+set(CPACK_DEBIAN_RUNTIME_PACKAGE_DEPENDS "${STEREONAV_DEB_DEPENDS}")
+set(CPACK_DEBIAN_RUNTIME_PACKAGE_CONTROL_EXTRA
     ${CMAKE_CURRENT_SOURCE_DIR}/debian/conffiles ${CMAKE_CURRENT_SOURCE_DIR}/debian/postinst
     ${CMAKE_CURRENT_SOURCE_DIR}/debian/prerm ${CMAKE_CURRENT_SOURCE_DIR}/debian/postrm)
 set(CPACK_DEBIAN_PACKAGE_CONTROL_STRICT_PERMISSION ON)

@@ -32,6 +32,7 @@ endfunction()
 
 add_subdirectory(unit)
 add_subdirectory(fuzz)
+add_subdirectory(package)
 # Hardware-in-the-loop (a qemu VM with a real vcan bus: label `hil`) and the closed-loop scenario
 # suite (label `scenario`): both part of `make test`.
 foreach(_suite hil scenario)
