@@ -43,6 +43,12 @@ foreach(_suite hil scenario)
     add_subdirectory(${_suite})
   endif()
 endforeach()
+# The README's examples as written, from an empty directory (a sim run among them: label scenario).
+if(NOT CMAKE_CROSSCOMPILING)
+  add_test(NAME readme_examples COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/readme_examples_test.sh
+                                        ${PROJECT_SOURCE_DIR}/README.md $<TARGET_FILE_DIR:stereonav>)
+  set_tests_properties(readme_examples PROPERTIES LABELS scenario TIMEOUT 600)
+endif()
 if(STEREONAV_BUILD_BENCH)
   add_subdirectory(bench)
 endif()

@@ -15,12 +15,12 @@ set -euo pipefail
 
 demo=(
   # the stereonav binary: compiler, CMake, Eigen, zlib/zstd (MCAP), OpenCV, the camera and GPIO backends
-  cmake ninja-build g++ make pkg-config libeigen3-dev zlib1g-dev libzstd-dev
+  cmake ninja-build g++ make pkg-config libeigen3-dev zlib1g-dev libzstd-dev libboost-dev
   libopencv-dev libaravis-dev libuvc-dev libusb-1.0-0-dev libgpiod-dev
 )
 test_only=(
   # unit tests and benchmarks; aravis-tools (the fake GigE camera); systemd-analyze checks the unit
-  libgtest-dev libgmock-dev libbenchmark-dev libboost-dev aravis-tools systemd
+  libgtest-dev libgmock-dev libbenchmark-dev aravis-tools systemd
 )
 hil=(
   # hardware-in-the-loop: a qemu VM with Debian's kernel (CAN modules), busybox, can-utils
