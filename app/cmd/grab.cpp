@@ -2,6 +2,7 @@
 // (ok / incomplete / timeout / disconnected) with the backend's counters: a camera diagnostic.
 #include <algorithm>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <stdexcept>
 #include <string>
@@ -26,7 +27,8 @@ constexpr const char* kHelp =
     "  --timeout-ms T (default 1000): how long one grab waits for a frame.\n"
     "  --fps F, --loop: replay only: play at F frames/s (default: as fast as possible), start over at the end.\n"
     "  --save DIR: write every ok frame: left_NNNNNN.png, right_NNNNNN.png (pairs), mono_NNNNNN.png,\n"
-    "      disparity_NNNNNN.pgm (16-bit raw values).\n"
+    "      disparity_NNNNNN.png (16-bit gray, the raw values: `replay:DIR?scale=S` reads them back,\n"
+    "      S the camera's disparity_scale in the JSON).\n"
     "  --json: one JSON object: frames_ok, frames_incomplete, frames_timeout, frames_disconnected, fps, elapsed_s,\n"
     "      the camera counters, width, height, kind, format, heap_allocations (in grab, after the first).\n";
 
@@ -62,20 +64,14 @@ void save_png(const std::string& path, const hal::ImageView& v) {
   io::write_png(path, v.width, v.height, ch, px.data());
 }
 
-// A 16-bit image as binary PGM (maxval 65535, big-endian samples, as Netpbm defines it).
-void save_pgm16(const std::string& path, const hal::ImageView& v) {
-  std::string out = "P5\n" + std::to_string(v.width) + " " + std::to_string(v.height) + "\n65535\n";
+// A 16-bit disparity image as a 16-bit gray PNG of its raw values (what `replay:` reads back).
+void save_png16(const std::string& path, const hal::ImageView& v) {
+  std::vector<std::uint16_t> px(static_cast<std::size_t>(v.width) * static_cast<std::size_t>(v.height));
   for (int y = 0; y < v.height; ++y) {
-    const std::uint8_t* s = v.data + static_cast<std::size_t>(y) * v.stride;
-    for (int x = 0; x < v.width; ++x) {
-      const std::uint16_t sample = static_cast<std::uint16_t>(s[2 * x] | (s[2 * x + 1] << 8));  // host = little-endian
-      out.push_back(static_cast<char>(sample >> 8));
-      out.push_back(static_cast<char>(sample & 0xff));
-    }
+    std::memcpy(px.data() + static_cast<std::size_t>(y) * static_cast<std::size_t>(v.width),
+                v.data + static_cast<std::size_t>(y) * v.stride, static_cast<std::size_t>(v.width) * 2);
   }
-  std::ofstream f(path, std::ios::binary);
-  f << out;
-  if (!f) throw std::runtime_error("cannot write " + path);
+  io::write_png16(path, v.width, v.height, px.data());
 }
 
 void save_frame(const std::string& dir, std::uint64_t n, const hal::CameraInfo& info, const hal::StereoFrame& frame) {
@@ -87,7 +83,7 @@ void save_frame(const std::string& dir, std::uint64_t n, const hal::CameraInfo& 
       save_png(dir + "/right_" + idx + ".png", frame.right);
       break;
     case hal::FrameKind::kMono: save_png(dir + "/mono_" + idx + ".png", frame.left); break;
-    case hal::FrameKind::kDisparity: save_pgm16(dir + "/disparity_" + idx + ".pgm", frame.disparity); break;
+    case hal::FrameKind::kDisparity: save_png16(dir + "/disparity_" + idx + ".png", frame.disparity); break;
   }
 }
 
@@ -188,6 +184,7 @@ int cmd_grab(int argc, char** argv) {
   w.value("kind", kind_name(info.kind));
   w.value("format", format_name(info.format));
   w.value("rectified", info.rectified);
+  if (info.kind == hal::FrameKind::kDisparity) w.value("disparity_scale", info.disparity_scale);
   w.value("description", info.description);
   if (!info.calibration_file.empty()) w.value("calibration_file", info.calibration_file);
   w.value("grabs", frames);

@@ -277,13 +277,16 @@ PngImage read_png(const std::string& path) {
   return parse_png(bytes.data(), bytes.size(), path);
 }
 
-std::string format_png(int width, int height, int channels, const std::uint8_t* pixels) {
+namespace {
+
+// `pixels`: rows of width * channels samples of `depth` bits (8, or 16 big-endian), row 0 at the top.
+std::string encode_png(int width, int height, int channels, int depth, const std::uint8_t* pixels) {
   if (width <= 0 || height <= 0) {
     throw PngError("format_png: image is " + std::to_string(width) + " x " + std::to_string(height));
   }
   if (channels < 1 || channels > 4) throw PngError("format_png: channels must be 1..4, not " + std::to_string(channels));
   if (pixels == nullptr) throw PngError("format_png: null pixels");
-  const std::size_t bpp = static_cast<std::size_t>(channels);
+  const std::size_t bpp = static_cast<std::size_t>(channels) * static_cast<std::size_t>(depth / 8);
   const std::size_t row_bytes = static_cast<std::size_t>(width) * bpp;
   if (row_bytes + 1 > static_cast<std::size_t>(UINT_MAX) / static_cast<std::size_t>(height)) {
     throw PngError("format_png: image too large");
@@ -333,12 +336,12 @@ std::string format_png(int width, int height, int channels, const std::uint8_t* 
   std::string s(reinterpret_cast<const char*>(kSignature), 8);
   const std::uint32_t w = static_cast<std::uint32_t>(width), h = static_cast<std::uint32_t>(height);
   const std::uint8_t color_type = channels == 1 ? 0 : channels == 2 ? 4 : channels == 3 ? 2 : 6;
-  // width, height (big-endian), bit depth 8, colour type, compression 0, filter 0, no interlace
+  // width, height (big-endian), bit depth, colour type, compression 0, filter 0, no interlace
   const std::uint8_t ihdr[13] = {static_cast<std::uint8_t>(w >> 24), static_cast<std::uint8_t>(w >> 16),
                                  static_cast<std::uint8_t>(w >> 8),  static_cast<std::uint8_t>(w),
                                  static_cast<std::uint8_t>(h >> 24), static_cast<std::uint8_t>(h >> 16),
                                  static_cast<std::uint8_t>(h >> 8),  static_cast<std::uint8_t>(h),
-                                 8, color_type, 0, 0, 0};
+                                 static_cast<std::uint8_t>(depth), color_type, 0, 0, 0};
   put_chunk(s, "IHDR", ihdr, sizeof(ihdr));
   for (std::size_t off = 0; off < comp_size; off += kWriteIdatBytes) {
     const std::size_t n = comp_size - off < kWriteIdatBytes ? comp_size - off : kWriteIdatBytes;
@@ -348,13 +351,37 @@ std::string format_png(int width, int height, int channels, const std::uint8_t* 
   return s;
 }
 
-void write_png(const std::string& path, int width, int height, int channels, const std::uint8_t* pixels) {
-  const std::string bytes = format_png(width, height, channels, pixels);
+void write_bytes(const std::string& path, const std::string& bytes) {
   std::ofstream out(path, std::ios::binary | std::ios::trunc);
   if (!out) throw PngError(path + ": cannot create: " + std::strerror(errno));
   out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
   out.close();
   if (!out) throw PngError(path + ": write error");
+}
+
+}  // namespace
+
+std::string format_png(int width, int height, int channels, const std::uint8_t* pixels) {
+  return encode_png(width, height, channels, 8, pixels);
+}
+
+std::string format_png16(int width, int height, const std::uint16_t* gray) {
+  if (gray == nullptr) throw PngError("format_png16: null pixels");
+  if (width <= 0 || height <= 0) throw PngError("format_png16: image is " + std::to_string(width) + " x " + std::to_string(height));
+  std::vector<std::uint8_t> be(static_cast<std::size_t>(width) * static_cast<std::size_t>(height) * 2);
+  for (std::size_t i = 0; i < be.size() / 2; ++i) {  // PNG samples are big-endian
+    be[2 * i] = static_cast<std::uint8_t>(gray[i] >> 8);
+    be[2 * i + 1] = static_cast<std::uint8_t>(gray[i] & 0xff);
+  }
+  return encode_png(width, height, 1, 16, be.data());
+}
+
+void write_png16(const std::string& path, int width, int height, const std::uint16_t* gray) {
+  write_bytes(path, format_png16(width, height, gray));
+}
+
+void write_png(const std::string& path, int width, int height, int channels, const std::uint8_t* pixels) {
+  write_bytes(path, format_png(width, height, channels, pixels));
 }
 
 }  // namespace stereonav::io

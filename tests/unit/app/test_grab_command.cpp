@@ -104,6 +104,38 @@ TEST_F(GrabCommand, LoopAtAFixedRateAndSaveFrames) {
   EXPECT_EQ(r1.pixels, picture(51));
 }
 
+// Disparity frames are saved as 16-bit PNGs of their raw values, which `replay:` reads back: the
+// saved folder grabs again to the same frames, sample for sample.
+TEST_F(GrabCommand, SavedDisparityReplaysAsTheSameFrames) {
+  const std::string dir = path("disp");
+  fs::create_directory(dir);
+  std::vector<std::vector<std::uint16_t>> frames;
+  for (int i = 0; i < 3; ++i) {
+    std::vector<std::uint16_t> d(static_cast<std::size_t>(kW) * kH);
+    for (std::size_t k = 0; k < d.size(); ++k) d[k] = static_cast<std::uint16_t>((k * 977 + static_cast<std::size_t>(i) * 40009) % 65536);
+    char name[40];
+    std::snprintf(name, sizeof name, "/disparity_%06d.png", i);
+    stereonav::io::write_png16(dir + name, kW, kH, d.data());
+    frames.push_back(d);
+  }
+  const std::string out = path("saved");
+  fs::create_directory(out);
+  const Json a = stereonav_json({"grab", "--camera", "replay:" + dir + "?scale=16", "--frames", "3", "--save", out, "--json"});
+  EXPECT_EQ(u64(a, "frames_ok"), 3u);
+  EXPECT_EQ(at(a, "kind").text, "disparity");
+  EXPECT_EQ(num(a, "disparity_scale"), 16.0);
+  for (int i = 0; i < 3; ++i) {
+    char name[40];
+    std::snprintf(name, sizeof name, "/disparity_%06d.png", i);
+    EXPECT_EQ(read_file(out + name), read_file(dir + name)) << "frame " << i << ": the same PNG bytes";
+  }
+  // And the saved folder is a camera again.
+  const Json b = stereonav_json({"grab", "--camera", "replay:" + out + "?scale=16", "--frames", "3", "--json"});
+  EXPECT_EQ(u64(b, "frames_ok"), 3u);
+  EXPECT_EQ(u64(b, "frames_incomplete"), 0u);
+  EXPECT_FALSE(fs::exists(out + "/disparity_000000.pgm"));
+}
+
 TEST_F(GrabCommand, CameraThatCannotBeOpenedIsAnError) {
   RunResult r = stereonav({"grab", "--camera", "replay:" + path("missing"), "--json"});
   EXPECT_EQ(r.exit_code, 1) << r;

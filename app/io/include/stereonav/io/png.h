@@ -48,4 +48,9 @@ std::string format_png(int width, int height, int channels, const std::uint8_t* 
 // Writes format_png's bytes to `path`; throws PngError when the file cannot be written.
 void write_png(const std::string& path, int width, int height, int channels, const std::uint8_t* pixels);
 
+// A 16-bit gray PNG of `gray` (width * height samples, row 0 at the top; raw values, no gAMA chunk,
+// as OpenCV's imwrite and KITTI's disparity maps): disparity images (`grab --save`, `replay:`).
+std::string format_png16(int width, int height, const std::uint16_t* gray);
+void write_png16(const std::string& path, int width, int height, const std::uint16_t* gray);
+
 }  // namespace stereonav::io
