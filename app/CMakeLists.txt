@@ -8,9 +8,10 @@ add_library(stereonav_io STATIC ${_io_sources})
 add_library(stereonav::io ALIAS stereonav_io)
 target_include_directories(stereonav_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/io/include)
 target_link_libraries(stereonav_io PUBLIC stereonav_algo PRIVATE stereonav_warnings)
-# PNG pictures and PNG map images (deflate).
+# PNG pictures (our writer: deflate through zlib) and PNG map images (read through libpng).
 find_package(ZLIB REQUIRED)
-target_link_libraries(stereonav_io PRIVATE ZLIB::ZLIB)
+find_package(PNG REQUIRED)
+target_link_libraries(stereonav_io PRIVATE ZLIB::ZLIB PNG::PNG)
 # MCAP recordings: zstd-compressed chunks (Debian libzstd-dev).
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET GLOBAL libzstd)

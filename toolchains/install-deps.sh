@@ -15,7 +15,7 @@ set -euo pipefail
 
 demo=(
   # the stereonav binary: compiler, CMake, Eigen, zlib/zstd (MCAP), OpenCV, the camera and GPIO backends
-  cmake ninja-build g++ make pkg-config libeigen3-dev zlib1g-dev libzstd-dev libboost-dev
+  cmake ninja-build g++ make pkg-config libeigen3-dev zlib1g-dev libzstd-dev libpng-dev libboost-dev
   libopencv-dev libaravis-dev libuvc-dev libusb-1.0-0-dev libgpiod-dev
 )
 test_only=(

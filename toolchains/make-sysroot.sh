@@ -24,7 +24,7 @@ cache=$(cd "$cache" && pwd)
 # libstdc++-12-dev match the cross compiler (gcc 12), so headers and libraries all come from here.
 packages=(
   libc6-dev libstdc++-12-dev
-  libeigen3-dev zlib1g-dev libzstd-dev libboost-dev
+  libeigen3-dev zlib1g-dev libzstd-dev libpng-dev libboost-dev
   libopencv-dev
   libaravis-dev libuvc-dev libusb-1.0-0-dev
   libgpiod-dev

@@ -2,6 +2,7 @@
 // Adler-32, stored deflate blocks and row filters) are decoded exactly; write -> read round trips;
 // the written file's structure; every refusal.
 #include "stereonav/io/png.h"
+#include "stereonav/io/ros_map.h"
 
 #include <gtest/gtest.h>
 
@@ -244,6 +245,166 @@ TEST(PngRead, BytesAfterIendAreIgnored) {
   expect_pixels(parse(small_gray() + "trailing junk"), 6, 4, 1, px);
 }
 
+// ---- formats beyond 8-bit truecolour: palettes, transparency, bit depths, interlacing -----------
+
+// Rows of raw samples (each `depth` bits, packed MSB first below 8, big-endian at 16) of the
+// given sub-image, each row prefixed with filter 0.
+std::string raw_rows(const std::vector<std::uint32_t>& samples, int w, int h, int spp, int depth) {
+  std::string out;
+  for (int y = 0; y < h; ++y) {
+    out += '\0';
+    std::uint32_t acc = 0;
+    int bits = 0;
+    for (int i = 0; i < w * spp; ++i) {
+      const std::uint32_t v = samples[static_cast<std::size_t>(y) * w * spp + i];
+      if (depth == 16) {
+        out += static_cast<char>(v >> 8);
+        out += static_cast<char>(v & 0xFF);
+        continue;
+      }
+      acc = (acc << depth) | v;
+      bits += depth;
+      if (bits == 8) {
+        out += static_cast<char>(acc);
+        acc = 0;
+        bits = 0;
+      }
+    }
+    if (bits > 0) out += static_cast<char>(acc << (8 - bits));
+  }
+  return out;
+}
+
+std::string png_of(const std::vector<std::uint32_t>& samples, int w, int h, int spp, int depth, int color,
+                   const std::string& extra = "", bool adam7 = false) {
+  std::string data;
+  if (!adam7) {
+    data = raw_rows(samples, w, h, spp, depth);
+  } else {  // the seven Adam7 passes, each a sub-image of its own rows (W3C PNG, 8.2)
+    const int pass[7][4] = {{0, 0, 8, 8}, {4, 0, 8, 8}, {0, 4, 4, 8}, {2, 0, 4, 4}, {0, 2, 2, 4}, {1, 0, 2, 2}, {0, 1, 1, 2}};
+    for (const auto& p : pass) {
+      std::vector<std::uint32_t> sub;
+      int pw = 0, ph = 0;
+      for (int y = p[1]; y < h; y += p[3], ++ph) {
+        pw = 0;
+        for (int x = p[0]; x < w; x += p[2], ++pw)
+          for (int c = 0; c < spp; ++c) sub.push_back(samples[(static_cast<std::size_t>(y) * w + x) * spp + c]);
+      }
+      if (pw > 0 && ph > 0) data += raw_rows(sub, pw, ph, spp, depth);
+    }
+  }
+  return kSig + ihdr(static_cast<std::uint32_t>(w), static_cast<std::uint32_t>(h), depth, color, adam7 ? 1 : 0) + extra +
+         chunk("IDAT", zlib_stored(data)) + chunk("IEND", "");
+}
+
+std::vector<std::uint32_t> random_samples(std::size_t n, std::uint32_t max, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::vector<std::uint32_t> v(n);
+  for (auto& x : v) x = rng() % (max + 1);
+  return v;
+}
+
+TEST(PngFormats, PaletteImagesGiveTheirColoursAtEveryIndexDepth) {
+  const std::string plte("\x00\x00\x00\xff\xff\xff\xcd\xcd\xcd\x10\x20\x30", 12);  // black, white, 205 gray, a colour
+  for (int depth : {2, 4, 8}) {
+    SCOPED_TRACE("depth " + std::to_string(depth));
+    const int w = 7, h = 5;
+    const std::vector<std::uint32_t> idx = random_samples(static_cast<std::size_t>(w) * h, 3, 5u + depth);
+    const PngImage img = parse(png_of(idx, w, h, 1, depth, 3, chunk("PLTE", plte)));
+    ASSERT_EQ(img.channels, 3);
+    for (std::size_t i = 0; i < idx.size(); ++i)
+      for (int c = 0; c < 3; ++c) ASSERT_EQ(img.pixels[i * 3 + c], static_cast<std::uint8_t>(plte[idx[i] * 3 + c])) << i;
+  }
+}
+
+TEST(PngFormats, TransparencyBecomesAnAlphaChannel) {
+  const std::string plte("\x00\x00\x00\xff\xff\xff\xcd\xcd\xcd", 9);
+  const std::vector<std::uint32_t> idx = {0, 1, 2, 2, 1, 0};
+  const PngImage pal = parse(png_of(idx, 3, 2, 1, 8, 3, chunk("PLTE", plte) + chunk("tRNS", std::string("\xff\x00", 2))));
+  ASSERT_EQ(pal.channels, 4);  // palette entry 1 transparent, the rest opaque
+  for (std::size_t i = 0; i < idx.size(); ++i) EXPECT_EQ(pal.pixels[i * 4 + 3], idx[i] == 1 ? 0 : 255) << i;
+  const std::vector<std::uint32_t> gray = {7, 8, 9, 7};
+  const PngImage g = parse(png_of(gray, 2, 2, 1, 8, 0, chunk("tRNS", std::string("\x00\x07", 2))));
+  ASSERT_EQ(g.channels, 2);  // gray 7 is the transparent value
+  for (std::size_t i = 0; i < gray.size(); ++i) {
+    EXPECT_EQ(g.pixels[i * 2], gray[i]);
+    EXPECT_EQ(g.pixels[i * 2 + 1], gray[i] == 7 ? 0 : 255);
+  }
+}
+
+TEST(PngFormats, LowBitDepthGrayIsScaledToEightBits) {
+  const std::vector<std::uint32_t> bits = random_samples(9 * 3, 1, 2);
+  const PngImage img = parse(png_of(bits, 9, 3, 1, 1, 0));
+  ASSERT_EQ(img.channels, 1);
+  for (std::size_t i = 0; i < bits.size(); ++i) EXPECT_EQ(img.pixels[i], bits[i] ? 255 : 0) << i;
+}
+
+TEST(PngFormats, SixteenBitSamplesAreRoundedToEightBits) {
+  const std::vector<std::uint32_t> gray = random_samples(11 * 4, 65535, 3);
+  const PngImage g = parse(png_of(gray, 11, 4, 1, 16, 0));
+  ASSERT_EQ(g.channels, 1);
+  for (std::size_t i = 0; i < gray.size(); ++i) EXPECT_EQ(g.pixels[i], (gray[i] * 255 + 32767) / 65535) << i;
+  // RGBA with alpha: the colour comes back un-premultiplied (within one step at alpha >= 1/2).
+  std::vector<std::uint32_t> rgba = random_samples(6 * 5 * 4, 65535, 4);
+  for (std::size_t i = 3; i < rgba.size(); i += 4) rgba[i] = 32768 + rgba[i] / 2;
+  const PngImage c = parse(png_of(rgba, 6, 5, 4, 16, 6));
+  ASSERT_EQ(c.channels, 4);
+  for (std::size_t i = 0; i < rgba.size(); ++i) {
+    EXPECT_NEAR(c.pixels[i], (rgba[i] * 255 + 32767) / 65535, 1) << i;
+  }
+  // And our own 16-bit writer (disparity images) reads back the same way.
+  std::vector<std::uint16_t> d(13 * 7);
+  for (std::size_t i = 0; i < d.size(); ++i) d[i] = static_cast<std::uint16_t>(i * 719);
+  const std::string w16 = stereonav::io::format_png16(13, 7, d.data());
+  const PngImage r = parse(w16);
+  for (std::size_t i = 0; i < d.size(); ++i) EXPECT_EQ(r.pixels[i], (d[i] * 255u + 32767u) / 65535u) << i;
+}
+
+TEST(PngFormats, InterlacedImagesDecodeLikeTheirPlainCopies) {
+  for (int ch : {1, 3, 4}) {
+    SCOPED_TRACE("channels " + std::to_string(ch));
+    const int w = 13, h = 11;  // not a multiple of 8: every pass partly filled
+    const std::vector<std::uint32_t> px = random_samples(static_cast<std::size_t>(w) * h * ch, 255, 20u + ch);
+    const int color = color_type_for(ch);
+    const PngImage a = parse(png_of(px, w, h, ch, 8, color, "", true));
+    const PngImage b = parse(png_of(px, w, h, ch, 8, color));
+    ASSERT_EQ(a.channels, ch);
+    EXPECT_EQ(a.pixels, b.pixels);
+    for (std::size_t i = 0; i < px.size(); ++i) ASSERT_EQ(a.pixels[i], px[i]) << i;
+  }
+}
+
+// The map images nav2's map_server reads and ours used to refuse: GIMP's indexed export (a
+// palette), 16-bit gray, interlaced; each loads to the cells its pixel values say.
+TEST(RosMapPng, PaletteSixteenBitAndInterlacedMapImagesLoad) {
+  const fs::path dir = fs::path(::testing::TempDir()) / ("rosmap_png_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  auto load = [&](const std::string& name, const std::string& png) {
+    std::FILE* f = std::fopen((dir / name).string().c_str(), "wb");
+    std::fwrite(png.data(), 1, png.size(), f);
+    std::fclose(f);
+    std::FILE* y = std::fopen((dir / (name + ".yaml")).string().c_str(), "w");
+    std::fprintf(y, "image: %s\nresolution: 0.05\norigin: [0, 0, 0]\nnegate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n",
+                 name.c_str());
+    std::fclose(y);
+    stereonav::map::StateGrid g;
+    stereonav::io::load_ros_map((dir / (name + ".yaml")).string(), &g);
+    std::vector<stereonav::map::CellState> top;  // row 0 of the image first
+    for (int j = g.geometry().height - 1; j >= 0; --j)
+      for (int i = 0; i < g.geometry().width; ++i) top.push_back(g.at(i, j));
+    return top;
+  };
+  using C = stereonav::map::CellState;
+  const std::vector<C> want = {C::kOccupied, C::kFree, C::kUnknown, C::kFree, C::kOccupied, C::kUnknown};
+  // Palette: 0 black (occupied), 1 white-ish 254 (free), 2 gray 205 (unknown).
+  const std::string plte("\x00\x00\x00\xfe\xfe\xfe\xcd\xcd\xcd", 9);
+  EXPECT_EQ(load("pal.png", png_of({0, 1, 2, 1, 0, 2}, 3, 2, 1, 8, 3, chunk("PLTE", plte))), want);
+  EXPECT_EQ(load("pal4.png", png_of({0, 1, 2, 1, 0, 2}, 3, 2, 1, 4, 3, chunk("PLTE", plte))), want);
+  EXPECT_EQ(load("g16.png", png_of({0, 65278, 52685, 65278, 0, 52685}, 3, 2, 1, 16, 0)), want);
+  EXPECT_EQ(load("adam7.png", png_of({0, 254, 205, 254, 0, 205}, 3, 2, 1, 8, 0, "", true)), want);
+  fs::remove_all(dir);
+}
+
 // ---- writing -----------------------------------------------------------------------------------
 
 TEST(PngWrite, RoundTripGivesTheSamePixelsForEveryChannelCount) {
@@ -383,34 +544,27 @@ TEST(PngErrors, BadCrcIsReportedWithTheChunk) {
   const std::size_t idat = s.find("IDAT");
   std::string bad_data = s;
   bad_data[idat + 6] ^= 0x01;  // a byte of the zlib stream
-  EXPECT_PNG_ERROR(bad_data, "bad CRC in chunk 'IDAT'");
+  EXPECT_PNG_ERROR(bad_data, "IDAT: CRC error");
   std::string bad_crc = s;
   bad_crc[8 + 8 + 13] ^= 0x80;  // IHDR's CRC
-  EXPECT_PNG_ERROR(bad_crc, "bad CRC in chunk 'IHDR'");
-}
-
-TEST(PngErrors, UnsupportedFormatsAreNamed) {
-  const std::string z = chunk("IDAT", zlib_stored(std::string(5, '\0'))) + chunk("IEND", "");
-  EXPECT_PNG_ERROR(kSig + ihdr(2, 2, 8, 0, 1) + z, "interlaced (Adam7)");
-  EXPECT_PNG_ERROR(kSig + ihdr(2, 2, 16, 0) + z, "16-bit samples");
-  EXPECT_PNG_ERROR(kSig + ihdr(2, 2, 16, 6) + z, "16-bit samples");
-  EXPECT_PNG_ERROR(kSig + ihdr(2, 2, 1, 0) + z, "1-bit samples");
-  EXPECT_PNG_ERROR(kSig + ihdr(2, 2, 8, 3) + z, "palette images");
+  EXPECT_PNG_ERROR(bad_crc, "IHDR: CRC error");
 }
 
 TEST(PngErrors, InvalidHeadersAreRefused) {
   const std::string z = chunk("IDAT", zlib_stored(std::string(5, '\0'))) + chunk("IEND", "");
-  EXPECT_PNG_ERROR(kSig + ihdr(2, 2, 16, 3) + z, "not a valid PNG combination");
-  EXPECT_PNG_ERROR(kSig + ihdr(2, 2, 3, 0) + z, "not a valid PNG combination");
-  EXPECT_PNG_ERROR(kSig + ihdr(2, 2, 8, 5) + z, "not a valid PNG combination");
-  EXPECT_PNG_ERROR(kSig + ihdr(2, 2, 8, 0, 2) + z, "unknown interlace method 2");
-  EXPECT_PNG_ERROR(kSig + ihdr(2, 2, 8, 0, 0, 1) + z, "unknown compression method 1");
-  EXPECT_PNG_ERROR(kSig + ihdr(2, 2, 8, 0, 0, 0, 1) + z, "unknown filter method 1");
-  EXPECT_PNG_ERROR(kSig + ihdr(0, 2, 8, 0) + z, "image is 0 x 2");
-  EXPECT_PNG_ERROR(kSig + chunk("IHDR", std::string(12, '\1')) + z, "IHDR chunk is 12 bytes");
-  EXPECT_PNG_ERROR(kSig + chunk("tEXt", "a") + ihdr(2, 2, 8, 0) + z, "first chunk is 'tEXt', not IHDR");
-  EXPECT_PNG_ERROR(kSig + ihdr(2, 2, 8, 0) + ihdr(2, 2, 8, 0) + z, "second IHDR");
-  EXPECT_PNG_ERROR(kSig + ihdr(2, 2, 8, 0) + chunk("PLTE", std::string(3, '\0')) + z, "PLTE chunk in a grayscale");
+  // libpng's words (PNG: ...), each refusal a PngError naming the file.
+  EXPECT_PNG_ERROR(kSig + ihdr(2, 2, 16, 3) + z, "Invalid IHDR data");  // no 16-bit palette
+  EXPECT_PNG_ERROR(kSig + ihdr(2, 2, 3, 0) + z, "Invalid IHDR data");
+  EXPECT_PNG_ERROR(kSig + ihdr(2, 2, 8, 5) + z, "Invalid IHDR data");
+  EXPECT_PNG_ERROR(kSig + ihdr(2, 2, 8, 0, 2) + z, "Invalid IHDR data");       // interlace method 2
+  EXPECT_PNG_ERROR(kSig + ihdr(2, 2, 8, 0, 0, 1) + z, "Invalid IHDR data");    // compression method 1
+  EXPECT_PNG_ERROR(kSig + ihdr(2, 2, 8, 0, 0, 0, 1) + z, "Invalid IHDR data");  // filter method 1
+  EXPECT_PNG_ERROR(kSig + ihdr(0, 2, 8, 0) + z, "Invalid IHDR data");
+  EXPECT_PNG_ERROR(kSig + chunk("IHDR", std::string(12, '\1')) + z, "IHDR: invalid");
+  EXPECT_PNG_ERROR(kSig + chunk("tEXt", "a") + ihdr(2, 2, 8, 0) + z, "missing IHDR");
+  EXPECT_PNG_ERROR(kSig + ihdr(2, 2, 8, 0) + ihdr(2, 2, 8, 0) + z, "IHDR: out of place");
+  EXPECT_PNG_ERROR(kSig + ihdr(3, 2, 8, 3) + chunk("IDAT", zlib_stored(std::string(8, '\0'))) + chunk("IEND", ""),
+                   "Missing PLTE before IDAT");
 }
 
 TEST(PngErrors, ImagesAboveTheSideLimitAreRefusedBeforeDecoding) {
@@ -422,50 +576,54 @@ TEST(PngErrors, ImagesAboveTheSideLimitAreRefusedBeforeDecoding) {
 }
 
 TEST(PngErrors, ChunkStructureErrors) {
-  const std::string s = small_gray();
-  const std::size_t iend = s.rfind("IEND") - 4;
-  EXPECT_PNG_ERROR(s.substr(0, iend), "no IEND chunk");
   const std::string head = kSig + ihdr(2, 2, 8, 0);
-  EXPECT_PNG_ERROR(head + chunk("IEND", ""), "no image data (IDAT chunk)");
-  const std::string idat = chunk("IDAT", zlib_stored(std::string(3, '\0')));
-  const std::string rest = chunk("IDAT", zlib_stored(std::string(3, '\0')));
-  EXPECT_PNG_ERROR(head + idat + chunk("tEXt", "x") + rest + chunk("IEND", ""), "IDAT chunks are not consecutive");
-  EXPECT_PNG_ERROR(head + chunk("ABCD", "x") + idat + chunk("IEND", ""), "unknown critical chunk 'ABCD'");
+  EXPECT_PNG_ERROR(head + chunk("IEND", ""), "IEND: out of place");  // no image data
+  const std::string idat = chunk("IDAT", zlib_stored(std::string(6, '\0')));
+  EXPECT_PNG_ERROR(head + chunk("ABCD", "x") + idat + chunk("IEND", ""), "ABCD: unhandled critical chunk");
   std::string bad_type = head + idat + chunk("IEND", "");
   bad_type[8 + 25 + 4] = '1';
-  EXPECT_PNG_ERROR(bad_type, "bad chunk type");
+  EXPECT_PNG_ERROR(bad_type, "invalid chunk type");
   std::string huge = head;
   put32(huge, 0x80000000u);
   huge += "IDAT";
-  EXPECT_PNG_ERROR(huge + std::string(8, '\0'), "exceeds 2^31-1");
+  EXPECT_PNG_ERROR(huge + std::string(8, '\0'), "out of range");
 }
 
-TEST(PngErrors, BadFilterTypeNamesTheRow) {
+TEST(PngErrors, BadFilterTypeIsRefused) {
   std::string rows = filtered_rows(random_pixels(3, 4, 1, 1), 3, 4, 1, {0});
   rows[2 * 4] = 5;  // row 2's filter byte
   EXPECT_PNG_ERROR(kSig + ihdr(3, 4, 8, 0) + chunk("IDAT", zlib_stored(rows)) + chunk("IEND", ""),
-                   "bad filter type 5 on row 2");
+                   "bad adaptive filter value");
 }
 
-TEST(PngErrors, WrongAmountOfImageDataIsReported) {
+TEST(PngErrors, TooLittleOrCorruptImageDataIsRefused) {
   const std::string rows = filtered_rows(random_pixels(3, 4, 1, 1), 3, 4, 1, {0});  // 16 bytes
   const std::string head = kSig + ihdr(3, 4, 8, 0);
   const std::string end = chunk("IEND", "");
-  EXPECT_PNG_ERROR(head + chunk("IDAT", zlib_stored(rows.substr(0, 12))) + end, "image data too short: 12 bytes");
-  EXPECT_PNG_ERROR(head + chunk("IDAT", zlib_stored(rows + "xxxx")) + end, "holds more than the 16 bytes");
+  EXPECT_PNG_ERROR(head + chunk("IDAT", zlib_stored(rows.substr(0, 12))) + end, "Not enough image data");
   const std::string z = zlib_stored(rows);
-  EXPECT_PNG_ERROR(head + chunk("IDAT", z.substr(0, 10)) + end, "truncated: compressed image data ends");
+  EXPECT_PNG_ERROR(head + chunk("IDAT", z.substr(0, 10)) + end, "Not enough image data");
   std::string bad_adler = z;
   bad_adler[bad_adler.size() - 1] ^= 0x01;
-  EXPECT_PNG_ERROR(head + chunk("IDAT", bad_adler) + end, "corrupt compressed image data");
-  EXPECT_PNG_ERROR(head + chunk("IDAT", "\x78\x01\xff\xff\xff") + end, "corrupt compressed image data");
+  EXPECT_PNG_ERROR(head + chunk("IDAT", bad_adler) + end, "incorrect data check");
+  EXPECT_PNG_ERROR(head + chunk("IDAT", "\x78\x01\xff\xff\xff") + end, "invalid block type");
 }
 
-TEST(PngErrors, EveryTruncationFailsCleanly) {
+TEST(PngErrors, EveryTruncationFailsCleanlyOrGivesTheWholeImage) {
+  // libpng, like most readers, accepts a file cut after its image data (no IEND): then the pixels
+  // must be the whole, exact image; anywhere earlier a PngError.
   const std::string full = small_gray();
+  const PngImage whole = parse(full);
+  int accepted = 0;
   for (std::size_t len = 0; len < full.size(); ++len) {
-    EXPECT_FALSE(parse_error(full.substr(0, len)).empty()) << "cut at " << len;
+    const std::string cut = full.substr(0, len);
+    if (parse_error(cut).empty()) {
+      EXPECT_EQ(parse(cut).pixels, whole.pixels) << "cut at " << len;
+      EXPECT_GE(len, full.size() - 12) << "only the IEND chunk may be missing";
+      ++accepted;
+    }
   }
+  EXPECT_LE(accepted, 12);
 }
 
 // Rewrites every chunk's CRC to match its (possibly damaged) contents, while the lengths hold up.

@@ -761,32 +761,16 @@ TEST(RosMapErrors, ImagesAboveTheSizeLimitAreRefusedBeforeReadingPixels) {
   EXPECT_LOAD_ERROR(make_map(dir, "c.pgm", "P5\n20000 20000\n255\n\x00"), "need 400000000 bytes");
 }
 
-// PNG CRC-32 (ISO 3309), computed here to build damaged-but-consistent files.
-std::uint32_t ref_crc32(const std::string& bytes) {
-  std::uint32_t c = 0xFFFFFFFFu;
-  for (const char ch : bytes) {
-    c ^= static_cast<std::uint8_t>(ch);
-    for (int k = 0; k < 8; ++k) c = (c & 1u) ? 0xEDB88320u ^ (c >> 1) : c >> 1;
-  }
-  return c ^ 0xFFFFFFFFu;
-}
-
-TEST(RosMapErrors, UnsupportedOrCorruptPngImagesAreRefused) {
+TEST(RosMapErrors, CorruptPngImagesAreRefused) {
   TempDir dir;
   const std::uint8_t px[4] = {0, 254, 205, 0};
   write_png(dir.file("ok.png"), 2, 2, 1, px);
   const std::string good = read_file(dir.file("ok.png"));
-  // Interlaced: set IHDR's interlace byte and its CRC to match.
-  std::string inter = good;
-  inter[8 + 8 + 12] = 1;
-  const std::uint32_t crc = ref_crc32(inter.substr(12, 17));
-  for (int i = 0; i < 4; ++i) inter[29 + i] = static_cast<char>(crc >> (24 - 8 * i));
-  EXPECT_LOAD_ERROR(make_map(dir, "i.png", inter), "interlaced");
   std::string bad_crc = good;
   bad_crc[bad_crc.find("IDAT") + 5] ^= 0x20;
-  EXPECT_LOAD_ERROR(make_map(dir, "c.png", bad_crc), "bad CRC in chunk 'IDAT'");
-  EXPECT_LOAD_ERROR(make_map(dir, "t.png", good.substr(0, good.size() / 2)), "truncated");
-  // And the undamaged file loads.
+  EXPECT_LOAD_ERROR(make_map(dir, "c.png", bad_crc), "c.png: IDAT: ");  // zlib or the CRC check, whichever sees it first
+  EXPECT_LOAD_ERROR(make_map(dir, "t.png", good.substr(0, good.size() / 2)), "t.png");
+  // And the undamaged file loads. (Palette, 16-bit and interlaced map images: test_png's RosMapPng.)
   StateGrid g;
   load_ros_map(make_map(dir, "ok.png", good), &g);
   EXPECT_EQ(top_down(g), (std::vector<CellState>{kOcc, kFree, kUnk, kOcc}));
