@@ -484,6 +484,9 @@ void RunLoop::begin() {
   // Under systemd (Type=notify, WatchdogSec): READY once the loop runs, WATCHDOG=1 from the loop
   // itself, so a hung loop gets the service restarted. Disabled when $NOTIFY_SOCKET is not set.
   m.watchdog.start(hal::SystemdNotifier::from_environment(), m.wall.now_ns());
+  // From here on log lines are written by the log's own thread (run/log_writer.h).
+  run_log().set_journal(run_log().journal_from_environment());
+  run_log().start();
 
   // From here on nothing may allocate: count (and abort, when configured).
   m.alloc_at_loop_start = hal::alloc_guard::process_allocations();
@@ -555,6 +558,10 @@ RunResult RunLoop::end() {
   m.show_status(m.now, true);
   m.print_counters(m.now, "exit");
   m.write_metrics(m.now);
+  run_log().stop();  // every line written before what follows on stdout
+  if (run_log().dropped() > 0) {
+    std::printf("warning: %llu log lines dropped (the log ring was full)\n", static_cast<unsigned long long>(run_log().dropped()));
+  }
   if (m.heap_after_init > 0) {
     std::printf("warning: %llu heap allocations after init\n", static_cast<unsigned long long>(m.heap_after_init));
   }

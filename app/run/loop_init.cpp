@@ -61,7 +61,7 @@ void RunLoop::Impl::init() {
   realtime = apply_realtime(cfg.realtime, ports.realtime_os != nullptr ? *ports.realtime_os : system_realtime_os());
   for (std::size_t at = 0; at < realtime.warnings.size();) {
     const std::size_t nl = realtime.warnings.find('\n', at);
-    log_line(realtime.warnings.substr(at, nl - at).c_str());
+    log_line(Severity::kWarning, realtime.warnings.substr(at, nl - at).c_str());
     at = nl == std::string::npos ? realtime.warnings.size() : nl + 1;
   }
   if (cfg.realtime.any()) {

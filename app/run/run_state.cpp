@@ -62,9 +62,10 @@ void set_log_sink(LogSink sink, void* context) {
   g_sink_context = context;
 }
 
-void log_line(const char* line) {
-  std::fputs(line, stdout);
-  std::fputc('\n', stdout);
+void log_line(const char* line) { log_line(Severity::kInfo, line); }
+
+void log_line(Severity severity, const char* line) {
+  run_log().write(severity, line);
   if (g_sink != nullptr) g_sink(g_sink_context, line);
 }
 
@@ -86,7 +87,7 @@ const StateChange& StateLog::record(double t_s, RunState from, RunState to, cons
   }
   char line[384];
   std::snprintf(line, sizeof line, "state %s -> %s at t=%.2fs: %s", to_string(from), to_string(to), c.t_s, c.reason);
-  log_line(line);
+  log_line(to == RunState::kFault ? Severity::kError : Severity::kNotice, line);
   last_ = c;
   return last_;
 }

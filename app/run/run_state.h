@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "run/log_writer.h"
 #include "run/loop.h"
 
 namespace stereonav::app {
@@ -26,9 +27,11 @@ HoldCause hold_cause(control::StopReason gate_reason, bool has_goal, const plan:
 // second (starting); FAULT blinking at 5 Hz. Off when the run has ended.
 bool status_led_on(RunState s, std::int64_t t_ns);
 
-// One line on stdout (journald reads whole lines; stdout is line-buffered by the loop), and to the
+// One line on stdout (journald reads whole lines) through the run log's writer thread, and to the
 // sink when one is set (the recording's /log; called on the loop's thread, must not allocate).
+// Through the run log (run/log_writer.h): severity kInfo, or as given.
 void log_line(const char* line);
+void log_line(Severity severity, const char* line);
 using LogSink = void (*)(void* context, const char* line);
 void set_log_sink(LogSink sink, void* context);  // null: none
 
