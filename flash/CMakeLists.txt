@@ -80,6 +80,16 @@ if(STEREONAV_BUILD_TESTS)
                                                        ${CMAKE_CURRENT_SOURCE_DIR}/systemd/stereonav.service
                                                        ${CMAKE_CURRENT_SOURCE_DIR}/stereonav.yaml)
   set_tests_properties(systemd_unit_fault_is_terminal PROPERTIES LABELS unit)
+  # The shipped run config passes check-config (with the simulator board: the Jetson boards lack
+  # their calibration by design, which check-config then names).
+  add_test(NAME shipped_config_is_valid
+           COMMAND $<TARGET_FILE:stereonav> check-config --board sim --config ${CMAKE_CURRENT_SOURCE_DIR}/stereonav.yaml)
+  set_tests_properties(shipped_config_is_valid PROPERTIES LABELS unit PASS_REGULAR_EXPRESSION ": valid")
+  add_test(NAME shipped_board_names_its_missing_calibration
+           COMMAND $<TARGET_FILE:stereonav> check-config --board ${PROJECT_SOURCE_DIR}/board/${STEREONAV_DEB_BOARD}/board.yaml
+                   --config ${CMAKE_CURRENT_SOURCE_DIR}/stereonav.yaml)
+  set_tests_properties(shipped_board_names_its_missing_calibration PROPERTIES LABELS unit
+                       PASS_REGULAR_EXPRESSION "1 problem\n.*'camera.calibration': is required")
   # The CAN unit instance from the board's can.interface; the kept runs' rotation.
   add_test(NAME systemd_can_generator_and_run_rotation
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test-generator-and-rotation.sh ${CMAKE_CURRENT_SOURCE_DIR})

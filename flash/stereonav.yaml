@@ -4,6 +4,10 @@
 # The wiring (camera URI, CAN interface, e-stop and LED lines) is in /etc/stereonav/board.yaml.
 control:
   rate_hz: 10
+  # At boot the camera may still be enumerating and the controllers powering up: wait for them
+  # (retried every second, logged) before giving up with exit 69, which systemd restarts.
+  wait_camera_s: 60
+  wait_controllers_s: 60
 run:
   progress: false
 # Goals and `rearm` (after an e-stop, or a start latched by an unclean exit) arrive here: without a
