@@ -1,11 +1,15 @@
 // `stereonav run`: the main job on a board — camera in, velocity setpoints out — with the simulator
 // as the embedded default board. Validates the board file, the config and the scenario before
 // anything is driven; docs/app.md and docs/config.md describe it.
+#include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <memory>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "cli/cli_args.h"
@@ -17,6 +21,7 @@
 #include "run/exit_status.h"
 #include "run/loop.h"
 #include "run/scenario_file.h"
+#include "stereonav/hal/sd_notify.h"
 #include "stereonav/io/ros_map.h"
 
 namespace stereonav::app {
@@ -46,6 +51,36 @@ constexpr const char* kHelp =
     "there at start, after waiting control.wait_camera_s (nothing driven; systemd retries);\n"
     "78 bad board / config / calibration / map / scenario (nothing driven; `stereonav check-config` lists every\n"
     "problem; systemd does not retry); 1 any other failure before driving.\n";
+
+// A CAN interface or GPIO chip not there yet at boot (a driver still loading, a USB-CAN adapter
+// enumerating) is waited for, as the camera is: the board is composed again every second for
+// the longer of control.wait_camera_s / wait_controllers_s, each try logged and told to systemd,
+// then DeviceError (exit 69). Without the wait systemd's restarts hit its start limit in seconds.
+std::shared_ptr<HardwareBoard> compose_waiting_for_devices(const BoardConfig& board, const RunConfig& config,
+                                                           RunPorts* ports) {
+  const double wait_s = std::max(config.wait_camera_s, config.wait_controllers_s);
+  const hal::SystemdNotifier systemd = hal::SystemdNotifier::from_environment();
+  const auto t0 = std::chrono::steady_clock::now();
+  for (int tries = 1;; ++tries) {
+    try {
+      *ports = RunPorts{};
+      return compose_hardware_board(board, config, ports);
+    } catch (const DeviceError& e) {
+      const double waited = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      if (waited >= wait_s) {
+        char why[64];
+        std::snprintf(why, sizeof why, " (waited %.1f s, %d tries)", waited, tries);
+        throw DeviceError(e.what() + std::string(why));
+      }
+      const std::string line = std::string("waiting for the board's devices: ") + e.what() + "; retrying every 1 s for up to " +
+                               std::to_string(static_cast<int>(std::ceil(wait_s))) + " s (try " + std::to_string(tries) + ")";
+      std::printf("%s\n", line.c_str());
+      std::fflush(stdout);
+      systemd.notify("STATUS=WAIT_DEVICES: " + line + "\nEXTEND_TIMEOUT_USEC=3000000");
+      std::this_thread::sleep_for(std::chrono::seconds(1));
+    }
+  }
+}
 
 }  // namespace
 
@@ -143,7 +178,7 @@ int cmd_run(int argc, char** argv) {
       const sim::Scenario scenario = load_scenario(args.str_or("scenario", "default"));
       sim_board = compose_sim_board(board, config, scenario, &ports);
     } else {
-      hw_board = compose_hardware_board(board, config, &ports);
+      hw_board = compose_waiting_for_devices(board, config, &ports);
     }
     RunLoop loop(board, config, ports, out_dir);
     const RunResult r = loop.run();

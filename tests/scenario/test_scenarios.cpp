@@ -520,6 +520,31 @@ TEST_F(BoardSafety, RealBoardWithEstopNoneStartsAndSaysSo) {
   EXPECT_CONTAINS(r.err, "'camera.calibration' is required");
 }
 
+// A complete real board whose CAN interface is not there (this host has no AF_CAN, or no can9):
+// not a config error but a device that may come, waited for (a try every second for the longer
+// wait), then exit 69, which systemd restarts.
+TEST_F(BoardSafety, ACanInterfaceNotThereIsWaitedForThenExit69) {
+  write_file(path("stereo.yaml"),
+             "%YAML:1.0\n---\nimage_width: 64\nimage_height: 48\n"
+             "K1: !!opencv-matrix\n   rows: 3\n   cols: 3\n   dt: d\n   data: [ 40., 0., 31.5, 0., 40., 23.5, 0., 0., 1. ]\n"
+             "D1: !!opencv-matrix\n   rows: 1\n   cols: 5\n   dt: d\n   data: [ 0., 0., 0., 0., 0. ]\n"
+             "K2: !!opencv-matrix\n   rows: 3\n   cols: 3\n   dt: d\n   data: [ 40., 0., 31.5, 0., 40., 23.5, 0., 0., 1. ]\n"
+             "D2: !!opencv-matrix\n   rows: 1\n   cols: 5\n   dt: d\n   data: [ 0., 0., 0., 0., 0. ]\n"
+             "R: !!opencv-matrix\n   rows: 3\n   cols: 3\n   dt: d\n   data: [ 1., 0., 0., 0., 1., 0., 0., 0., 1. ]\n"
+             "T: !!opencv-matrix\n   rows: 3\n   cols: 1\n   dt: d\n   data: [ -0.12, 0., 0. ]\n");
+  write_file(path("wait.yaml"), "control:\n  wait_camera_s: 1.5\n  wait_controllers_s: 0.5\n");
+  const RunResult r = run_board(
+      "name: bare\ncamera:\n  uri: \"replay:/nonexistent\"\n  calibration: stereo.yaml\ncan:\n  interface: can9\n"
+      "gpio:\n  estop: none\n",
+      {"--config", path("wait.yaml")});
+  EXPECT_EQ(r.exit_code, 69) << r;
+  EXPECT_CONTAINS(r.out, "waiting for the board's devices: board bare: CAN: CAN interface 'can9'");
+  EXPECT_CONTAINS(r.out, "(try 2)");
+  EXPECT_CONTAINS(r.err, "(waited ");
+  EXPECT_CONTAINS(r.err, "nothing was driven");
+  EXPECT_EQ(r.out.find("state "), std::string::npos) << r;
+}
+
 TEST_F(BoardSafety, EstopNoneAndAnEstopLineContradict) {
   const RunResult r = run_board(std::string(kRealBoard) + "gpio:\n  estop: none\n  estop_chip: gpiochip0\n  estop_line: 3\n");
   EXPECT_EQ(r.exit_code, 78) << r;
