@@ -43,6 +43,9 @@ foreach(_suite hil scenario)
     add_subdirectory(${_suite})
   endif()
 endforeach()
+# `make demo` installs and builds only what the demo needs.
+add_test(NAME make_demo_installs_only_what_the_demo_needs COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/demo_deps_test.sh ${PROJECT_SOURCE_DIR})
+set_tests_properties(make_demo_installs_only_what_the_demo_needs PROPERTIES LABELS unit)
 # The README's examples as written, from an empty directory (a sim run among them: label scenario).
 if(NOT CMAKE_CROSSCOMPILING)
   add_test(NAME readme_examples COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/readme_examples_test.sh

@@ -6,6 +6,7 @@
 #   toolchains/install-deps.sh --hil    only the HIL VM's (qemu, Debian's kernel, busybox, can-utils)
 #   toolchains/install-deps.sh --bench  build + test, and the benchmark peer PCL
 #   toolchains/install-deps.sh --fuzz   build + test, and clang and its libFuzzer runtime (make fuzz)
+#   toolchains/install-deps.sh SET --list  print the set's packages, install nothing
 #   toolchains/install-deps.sh --cross  only the host packages for the aarch64 cross build:
 #     g++-aarch64-linux-gnu (gcc 12, as the host's), qemu-user-static (ctest's emulator),
 #     dpkg-dev (apt-get download / dpkg-deb for toolchains/make-sysroot.sh), file (checks)
@@ -33,9 +34,15 @@ case "${1:-}" in
   --bench) packages+=(libpcl-dev) ;;
   --fuzz) packages+=(clang libclang-rt-14-dev) ;;
   --cross) packages=(g++-aarch64-linux-gnu qemu-user-static dpkg-dev file cmake ninja-build pkg-config) ;;
-  "") ;;
+  "" | --list) ;;
   *) echo "deps: unknown option '$1' (--demo, --hil, --bench, --fuzz, --cross)" >&2; exit 2 ;;
 esac
+
+# --list after the set: print the set's packages and install nothing (tests check the sets).
+if [[ "${2:-}" == "--list" || "${1:-}" == "--list" ]]; then
+  printf '%s\n' "${packages[@]}"
+  exit 0
+fi
 
 missing=()
 for p in "${packages[@]}"; do

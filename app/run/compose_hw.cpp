@@ -104,7 +104,8 @@ std::shared_ptr<HardwareBoard> compose_hardware_board(const BoardConfig& board, 
 std::string missing_calibration_text() {
   return "is required for a real camera. A calibration belongs to one camera, so no "
          "board ships one: make it with `stereonav calibrate --left 'L*.png' --right 'R*.png' --board COLSxROWS "
-         "--square M --out stereo.yaml` (docs/calibration.md), put it beside the board file (e.g. "
+         "--square M --out stereo.yaml` (docs/calibration.md) or import another tool's with `stereonav calibration "
+         "import --ros|--zed|--opencv ... --out stereo.yaml`, put it beside the board file (e.g. "
          "/etc/stereonav/stereo.yaml) and name it here (camera: calibration: stereo.yaml)";
 }
 
