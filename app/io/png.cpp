@@ -75,8 +75,13 @@ PngImage parse_png(const std::uint8_t* data, std::size_t size, const std::string
   const bool wide = (image.format & PNG_FORMAT_FLAG_LINEAR) != 0;  // 16-bit samples in the file
   const int channels = (color ? 3 : 1) + (alpha ? 1 : 0);
   const std::uint64_t samples = static_cast<std::uint64_t>(w) * static_cast<std::uint64_t>(h) * static_cast<std::uint64_t>(channels);
-  // At least one bit per pixel in the file: far fewer bytes than that cannot hold the image.
-  if (static_cast<std::uint64_t>(w) * static_cast<std::uint64_t>(h) / 8 > static_cast<std::uint64_t>(size) * kDeflateMaxRatio) {
+  // The raw (filtered) image data the IHDR implies, from its bit depth and colour type (libpng
+  // validated both); a file shorter than that over deflate's best ratio cannot hold it.
+  const int file_samples[7] = {1, 0, 3, 1, 2, 0, 4};  // per pixel, by colour type (3: palette index)
+  // (libpng read the IHDR, so the file holds at least the signature and that 25-byte chunk.)
+  const std::uint64_t bits_per_px = static_cast<std::uint64_t>(data[24]) * static_cast<std::uint64_t>(file_samples[data[25] % 7]);
+  const std::uint64_t raw = static_cast<std::uint64_t>(h) * (1 + (static_cast<std::uint64_t>(w) * bits_per_px + 7) / 8);
+  if (raw > static_cast<std::uint64_t>(size) * kDeflateMaxRatio) {
     throw PngError(name + ": " + std::to_string(size) + " bytes cannot hold a " + std::to_string(w) + " x " +
                    std::to_string(h) + " image (truncated or corrupt)");
   }

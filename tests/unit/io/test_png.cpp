@@ -573,6 +573,9 @@ TEST(PngErrors, ImagesAboveTheSideLimitAreRefusedBeforeDecoding) {
   EXPECT_PNG_ERROR(kSig + ihdr(1, kPngMaxSide + 1, 8, 6) + z, "above the reader's limit");
   // Within the limit but far more pixels than the data can hold: refused before allocating 1.6 GB.
   EXPECT_PNG_ERROR(kSig + ihdr(kPngMaxSide, kPngMaxSide, 8, 6) + z, "cannot hold");
+  // The same for a 1-bit palette image, whose pixels expand 32-fold into RGBA: judged by its own
+  // raw size (50 MB), not by the output's.
+  EXPECT_PNG_ERROR(kSig + ihdr(kPngMaxSide, kPngMaxSide, 1, 3) + chunk("PLTE", std::string(6, '\0')) + z, "cannot hold");
 }
 
 TEST(PngErrors, ChunkStructureErrors) {
