@@ -48,6 +48,7 @@ test: test-release test-debug
 bench: deps-bench build
 	cmake --build --preset host-release --target bench_vs_pcl -j $(JOBS) || true
 	cmake --build --preset host-release --target bench_vs_opencv -j $(JOBS) || true
+	cmake --build --preset host-release --target bench_disparity_vs_pcl -j $(JOBS) || true
 	$(RELEASE)/tests/bench/bench_core --benchmark_min_time=0.5
 	$(RELEASE)/tests/bench/bench_plan --benchmark_min_time=0.5
 	@if [ -x $(RELEASE)/tests/bench/bench_teb ]; then $(RELEASE)/tests/bench/bench_teb --benchmark_min_time=0.5; fi
@@ -55,6 +56,9 @@ bench: deps-bench build
 	else echo "bench_vs_opencv not built (OpenCV not found)"; fi
 	@if [ -x $(RELEASE)/tests/bench/bench_vs_pcl ]; then $(RELEASE)/tests/bench/bench_vs_pcl --repeat 21; \
 	else echo "bench_vs_pcl not built (PCL not found, or its build failed: see above)"; fi
+	@if [ -x $(RELEASE)/tests/bench/bench_disparity_vs_pcl ]; then $(RELEASE)/tests/bench/bench_disparity_vs_pcl --repeat 21; \
+	  $(RELEASE)/tests/bench/bench_disparity_vs_pcl --repeat 21 --width 640 --height 480; \
+	else echo "bench_disparity_vs_pcl not built (PCL or OpenCV not found)"; fi
 
 clean:
 	rm -rf build

@@ -2,6 +2,7 @@
 // the process and the heap allocations counted after the first frame (not measured with one).
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstdio>
 #include <limits>
 #include <stdexcept>
@@ -16,12 +17,16 @@
 #include "stereonav/hal/alloc_guard.h"
 #include "stereonav/hal/clock.h"
 #include "stereonav/io/pcd.h"
+#include "stereonav/io/png.h"
+#include "stereonav/stereo/calibration.h"
+#include "stereonav/stereo/rectifier.h"
 
 namespace stereonav::app {
 namespace {
 
 constexpr const char* kHelp =
     "usage: stereonav process --pcd FILE [--frame optical|robot] [--camera-height M]\n"
+    "       stereonav process --disparity D.png --calib C.yaml [--disparity-scale S] [--two-step] ...\n"
     "         [--camera-pitch DEG] [--camera-roll DEG] [--camera-yaw DEG] [--ceiling M]\n"
     "         [--floor-tolerance M] [--voxel M] [--max-voxels N] [--max-floor-tilt DEG]\n"
     "         [--distance-threshold M] [--min-obstacle-height M] [--min-range M] [--max-range M]\n"
@@ -32,6 +37,12 @@ constexpr const char* kHelp =
     "      passthrough is applied.\n"
     "  --frame robot: points already in the robot frame (x forward, y left, z up, floor at z = 0).\n"
     "  The floor is printed as n.p + d = 0 in the input file's own frame, n pointing up.\n"
+    "  --disparity D.png: a rectified disparity image (8- or 16-bit gray PNG, value / S pixels,\n"
+    "      0 = no match; S = --disparity-scale, default 16: what `grab --save` and OpenCV write)\n"
+    "      in the rectified left camera of --calib C.yaml (a stereo calibration, docs/calibration.md),\n"
+    "      through the fused disparity -> voxel pass (no intermediate cloud); the camera options as\n"
+    "      for --frame optical. --two-step: reproject into a cloud first, then the cloud core (the\n"
+    "      same voxels; timed as stage `cloud` + the rest, for comparison).\n"
     "  --abort-on-allocation: abort the process on any heap allocation in frames after the first\n"
     "      (the firmware policy; heap_allocations counts them otherwise; null with --repeat 1).\n"
     "  --max-floor-offset M: a floor farther than M from z = 0 in the robot frame is rejected\n"
@@ -92,6 +103,38 @@ void write_labeled_cloud(const std::string& path, const pipeline::CoreFrame& f) 
   io::write_labeled_pcd(path, v, labels.data(), io::PcdEncoding::kBinary);
 }
 
+// A disparity PNG with the rectified camera of its calibration.
+struct DisparityInput {
+  io::GrayImage16 image;
+  filter::DisparityImage view;
+  cloud::ReprojectParams reproject;
+};
+
+DisparityInput load_disparity(const std::string& png, const std::string& calib_path, double scale) {
+  DisparityInput in;
+  const stereo::StereoCalibration calib = stereo::load_calibration(calib_path);
+  stereo::Rectifier rect;
+  rect.init(calib);
+  const stereo::RectifiedGeometry& g = rect.geometry();
+  in.image = io::read_png_gray16(png);
+  if (in.image.width != g.width || in.image.height != g.height) {
+    throw std::runtime_error(png + " is " + std::to_string(in.image.width) + "x" + std::to_string(in.image.height) +
+                     " but " + calib_path + " calibrates " + std::to_string(g.width) + "x" + std::to_string(g.height) +
+                     " images: a disparity image must be in the rectified geometry of its calibration");
+  }
+  in.reproject.f_px = static_cast<float>(g.f_px);
+  in.reproject.cx_px = static_cast<float>(g.cx_px);
+  in.reproject.cy_px = static_cast<float>(g.cy_px);
+  in.reproject.baseline_m = static_cast<float>(g.baseline_m);
+  in.view.data = in.image.pixels.data();
+  in.view.type = filter::DisparityType::kUint16;
+  in.view.stride = static_cast<std::size_t>(in.image.width);
+  in.view.width = static_cast<std::uint32_t>(in.image.width);
+  in.view.height = static_cast<std::uint32_t>(in.image.height);
+  in.view.scale = static_cast<float>(scale);
+  return in;
+}
+
 }  // namespace
 
 int cmd_process(int argc, char** argv) {
@@ -101,14 +144,26 @@ int cmd_process(int argc, char** argv) {
       {"voxel", true}, {"max-voxels", true}, {"max-floor-tilt", true}, {"distance-threshold", true},
       {"min-obstacle-height", true}, {"min-range", true}, {"max-range", true}, {"seed", true},
       {"min-floor-fraction", true}, {"max-floor-offset", true}, {"unfused", false}, {"repeat", true},
-      {"abort-on-allocation", false}, {"allow-degraded", false}, {"out-pcd", true}, {"json", false}};
+      {"abort-on-allocation", false}, {"allow-degraded", false}, {"out-pcd", true}, {"json", false},
+      {"disparity", true}, {"calib", true}, {"disparity-scale", true}, {"two-step", false}};
   const CliArgs args(argc, argv, 2, specs);
   if (args.has("help")) {
     std::fputs(kHelp, stdout);
     return 0;
   }
-  const auto path = args.str("pcd");
-  if (!path) throw UsageError("--pcd FILE is required");
+  const auto disparity_path = args.str("disparity");
+  const auto path = disparity_path ? disparity_path : args.str("pcd");
+  if (!path) throw UsageError("--pcd FILE or --disparity FILE is required");
+  if (disparity_path) {
+    if (args.has("pcd")) throw UsageError("--pcd and --disparity are two inputs: give one");
+    if (args.has("frame")) throw UsageError("--frame applies to --pcd only (a disparity image is in the optical frame)");
+    if (!args.has("calib")) throw UsageError("--disparity needs --calib C.yaml (the stereo calibration it was matched in)");
+    if (args.has("unfused")) throw UsageError("--unfused applies to --pcd only (--two-step compares the disparity paths)");
+  } else {
+    for (const char* opt : {"calib", "disparity-scale", "two-step"}) {
+      if (args.has(opt)) throw UsageError(std::string("--") + opt + " applies to --disparity only");
+    }
+  }
   const std::string frame = args.str_or("frame", "optical");
   if (frame != "optical" && frame != "robot") throw UsageError("--frame must be 'optical' or 'robot', not '" + frame + "'");
   const bool optical = frame == "optical";
@@ -159,7 +214,17 @@ int cmd_process(int argc, char** argv) {
   const bool allow_degraded = args.has("allow-degraded");
 
   cloud::PointCloud cloud;
-  const io::PcdInfo info = io::read_pcd(*path, cloud);
+  DisparityInput disp;
+  io::PcdInfo info;
+  if (disparity_path) {
+    disp = load_disparity(*disparity_path, *args.str("calib"), args.number_or("disparity-scale", 16.0, 1e-6, 1e6));
+    info.width = static_cast<std::uint32_t>(disp.image.width);
+    info.height = static_cast<std::uint32_t>(disp.image.height);
+    cloud.reserve_at_init(disp.image.pixels.size());  // --two-step's cloud
+  } else {
+    info = io::read_pcd(*path, cloud);
+  }
+  const bool two_step = args.has("two-step");
   cfg.fuse_filter_voxel = !args.has("unfused");
   cfg.max_input_points = std::max<std::size_t>(cloud.size(), 1);
   if (const ConfigError bad = validate(cfg)) throw UsageError(explain(bad));
@@ -169,9 +234,11 @@ int cmd_process(int argc, char** argv) {
   hal::SteadyClock clock;
   ClockStageTimer timer(clock);
   std::array<std::vector<std::int64_t>, ClockStageTimer::kStages> stage_ns;
-  std::vector<std::int64_t> total_ns;
+  std::vector<std::int64_t> total_ns, cloud_ns;
   for (auto& v : stage_ns) v.reserve(repeat);
   total_ns.reserve(repeat);
+  cloud_ns.reserve(repeat);
+  cloud::ReprojectStats reprojected;
 
   Status status = Status::kOk;
   std::uint64_t allocations_after_first = 0;
@@ -181,10 +248,22 @@ int cmd_process(int argc, char** argv) {
     timer.reset();
     // The first frame may warm anything up; from the second on, the loop must not allocate.
     hal::alloc_guard::set_abort_on_allocation(abort_on_allocation && i > 0);
-    status = pipeline.process(cloud.view(), to_robot, &timer);
+    std::int64_t total = 0;
+    if (!disparity_path) {
+      status = pipeline.process(cloud.view(), to_robot, &timer);
+    } else if (two_step) {
+      const std::int64_t t0 = clock.now_ns();
+      status = cloud::reproject_disparity(disp.image.pixels.data(), disp.view.stride, disp.view.width,
+                                          disp.view.height, disp.view.scale, disp.reproject, cloud, &reprojected);
+      const std::int64_t t1 = clock.now_ns();
+      cloud_ns.push_back(t1 - t0);
+      total += t1 - t0;
+      if (status == Status::kOk) status = pipeline.process(cloud.view(), to_robot, &timer);
+    } else {
+      status = pipeline.process_disparity(disp.view, disp.reproject, to_robot, &timer, &reprojected);
+    }
     hal::alloc_guard::set_abort_on_allocation(false);
     if (i > 0) allocations_after_first += guard.allocations();
-    std::int64_t total = 0;
     for (std::size_t s = 0; s < ClockStageTimer::kStages; ++s) {
       const std::int64_t ns = timer.ns(static_cast<pipeline::Stage>(s));
       stage_ns[s].push_back(ns);
@@ -195,7 +274,8 @@ int cmd_process(int argc, char** argv) {
   // The config was validated above and the PCD reader caps the size, so this means a frame over
   // the pipeline's point limit.
   if (status == Status::kInvalidArgument) {
-    throw std::runtime_error("the cloud has more points than one frame may hold (" +
+    throw std::runtime_error(std::string(disparity_path ? "the image has more pixels" : "the cloud has more points") +
+                             " than one frame may hold (" +
                              std::to_string(filter::VoxelGrid::kMaxFramePoints) + ")");
   }
 
@@ -216,8 +296,9 @@ int cmd_process(int argc, char** argv) {
   auto ms = [&](pipeline::Stage s) { return median_ms(stage_ns[static_cast<std::size_t>(s)]); };
 
   if (!json) {
-    std::printf("%s: %zu points (%ux%u), %llu valid, %llu kept, %u voxels%s\n", path->c_str(), cloud.size(),
-                info.width, info.height, static_cast<unsigned long long>(f.filter.points_valid),
+    std::printf("%s: %llu %s (%ux%u), %llu valid, %llu kept, %u voxels%s\n", path->c_str(),
+                static_cast<unsigned long long>(f.filter.points_in), disparity_path ? "pixels" : "points", info.width,
+                info.height, static_cast<unsigned long long>(f.filter.points_valid),
                 static_cast<unsigned long long>(f.filter.points_kept), f.voxel.voxels,
                 f.degraded ? " (DEGRADED: voxel capacity exceeded)" : "");
     if (f.floor.found) {
@@ -268,8 +349,33 @@ int cmd_process(int argc, char** argv) {
   w.value("voxel", ms(pipeline::Stage::kVoxel));
   w.value("ransac", ms(pipeline::Stage::kRansac));
   w.value("split", ms(pipeline::Stage::kSplit));
+  if (!cloud_ns.empty()) w.value("cloud", median_ms(cloud_ns));
   w.value("total", median_ms(total_ns));
   w.end_object();
+  // The same stages as p50 / p99 / max (timings_ms above keeps its medians, for existing scripts).
+  w.begin_object("stages_ms");
+  for (const pipeline::Stage st : {pipeline::Stage::kFilter, pipeline::Stage::kVoxel, pipeline::Stage::kRansac,
+                                   pipeline::Stage::kSplit}) {
+    write_spread_ms(w, to_string(st), stage_ns[static_cast<std::size_t>(st)]);
+  }
+  if (!cloud_ns.empty()) write_spread_ms(w, "cloud", cloud_ns);
+  write_spread_ms(w, "total", total_ns);
+  w.end_object();
+  if (disparity_path) {
+    w.value("input", "disparity");
+    w.value("disparity_scale", static_cast<double>(disp.view.scale));
+    w.value("disparity_bit_depth", static_cast<std::uint64_t>(disp.image.bit_depth));
+    w.value("valid_disparities", static_cast<std::uint64_t>(reprojected.valid_points));
+    w.value("two_step", two_step);
+    w.begin_object("rectified");
+    w.value("f_px", static_cast<double>(disp.reproject.f_px));
+    w.value("cx_px", static_cast<double>(disp.reproject.cx_px));
+    w.value("cy_px", static_cast<double>(disp.reproject.cy_px));
+    w.value("baseline_m", static_cast<double>(disp.reproject.baseline_m));
+    w.end_object();
+  } else {
+    w.value("input", "pcd");
+  }
   if (allocations_measured) {
     w.value("heap_allocations", allocations_after_first);
   } else {
@@ -289,4 +395,4 @@ int cmd_process(int argc, char** argv) {
 
 }  // namespace stereonav::app
 
-STEREONAV_COMMAND("process", "run the point-cloud core (filter, voxel grid, RANSAC floor, obstacles) on a PCD file", stereonav::app::cmd_process)
+STEREONAV_COMMAND("process", "run the point-cloud core (filter, voxel grid, RANSAC floor, obstacles) on a PCD file or a disparity image", stereonav::app::cmd_process)

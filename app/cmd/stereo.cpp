@@ -242,6 +242,12 @@ int cmd_stereo(int argc, char** argv) {
   w.value("reproject", median_ms(repr_ns));
   w.value("total", median_ms(total_ns));
   w.end_object();
+  w.begin_object("stages_ms");  // the same stages as p50 / p99 / max
+  write_spread_ms(w, "rectify", rect_ns);
+  write_spread_ms(w, "disparity", disp_ns);
+  write_spread_ms(w, "reproject", repr_ns);
+  write_spread_ms(w, "total", total_ns);
+  w.end_object();
   if (bm_alone) {
     w.value("stereobm_alone_ms", median_ms(bm_ns));
     w.value("total_over_stereobm", median_ms(total_ns) / median_ms(bm_ns));

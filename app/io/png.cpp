@@ -119,14 +119,74 @@ PngImage parse_png(const std::uint8_t* data, std::size_t size, const std::string
   return img;
 }
 
-PngImage read_png(const std::string& path) {
+namespace {
+
+std::vector<std::uint8_t> read_file_bytes(const std::string& path) {
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec)) throw PngError(path + ": is a directory, not an image");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw PngError(path + ": cannot open: " + std::strerror(errno));
-  const std::vector<std::uint8_t> bytes{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+  std::vector<std::uint8_t> bytes{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
   if (in.bad()) throw PngError(path + ": read error");
+  return bytes;
+}
+
+}  // namespace
+
+PngImage read_png(const std::string& path) {
+  const std::vector<std::uint8_t> bytes = read_file_bytes(path);
   return parse_png(bytes.data(), bytes.size(), path);
+}
+
+GrayImage16 parse_png_gray16(const std::uint8_t* data, std::size_t size, const std::string& name) {
+  if (size < 8 || std::memcmp(data, kSignature, 8) != 0) throw PngError(name + ": not a PNG file (bad signature)");
+  png_image image;
+  std::memset(&image, 0, sizeof image);
+  image.version = PNG_IMAGE_VERSION;
+  if (png_image_begin_read_from_memory(&image, data, size) == 0) throw PngError(name + ": " + image.message);
+  struct Free {
+    png_image* i;
+    ~Free() { png_image_free(i); }
+  } free_on_exit{&image};
+  // The IHDR's own depth and colour type (bytes 24, 25; libpng read it): a palette or colour file
+  // is refused, not converted.
+  const int depth = data[24], colour = data[25];
+  if (colour != 0 || (depth != 8 && depth != 16)) {
+    throw PngError(name + ": a disparity image must be 8- or 16-bit gray without alpha; this file has colour type " +
+                   std::to_string(colour) + " at " + std::to_string(depth) + " bits");
+  }
+  if (image.width > static_cast<png_uint_32>(kPngMaxSide) || image.height > static_cast<png_uint_32>(kPngMaxSide)) {
+    throw PngError(name + ": image is " + std::to_string(image.width) + " x " + std::to_string(image.height) +
+                   ", above the reader's limit of " + std::to_string(kPngMaxSide) + " per side");
+  }
+  const std::uint64_t raw = static_cast<std::uint64_t>(image.height) *
+                            (1 + (static_cast<std::uint64_t>(image.width) * static_cast<std::uint64_t>(depth) + 7) / 8);
+  if (raw > static_cast<std::uint64_t>(size) * kDeflateMaxRatio) {
+    throw PngError(name + ": " + std::to_string(size) + " bytes cannot hold a " + std::to_string(image.width) + " x " +
+                   std::to_string(image.height) + " image (truncated or corrupt)");
+  }
+  GrayImage16 img;
+  img.width = static_cast<int>(image.width);
+  img.height = static_cast<int>(image.height);
+  img.bit_depth = depth;
+  const std::size_t n = static_cast<std::size_t>(image.width) * static_cast<std::size_t>(image.height);
+  img.pixels.resize(n);
+  if (depth == 16) {
+    // The linear 16-bit format keeps a gAMA-less 16-bit file's values as stored.
+    image.format = PNG_FORMAT_LINEAR_Y;
+    if (png_image_finish_read(&image, nullptr, img.pixels.data(), 0, nullptr) == 0) throw PngError(name + ": " + image.message);
+  } else {
+    std::vector<std::uint8_t> narrow(n);
+    image.format = PNG_FORMAT_GRAY;
+    if (png_image_finish_read(&image, nullptr, narrow.data(), 0, nullptr) == 0) throw PngError(name + ": " + image.message);
+    for (std::size_t i = 0; i < n; ++i) img.pixels[i] = narrow[i];
+  }
+  return img;
+}
+
+GrayImage16 read_png_gray16(const std::string& path) {
+  const std::vector<std::uint8_t> bytes = read_file_bytes(path);
+  return parse_png_gray16(bytes.data(), bytes.size(), path);
 }
 
 namespace {

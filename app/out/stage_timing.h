@@ -4,10 +4,12 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <vector>
 
+#include "out/json_writer.h"
 #include "stereonav/algo/pipeline/core_pipeline.h"
 #include "stereonav/hal/clock.h"
 
@@ -41,6 +43,27 @@ inline double median_ms(std::vector<std::int64_t> v) {
   const double mid = (n % 2 == 1) ? static_cast<double>(v[n / 2])
                                   : 0.5 * (static_cast<double>(v[n / 2 - 1]) + static_cast<double>(v[n / 2]));
   return mid / 1.0e6;
+}
+
+// `key: {p50, p99, max}` of nanosecond durations in milliseconds (nearest rank; nulls when empty):
+// the commands' `stages_ms` (process, stereo), as summary.json's `timings_ms` gives each stage.
+inline void write_spread_ms(app::JsonWriter& w, const char* key, std::vector<std::int64_t> ns) {
+  w.begin_object(key);
+  if (ns.empty()) {
+    w.null("p50");
+    w.null("p99");
+    w.null("max");
+  } else {
+    std::sort(ns.begin(), ns.end());
+    auto rank = [&](double q) {
+      const auto i = static_cast<std::size_t>(std::ceil(q * static_cast<double>(ns.size())));
+      return static_cast<double>(ns[std::min(i == 0 ? 0 : i - 1, ns.size() - 1)]) / 1e6;
+    };
+    w.value("p50", rank(0.50));
+    w.value("p99", rank(0.99));
+    w.value("max", static_cast<double>(ns.back()) / 1e6);
+  }
+  w.end_object();
 }
 
 }  // namespace stereonav

@@ -67,6 +67,32 @@ Status reproject_camera_disparity(const hal::ImageView& d, float scale, const cl
                              out, stats);
 }
 
+bool camera_disparity_image(const hal::ImageView& d, float scale, filter::DisparityImage* out) {
+  if (d.format != hal::PixelFormat::kDisparity16 || d.stride % 2 != 0 || d.data == nullptr || d.width <= 0 ||
+      d.height <= 0) {
+    return false;
+  }
+  out->data = d.data;
+  out->type = filter::DisparityType::kUint16;
+  out->stride = d.stride / 2;
+  out->width = static_cast<std::uint32_t>(d.width);
+  out->height = static_cast<std::uint32_t>(d.height);
+  out->scale = scale;
+  return true;
+}
+
+filter::DisparityImage StereoPipeline::disparity_image() const {
+  const cv::Mat& d = matcher_.disparity();
+  filter::DisparityImage im;
+  im.data = d.ptr<std::int16_t>(0);
+  im.type = filter::DisparityType::kInt16;
+  im.stride = d.step[0] / sizeof(std::int16_t);
+  im.width = static_cast<std::uint32_t>(d.cols);
+  im.height = static_cast<std::uint32_t>(d.rows);
+  im.scale = DisparityMatcher::kScale;
+  return im;
+}
+
 Status StereoPipeline::process(const hal::StereoFrame& frame, cloud::PointCloud& out, StereoTimings* timings) {
   if (frame.disparity.data == nullptr) return process(frame.left, frame.right, out, timings);
   const hal::ImageView& d = frame.disparity;

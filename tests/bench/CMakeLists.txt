@@ -59,6 +59,12 @@ if(OPENCV_PC_FOUND)
   # The semi-global matcher beside OpenCV StereoSGBM 3-way (make bench, or build the target).
   add_executable(bench_sgm_vs_sgbm EXCLUDE_FROM_ALL bench_sgm_vs_sgbm.cpp)
   target_link_libraries(bench_sgm_vs_sgbm PRIVATE stereonav_stereo stereonav_sim stereonav_alloc_guard stereonav_warnings)
+  # Disparity -> voxels: ours fused and two-step beside OpenCV reprojectImageTo3D + PCL's chain.
+  if(PCL_PC_FOUND)
+    add_executable(bench_disparity_vs_pcl EXCLUDE_FROM_ALL bench_disparity_vs_pcl.cpp)
+    target_link_libraries(bench_disparity_vs_pcl PRIVATE stereonav_algo stereonav_sim stereonav_alloc_guard
+                          PkgConfig::PCL_PC PkgConfig::OPENCV_PC stereonav_warnings)
+  endif()
 else()
   message(STATUS "OpenCV not found: bench_vs_opencv is not built (apt-get install libopencv-dev)")
 endif()

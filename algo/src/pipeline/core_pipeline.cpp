@@ -54,6 +54,23 @@ Status CorePipeline::process(cloud::CloudView in, const cloud::RigidTransform& s
     const Status vs = grid_.downsample(filtered_.view(), frame_.voxels, frame_.voxel);
     if (st == Status::kOk) st = vs;
   }
+  return finish_frame(st, timer);
+}
+
+Status CorePipeline::process_disparity(const filter::DisparityImage& d, const cloud::ReprojectParams& reproject,
+                                       const cloud::RigidTransform& sensor_to_robot, StageTimer* timer,
+                                       cloud::ReprojectStats* reproject_stats) {
+  frame_.degraded = false;
+  Status st;
+  {
+    ScopedStage s(timer, Stage::kVoxel);
+    st = filter::disparity_to_voxels(d, reproject, sensor_to_robot, config_.filter, grid_, frame_.voxels,
+                                     frame_.filter, frame_.voxel, reproject_stats);
+  }
+  return finish_frame(st, timer);
+}
+
+Status CorePipeline::finish_frame(Status st, StageTimer* timer) {
   if (st == Status::kInvalidArgument) {
     // Nothing of this frame is valid: leave no stale result of the previous one behind.
     frame_.voxels.clear();

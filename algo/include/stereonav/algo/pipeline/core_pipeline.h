@@ -6,7 +6,9 @@
 
 #include "stereonav/algo/cloud/extrinsics.h"
 #include "stereonav/algo/cloud/point_cloud.h"
+#include "stereonav/algo/cloud/reproject.h"
 #include "stereonav/algo/common/config_error.h"
+#include "stereonav/algo/filter/disparity_voxel_pass.h"
 #include "stereonav/algo/filter/point_filter.h"
 #include "stereonav/algo/filter/voxel_grid.h"
 #include "stereonav/algo/segment/obstacle_split.h"
@@ -71,10 +73,18 @@ class CorePipeline {
   // (frame degraded, results partial but consistent); kInvalidArgument (bad filter config or a
   // frame over VoxelGrid::kMaxFramePoints: the frame's outputs are then empty).
   Status process(cloud::CloudView in, const cloud::RigidTransform& sensor_to_robot, StageTimer* timer = nullptr);
+  // The same from a rectified disparity image, through the fused disparity -> voxel pass (no
+  // cloud; timed as the voxel stage): voxels identical to reproject_disparity + process() with
+  // fuse_filter_voxel. Statuses as process(); `reproject_stats` (optional) as reproject_disparity's.
+  Status process_disparity(const filter::DisparityImage& d, const cloud::ReprojectParams& reproject,
+                           const cloud::RigidTransform& sensor_to_robot, StageTimer* timer = nullptr,
+                           cloud::ReprojectStats* reproject_stats = nullptr);
 
   const CoreFrame& frame() const { return frame_; }
 
  private:
+  Status finish_frame(Status voxel_status, StageTimer* timer);  // RANSAC + split after the voxel stage
+
   CoreConfig config_;
   filter::VoxelGrid grid_;
   segment::RansacPlane ransac_;

@@ -1,5 +1,7 @@
-// PNG images (RFC 2083 / W3C PNG): reading and writing 8-bit gray, gray+alpha, RGB and RGBA,
-// non-interlaced. Used for map images (map_server accepts PNG) and for pictures of maps and plans.
+// PNG images (RFC 2083 / W3C PNG): read through libpng (every colour type, bit depth, palette,
+// interlacing, transparency) to 8 bits per sample, or gray samples as stored (disparity images);
+// written by our encoder (8-bit gray, gray+alpha, RGB, RGBA; 16-bit gray). Used for map images
+// (map_server accepts PNG), pictures of maps and plans, and 16-bit disparity images.
 #pragma once
 
 #include <cstddef>
@@ -31,10 +33,9 @@ struct PngImage {
   }
 };
 
-// Reads a PNG file: bit depth 8, colour types 0 (gray), 2 (RGB), 4 (gray+alpha), 6 (RGBA), no
-// interlacing; ancillary chunks (tRNS, gAMA, text, ...) are ignored. Throws PngError naming the
-// file and the problem: bad signature or CRC, unsupported depth / colour type / interlacing, a side
-// above kPngMaxSide, corrupt or truncated compressed data, bad filter types.
+// Reads a PNG file of any colour type and bit depth (palette and tRNS become RGB(A); 16-bit samples
+// are rounded to 8 bits). Throws PngError naming the file and the problem: bad signature or CRC,
+// a side above kPngMaxSide, corrupt or truncated compressed data.
 PngImage read_png(const std::string& path);
 
 // The same from bytes in memory; `name` starts every error message.
@@ -51,6 +52,19 @@ void write_png(const std::string& path, int width, int height, int channels, con
 // A 16-bit gray PNG of `gray` (width * height samples, row 0 at the top; raw values, no gAMA chunk,
 // as OpenCV's imwrite and KITTI's disparity maps): disparity images (`grab --save`, `replay:`).
 std::string format_png16(int width, int height, const std::uint16_t* gray);
+
+// A single-channel image with its samples as stored in the file (8- or 16-bit gray): disparity
+// images (`stereonav process --disparity`), whose values are fixed-point pixels, not brightness.
+struct GrayImage16 {
+  int width = 0;
+  int height = 0;
+  int bit_depth = 0;                   // 8 or 16, as in the file
+  std::vector<std::uint16_t> pixels;   // width * height, row 0 at the top
+};
+// Throws PngError naming the file for anything but 8- or 16-bit gray without alpha (a colour or
+// palette image is not a disparity image), and as read_png otherwise.
+GrayImage16 read_png_gray16(const std::string& path);
+GrayImage16 parse_png_gray16(const std::uint8_t* data, std::size_t size, const std::string& name = "PNG");
 void write_png16(const std::string& path, int width, int height, const std::uint16_t* gray);
 
 }  // namespace stereonav::io

@@ -9,6 +9,7 @@
 
 #include "stereonav/algo/cloud/point_cloud.h"
 #include "stereonav/algo/cloud/reproject.h"
+#include "stereonav/algo/filter/disparity_voxel_pass.h"
 #include "stereonav/algo/fixed/status.h"
 #include "stereonav/hal/camera.h"
 #include "stereonav/hal/clock.h"
@@ -42,6 +43,9 @@ struct StereoTimings {
 // kInvalidArgument for another format or an odd stride; else as reproject_disparity.
 Status reproject_camera_disparity(const hal::ImageView& d, float scale, const cloud::ReprojectParams& params, cloud::PointCloud& out,
                                   cloud::ReprojectStats* stats = nullptr);
+// The same image for the fused disparity -> voxel pass (algo's disparity_to_voxels); false for
+// another format, an odd stride, no pixels or a size of zero.
+bool camera_disparity_image(const hal::ImageView& d, float scale, filter::DisparityImage* out);
 
 class StereoPipeline {
  public:
@@ -65,6 +69,8 @@ class StereoPipeline {
   const cv::Mat& rectified_left() const { return rect_[0]; }
   const cv::Mat& rectified_right() const { return rect_[1]; }
   const cv::Mat& disparity() const { return matcher_.disparity(); }  // CV_16S, 1/16 pixel
+  // The last match() for the fused disparity -> voxel pass (CV_16S, scale kScale).
+  filter::DisparityImage disparity_image() const;
   const DisparityMatcher& matcher() const { return matcher_; }
   // The three stages of process(), for callers that time or test them one by one. Each works on
   // the pipeline's own buffers (rectified_left/right, disparity) and never allocates, except
