@@ -40,6 +40,7 @@ void Costmap::reserve_at_init(int max_width, int max_height) {
 
 Status Costmap::build(const map::StateGrid& states, const InflationConfig& c, const Point2* robot,
                       const std::uint8_t* stale) {
+  ++build_count_;
   const map::GridGeometry& g = states.geometry();
   if (validate(c) || !g.valid() || g.cell_count() > blocked_.capacity() ||
       g.cell_count() > cost_.capacity()) {

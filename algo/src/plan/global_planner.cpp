@@ -67,6 +67,7 @@ GlobalPlanner::GlobalPlanner(int max_width, int max_height, const GlobalPlannerC
   cells_.reserve_at_init(n);
   scratch_cells_.reserve_at_init(n);
   path_.reserve_at_init(n + 2);
+  reach_.reserve_at_init(max_width, max_height);
 }
 
 void GlobalPlanner::bucket_insert(std::int32_t cell, std::uint32_t f) {
@@ -96,7 +97,7 @@ void GlobalPlanner::bucket_remove(std::int32_t cell) {
 // cell nearest to it when the goal cannot be reached. escape = true: Dijkstra over every cell that
 // is not an obstacle, stopping at the first traversable cell within max_escape_m.
 bool GlobalPlanner::search(const Costmap& cm, std::int32_t start, std::int32_t goal_i, std::int32_t goal_j,
-                           bool escape, std::int32_t* end_cell) {
+                           bool escape, std::int32_t* end_cell, const std::int32_t* targets, std::size_t n_targets) {
   const map::GridGeometry& geo = cm.geometry();
   const int w = geo.width, h = geo.height;
   const std::uint8_t* cost = cm.costs().data();
@@ -125,7 +126,24 @@ bool GlobalPlanner::search(const Costmap& cm, std::int32_t start, std::int32_t g
   Hot* nd = hot_.data();
   std::uint8_t* parent = parent_.data();
   const int si = start % w, sj = start / w;
-  auto heuristic = [&](int i, int j) { return escape ? 0u : octile_units(goal_i - i, goal_j - j); };
+  // To several targets: the least of their octile distances (a minimum of consistent heuristics
+  // is consistent), and the search ends at whichever is reached first (the cheapest).
+  auto heuristic = [&](int i, int j) {
+    if (escape) return 0u;
+    if (n_targets == 0) return octile_units(goal_i - i, goal_j - j);
+    std::uint32_t least = 0xFFFFFFFFu;
+    for (std::size_t t = 0; t < n_targets; ++t) {
+      const std::uint32_t d = octile_units(targets[t] % w - i, targets[t] / w - j);
+      least = d < least ? d : least;
+    }
+    return least;
+  };
+  auto is_target = [&](std::int32_t cell) {
+    for (std::size_t t = 0; t < n_targets; ++t) {
+      if (targets[t] == cell) return true;
+    }
+    return false;
+  };
   nd[start] = Hot{open_tag, 0};
   parent[start] = kRoot;
   std::uint32_t f_cur = heuristic(si, sj);
@@ -159,8 +177,9 @@ bool GlobalPlanner::search(const Costmap& cm, std::int32_t start, std::int32_t g
       }
       if (cur.g > escape_units) break;
     } else {
-      if (cell == goal) {
+      if (n_targets == 0 ? cell == goal : is_target(cell)) {
         *end_cell = cell;
+        end_g_ = cur.g;
         found = true;
         break;
       }
@@ -203,6 +222,7 @@ bool GlobalPlanner::search(const Costmap& cm, std::int32_t start, std::int32_t g
   if (found) return true;
   if (escape) return false;
   *end_cell = best;
+  end_g_ = nd[best].g;
   return false;
 }
 
@@ -322,8 +342,29 @@ Status GlobalPlanner::plan(const Costmap& cm, Point2 start, Point2 goal, PlanRes
   geo.world_to_grid(goal.x_m, goal.y_m, &gx, &gy);
   const int gi = static_cast<int>(std::floor(gx)), gj = static_cast<int>(std::floor(gy));
   std::int32_t end_cell = s;
-  const bool reached = search(cm, s, gi, gj, false, &end_cell);
+  bool reached = false;
+  if (config_.reachability && (reach_.built_for(cm) || reach_.build(cm) == Status::kOk)) {
+    r.reachability_used = true;
+    const std::int32_t mine = reach_.component(s % geo.width, s / geo.width);
+    if (geo.contains(gi, gj) && reach_.component(gi, gj) == mine) {
+      reached = search(cm, s, gi, gj, false, &end_cell);  // what the search alone does
+    } else {
+      // Unreachable: to the reachable cells closest to the goal (the start's own component holds
+      // at least the start), the cheapest of them. The search alone ends at one of these too.
+      constexpr std::size_t kMaxTargets = 16;
+      std::int32_t targets[kMaxTargets];
+      std::int64_t d2 = 0;
+      const std::size_t n = reach_.closest(mine, gi, gj, targets, kMaxTargets, &d2);
+      if (n == 0 || !search(cm, s, gi, gj, false, &end_cell, targets, n)) {
+        // Never for a consistent map (the start is in its component); the search's best otherwise.
+        if (n == 0) (void)search(cm, s, gi, gj, false, &end_cell);
+      }
+    }
+  } else {
+    reached = search(cm, s, gi, gj, false, &end_cell);
+  }
   r.expanded = expanded_;
+  r.cost = end_g_;
   // Reconstruct end -> s, then append reversed after any escape prefix (s itself is its last cell).
   scratch_cells_.clear();
   for (std::int32_t c = end_cell;;) {

@@ -69,6 +69,8 @@ class Costmap {
 
   const map::GridGeometry& geometry() const { return cost_.geometry(); }
   const InflationConfig& config() const { return config_; }
+  // build() calls so far: what was computed from the costs can tell whether they changed since.
+  std::uint64_t build_count() const { return build_count_; }
   float lethal_radius_m() const { return config_.lethal_radius_m(); }
   // Clearances are exact up to this (lethal radius + inflation + 0.5 m) and saturate there: nothing
   // farther changes a cost, and the cap keeps open space out of the distance transform's work.
@@ -91,6 +93,7 @@ class Costmap {
 
  private:
   InflationConfig config_;
+  std::uint64_t build_count_ = 0;
   float cap_m_ = 0.0f;
   DistanceTransform edt_;
   FixedVector<std::uint8_t> blocked_;

@@ -1,8 +1,10 @@
-// Global shortest path (paper eq. 10) over the costmap: A* on the 8-connected grid with an indexed
-// binary heap whose capacity is the cell count (sized at init), then string-pulling into straight
-// segments that keep at least the clearance the cell path had. Unreachable goals (behind a passage
-// narrower than the robot's width, inside an obstacle, or cut off) give the path to the reachable
-// cell closest to the goal and reachable = false (Fig. 5d).
+// Global shortest path (paper eq. 10) over the costmap: A* on the 8-connected grid with an exact
+// bucket queue sized at init, then string-pulling into straight segments that keep at least the
+// clearance the cell path had. Unreachable goals (behind a passage narrower than the robot's
+// width, inside an obstacle, or cut off) give the path to the reachable cell closest to the goal
+// and reachable = false (Fig. 5d). Which cells are reachable is known before searching
+// (reachability.h, once per costmap build): an unreachable goal's closest reachable cells are
+// found from the labelled runs, and A* goes to them, instead of expanding everything reachable.
 #pragma once
 
 #include <cstdint>
@@ -10,6 +12,7 @@
 #include "stereonav/algo/common/config_error.h"
 #include "stereonav/algo/fixed/fixed_vector.h"
 #include "stereonav/algo/plan/costmap.h"
+#include "stereonav/algo/plan/reachability.h"
 
 namespace stereonav::plan {
 
@@ -18,6 +21,10 @@ struct GlobalPlannerConfig {
   float max_escape_m = 1.0f;        // start inside the inflation: escape to a free cell at most this far
   float keep_clearance_m = 0.15f;   // shortcuts stay this far beyond the lethal radius where the cell path did
   bool smooth = true;               // string-pull the cell path into straight segments
+  // Reachability first (the default): an unreachable goal costs a pass over the costmap's runs and
+  // a search to its closest reachable cells. false: the search alone finds out, expanding every
+  // reachable cell (the planner before; tests and benchmarks compare the two).
+  bool reachability = true;
 };
 ConfigError validate(const GlobalPlannerConfig& c);
 
@@ -43,6 +50,8 @@ struct PlanResult {
   float cell_path_length_m = 0.0f;  // along the 8-connected cell path before smoothing
   float min_clearance_m = 0.0f;  // exact: segments (after any escape) to the nearest blocked square, up to Costmap::clearance_cap_m()
   std::uint32_t expanded = 0;    // cells expanded by A*
+  std::uint64_t cost = 0;        // the cell path's search cost (1/1024 cell of length, weighted by cell cost)
+  bool reachability_used = false;  // the goal's reachability came from the labelled runs
 };
 
 class GlobalPlanner {
@@ -63,8 +72,9 @@ class GlobalPlanner {
   void set_config(const GlobalPlannerConfig& c) { config_ = c; }
 
  private:
+  // targets (n_targets > 0): A* to the nearest of these cells instead of the goal cell.
   bool search(const Costmap& cm, std::int32_t start, std::int32_t goal_i, std::int32_t goal_j, bool escape,
-              std::int32_t* end_cell);
+              std::int32_t* end_cell, const std::int32_t* targets = nullptr, std::size_t n_targets = 0);
   bool smooth(const Costmap& cm, Point2 start, Point2 end, bool end_exact, std::size_t escape_cells);
 
   GlobalPlannerConfig config_;
@@ -91,7 +101,9 @@ class GlobalPlanner {
   FixedVector<std::int32_t> cells_;
   FixedVector<std::int32_t> scratch_cells_;
   FixedVector<Point2> path_;
+  Reachability reach_;
   std::uint32_t expanded_ = 0;
+  std::uint64_t end_g_ = 0;  // the search's cost to its end cell
 };
 
 }  // namespace stereonav::plan
