@@ -451,6 +451,7 @@ std::shared_ptr<ReplayBoard> compose_replay(const std::string& path, ReplaySetup
     // between runs.
     c.goal_file.clear();
     c.goal_socket.clear();
+    c.perception_thread = "inline";  // deterministic: the recorded cycles decide (run/perception.h)
     c.state_dir.clear();
     c.time_limit_s = 0.0;
     c.record_path.clear();

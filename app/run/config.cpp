@@ -235,6 +235,7 @@ RunConfig parse_run_config(const io::yaml::Node& root, const std::string& base_d
     r.max_jump_ratio = c.number("max_jump_ratio", r.max_jump_ratio, 0.0, 10.0);
     r.jump_radius_px = c.integer("jump_radius_px", r.jump_radius_px, 1, 8);
     r.min_support = c.integer("min_support", r.min_support, 1, 255);
+    r.perception_thread = c.choice("thread", r.perception_thread, {"auto", "inline", "worker"});
     c.finish();
   }
   {

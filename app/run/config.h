@@ -86,6 +86,9 @@ struct RunConfig {
   double max_jump_px = 1.0, max_jump_ratio = 0.1;
   int jump_radius_px = 2;
   int min_support = 3;
+  // Where frames are perceived (run/perception.h): "inline" in the control cycle, "worker" on a
+  // thread of its own, "auto" the worker on a real clock and inline in simulated time.
+  std::string perception_thread = "auto";
   // control
   double rate_hz = 10.0;
   double v_max_mps = 0.0, omega_max_radps = 0.0, acc_lin_mps2 = 0.0, acc_ang_radps2 = 0.0;  // 0: board's

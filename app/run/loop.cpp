@@ -145,6 +145,7 @@ void RunLoop::Impl::describe_hold(HoldCause c, std::int64_t now_ns) {
 
 void RunLoop::Impl::cycle(std::int64_t now_ns) {
   ++cycles;
+  stages.commit_cycle();  // the previous cycle's stage times
   cycle_in = ReplayCycleRaw{};
   cycle_in.cycle = cycles;
   cycle_in.now_ns = now_ns;
@@ -167,7 +168,9 @@ void RunLoop::Impl::cycle(std::int64_t now_ns) {
   }
 
   // Camera: whatever arrived since the last cycle (never waits).
+  stages.begin(RunStage::kGrab);
   const hal::FrameStatus fs = ports.camera->grab(perception.frame(), 0);
+  stages.end(RunStage::kGrab);
   cycle_in.frame_status = static_cast<std::uint8_t>(fs);
   if (fs == hal::FrameStatus::kOk) {
     cycle_in.frame_stamp_ns = perception.frame().timestamp_ns;
@@ -177,7 +180,11 @@ void RunLoop::Impl::cycle(std::int64_t now_ns) {
   const std::uint64_t future_before = perception.counters().future_stamps;
   if (fs == hal::FrameStatus::kOk) {
     if (ports.sim != nullptr) watch_obstacles(now_ns);
-    perceived = perception.process_frame(now_ns, seconds(now_ns), pose());
+    if (perception.threaded()) {
+      perception.frame_grabbed(now_ns, seconds(now_ns), pose());
+    } else {
+      perceived = perception.process_frame(now_ns, seconds(now_ns), pose());
+    }
     if (perceived && ports.sim != nullptr) ports.sim->frame_perceived();
     if (perceived && reaction.pending() > 0) reaction.map_updated(perception.states());
   } else if (fs == hal::FrameStatus::kTimeout) {
@@ -185,6 +192,13 @@ void RunLoop::Impl::cycle(std::int64_t now_ns) {
   } else {
     ++frames_incomplete;
   }
+  // The worker's finished frame (worker mode), integrated here on the control thread.
+  if (perception.threaded()) {
+    perceived = perception.take_result(now_ns, seconds(now_ns));
+    if (perceived && ports.sim != nullptr) ports.sim->frame_perceived();
+    if (perceived && reaction.pending() > 0) reaction.map_updated(perception.states());
+  }
+  if (perceived) stages.frame_perceived(perception.frame_stamp_ns());
 
   poll_goal_inputs(now_ns);
 
@@ -239,7 +253,7 @@ void RunLoop::Impl::cycle(std::int64_t now_ns) {
 
   if (state == RunState::kRunning || state == RunState::kHold) {
     if (has_goal) {
-      nav_status = nav->step(perception.states(), perception.take_map_dirty(), p, twist(), perception.grid().stale());
+      nav_status = nav->step(perception.states(), perception.take_map_dirty(), p, twist(), perception.grid().stale(), &stages);
       // No path (start refused): ask again every second; the map may have changed.
       if (!nav_status.has_path && now_ns >= next_goal_retry_ns) {
         next_goal_retry_ns = now_ns + 1000000000;
@@ -251,7 +265,9 @@ void RunLoop::Impl::cycle(std::int64_t now_ns) {
     gi.request.v_mps = nav_status.command.v_mps;
     gi.request.omega_radps = nav_status.command.omega_radps;
     if (nav_status.goal_reached) gi.request = {};
+    stages.begin(RunStage::kGate);
     const control::GateOutput g = gate->update(gi);
+    stages.end(RunStage::kGate);
     last_gi = gi;
     last_reason = g.reason;
     if (gate->estop_latched() != latch.on_disk()) persist_latch(gate->estop_latched());
@@ -280,7 +296,10 @@ void RunLoop::Impl::drive_setpoint(std::int64_t now_ns, const control::GateOutpu
   // The send's wall time is taken as the setpoint goes to the driver: its first axis's frame may
   // be on the bus before the call returns (the HIL check matches the bus log against it).
   const double sent_rt = reaction.pending() > 0 ? realtime_s() : 0.0;
+  stages.begin(RunStage::kSend);
   drive.command(axis, now_ns);
+  stages.end(RunStage::kSend);
+  stages.setpoint_sent(now_ns, wall.now_ns() - cycle_wall_start_ns);
   ++setpoints;
   if (reaction.pending() > 0) meter_reaction(g.cmd, axis, sent_rt);
   if (rec) record_setpoint(now_ns, g.cmd, axis);
@@ -504,6 +523,7 @@ bool RunLoop::step() {
     return false;
   }
   m.cycle(m.now);
+  m.perception.dispatch();  // worker mode: the newest grabbed frame to an idle worker
   m.cycle_compute_ns = m.wall.now_ns() - m.cycle_wall_start_ns;
   m.show_status(m.now, false);
   m.watchdog.feed(m.wall.now_ns());
@@ -553,6 +573,7 @@ RunResult RunLoop::end() {
   m.loop_ended = true;
   hal::alloc_guard::set_abort_on_allocation(false);
   m.watchdog.stopping();
+  m.perception.stop_worker();  // what it was working on is dropped; the map is the control thread's
   m.finish(m.now);
   m.end_recording();
   m.show_status(m.now, true);
@@ -574,6 +595,8 @@ RunResult RunLoop::end() {
   res.reason = m.reached ? std::string("goal reached") : std::string(m.end_reason);
   return res;
 }
+
+void RunLoop::wait_perception_idle() { impl_->perception.wait_idle(); }
 
 RunSnapshot RunLoop::snapshot() const {
   const Impl& m = *impl_;

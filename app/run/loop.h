@@ -169,6 +169,7 @@ struct PerceptionCounters {
   std::uint64_t future_stamps = 0;          // stamped beyond the gate's future tolerance: ignored
   std::uint64_t compute_fallbacks = 0;      // the GPU pipeline died and the CPU took over
   std::uint64_t disparity_on_device = 0;    // disparity frames given to the compute's disparity entry
+  std::uint64_t skipped = 0;                // worker mode: grabbed, then replaced by a newer frame before the worker was free
 };
 
 // Results of the control path that were refused or limited, counted (none stops the loop).
@@ -217,6 +218,8 @@ class RunLoop {
   RunSnapshot snapshot() const;
   // The state transitions so far, in order (a copy: tests and tools, never the loop).
   std::vector<StateChange> state_log() const;
+  // Tests: returns once the perception worker has no frame in flight (at once inline).
+  void wait_perception_idle();
 
   // Request a stop from a signal handler (async-signal-safe); 0 withdraws a request (tests).
   static void request_stop(int signal_number);

@@ -23,6 +23,7 @@
 #include "run/realtime.h"
 #include "run/run_state.h"
 #include "run/signals.h"
+#include "run/stage_stats.h"
 
 namespace stereonav::app {
 
@@ -93,6 +94,7 @@ struct RunLoop::Impl final : GoalSink {
   ReactionMeter reaction;               // obstacle appearance -> reacting setpoint (summary.json reaction)
   std::int64_t cycle_wall_start_ns = 0, cycle_compute_ns = 0;  // this cycle's start, the last one's compute
   PeriodStats periods;                  // wall-clock time between cycle starts (summary.json loop)
+  StageStats stages{wall};              // per-stage wall-clock time, frame-to-setpoint latency (timings_ms, latency_ms)
   std::int64_t last_cycle_wall_ns = -1;
   RealtimeApplied realtime;             // what `realtime:` got from the kernel
   bool loop_ended = false;  // end() has taken heap_after_init

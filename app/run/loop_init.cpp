@@ -55,7 +55,14 @@ void RunLoop::Impl::init() {
   latch.open(cfg.state_dir);
   metrics.init(cfg.metrics_file);
   periods.init();
+  stages.init();
+  perception.set_stage_stats(&stages);
   reaction.init();
+  // The perception worker before the realtime settings: it stays SCHED_OTHER, on any CPU, so the
+  // control thread preempts it.
+  if (cfg.perception_thread == "worker" || (cfg.perception_thread == "auto" && !ports.simulated_time)) {
+    perception.start_worker();
+  }
 
   // Last: the control thread real-time, with everything above allocated (and so locked).
   realtime = apply_realtime(cfg.realtime, ports.realtime_os != nullptr ? *ports.realtime_os : system_realtime_os());

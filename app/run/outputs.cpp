@@ -8,6 +8,7 @@
 
 #include "out/json_writer.h"
 #include "run/loop.h"
+#include "run/stage_stats.h"
 #include "run/version.h"
 #include "out/picture_canvas.h"
 #include "stereonav/io/png.h"
@@ -60,6 +61,7 @@ void write_summary_json(const std::string& path, const RunReport& r) {
     w.value("cycles_max", x.cycles_max);
     w.end_object();
   }
+  if (r.stages != nullptr) r.stages->write(w);
   if (r.has_live) {
     w.begin_object("live");
     w.value("endpoint", r.live_endpoint);
@@ -148,7 +150,9 @@ void write_summary_json(const std::string& path, const RunReport& r) {
   w.value("frames_failed_integrate", r.frames_failed_integrate);
   w.value("frames_future_stamp", r.frames_future_stamp);
   w.value("compute_fallbacks", r.compute_fallbacks);
+  w.value("frames_skipped", r.frames_skipped);
   w.end_object();
+  w.value("perception_thread", std::string(r.perception_worker ? "worker" : "inline"));
   if (!r.map_loaded.empty()) {
     w.value("map_loaded", r.map_loaded);
     w.value("prior_cells_loaded", static_cast<std::uint64_t>(r.prior_cells_loaded));

@@ -15,6 +15,7 @@
 namespace stereonav::app {
 
 struct StateChange;
+class StageStats;  // run/stage_stats.h
 
 // The recorded map against the simulator's world (sim::MapQuality; docs/mapping.md).
 struct MapQualityReport {
@@ -24,6 +25,7 @@ struct MapQualityReport {
 
 struct RunReport {
   ReactionReport reaction;  // summary.json `reaction` (run/reaction.h)
+  const StageStats* stages = nullptr;  // summary.json `timings_ms`, `latency_ms` (run/stage_stats.h)
   std::string board, scenario;
   bool reached = false;
   std::string reason;            // why not reached (empty when reached)
@@ -51,6 +53,8 @@ struct RunReport {
   // Perception (run/loop.h PerceptionCounters): frames the gate saw, and failures by step.
   std::uint64_t frames_perceived = 0, frames_failed = 0, frames_failed_stereo = 0, frames_failed_reprojection = 0;
   std::uint64_t frames_failed_pipeline = 0, frames_failed_integrate = 0, frames_future_stamp = 0, compute_fallbacks = 0;
+  std::uint64_t frames_skipped = 0;  // worker mode: grabbed frames a newer one replaced before the worker took them
+  bool perception_worker = false;    // frames perceived on the worker thread (perception.thread)
   std::uint32_t prior_cells_loaded = 0;
   std::string map_loaded;
   // The camera: "pair" (the stereo front end matches) or "disparity" (the camera's depth; the

@@ -109,16 +109,19 @@ void RunLoop::Impl::record_cycle(std::int64_t now_ns, bool frame_ok, bool percei
     }
   }
   if (perceived) {
+    // Stamped with the perceived frame's capture (with the worker: an earlier frame than the one
+    // grabbed in this cycle).
+    const std::uint64_t pt = record_time(perception.frame_stamp_ns());
     const stereo::StereoPipeline* sp = perception.stereo_front();
     if (images && sp != nullptr) {
       const cv::Mat& d = sp->disparity();
-      post_disparity16(r, rt.disparity, ft, d.data, true, 16.f, d.cols, d.rows, d.step[0], "camera");
+      post_disparity16(r, rt.disparity, pt, d.data, true, 16.f, d.cols, d.rows, d.step[0], "camera");
     }
     if (const pipeline::CoreFrame* core = perception.core_frame()) {
       const cloud::PointCloud& o = core->obstacle_points;
       const cloud::PointCloud& fl = core->floor_points;
-      post_points(r, rt.obstacles, ft, o.x(), o.y(), o.z(), o.size(), "base_link");
-      post_points(r, rt.floor, ft, fl.x(), fl.y(), fl.z(), fl.size(), "base_link");
+      post_points(r, rt.obstacles, pt, o.x(), o.y(), o.z(), o.size(), "base_link");
+      post_points(r, rt.floor, pt, fl.x(), fl.y(), fl.z(), fl.size(), "base_link");
     }
   }
   const Pose2 p = pose();

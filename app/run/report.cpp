@@ -134,6 +134,8 @@ void RunLoop::Impl::write_outputs(std::int64_t now_ns) {
   r.frames_failed_integrate = pc.failed_integrate;
   r.frames_future_stamp = pc.future_stamps;
   r.compute_fallbacks = pc.compute_fallbacks;
+  r.frames_skipped = perception.frames_skipped();
+  r.perception_worker = perception.threaded();
   if (ports.bus != nullptr) {
     const hal::CanCounters can = ports.bus->counters();
     r.can_sent = can.sent;
@@ -142,6 +144,8 @@ void RunLoop::Impl::write_outputs(std::int64_t now_ns) {
   }
   r.setpoints = setpoints;
   r.reaction = reaction.report();
+  stages.commit_cycle();  // the last cycle's
+  r.stages = &stages;
   r.loop_rate_hz = cfg.rate_hz;
   r.loop_periods = periods.count();
   r.period_ms_p50 = periods.quantile_ms(0.5);

@@ -17,6 +17,16 @@ const char* to_string(ReplanReason r) {
   return "unknown";
 }
 
+const char* to_string(NavStage s) {
+  switch (s) {
+    case NavStage::kCostmap: return "costmap";
+    case NavStage::kGlobal: return "plan";
+    case NavStage::kLocal: return "local";
+    case NavStage::kCount: break;
+  }
+  return "unknown";
+}
+
 ConfigError validate(const NavigatorConfig& c) {
   if (const ConfigError e = validate(c.inflation)) return in_section("inflation", e);
   if (const ConfigError e = validate(c.global)) return in_section("global", e);
@@ -27,6 +37,19 @@ ConfigError validate(const NavigatorConfig& c) {
 }
 
 namespace {
+struct ScopedNav {
+  ScopedNav(NavTimer* t, NavStage s) : timer(t), stage(s) {
+    if (timer != nullptr) timer->nav_begin(stage);
+  }
+  ~ScopedNav() {
+    if (timer != nullptr) timer->nav_end(stage);
+  }
+  ScopedNav(const ScopedNav&) = delete;
+  ScopedNav& operator=(const ScopedNav&) = delete;
+  NavTimer* timer;
+  NavStage stage;
+};
+
 // The TEB keeps at most path_capacity points of its input: copying more each cycle would be waste.
 std::size_t local_path_capacity(const NavigatorConfig& c) {
   const std::size_t a = c.teb.path_capacity, b = std::size_t{c.max_path_points} + 1;
@@ -61,9 +84,13 @@ void Navigator::clear_goal() {
   teb_.reset();
 }
 
-bool Navigator::replan(const Pose2& pose, NavigatorStatus* s) {
+bool Navigator::replan(const Pose2& pose, NavigatorStatus* s, NavTimer* timer) {
   PlanResult r;
-  const Status st = planner_.plan(costmap_, {pose.x_m, pose.y_m}, goal_, &r);
+  Status st;
+  {
+    ScopedNav t(timer, NavStage::kGlobal);
+    st = planner_.plan(costmap_, {pose.x_m, pose.y_m}, goal_, &r);
+  }
   outcome_ = r.outcome;
   ++replans_;
   pending_ = ReplanReason::kNone;
@@ -80,9 +107,10 @@ bool Navigator::replan(const Pose2& pose, NavigatorStatus* s) {
 }
 
 NavigatorStatus Navigator::step(const map::StateGrid& states, bool map_changed, const Pose2& pose,
-                                const Twist2& velocity, const std::uint8_t* stale) {
+                                const Twist2& velocity, const std::uint8_t* stale, NavTimer* timer) {
   NavigatorStatus s;
   if (map_changed || !costmap_ready_) {
+    ScopedNav t(timer, NavStage::kCostmap);
     const Point2 at{pose.x_m, pose.y_m};
     costmap_ready_ = costmap_.build(states, config_.inflation, std::isfinite(pose.x_m) && std::isfinite(pose.y_m) ? &at : nullptr, stale) == Status::kOk;
   }
@@ -101,7 +129,7 @@ NavigatorStatus Navigator::step(const map::StateGrid& states, bool map_changed, 
   }
   if (why != ReplanReason::kNone) {
     s.replanned = why;
-    if (!replan(pose, &s)) {
+    if (!replan(pose, &s, timer)) {
       s.plan_outcome = outcome_;
       s.replans = replans_;
       return s;  // no path: stopped
@@ -126,7 +154,11 @@ NavigatorStatus Navigator::step(const map::StateGrid& states, bool map_changed, 
   in.path = local_path_.get();
   in.path_size = n;
   in.path_ends_at_goal = first + n == tracker_.size();  // false when the copy stopped short
-  const TebOutput out = teb_.step(in, costmap_.clearance_m());
+  TebOutput out;
+  {
+    ScopedNav t(timer, NavStage::kLocal);
+    out = teb_.step(in, costmap_.clearance_m());
+  }
   s.local_stop = out.stop;
   s.command = out.command;
   // The band holds the robot off a closest-reachable point inside its clearance margin only if the

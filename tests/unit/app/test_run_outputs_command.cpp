@@ -53,5 +53,42 @@ TEST_F(RunOutputs, TheDrivenTrajectoryIsWrittenInTumFormat) {
   EXPECT_GT(std::hypot(rows.back()[1] - rows.front()[1], rows.back()[2] - rows.front()[2]), 0.1) << "it drove";
 }
 
+// summary.json says where each frame's time went and how old a frame was when its first
+// setpoint left: the fused disparity -> voxel pass (no cloud stage) for disparity frames and for
+// the stereo front end's match, whose rectify and disparity stages show.
+TEST_F(RunOutputs, TheSummaryHasStageTimingsAndFrameToSetpointLatency) {
+  for (const char* mode : {"disparity", "pair"}) {
+    SCOPED_TRACE(mode);
+    const std::string out = path(std::string("timed_") + mode);
+    write_file(path("timed.yaml"),
+               std::string("run:\n  time_limit_s: 2\nmap:\n  save: false\ncamera:\n  mode: ") + mode + "\n");
+    const RunResult r = stereonav({"run", "--board", "sim", "--config", path("timed.yaml"), "--out", out});
+    ASSERT_TRUE(r.exit_code == 0 || r.exit_code == 3) << r;
+    const Json s = parse_json(read_file(out + "/summary.json"));
+    const double perceived = at(s, "counters.frames_perceived").number;
+    ASSERT_GT(perceived, 5.0);
+    for (const char* st : {"grab", "voxel", "ransac", "split", "grid", "local", "gate", "send"}) {
+      const Json& t = at(s, std::string("timings_ms.") + st);
+      EXPECT_GT(at(t, "n").number, 0.0) << st;
+      EXPECT_GE(at(t, "p99").number, at(t, "p50").number) << st;
+      EXPECT_GE(at(t, "max").number, at(t, "p99").number - 0.01) << st;
+    }
+    // Every perceived frame went through the voxel stage once; none through a cloud.
+    EXPECT_EQ(at(s, "timings_ms.voxel.n").number, perceived);
+    EXPECT_EQ(at(s, "timings_ms.cloud.n").number, 0.0);
+    EXPECT_GT(at(s, "timings_ms.plan.n").number, 0.0);  // the first plan at least
+    const bool pair = std::string(mode) == "pair";
+    EXPECT_EQ(at(s, "timings_ms.rectify.n").number > 0.0, pair);
+    EXPECT_EQ(at(s, "timings_ms.disparity.n").number > 0.0, pair);
+    // One latency per perceived frame a setpoint was computed from (not those before the drive
+    // was up); positive and below a second.
+    const Json& lat = at(s, "latency_ms");
+    EXPECT_GT(at(lat, "n").number, 0.5 * perceived);
+    EXPECT_LE(at(lat, "n").number, perceived);
+    EXPECT_GT(at(lat, "p50").number, 0.0);
+    EXPECT_LT(at(lat, "max").number, 1000.0);
+  }
+}
+
 }  // namespace
 }  // namespace stereonav::test

@@ -6,7 +6,11 @@
 
 #include <gtest/gtest.h>
 
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
 #include <cstdint>
+#include <mutex>
 #include <filesystem>
 #include <functional>
 #include <memory>
@@ -15,6 +19,7 @@
 
 #include "run/compose_sim.h"
 #include "run/config.h"
+#include "run/log_writer.h"
 #include "run/loop.h"
 #include "run/scenario_file.h"
 #include "stereonav/algo/cloud/reproject.h"
@@ -89,6 +94,16 @@ class FakeCompute final : public CoreCompute {
  public:
   FakeCompute() : cpu_(config()), cloud_(320 * 240) {}
   Status process(cloud::CloudView in, const cloud::RigidTransform& sensor_to_robot) override {
+    {
+      // hold(): this frame takes until release() (a matcher frame as slow as the test wants).
+      std::unique_lock<std::mutex> lock(hold_mu_);
+      if (hold_) {
+        held_ = true;
+        hold_cv_.notify_all();
+        hold_cv_.wait(lock, [this] { return !hold_; });
+        held_ = false;
+      }
+    }
     ++calls;
     if (die) dead_ = true;
     if (dead_ || fail) return Status::kInvalidArgument;
@@ -108,8 +123,26 @@ class FakeCompute final : public CoreCompute {
   bool usable() const override { return !dead_; }
   const char* error() const override { return dead_ ? "fake device fault" : ""; }
 
+  void hold() {
+    std::lock_guard<std::mutex> lock(hold_mu_);
+    hold_ = true;
+  }
+  void release() {
+    {
+      std::lock_guard<std::mutex> lock(hold_mu_);
+      hold_ = false;
+    }
+    hold_cv_.notify_all();
+  }
+  // Until a frame is held in process() (false after 30 s: a hang guard, not a timing check).
+  bool wait_held() {
+    std::unique_lock<std::mutex> lock(hold_mu_);
+    return hold_cv_.wait_for(lock, std::chrono::seconds(30), [this] { return held_; });
+  }
+
   bool fail = false, die = false, disparity_entry = false;
-  std::uint64_t calls = 0, disparity_calls = 0;
+  std::atomic<std::uint64_t> calls{0};
+  std::uint64_t disparity_calls = 0;
 
  private:
   static pipeline::CoreConfig config() {
@@ -121,6 +154,9 @@ class FakeCompute final : public CoreCompute {
     return c;
   }
   bool dead_ = false;
+  std::mutex hold_mu_;
+  std::condition_variable hold_cv_;
+  bool hold_ = false, held_ = false;
   pipeline::CorePipeline cpu_;
   cloud::PointCloud cloud_;
 };
@@ -187,8 +223,13 @@ struct RunRig {
   }
 
   // One cycle; false when the run ended.
+  // The log thread has written the cycle's lines when it returns (tests read the captured stdout).
+  // With the perception worker and sync_worker, it also waits until the worker is through the
+  // frame handed to it at the cycle's end: frames are integrated one cycle after their grab.
   bool step() {
     const bool going = loop->step();
+    if (sync_worker) loop->wait_perception_idle();
+    run_log().flush();
     snap = loop->snapshot();
     return going;
   }
@@ -216,6 +257,7 @@ struct RunRig {
   bool use_led = false;
   FakeCompute compute;
   bool use_fake_compute = false;
+  bool sync_worker = true;
   int camera_fail_opens = 0, camera_fail_starts = 0;  // a camera not there yet at start
   std::string out_dir;
   std::unique_ptr<RunLoop> loop;

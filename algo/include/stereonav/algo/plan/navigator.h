@@ -46,6 +46,16 @@ struct NavigatorStatus {
   std::uint32_t replans = 0;    // since set_goal
 };
 
+// The parts of one step() a caller may time (time is the caller's: algo has no clock).
+enum class NavStage : std::uint8_t { kCostmap = 0, kGlobal, kLocal, kCount };
+const char* to_string(NavStage s);
+class NavTimer {
+ public:
+  virtual ~NavTimer() = default;
+  virtual void nav_begin(NavStage s) = 0;
+  virtual void nav_end(NavStage s) = 0;
+};
+
 class Navigator {
  public:
   // Buffers for maps up to max_width x max_height cells. Init-time only.
@@ -58,8 +68,10 @@ class Navigator {
   // One control cycle. map_changed: `states` differs from the previous call's (rebuilds the
   // costmap and checks the path ahead). stale: the occupancy grid's stale cells (optional; see
   // Costmap::build). Allocates nothing.
+  // `timer` (optional) is told when the costmap rebuild, the global search and the local planner
+  // begin and end (only those that run this cycle).
   NavigatorStatus step(const map::StateGrid& states, bool map_changed, const Pose2& pose,
-                       const Twist2& velocity, const std::uint8_t* stale = nullptr);
+                       const Twist2& velocity, const std::uint8_t* stale = nullptr, NavTimer* timer = nullptr);
 
   const Costmap& costmap() const { return costmap_; }
   const GlobalPlanner& planner() const { return planner_; }
@@ -67,7 +79,7 @@ class Navigator {
   const TebPlanner& local() const { return teb_; }
 
  private:
-  bool replan(const Pose2& pose, NavigatorStatus* s);
+  bool replan(const Pose2& pose, NavigatorStatus* s, NavTimer* timer);
 
   NavigatorConfig config_;
   Costmap costmap_;
