@@ -3,9 +3,12 @@
 #include <benchmark/benchmark.h>
 
 #include <cmath>
+#include <cstdint>
 #include <memory>
 #include <string>
+#include <vector>
 
+#include "stereonav/algo/filter/disparity_voxel_pass.h"
 #include "stereonav/algo/filter/filter_voxel_pass.h"
 #include "stereonav/algo/pipeline/core_pipeline.h"
 #include "stereonav/io/pcd.h"
@@ -75,6 +78,67 @@ void BM_FilterVoxelFused(benchmark::State& state) {
   state.counters["voxels"] = vs.voxels;
 }
 BENCHMARK(BM_FilterVoxelFused)->Arg(20)->Arg(50)->Arg(100)->Arg(1000)->Unit(benchmark::kMillisecond);
+
+// The room as a matcher's CV_16S disparity (1/16 pixel, -16 = no match) and its camera.
+struct DisparityScene {
+  std::vector<std::int16_t> d;
+  filter::DisparityImage image;
+  cloud::ReprojectParams rp;
+  filter::FilterConfig fc;
+  DisparityScene() {
+    const Scene& s = scene();
+    const sim::PinholeCamera& cam = s.cfg.camera;
+    rp.f_px = cam.fx;
+    rp.cx_px = cam.cx;
+    rp.cy_px = cam.cy;
+    rp.baseline_m = cam.baseline_m;
+    rp.max_depth_m = 20.f;
+    d.resize(s.cloud.size());
+    for (std::size_t i = 0; i < d.size(); ++i) {
+      const float z = s.cloud.z()[i];
+      d[i] = std::isfinite(z) ? static_cast<std::int16_t>(std::lround(16.f * rp.f_px * rp.baseline_m / z)) : -16;
+    }
+    image.data = d.data();
+    image.type = filter::DisparityType::kInt16;
+    image.stride = cam.width;
+    image.width = cam.width;
+    image.height = cam.height;
+    image.scale = 16.f;
+    fc.max_range_m = 60.f;  // the depth limit (20 m) decides
+  }
+};
+const DisparityScene& disparity_scene() {
+  static const DisparityScene s;
+  return s;
+}
+
+void BM_DisparityToVoxels(benchmark::State& state) {
+  const DisparityScene& d = disparity_scene();
+  filter::VoxelGrid grid{filter::VoxelGridConfig{}};
+  cloud::PointCloud out(grid.config().max_voxels);
+  filter::FilterStats fs;
+  filter::VoxelStats vs;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(filter::disparity_to_voxels(d.image, d.rp, scene().to_robot, d.fc, grid, out, fs, vs));
+  }
+  state.counters["voxels"] = vs.voxels;
+}
+BENCHMARK(BM_DisparityToVoxels)->Unit(benchmark::kMillisecond);
+
+void BM_DisparityTwoStep(benchmark::State& state) {
+  const DisparityScene& d = disparity_scene();
+  filter::VoxelGrid grid{filter::VoxelGridConfig{}};
+  cloud::PointCloud organized(d.d.size()), out(grid.config().max_voxels);
+  filter::FilterStats fs;
+  filter::VoxelStats vs;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(cloud::reproject_disparity(d.d.data(), d.image.stride, d.image.width, d.image.height, 16.f,
+                                                        d.rp, organized));
+    benchmark::DoNotOptimize(filter::filter_and_voxelize(organized.view(), scene().to_robot, d.fc, grid, out, fs, vs));
+  }
+  state.counters["voxels"] = vs.voxels;
+}
+BENCHMARK(BM_DisparityTwoStep)->Unit(benchmark::kMillisecond);
 
 void BM_Ransac(benchmark::State& state) {
   const Scene& s = scene();

@@ -111,9 +111,13 @@ int main(int argc, char** argv) {
     }
   }
   const cloud::RigidTransform T = cloud::optical_to_robot(cfg.extrinsics);
-  filter::FilterConfig fc;  // passthrough on (robot z in [-0.15, 1.2] m); no range limit beyond the depth limits
+  // Passthrough on (robot z in [-0.15, 1.2] m). The depth limits (optical z in [0, 20] m, both
+  // sides) decide which points are valid; our range limit (distance from the sensor) is set where
+  // it cuts nothing (z <= 20 m within this field of view is under 30 m away), as the product runs
+  // it: a range that lets the pass skip the per-point voxel key range test.
+  filter::FilterConfig fc;
   fc.min_range_m = 0.f;
-  fc.max_range_m = 1.0e5f;
+  fc.max_range_m = 60.f;
   filter::VoxelGridConfig vc;
   vc.leaf_m = leaf;
   filter::DisparityImage di;

@@ -3,6 +3,8 @@
 
 #include <cmath>
 
+#include "stereonav/algo/cloud/reproject_span.h"
+
 namespace stereonav::cloud {
 namespace {
 
@@ -15,41 +17,34 @@ Status check(const ReprojectParams& p, std::size_t stride, std::uint32_t width, 
   return out.resize(n, width, height);
 }
 
-// One row: `to_px(i)` gives the disparity of column i in pixels. Counting valid points with an
-// integer add keeps the loop free of branches.
-template <typename Row>
-std::size_t reproject_row(const ReprojectConstants& k, float v, std::uint32_t width, Row to_px, float* x,
-                          float* y, float* z) {
-  std::size_t valid = 0;
-  for (std::uint32_t i = 0; i < width; ++i) {
-    valid += reproject_pixel(k, static_cast<float>(i), v, to_px(i), x + i, y + i, z + i) ? 1u : 0u;
-  }
-  return valid;
-}
-
 // The whole image; `px(i, r)` gives the disparity of column i, row r in pixels. With the
 // discontinuity test each pixel first meets its neighbours jump_radius_px away (clamped: at the
-// border the pixel itself).
+// border the pixel itself). Each row goes in spans of kSpan pixels: their disparities into a
+// buffer on the stack, then eq. 1-2 in SIMD (reproject_span.h).
 template <typename Px>
 std::size_t reproject_image(const ReprojectConstants& k, std::uint32_t width, std::uint32_t height, Px px,
                             PointCloud& out) {
+  constexpr std::uint32_t kSpan = 256;
+  alignas(16) float d[kSpan];
   const std::uint32_t radius = k.jump_radius;
+  const bool jump = k.max_jump > 0.f;
   std::size_t valid = 0;
   for (std::uint32_t r = 0; r < height; ++r) {
     const std::size_t o = static_cast<std::size_t>(r) * width;
-    if (!(k.max_jump > 0.f)) {
-      valid += reproject_row(k, static_cast<float>(r), width, [&](std::uint32_t i) { return px(i, r); }, out.x() + o,
-                             out.y() + o, out.z() + o);
-      continue;
-    }
     const std::uint32_t up = r >= radius ? r - radius : r, down = r + radius < height ? r + radius : r;
-    valid += reproject_row(
-        k, static_cast<float>(r), width,
-        [&](std::uint32_t i) {
+    for (std::uint32_t i0 = 0; i0 < width; i0 += kSpan) {
+      const std::uint32_t n = width - i0 < kSpan ? width - i0 : kSpan;
+      if (!jump) {
+        for (std::uint32_t j = 0; j < n; ++j) d[j] = px(i0 + j, r);
+      } else {
+        for (std::uint32_t j = 0; j < n; ++j) {
+          const std::uint32_t i = i0 + j;
           const std::uint32_t l = i >= radius ? i - radius : i, rt = i + radius < width ? i + radius : i;
-          return continuous_disparity(k, px(i, r), px(l, r), px(rt, r), px(i, up), px(i, down));
-        },
-        out.x() + o, out.y() + o, out.z() + o);
+          d[j] = continuous_disparity(k, px(i, r), px(l, r), px(rt, r), px(i, up), px(i, down));
+        }
+      }
+      valid += reproject_span(k, static_cast<float>(r), i0, d, n, out.x() + o + i0, out.y() + o + i0, out.z() + o + i0);
+    }
   }
   return valid;
 }

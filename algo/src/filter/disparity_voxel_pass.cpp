@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "stereonav/algo/cloud/reproject_span.h"
 #include "stereonav/algo/filter/voxel_block.h"
 
 namespace stereonav::filter {
@@ -11,45 +12,39 @@ namespace {
 
 constexpr std::size_t kBlock = VoxelGrid::Block::kSize;
 
-// Optical-frame points of one block, filled row segment by row segment (a block spans rows, as
-// the two-step path's blocks span the organized cloud's rows).
+// Optical-frame points of one block, filled row span by row span (a block spans rows, as the
+// two-step path's blocks span the organized cloud's rows); `d` the span's disparities.
 struct OpticalBlock {
   alignas(16) float x[kBlock], y[kBlock], z[kBlock];
+  alignas(16) float d[kBlock];
   std::size_t n = 0;
 };
 
-// Every pixel in row-major order, reprojected into blocks of kBlock points fed to the grid.
-// `px(i, r)`: the disparity of column i, row r in pixels, as reproject.cpp reads it.
-template <typename Px>
-std::size_t feed_image(const cloud::ReprojectConstants& k, std::uint32_t width, std::uint32_t height, Px px,
+// Every pixel in row-major order, reprojected (reproject_span: the two-step path's arithmetic)
+// into blocks of kBlock points fed to the grid. `px(i, r)`: the disparity of column i, row r in
+// pixels, as reproject.cpp reads it; `span(r, i0, n, out)` the same for n consecutive pixels (a
+// loop the compiler vectorises).
+template <typename Px, typename Span>
+std::size_t feed_image(const cloud::ReprojectConstants& k, std::uint32_t width, std::uint32_t height, Px px, Span span,
                        detail::BlockFeeder& feed) {
   OpticalBlock b;
   std::size_t valid = 0;
   const std::uint32_t radius = k.jump_radius;
   const bool jump = k.max_jump > 0.f;
   for (std::uint32_t r = 0; r < height; ++r) {
-    const float v = static_cast<float>(r);
     const std::uint32_t up = r >= radius ? r - radius : r, down = r + radius < height ? r + radius : r;
     for (std::uint32_t i0 = 0; i0 < width;) {
       const std::uint32_t n = static_cast<std::uint32_t>(std::min<std::size_t>(kBlock - b.n, width - i0));
-      float* x = b.x + b.n;
-      float* y = b.y + b.n;
-      float* z = b.z + b.n;
-      std::size_t seg_valid = 0;
       if (!jump) {
-        for (std::uint32_t j = 0; j < n; ++j) {
-          const std::uint32_t i = i0 + j;
-          seg_valid += cloud::reproject_pixel(k, static_cast<float>(i), v, px(i, r), x + j, y + j, z + j) ? 1u : 0u;
-        }
+        span(r, i0, n, b.d);
       } else {
         for (std::uint32_t j = 0; j < n; ++j) {
           const std::uint32_t i = i0 + j;
           const std::uint32_t l = i >= radius ? i - radius : i, rt = i + radius < width ? i + radius : i;
-          const float d = cloud::continuous_disparity(k, px(i, r), px(l, r), px(rt, r), px(i, up), px(i, down));
-          seg_valid += cloud::reproject_pixel(k, static_cast<float>(i), v, d, x + j, y + j, z + j) ? 1u : 0u;
+          b.d[j] = cloud::continuous_disparity(k, px(i, r), px(l, r), px(rt, r), px(i, up), px(i, down));
         }
       }
-      valid += seg_valid;
+      valid += cloud::reproject_span(k, static_cast<float>(r), i0, b.d, n, b.x + b.n, b.y + b.n, b.z + b.n);
       b.n += n;
       i0 += n;
       if (b.n == kBlock) {
@@ -69,7 +64,12 @@ std::size_t feed_fixed(const cloud::ReprojectConstants& k, const DisparityImage&
   const float inv_scale = 1.f / d.scale;
   return feed_image(
       k, d.width, d.height,
-      [=](std::uint32_t i, std::uint32_t r) { return static_cast<float>(p[r * stride + i]) * inv_scale; }, feed);
+      [=](std::uint32_t i, std::uint32_t r) { return static_cast<float>(p[r * stride + i]) * inv_scale; },
+      [=](std::uint32_t r, std::uint32_t i0, std::uint32_t n, float* dst) {
+        const T* row = p + r * stride + i0;
+        for (std::uint32_t j = 0; j < n; ++j) dst[j] = static_cast<float>(row[j]) * inv_scale;
+      },
+      feed);
 }
 
 bool usable(const DisparityImage& d) {
@@ -95,8 +95,13 @@ Status disparity_to_voxels(const DisparityImage& d, const cloud::ReprojectParams
     case DisparityType::kFloat32: {
       const float* p = static_cast<const float*>(d.data);
       const std::size_t stride = d.stride;
-      valid = feed_image(k, d.width, d.height, [=](std::uint32_t i, std::uint32_t r) { return p[r * stride + i]; },
-                         feed);
+      valid = feed_image(
+          k, d.width, d.height, [=](std::uint32_t i, std::uint32_t r) { return p[r * stride + i]; },
+          [=](std::uint32_t r, std::uint32_t i0, std::uint32_t n, float* dst) {
+            const float* row = p + r * stride + i0;
+            for (std::uint32_t j = 0; j < n; ++j) dst[j] = row[j];
+          },
+          feed);
       break;
     }
     case DisparityType::kInt16: valid = feed_fixed<std::int16_t>(k, d, feed); break;
