@@ -361,6 +361,7 @@ std::size_t encode_replay(const std::uint8_t* raw, std::size_t size, std::uint64
     b.fmt(",\"frame_stamp_ns\":%lld,\"frame_sequence\":%llu", static_cast<long long>(c.frame_stamp_ns),
           static_cast<unsigned long long>(c.frame_sequence));
   }
+  if (c.worker_result != 0) b.raw(",\"worker_result\":true");
   if (c.has_pose != 0) {
     b.raw(",\"pose\":{\"x\":");
     b.num(c.pose.x_m);
@@ -432,7 +433,7 @@ const std::string kFrameTransforms = object("foxglove.FrameTransforms", R"("tran
 const std::string kCmdVel = object("stereonav.CmdVel", R"("timestamp":)" + kTime + R"(,"linear_mps":{"type":"number"},"angular_radps":{"type":"number"},"wheel_turns_s":{"type":"array","items":{"type":"number"},"minItems":2,"maxItems":2})");
 const std::string kCanFrame = object("stereonav.CanFrame", R"("timestamp":)" + kTime + R"(,"direction":{"type":"string","enum":["tx","rx"]},"id":{"type":"integer","minimum":0},"extended":{"type":"boolean"},"rtr":{"type":"boolean"},"data":{"type":"array","items":{"type":"integer","minimum":0,"maximum":255},"maxItems":8})");
 const std::string kLog = object("foxglove.Log", R"("timestamp":)" + kTime + R"(,"level":{"type":"integer","minimum":0,"maximum":5},"message":{"type":"string"},"name":{"type":"string"},"file":{"type":"string"},"line":{"type":"integer","minimum":0})");
-const std::string kReplayCycle = object("stereonav.ReplayCycle", R"("timestamp":)" + kTime + R"(,"cycle":{"type":"integer","minimum":1},"now_ns":{"type":"integer"},"frame":{"type":"string","enum":["ok","timeout","incomplete","disconnected"]},"frame_stamp_ns":{"type":"integer"},"frame_sequence":{"type":"integer","minimum":0},"pose":{"type":"object","properties":{"x":{"type":"number"},"y":{"type":"number"},"yaw":{"type":"number"},"v":{"type":"number"},"omega":{"type":"number"}}},"estop":{"type":"object","properties":{"read":{"type":"boolean"},"asserted":{"type":"boolean"}}},"bus":{"type":"string","enum":["active","warning","passive","bus_off","down"]},"events_lost":{"type":"boolean"},"events":{"type":"array","items":{"type":"object","properties":{"kind":{"type":"string","enum":["goal","rearm","cancel"]},"x":{"type":"number"},"y":{"type":"number"}}}})");
+const std::string kReplayCycle = object("stereonav.ReplayCycle", R"("timestamp":)" + kTime + R"(,"cycle":{"type":"integer","minimum":1},"now_ns":{"type":"integer"},"frame":{"type":"string","enum":["ok","timeout","incomplete","disconnected"]},"frame_stamp_ns":{"type":"integer"},"frame_sequence":{"type":"integer","minimum":0},"worker_result":{"type":"boolean"},"pose":{"type":"object","properties":{"x":{"type":"number"},"y":{"type":"number"},"yaw":{"type":"number"},"v":{"type":"number"},"omega":{"type":"number"}}},"estop":{"type":"object","properties":{"read":{"type":"boolean"},"asserted":{"type":"boolean"}}},"bus":{"type":"string","enum":["active","warning","passive","bus_off","down"]},"events_lost":{"type":"boolean"},"events":{"type":"array","items":{"type":"object","properties":{"kind":{"type":"string","enum":["goal","rearm","cancel"]},"x":{"type":"number"},"y":{"type":"number"}}}})");
 const std::string kStateChange = object("stereonav.StateChange", R"("timestamp":)" + kTime + R"(,"from":{"type":"string"},"to":{"type":"string"},"reason":{"type":"string"})");
 
 }  // namespace

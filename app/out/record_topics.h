@@ -50,6 +50,7 @@ struct ReplayCycleRaw {
   std::uint8_t events = 0;
   std::uint8_t events_lost = 0;  // more than 4 in the cycle: the recording cannot be replayed
   ReplayEvent event[4];
+  std::uint8_t worker_result = 0;  // perception worker: the frame it finished was taken in this cycle (integrated or failed)
 };
 
 

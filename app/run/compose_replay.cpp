@@ -88,6 +88,7 @@ ReplayCycleRaw decode_cycle(const json::Value& v) {
     c.bus_state = bus_state(b->string());
   }
   if (const json::Value* lost = v.find("events_lost")) c.events_lost = lost->flag() ? 1 : 0;
+  if (const json::Value* w = v.find("worker_result")) c.worker_result = w->flag() ? 1 : 0;
   for (const json::Value& e : v.at("events").array()) {
     if (c.events >= 4) break;
     ReplayEvent& r = c.event[c.events++];
@@ -163,6 +164,7 @@ class ReplayBoard final : public SimHooks, public PoseSource {
   }
   bool take_goal(float*, float*) override { return false; }
   bool take_rearm() override { return false; }
+  bool worker_result_due() override { return cur_ != nullptr && cur_->worker_result != 0; }
   bool take_input(ReplayEvent* e) override {
     if (cur_ == nullptr || event_ >= cur_->events) return false;
     *e = cur_->event[event_++];
@@ -451,7 +453,9 @@ std::shared_ptr<ReplayBoard> compose_replay(const std::string& path, ReplaySetup
     // between runs.
     c.goal_file.clear();
     c.goal_socket.clear();
-    c.perception_thread = "inline";  // deterministic: the recorded cycles decide (run/perception.h)
+    // Deterministic: a run recorded with the perception worker is replayed with the worker's frame
+    // hand-overs on this thread, each frame integrated in the cycle the recording says.
+    c.perception_thread = meta(*m, "perception", false) == "worker" ? "replay-worker" : "inline";
     c.state_dir.clear();
     c.time_limit_s = 0.0;
     c.record_path.clear();

@@ -194,7 +194,8 @@ void RunLoop::Impl::cycle(std::int64_t now_ns) {
   }
   // The worker's finished frame (worker mode), integrated here on the control thread.
   if (perception.threaded()) {
-    perceived = perception.take_result(now_ns, seconds(now_ns));
+    perceived = perception.take_result(now_ns, seconds(now_ns), ports.sim != nullptr && ports.sim->worker_result_due());
+    cycle_in.worker_result = perception.result_taken() ? 1 : 0;
     if (perceived && ports.sim != nullptr) ports.sim->frame_perceived();
     if (perceived && reaction.pending() > 0) reaction.map_updated(perception.states());
   }

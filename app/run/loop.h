@@ -64,6 +64,9 @@ class SimHooks {
   // A replayed run's operator inputs (goals, re-arms, cancels), one at a time in the order the
   // recorded loop took them (`stereonav replay`); the simulator has none.
   virtual bool take_input(ReplayEvent* /*e*/) { return false; }
+  // A replay of a run with the perception worker: whether the recorded cycle integrated the
+  // worker's frame (run/perception.h, emulated on the control thread).
+  virtual bool worker_result_due() { return false; }
   // The run ends when the goal (or the closest reachable point) is reached: the simulator's runs.
   // A replay of a real board's run goes on as the robot did.
   virtual bool ends_at_goal() const { return true; }

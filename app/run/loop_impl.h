@@ -158,6 +158,10 @@ struct RunLoop::Impl final : GoalSink {
   std::uint64_t record_time(std::int64_t now_ns) const { return now_ns > 0 ? static_cast<std::uint64_t>(now_ns) : 0u; }
 
   void init();
+  // perception.thread: the worker on a real clock ("auto"), or when asked for.
+  bool wants_worker() const {
+    return cfg.perception_thread == "worker" || (cfg.perception_thread == "auto" && !ports.simulated_time);
+  }
   void write_metrics(std::int64_t now_ns);  // run.metrics_file, at each counters period and at exit
   // Opens the camera, waiting for one that is not there yet (retried every second for
   // control.wait_camera_s, each try logged and told to systemd); then DeviceError.

@@ -60,8 +60,10 @@ void RunLoop::Impl::init() {
   reaction.init();
   // The perception worker before the realtime settings: it stays SCHED_OTHER, on any CPU, so the
   // control thread preempts it.
-  if (cfg.perception_thread == "worker" || (cfg.perception_thread == "auto" && !ports.simulated_time)) {
+  if (wants_worker()) {
     perception.start_worker();
+  } else if (cfg.perception_thread == "replay-worker") {
+    perception.start_worker(/*emulated=*/true);
   }
 
   // Last: the control thread real-time, with everything above allocated (and so locked).

@@ -143,11 +143,12 @@ bool Perception::process_frame(std::int64_t now_ns, double t_s, const Pose2& pos
 
 // ---- the worker ----
 
-void Perception::start_worker() {
+void Perception::start_worker(bool emulated) {
   allocate(slots_[1], info_);
   quit_ = false;
   worker_mode_ = true;
-  worker_ = std::thread([this] { worker_main(); });
+  emulated_ = emulated;
+  if (!emulated) worker_ = std::thread([this] { worker_main(); });
 }
 
 void Perception::stop_worker() {
@@ -196,20 +197,28 @@ void Perception::frame_grabbed(std::int64_t now_ns, double t_s, const Pose2& pos
   slots_[grab_].pose = pose;
 }
 
-bool Perception::take_result(std::int64_t now_ns, double t_s) {
-  {
+bool Perception::take_result(std::int64_t now_ns, double t_s, bool due) {
+  taken_ = false;
+  if (emulated_) {
+    if (!due || !job_busy_) return false;  // (due without a frame handed over: the replay diverged)
+    times_.reset();
+    job_out_ = Outcome{};
+    core(slots_[1 - grab_].frame, &job_out_, times_);
+    job_busy_ = false;
+  } else {
     std::lock_guard<std::mutex> lock(mu_);
     if (!job_busy_ || !job_done_) return false;
     job_busy_ = false;
     job_done_ = false;
   }
+  taken_ = true;
   const Slot& job = slots_[1 - grab_];
   const char* what = integrate(job_out_, now_ns, t_s, job.pose);
   return finish_frame(now_ns, t_s, job.frame, what);
 }
 
 void Perception::dispatch() {
-  if (!worker_.joinable() || !pending_) return;
+  if (!pending_ || (!worker_.joinable() && !emulated_)) return;
   {
     std::lock_guard<std::mutex> lock(mu_);
     if (job_busy_) return;  // the frame waits in the grab buffer (a newer grab replaces it)
@@ -218,7 +227,7 @@ void Perception::dispatch() {
     job_ready_ = true;
   }
   pending_ = false;
-  wake_.notify_one();
+  if (!emulated_) wake_.notify_one();
 }
 
 // ---- both ----

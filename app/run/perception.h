@@ -58,7 +58,9 @@ class Perception {
 
   // The worker (init, after init() and init_map(); allocates a second frame buffer, starts the
   // thread). stop_worker() joins it (end of run; idempotent).
-  void start_worker();
+  // emulated: no thread; each handed-over frame is perceived on the control thread when
+  // take_result() is told it is due (a replay of a worker run: the recorded cycles decide).
+  void start_worker(bool emulated = false);
   void stop_worker();
   bool threaded() const { return worker_mode_; }  // start_worker() ran (stays true after stop_worker())
   // Worker mode, each cycle: a complete frame was grabbed into frame() at now_ns, robot at `pose`
@@ -66,7 +68,8 @@ class Perception {
   // the worker finished since (true: perceived); dispatch() at the end of the cycle gives the
   // newest grabbed frame to an idle worker.
   void frame_grabbed(std::int64_t now_ns, double t_s, const Pose2& pose);
-  bool take_result(std::int64_t now_ns, double t_s);
+  bool take_result(std::int64_t now_ns, double t_s, bool due = false);
+  bool result_taken() const { return taken_; }  // the last take_result() took a frame (perceived or failed)
   void dispatch();
   std::uint64_t frames_skipped() const { return pc_.skipped; }
   void wait_idle();  // tests: until no frame is in flight
@@ -163,7 +166,7 @@ class Perception {
   // Worker mode. The job slot, its outcome and times belong to the worker from dispatch() until
   // take_result() sees job_done_; everything else to the control thread.
   std::thread worker_;
-  bool worker_mode_ = false;
+  bool worker_mode_ = false, emulated_ = false, taken_ = false;
   std::mutex mu_;
   std::condition_variable wake_;
   bool job_ready_ = false, job_busy_ = false, job_done_ = false, quit_ = false;

@@ -51,6 +51,7 @@ void RunLoop::Impl::init_recording() {
   setup.emplace_back("camera_description", info.description);
   setup.emplace_back("pose_source", ports.pose != nullptr ? "board" : "odometry");
   setup.emplace_back("compute", cfg.compute);
+  setup.emplace_back("perception", wants_worker() || cfg.perception_thread == "replay-worker" ? "worker" : "inline");
   if (!rec->add_metadata("stereonav.replay", setup)) throw StartError("--record: " + rec->error());
   const cloud::RigidTransform& s2r = perception.sensor_to_robot();
   const Eigen::Quaternionf q(s2r.R);

@@ -17,10 +17,11 @@ namespace {
 class ReplayCommand : public StereonavRun {
  protected:
   // A sim run with ideal depth (fast) at 160x120, recorded to NAME.mcap.
-  std::string record(const std::string& name, const std::string& scenario, const std::vector<std::string>& extra = {}) {
+  std::string record(const std::string& name, const std::string& scenario, const std::vector<std::string>& extra = {},
+                     const std::string& more_config = "") {
     const std::string cfg = path("disparity.yaml");
     // A small camera: these tests run under ASan too, where each frame's work is ~20x slower.
-    write_file(cfg, "camera:\n  mode: disparity\n  width: 160\n  height: 120\n");
+    write_file(cfg, "camera:\n  mode: disparity\n  width: 160\n  height: 120\n" + more_config);
     const std::string file = path(name + ".mcap");
     std::vector<std::string> args = {"run", "--board", "sim", "--config", cfg, "--scenario", scenario, "--record", file,
                                      "--out", path(name + "_out")};
@@ -86,6 +87,24 @@ TEST_P(ReplayScenario, SendsTheRecordedFramesAndCmdVelBitForBit) {
 // default: a plain run; estop: an e-stop press, its release and a re-arm; camera_dropout: cycles
 // without frames; moving_obstacle: a world that changes under the planner.
 INSTANTIATE_TEST_SUITE_P(Scenarios, ReplayScenario, ::testing::Values("default", "estop", "camera_dropout", "moving_obstacle"));
+
+// With the perception worker each frame is integrated when the worker finished it (cycles after
+// its grab, as fast as the thread was); the recording says in which cycle, and the replay hands
+// the frames over and integrates them in those cycles on its own thread: bit for bit again.
+TEST_F(ReplayCommand, ARunWithThePerceptionWorkerReplaysBitForBit) {
+  const std::string a = record("worker", "default", {}, "perception:\n  thread: worker\n");
+  const Json j = stereonav_json({"replay", a, "--record", path("worker_replay.mcap"), "--out", path("worker_replay_out"), "--json"});
+  EXPECT_TRUE(boolean(j, "identical")) << at(j, "first_mismatch").text << at(j, "diverged").text;
+  EXPECT_EQ(u64(j, "can.tx_mismatched"), 0u);
+  EXPECT_EQ(u64(j, "can.tx_compared"), u64(j, "can.tx_recorded"));
+  EXPECT_EQ(u64(j, "cmd_vel.identical"), u64(j, "cmd_vel.recorded"));
+  const Json run = parse_json(read_file(path("worker_out/summary.json")));
+  const Json rep = parse_json(read_file(path("worker_replay_out/summary.json")));
+  EXPECT_EQ(at(run, "perception_thread").text, "worker");
+  EXPECT_EQ(u64(rep, "counters.frames_perceived"), u64(run, "counters.frames_perceived"));
+  EXPECT_EQ(u64(rep, "counters.frames_skipped"), u64(run, "counters.frames_skipped"));
+  EXPECT_GT(u64(run, "counters.frames_perceived"), 20u);
+}
 
 TEST_F(ReplayCommand, ARecordingWithAChangedPoseIsReportedAsDifferent) {
   const std::string a = record("run", "default");
