@@ -25,7 +25,7 @@ const char* to_string(RunStage s) {
 
 void StageStats::init() {
   for (PeriodStats& h : hist_) h.init(kBinNs, kBins);
-  latency_.init(kBinNs, kBins);
+  latency_.init(kLatencyBinNs, kLatencyBins);
 }
 
 void StageStats::commit_cycle() {

@@ -1,7 +1,7 @@
 // Where a run's time goes (summary.json `timings_ms`) and how old a frame is when the first
 // setpoint computed from it leaves (`latency_ms`). Wall-clock durations per stage and cycle (a
-// stage that runs twice in a cycle counts once, summed), in fixed histograms of 0.01 ms bins up to
-// 200 ms sized at init; nothing allocates or blocks after.
+// stage that runs twice in a cycle counts once, summed), in fixed histograms sized at init (stages:
+// 0.02 ms bins up to 500 ms; latency: 0.1 ms bins up to 2 s); nothing allocates or blocks after.
 // Latency is measured on the loop clock from the frame's capture stamp to the cycle that sends,
 // plus that cycle's wall-clock time up to the send: on a real clock the real latency; in simulated
 // time (the sim board) the frame's simulated age plus the compute a real loop would spend.
@@ -72,8 +72,10 @@ class StageTimes final : public pipeline::StageTimer {
 class StageStats final : public pipeline::StageTimer, public plan::NavTimer {
  public:
   static constexpr std::size_t kStages = static_cast<std::size_t>(RunStage::kCount);
-  static constexpr std::int64_t kBinNs = 10000;  // 0.01 ms
-  static constexpr std::size_t kBins = 20000;    // up to 200 ms (beyond: the last bin; the maximum stays exact)
+  static constexpr std::int64_t kBinNs = 20000;  // stages: 0.02 ms bins
+  static constexpr std::size_t kBins = 25000;    // up to 500 ms (beyond: the last bin; the maximum stays exact)
+  static constexpr std::int64_t kLatencyBinNs = 100000;  // latency: 0.1 ms bins up to 2 s
+  static constexpr std::size_t kLatencyBins = 20000;
 
   explicit StageStats(const hal::Clock& wall) : wall_(wall) {}
   void init();  // allocates the histograms

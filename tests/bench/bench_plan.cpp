@@ -83,6 +83,48 @@ void BM_GlobalPlan(benchmark::State& st) {
   st.counters["path_m"] = r.path_length_m;
 }
 
+// Inflate + plan to a goal that cannot be reached (inside a 3 m solid block in the far corner),
+// with and without the reachability labels (GlobalPlannerConfig::reachability; without: the
+// search expands every reachable cell to find the closest one).
+void BM_GlobalPlanUnreachable(benchmark::State& st) {
+  if (skip_missing(st)) return;
+  Scene& s = scene(static_cast<int>(st.range(0)), static_cast<int>(st.range(1)));
+  static map::StateGrid walled;
+  static plan::Costmap cm(1000, 1700);
+  static bool built = false;
+  const map::GridGeometry& g = s.grid.geometry();
+  if (!built) {
+    walled.reserve_at_init(g);
+    for (int j = 0; j < g.height; ++j) {
+      for (int i = 0; i < g.width; ++i) walled.at(i, j) = s.grid.at(i, j);
+    }
+    // A 3 m solid block around the goal.
+    int gi = 0, gj = 0;
+    g.world_to_cell(s.goal.x_m, s.goal.y_m, &gi, &gj);
+    const int half = static_cast<int>(1.5f / g.resolution_m);
+    for (int j = gj - half; j <= gj + half; ++j) {
+      for (int i = gi - half; i <= gi + half; ++i) {
+        if (g.contains(i, j)) walled.at(i, j) = map::CellState::kOccupied;
+      }
+    }
+    (void)cm.build(walled, plan::InflationConfig{});
+    built = true;
+  }
+  plan::GlobalPlannerConfig pc;
+  pc.reachability = st.range(2) != 0;
+  plan::GlobalPlanner planner(g.width, g.height, pc);
+  plan::PlanResult r;
+  for (auto _ : st) {
+    // Inflate + plan, as after a map change (the labels are redone too).
+    benchmark::DoNotOptimize(cm.build(walled, plan::InflationConfig{}));
+    benchmark::DoNotOptimize(planner.plan(cm, s.start, s.goal, &r));
+  }
+  st.counters["reachable"] = r.reachable;
+  st.counters["expanded"] = r.expanded;
+  st.counters["path_m"] = r.path_length_m;
+}
+BENCHMARK(BM_GlobalPlanUnreachable)->Args({1000, 1700, 0})->Args({1000, 1700, 1})->Unit(benchmark::kMillisecond);
+
 void BM_InflateAndPlan(benchmark::State& st) {
   if (skip_missing(st)) return;
   Scene& s = scene(static_cast<int>(st.range(0)), static_cast<int>(st.range(1)));

@@ -60,6 +60,13 @@ TEST_F(StereoCommand, PrintsPointsAndStageTimings) {
     EXPECT_GT(num(j, std::string("timings_ms.") + stage), 0.0) << stage;
   }
   EXPECT_GE(num(j, "timings_ms.total"), num(j, "timings_ms.disparity"));
+  // The same stages' spread over the repeats: p50 <= p99 <= max, the p50 a measured frame's time.
+  for (const char* stage : {"rectify", "disparity", "reproject", "total"}) {
+    const std::string k = std::string("stages_ms.") + stage;
+    EXPECT_GT(num(j, k + ".p50"), 0.0) << stage;
+    EXPECT_LE(num(j, k + ".p50"), num(j, k + ".p99")) << stage;
+    EXPECT_LE(num(j, k + ".p99"), num(j, k + ".max")) << stage;
+  }
   EXPECT_GT(num(j, "stereobm_alone_ms"), 0.0);
   EXPECT_NEAR(num(j, "total_over_stereobm"), num(j, "timings_ms.total") / num(j, "stereobm_alone_ms"), 1e-6);
   EXPECT_NEAR(num(j, "rectified.f_px"), 700.0, 1e-6);

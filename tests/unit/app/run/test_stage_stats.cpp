@@ -43,12 +43,12 @@ TEST(StageStats, EachStageOncePerCycleWithItsRunsSummed) {
   }
   EXPECT_EQ(guard.allocations(), 0u);
   EXPECT_EQ(s.stage(RunStage::kGrab).count(), 10u);
-  EXPECT_NEAR(s.stage(RunStage::kGrab).quantile_ms(0.5), 1.0, 0.011);
+  EXPECT_NEAR(s.stage(RunStage::kGrab).quantile_ms(0.5), 1.0, 0.021);  // within one 0.02 ms bin
   EXPECT_EQ(s.stage(RunStage::kVoxel).count(), 10u);
-  EXPECT_NEAR(s.stage(RunStage::kVoxel).quantile_ms(0.5), 5.0, 0.011);
+  EXPECT_NEAR(s.stage(RunStage::kVoxel).quantile_ms(0.5), 5.0, 0.021);
   EXPECT_EQ(s.stage(RunStage::kPlan).count(), 5u);
   EXPECT_NEAR(s.stage(RunStage::kPlan).max_ms(), 7.0, 1e-9);
-  EXPECT_NEAR(s.stage(RunStage::kLocal).quantile_ms(0.5), 4.0, 0.011);
+  EXPECT_NEAR(s.stage(RunStage::kLocal).quantile_ms(0.5), 4.0, 0.021);
   EXPECT_NEAR(s.stage(RunStage::kLocal).max_ms(), 40.0, 1e-9);
   EXPECT_EQ(s.stage(RunStage::kRectify).count(), 0u);  // never ran
   EXPECT_EQ(s.stage(RunStage::kCostmap).count(), 0u);
@@ -71,7 +71,7 @@ TEST(StageStats, LatencyFromCaptureToTheFirstSetpointComputedFromTheFrame) {
   s.frame_perceived(1250 * kMs);
   s.setpoint_sent(1300 * kMs, 5 * kMs);
   EXPECT_EQ(s.latency().count(), 2u);
-  EXPECT_NEAR(s.latency().quantile_ms(0.5), 42.0, 0.011);
+  EXPECT_NEAR(s.latency().quantile_ms(0.5), 42.0, 0.101);  // within one 0.1 ms bin
   EXPECT_NEAR(s.latency().max_ms(), 55.0, 1e-9);
 }
 
