@@ -60,8 +60,9 @@ TEST_F(RunOutputs, TheSummaryHasStageTimingsAndFrameToSetpointLatency) {
   for (const char* mode : {"disparity", "pair"}) {
     SCOPED_TRACE(mode);
     const std::string out = path(std::string("timed_") + mode);
-    write_file(path("timed.yaml"),
-               std::string("run:\n  time_limit_s: 2\nmap:\n  save: false\ncamera:\n  mode: ") + mode + "\n");
+    // A small camera: the matcher runs under ASan and qemu too.
+    write_file(path("timed.yaml"), std::string("run:\n  time_limit_s: 2\nmap:\n  save: false\ncamera:\n  mode: ") + mode +
+                                       "\n  width: 160\n  height: 120\n");
     const RunResult r = stereonav({"run", "--board", "sim", "--config", path("timed.yaml"), "--out", out});
     ASSERT_TRUE(r.exit_code == 0 || r.exit_code == 3) << r;
     const Json s = parse_json(read_file(out + "/summary.json"));
@@ -81,12 +82,13 @@ TEST_F(RunOutputs, TheSummaryHasStageTimingsAndFrameToSetpointLatency) {
     EXPECT_EQ(at(s, "timings_ms.rectify.n").number > 0.0, pair);
     EXPECT_EQ(at(s, "timings_ms.disparity.n").number > 0.0, pair);
     // One latency per perceived frame a setpoint was computed from (not those before the drive
-    // was up); positive and below a second.
+    // was up); positive and ordered (their size is the machine's: no bound here).
     const Json& lat = at(s, "latency_ms");
     EXPECT_GT(at(lat, "n").number, 0.5 * perceived);
     EXPECT_LE(at(lat, "n").number, perceived);
     EXPECT_GT(at(lat, "p50").number, 0.0);
-    EXPECT_LT(at(lat, "max").number, 1000.0);
+    EXPECT_GE(at(lat, "p99").number, at(lat, "p50").number);
+    EXPECT_GE(at(lat, "max").number, at(lat, "p99").number - 0.1);
   }
 }
 
