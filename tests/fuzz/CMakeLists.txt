@@ -17,7 +17,8 @@ file(GLOB _fuzz_io_sources CONFIGURE_DEPENDS ${_io_dir}/io/*.cpp)
 add_library(stereonav_io_fuzz STATIC ${_fuzz_io_sources})
 target_include_directories(stereonav_io_fuzz PUBLIC ${_io_dir}/io/include)
 find_package(ZLIB REQUIRED)
-target_link_libraries(stereonav_io_fuzz PUBLIC stereonav_algo ZLIB::ZLIB PkgConfig::ZSTD PRIVATE stereonav_warnings)
+find_package(PNG REQUIRED)  # map images are read through libpng (app/io/png.cpp)
+target_link_libraries(stereonav_io_fuzz PUBLIC stereonav_algo ZLIB::ZLIB PNG::PNG PkgConfig::ZSTD PRIVATE stereonav_warnings)
 target_compile_options(stereonav_io_fuzz PRIVATE -fsanitize=fuzzer-no-link,address,undefined
                        -fno-sanitize-recover=undefined)
 
