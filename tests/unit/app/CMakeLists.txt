@@ -10,9 +10,10 @@ stereonav_runnable_path(_stereonav_bin stereonav)  # under qemu when cross-compi
 file(GLOB _command_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*_command.cpp)
 foreach(_src IN LISTS _command_tests)
   get_filename_component(_name ${_src} NAME_WE)
-  # Replay records and replays whole sim runs: minutes each under ASan or qemu, seconds in release.
+  # Replay records and replays whole sim runs, and `stereo` matches 1280x720 pairs: minutes each
+  # under ASan or qemu, seconds in release (where they run); the matchers' own tests run under both.
   set(_labels "")
-  if(_name STREQUAL "test_replay_command")
+  if(_name STREQUAL "test_replay_command" OR _name STREQUAL "test_stereo_command")
     set(_labels LABELS scenario)
   endif()
   stereonav_unit_test(${_name} SOURCES ${_src} LIBS stereonav_io stereonav_algo stereonav_sim ${_labels})
