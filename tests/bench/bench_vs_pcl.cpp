@@ -27,6 +27,7 @@
 
 #include "stereonav/algo/filter/filter_voxel_pass.h"
 #include "stereonav/algo/segment/ransac_plane.h"
+#include "bench_alloc_timing.h"
 #include "stereonav/hal/alloc_guard.h"
 #include "stereonav/io/pcd.h"
 #include "stereonav/sim/synthetic_room.h"
@@ -34,28 +35,9 @@
 namespace {
 
 using namespace stereonav;
-using Clock = std::chrono::steady_clock;
 
-struct Timing {
-  double median_ms = 0;
-  std::uint64_t allocations_per_run = 0;  // on the last run
-};
-
-Timing time_it(int repeat, const std::function<void()>& fn) {
-  fn();  // warm-up: first-touch of buffers
-  std::vector<double> ms;
-  std::uint64_t allocs = 0;
-  for (int i = 0; i < repeat; ++i) {
-    hal::alloc_guard::Scope guard;
-    const auto t0 = Clock::now();
-    fn();
-    const auto t1 = Clock::now();
-    allocs = guard.allocations();
-    ms.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
-  }
-  std::sort(ms.begin(), ms.end());
-  return Timing{ms[ms.size() / 2], allocs};
-}
+using bench::Timing;
+using bench::time_it;
 
 // A stage that did not return kOk is said on stderr (the timings of a failed stage mean little).
 stereonav::Status g_last = stereonav::Status::kOk;

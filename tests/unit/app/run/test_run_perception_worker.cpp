@@ -49,6 +49,7 @@ TEST(RunPerceptionWorker, TheLoopRunsOnWhileAFrameIsStuckAndStopsTheRobotByTheSt
   EXPECT_EQ(r.snap.gate_inputs.frame_stamp_ns, stamp_of_last);
 
   // It comes back: integrated with its own (old) stamp, then the newest waiting frame goes next.
+  // (Stamps and now_ns are the sim board's simulated clock: exact, whatever the machine's speed.)
   const std::int64_t newest_grab = r.snap.gate_inputs.now_ns;
   r.compute.release();
   r.loop->wait_perception_idle();
