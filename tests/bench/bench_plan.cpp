@@ -66,6 +66,7 @@ void BM_Inflate(benchmark::State& st) {
   if (skip_missing(st)) return;
   Scene& s = scene(static_cast<int>(st.range(0)), static_cast<int>(st.range(1)));
   for (auto _ : st) {
+    s.costmap.invalidate();  // a whole build each time (an unchanged map would recompute nothing)
     benchmark::DoNotOptimize(s.costmap.build(s.grid, plan::InflationConfig{}));
   }
 }
@@ -115,7 +116,8 @@ void BM_GlobalPlanUnreachable(benchmark::State& st) {
   plan::GlobalPlanner planner(g.width, g.height, pc);
   plan::PlanResult r;
   for (auto _ : st) {
-    // Inflate + plan, as after a map change (the labels are redone too).
+    // Inflate whole + plan, as after a change everywhere (the labels are redone too).
+    cm.invalidate();
     benchmark::DoNotOptimize(cm.build(walled, plan::InflationConfig{}));
     benchmark::DoNotOptimize(planner.plan(cm, s.start, s.goal, &r));
   }
@@ -130,11 +132,58 @@ void BM_InflateAndPlan(benchmark::State& st) {
   Scene& s = scene(static_cast<int>(st.range(0)), static_cast<int>(st.range(1)));
   plan::PlanResult r;
   for (auto _ : st) {
+    s.costmap.invalidate();
     benchmark::DoNotOptimize(s.costmap.build(s.grid, plan::InflationConfig{}));
     benchmark::DoNotOptimize(s.planner.plan(s.costmap, s.start, s.goal, &r));
   }
   st.counters["reachable"] = r.reachable;
 }
+
+// A replan after a local change, as in a run: a 0.5 m box appears or goes in the middle of the
+// 1000 x 1700 floor plan (by turns, so every iteration changes the map), the costmap is updated
+// (a window round the box) and the corner-to-corner query is planned again. Arg 2: 1 reachable
+// goal, 0 the goal walled into a solid 3 m block.
+void BM_ReplanAfterLocalChange(benchmark::State& st) {
+  Scene& s = scene(static_cast<int>(st.range(0)), static_cast<int>(st.range(1)));
+  static map::StateGrid grid;
+  const map::GridGeometry& g = s.grid.geometry();
+  grid.reserve_at_init(g);
+  for (int j = 0; j < g.height; ++j) {
+    for (int i = 0; i < g.width; ++i) grid.at(i, j) = s.grid.at(i, j);
+  }
+  int gi = 0, gj = 0;
+  g.world_to_cell(s.goal.x_m, s.goal.y_m, &gi, &gj);
+  if (st.range(2) == 0) {
+    const int half = static_cast<int>(1.5f / g.resolution_m);
+    for (int j = gj - half; j <= gj + half; ++j) {
+      for (int i = gi - half; i <= gi + half; ++i) {
+        if (g.contains(i, j)) grid.at(i, j) = map::CellState::kOccupied;
+      }
+    }
+  }
+  static plan::Costmap cm(1000, 1700);
+  cm.invalidate();
+  (void)cm.build(grid, plan::InflationConfig{});
+  plan::GlobalPlanner planner(g.width, g.height);
+  plan::PlanResult r;
+  const int bi = g.width / 2, bj = g.height / 2, side = static_cast<int>(0.5f / g.resolution_m);
+  bool box = false;
+  std::size_t window = 0;
+  for (auto _ : st) {
+    box = !box;
+    for (int j = bj; j < bj + side; ++j) {
+      for (int i = bi; i < bi + side; ++i) grid.at(i, j) = box ? map::CellState::kOccupied : s.grid.at(i, j);
+    }
+    benchmark::DoNotOptimize(cm.build(grid, plan::InflationConfig{}));
+    window = cm.last_build().cells_recomputed;
+    benchmark::DoNotOptimize(planner.plan(cm, s.start, s.goal, &r));
+  }
+  st.counters["reachable"] = r.reachable;
+  st.counters["expanded"] = r.expanded;
+  st.counters["cells_recomputed"] = static_cast<double>(window);
+  st.counters["path_m"] = r.path_length_m;
+}
+BENCHMARK(BM_ReplanAfterLocalChange)->Args({1000, 1700, 1})->Args({1000, 1700, 0})->Unit(benchmark::kMillisecond);
 
 // Args: map width, height (384 x 384 = the nav2 map).
 BENCHMARK(BM_Inflate)->Args({384, 384})->Args({400, 400})->Args({1000, 1700})->Unit(benchmark::kMillisecond);

@@ -126,19 +126,39 @@ bool GlobalPlanner::search(const Costmap& cm, std::int32_t start, std::int32_t g
   Hot* nd = hot_.data();
   std::uint8_t* parent = parent_.data();
   const int si = start % w, sj = start / w;
-  // To several targets: the least of their octile distances (a minimum of consistent heuristics
-  // is consistent), and the search ends at whichever is reached first (the cheapest).
+  // To several targets (the reachable cells closest to an unreachable goal, on a circle round
+  // it): the larger of two consistent lower bounds, each O(1) per cell, where the least of the
+  // targets' own distances costs a loop per insertion: the octile distance to their bounding box,
+  // and the distance to the goal less the farthest target's (triangle inequality).
+  int box_i0 = 0, box_i1 = 0, box_j0 = 0, box_j1 = 0;
+  std::uint32_t reach_units = 0;
+  if (n_targets != 0) {
+    box_i0 = box_i1 = targets[0] % w;
+    box_j0 = box_j1 = targets[0] / w;
+    for (std::size_t t = 0; t < n_targets; ++t) {
+      const int ti = targets[t] % w, tj = targets[t] / w;
+      box_i0 = ti < box_i0 ? ti : box_i0;
+      box_i1 = ti > box_i1 ? ti : box_i1;
+      box_j0 = tj < box_j0 ? tj : box_j0;
+      box_j1 = tj > box_j1 ? tj : box_j1;
+      const std::uint32_t r = octile_units(goal_i - ti, goal_j - tj);
+      // octile_units rounds down; +2 keeps the bound below the true distance difference.
+      reach_units = r + 2 > reach_units ? r + 2 : reach_units;
+    }
+  }
   auto heuristic = [&](int i, int j) {
     if (escape) return 0u;
-    if (n_targets == 0) return octile_units(goal_i - i, goal_j - j);
-    std::uint32_t least = 0xFFFFFFFFu;
-    for (std::size_t t = 0; t < n_targets; ++t) {
-      const std::uint32_t d = octile_units(targets[t] % w - i, targets[t] / w - j);
-      least = d < least ? d : least;
-    }
-    return least;
+    const std::uint32_t to_goal = octile_units(goal_i - i, goal_j - j);
+    if (n_targets == 0) return to_goal;
+    const int di = i < box_i0 ? box_i0 - i : (i > box_i1 ? i - box_i1 : 0);
+    const int dj = j < box_j0 ? box_j0 - j : (j > box_j1 ? j - box_j1 : 0);
+    const std::uint32_t to_box = octile_units(di, dj);
+    const std::uint32_t via_goal = to_goal > reach_units ? to_goal - reach_units : 0u;
+    return to_box > via_goal ? to_box : via_goal;
   };
   auto is_target = [&](std::int32_t cell) {
+    const int ci = cell % w, cj = cell / w;
+    if (ci < box_i0 || ci > box_i1 || cj < box_j0 || cj > box_j1) return false;
     for (std::size_t t = 0; t < n_targets; ++t) {
       if (targets[t] == cell) return true;
     }

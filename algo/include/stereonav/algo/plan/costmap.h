@@ -60,16 +60,29 @@ class Costmap {
   Costmap(int max_width, int max_height) { reserve_at_init(max_width, max_height); }
   void reserve_at_init(int max_width, int max_height);
 
-  // Rebuilds everything from states with config c. kInvalidArgument for a bad config or a map
+  // Builds the costs from states with config c. kInvalidArgument for a bad config or a map
   // larger than the init size (the costmap is then empty: nothing is traversable). No allocation.
   // `stale` (optional, per cell like states: the occupancy grid's stale()): non-zero cells are
   // blocked like unknown ones in the shadow, but for those under the robot.
+  // After a build of the same geometry and config, only the cells within the clearance cap of
+  // what changed are recomputed (the same values a whole rebuild gives), nothing when nothing did.
   Status build(const map::StateGrid& states, const InflationConfig& c, const Point2* robot = nullptr,
                const std::uint8_t* stale = nullptr);
 
+  // What the last build() did: everything, a window round what changed, or nothing.
+  enum class Update : std::uint8_t { kFull, kWindow, kUnchanged, kFailed };
+  struct BuildInfo {
+    Update update = Update::kFailed;
+    std::size_t cells_recomputed = 0;  // costs written (the window's cells; all for kFull)
+  };
+  const BuildInfo& last_build() const { return last_build_; }
+  // Forgets the last build: the next one recomputes every cell (benchmarks of a whole build).
+  void invalidate() { incremental_ok_ = false; }
+
   const map::GridGeometry& geometry() const { return cost_.geometry(); }
   const InflationConfig& config() const { return config_; }
-  // build() calls so far: what was computed from the costs can tell whether they changed since.
+  // Changes whenever a build() changed the costs or clearances: what was computed from them (the
+  // planner's reachability labels) can tell whether it is still current.
   std::uint64_t build_count() const { return build_count_; }
   float lethal_radius_m() const { return config_.lethal_radius_m(); }
   // Clearances are exact up to this (lethal radius + inflation + 0.5 m) and saturate there: nothing
@@ -92,8 +105,21 @@ class Costmap {
   float segment_clearance_m(float x0, float y0, float x1, float y1, float search_m) const;
 
  private:
+  // The last build's cell classes (0 not blocked, 1 blocked, 2 blocked and unknown: what a cost
+  // depends on besides the distances), diffed against the next build's.
+  bool same_inputs(const map::GridGeometry& g, const InflationConfig& c) const;
+  Status build_whole(const map::GridGeometry& g, bool unknown_blocks, float cap_cells);
+  Status build_window(const map::GridGeometry& g, DistanceTransform::Window changed, bool unknown_blocks,
+                      float cap_cells);
+  void set_cost_table(const InflationConfig& c, float res);
+
   InflationConfig config_;
   std::uint64_t build_count_ = 0;
+  BuildInfo last_build_;
+  bool incremental_ok_ = false;  // class_, clearance_ and cost_ hold a whole build for config_
+  FixedVector<std::uint8_t> class_;
+  FixedVector<std::uint8_t> row_diff_;  // one row's class changes
+  FixedVector<float> scratch_;  // a window's squared distances; the shadow's distance field
   float cap_m_ = 0.0f;
   DistanceTransform edt_;
   FixedVector<std::uint8_t> blocked_;

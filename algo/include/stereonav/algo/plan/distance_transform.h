@@ -34,10 +34,24 @@ class DistanceTransform {
   Status squared(const std::uint8_t* blocked, const map::GridGeometry& g, DistanceTo metric,
                  bool border_blocked, map::Grid<float>* out, float cap_cells = 0.0f);
 
+  // A window of g's cells, columns [i0, i1), rows [j0, j1).
+  struct Window {
+    int i0 = 0, j0 = 0, i1 = 0, j1 = 0;
+    int width() const { return i1 - i0; }
+    int height() const { return j1 - j0; }
+  };
+  // The same over the window only, into out (window width x height values, row-major, capacity
+  // `out_capacity`): the map's own edges follow border_blocked, the window's edges inside the map
+  // are open. So a cell farther than cap_cells + 1 from the window's inner edges gets exactly the
+  // value squared() gives it: what a local map change needs recomputed (Costmap::build).
+  Status squared_window(const std::uint8_t* blocked, const map::GridGeometry& g, Window win, DistanceTo metric,
+                        bool border_blocked, float* out, std::size_t out_capacity, float cap_cells = 0.0f);
+
   static constexpr float kInfinity = 1e20f;  // cells^2: "no blocked cell anywhere"
 
  private:
-  void lower_envelope_row(float* row, int n, DistanceTo metric, bool border_blocked, float cap2);
+  // outside_lo/hi: the value of the virtual cells at -1 and n (0: blocked, kInfinity: open).
+  void lower_envelope_row(float* row, int n, DistanceTo metric, float outside_lo, float outside_hi, float cap2);
 
   int max_width_ = 0, max_height_ = 0;
   FixedVector<float> column_;   // per column: distance (cells) to the nearest blocked cell seen so far
