@@ -156,8 +156,7 @@ bool GlobalPlanner::search(const Costmap& cm, std::int32_t start, std::int32_t g
     const std::uint32_t via_goal = to_goal > reach_units ? to_goal - reach_units : 0u;
     return to_box > via_goal ? to_box : via_goal;
   };
-  auto is_target = [&](std::int32_t cell) {
-    const int ci = cell % w, cj = cell / w;
+  auto is_target = [&](std::int32_t cell, int ci, int cj) {
     if (ci < box_i0 || ci > box_i1 || cj < box_j0 || cj > box_j1) return false;
     for (std::size_t t = 0; t < n_targets; ++t) {
       if (targets[t] == cell) return true;
@@ -197,7 +196,7 @@ bool GlobalPlanner::search(const Costmap& cm, std::int32_t start, std::int32_t g
       }
       if (cur.g > escape_units) break;
     } else {
-      if (n_targets == 0 ? cell == goal : is_target(cell)) {
+      if (n_targets == 0 ? cell == goal : is_target(cell, i, j)) {
         *end_cell = cell;
         end_g_ = cur.g;
         found = true;
