@@ -36,7 +36,7 @@ install(FILES ${PROJECT_SOURCE_DIR}/LICENSE DESTINATION share/doc/stereonav-dev 
 # from a bare sysroot (no dpkg database there), so they are listed; a JetPack (Ubuntu) target names
 # its OpenCV differently: override, e.g. -DSTEREONAV_DEB_DEPENDS="libopencv, libaravis-0.8-0, ...".
 set(STEREONAV_DEB_DEPENDS
-    "libc6, libstdc++6, zlib1g, libpng16-16, libzstd1, libopencv-core406, libopencv-imgproc406, libopencv-calib3d406, libopencv-imgcodecs406, libaravis-0.8-0, libuvc0, libusb-1.0-0, libgpiod2, adduser, iproute2"
+    "libc6, libstdc++6, zlib1g, libpng16-16, libzstd1, libopencv-core406, libopencv-imgproc406, libopencv-calib3d406, libopencv-imgcodecs406, libaravis-0.8-0, libuvc0, libusb-1.0-0, libturbojpeg0, libgpiod2, adduser, iproute2"
     CACHE STRING "Depends: of the stereonav .deb")
 
 if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(aarch64|arm64)$")

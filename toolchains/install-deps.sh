@@ -17,7 +17,7 @@ set -euo pipefail
 demo=(
   # the stereonav binary: compiler, CMake, Eigen, zlib/zstd (MCAP), OpenCV, the camera and GPIO backends
   cmake ninja-build g++ make pkg-config libeigen3-dev zlib1g-dev libzstd-dev libpng-dev libboost-dev
-  libopencv-dev libaravis-dev libuvc-dev libusb-1.0-0-dev libgpiod-dev
+  libopencv-dev libaravis-dev libuvc-dev libusb-1.0-0-dev libturbojpeg0-dev libgpiod-dev
 )
 test_only=(
   # unit tests and benchmarks; aravis-tools (the fake GigE camera); systemd-analyze checks the unit

@@ -26,7 +26,7 @@ packages=(
   libc6-dev libstdc++-12-dev
   libeigen3-dev zlib1g-dev libzstd-dev libpng-dev libboost-dev
   libopencv-dev
-  libaravis-dev libuvc-dev libusb-1.0-0-dev
+  libaravis-dev libuvc-dev libusb-1.0-0-dev libturbojpeg0-dev
   libgpiod-dev
   libgtest-dev libgmock-dev libbenchmark-dev
 )

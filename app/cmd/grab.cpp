@@ -186,6 +186,7 @@ int cmd_grab(int argc, char** argv) {
   w.value("rectified", info.rectified);
   if (info.kind == hal::FrameKind::kDisparity) w.value("disparity_scale", info.disparity_scale);
   w.value("description", info.description);
+  if (!info.wire_format.empty()) w.value("wire_format", info.wire_format);
   if (!info.calibration_file.empty()) w.value("calibration_file", info.calibration_file);
   w.value("grabs", frames);
   w.value("heap_allocations", allocations);

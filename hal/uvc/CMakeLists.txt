@@ -14,5 +14,15 @@ add_library(stereonav::hal_uvc ALIAS stereonav_hal_uvc)
 target_include_directories(stereonav_hal_uvc PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                            PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(stereonav_hal_uvc PUBLIC stereonav_hal PRIVATE PkgConfig::LIBUVC PkgConfig::LIBUSB stereonav_warnings)
+# MJPEG (format=mjpeg) through libjpeg-turbo (Debian: libturbojpeg0-dev); without it open() refuses
+# format=mjpeg and says why.
+pkg_check_modules(TURBOJPEG IMPORTED_TARGET GLOBAL libturbojpeg)
+if(TURBOJPEG_FOUND)
+  target_sources(stereonav_hal_uvc PRIVATE mjpeg_decoder.cpp)
+  target_link_libraries(stereonav_hal_uvc PRIVATE PkgConfig::TURBOJPEG)
+  target_compile_definitions(stereonav_hal_uvc PUBLIC STEREONAV_HAVE_TURBOJPEG=1)
+else()
+  message(STATUS "libturbojpeg not found: uvc: cameras refuse format=mjpeg (apt-get install libturbojpeg0-dev)")
+endif()
 find_package(Threads REQUIRED)
 target_link_libraries(stereonav_hal_uvc PUBLIC Threads::Threads)

@@ -51,10 +51,12 @@ class LibuvcDevice final : public UvcDevice {
                (opened == UVC_ERROR_ACCESS ? "; give this user access to it (a udev rule, see docs/camera-uvc.md)" : "");
       return opened == UVC_ERROR_NO_DEVICE ? DeviceResult::kNoDevice : DeviceResult::kError;
     }
-    const uvc_error_t fmt = uvc_get_stream_ctrl_format_size(devh_, &ctrl_, UVC_FRAME_FORMAT_YUYV, spec_.width,
-                                                            spec_.height, spec_.fps);
+    const bool mjpeg = spec_.format == UvcFormat::kMjpeg;
+    const uvc_error_t fmt = uvc_get_stream_ctrl_format_size(
+        devh_, &ctrl_, mjpeg ? UVC_FRAME_FORMAT_MJPEG : UVC_FRAME_FORMAT_YUYV, spec_.width, spec_.height, spec_.fps);
     if (fmt != UVC_SUCCESS) {
-      *error = "UVC device " + spec_.id() + " does not offer YUYV " + std::to_string(spec_.width) + "x" +
+      *error = "UVC device " + spec_.id() + " does not offer " + (mjpeg ? "MJPEG " : "YUYV ") +
+               std::to_string(spec_.width) + "x" +
                std::to_string(spec_.height) + " at " + std::to_string(spec_.fps) +
                " fps (set width=, height=, fps= in the URI to one of its modes): " + uvc_message(fmt);
       disconnect();
@@ -113,6 +115,7 @@ class LibuvcDevice final : public UvcDevice {
       raw.width = static_cast<int>(f->width);
       raw.height = static_cast<int>(f->height);
       raw.yuyv = f->frame_format == UVC_FRAME_FORMAT_YUYV;
+      raw.mjpeg = f->frame_format == UVC_FRAME_FORMAT_MJPEG;
       raw.sequence = f->sequence;
     }
     self->sink_(self->user_, raw);

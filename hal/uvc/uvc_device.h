@@ -16,6 +16,7 @@ struct RawFrame {
   int width = 0;
   int height = 0;
   bool yuyv = false;
+  bool mjpeg = false;
   std::uint64_t sequence = 0;
 };
 // Called on the device's streaming thread for each frame.

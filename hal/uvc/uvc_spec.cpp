@@ -95,11 +95,14 @@ bool parse_uvc_spec(const std::string& spec, UvcSpec* out, std::string* error) {
   return true;
 }
 
-bool split_yuyv_side_by_side(const std::uint8_t* yuyv, std::size_t bytes, int full_width, int height,
-                             const ImageView& left, const ImageView& right) {
-  if (yuyv == nullptr || full_width <= 0 || height <= 0 || full_width % 4 != 0) return false;
+namespace {
+
+// Luma of a side-by-side image whose pixels are `step` bytes apart (YUYV 2, grey 1).
+bool split_side_by_side(const std::uint8_t* src0, std::size_t bytes, int full_width, int height, std::size_t step,
+                        const ImageView& left, const ImageView& right) {
+  if (src0 == nullptr || full_width <= 0 || height <= 0 || full_width % 4 != 0) return false;
   const int half = full_width / 2;
-  const std::size_t row_bytes = static_cast<std::size_t>(full_width) * 2;
+  const std::size_t row_bytes = static_cast<std::size_t>(full_width) * step;
   if (bytes != row_bytes * static_cast<std::size_t>(height)) return false;
   for (const ImageView* v : {&left, &right}) {
     if (v->data == nullptr || v->width != half || v->height != height || v->format != PixelFormat::kMono8 ||
@@ -108,14 +111,26 @@ bool split_yuyv_side_by_side(const std::uint8_t* yuyv, std::size_t bytes, int fu
     }
   }
   for (int y = 0; y < height; ++y) {
-    const std::uint8_t* src = yuyv + static_cast<std::size_t>(y) * row_bytes;
+    const std::uint8_t* src = src0 + static_cast<std::size_t>(y) * row_bytes;
     std::uint8_t* l = left.data + static_cast<std::size_t>(y) * left.stride;
     std::uint8_t* r = right.data + static_cast<std::size_t>(y) * right.stride;
-    for (int x = 0; x < half; ++x) l[x] = src[2 * x];
-    src += static_cast<std::size_t>(half) * 2;
-    for (int x = 0; x < half; ++x) r[x] = src[2 * x];
+    for (int x = 0; x < half; ++x) l[x] = src[step * static_cast<std::size_t>(x)];
+    src += static_cast<std::size_t>(half) * step;
+    for (int x = 0; x < half; ++x) r[x] = src[step * static_cast<std::size_t>(x)];
   }
   return true;
+}
+
+}  // namespace
+
+bool split_yuyv_side_by_side(const std::uint8_t* yuyv, std::size_t bytes, int full_width, int height,
+                             const ImageView& left, const ImageView& right) {
+  return split_side_by_side(yuyv, bytes, full_width, height, 2, left, right);
+}
+
+bool split_grey_side_by_side(const std::uint8_t* grey, std::size_t bytes, int full_width, int height,
+                             const ImageView& left, const ImageView& right) {
+  return split_side_by_side(grey, bytes, full_width, height, 1, left, right);
 }
 
 }  // namespace stereonav::hal::uvc

@@ -32,5 +32,8 @@ bool parse_uvc_spec(const std::string& spec, UvcSpec* out, std::string* error);
 // views must be (full_width/2) x height Mono8. Never allocates; false when sizes do not match.
 bool split_yuyv_side_by_side(const std::uint8_t* yuyv, std::size_t bytes, int full_width, int height,
                              const ImageView& left, const ImageView& right);
+// The same from an 8-bit grey side-by-side image (a decoded MJPEG frame's luma).
+bool split_grey_side_by_side(const std::uint8_t* grey, std::size_t bytes, int full_width, int height,
+                             const ImageView& left, const ImageView& right);
 
 }  // namespace stereonav::hal::uvc

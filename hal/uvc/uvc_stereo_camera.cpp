@@ -15,11 +15,22 @@ UvcStereoCamera::~UvcStereoCamera() {
 bool UvcStereoCamera::open(std::string* error) {
   std::string scratch;
   if (error == nullptr) error = &scratch;
-  if (spec_.format == UvcFormat::kMjpeg) {
+  const bool mjpeg = spec_.format == UvcFormat::kMjpeg;
+  const std::size_t pixels = static_cast<std::size_t>(spec_.width) * static_cast<std::size_t>(spec_.height);
+  if (mjpeg) {
+#if defined(STEREONAV_HAVE_TURBOJPEG)
+    if (!decoder_) decoder_ = std::make_unique<MjpegDecoder>(spec_.width, spec_.height);
+    if (!decoder_->ok()) {
+      *error = "uvc:" + spec_.id() + ": format=mjpeg: the JPEG decoder cannot be initialised";
+      return false;
+    }
+    if (!grey_) grey_ = std::make_unique<std::uint8_t[]>(pixels);
+#else
     *error = "uvc:" + spec_.id() +
-             ": format=mjpeg is not supported: the uvc: backend has no JPEG decoder (hal/ stays free of OpenCV); "
-             "use format=yuyv";
+             ": format=mjpeg is not supported: this build has no JPEG decoder (built without libturbojpeg: "
+             "apt-get install libturbojpeg0-dev and rebuild); use format=yuyv";
     return false;
+#endif
   }
   if (device_->connect(error) != DeviceResult::kOk) return false;
   info_.kind = FrameKind::kStereoPair;
@@ -28,9 +39,11 @@ bool UvcStereoCamera::open(std::string* error) {
   info_.format = PixelFormat::kMono8;
   info_.rectified = false;
   info_.nominal_fps = spec_.fps;
-  info_.description = "UVC " + spec_.id() + " YUYV " + std::to_string(spec_.width) + "x" +
+  info_.description = "UVC " + spec_.id() + (mjpeg ? " MJPEG " : " YUYV ") + std::to_string(spec_.width) + "x" +
                       std::to_string(spec_.height) + " @ " + std::to_string(spec_.fps) + " fps, side by side";
-  expected_bytes_ = static_cast<std::size_t>(spec_.width) * static_cast<std::size_t>(spec_.height) * 2;
+  info_.wire_format = mjpeg ? "mjpeg" : "yuyv";
+  expected_bytes_ = mjpeg ? pixels : pixels * 2;
+  max_jpeg_bytes_ = pixels * 2;
   opened_ = true;
   return true;
 }
@@ -64,13 +77,29 @@ void UvcStereoCamera::on_frame(void* user, const RawFrame& f) { static_cast<UvcS
 
 // The device's streaming thread. The device layer assembled `f`; check it like our assembler does.
 void UvcStereoCamera::handle_frame(const RawFrame& f) {
+  const bool mjpeg = spec_.format == UvcFormat::kMjpeg;
   DropReason why = DropReason::kNone;
-  if (f.data == nullptr || !f.yuyv || f.width != spec_.width || f.height != spec_.height) {
+  if (f.data == nullptr || (mjpeg ? !f.mjpeg : !f.yuyv) || f.width != spec_.width || f.height != spec_.height) {
     why = DropReason::kShort;
+  } else if (mjpeg) {
+    why = check_frame_size(f.bytes, 0, max_jpeg_bytes_, true);  // compressed: 1..capacity bytes
   } else {
     why = check_frame_size(f.bytes, expected_bytes_, expected_bytes_, true);
   }
-  if (why == DropReason::kNone && ring_->push(f.data, f.bytes, clock_.now_ns(), f.sequence)) return;
+  const std::uint8_t* data = f.data;
+  std::size_t bytes = f.bytes;
+#if defined(STEREONAV_HAVE_TURBOJPEG)
+  if (why == DropReason::kNone && mjpeg) {
+    if (decoder_->decode(f.data, f.bytes, grey_.get()) == MjpegResult::kOk) {
+      data = grey_.get();
+      bytes = expected_bytes_;
+    } else {
+      why = DropReason::kShort;  // corrupt, truncated or another size: never passed on
+      mjpeg_rejected_.fetch_add(1);
+    }
+  }
+#endif
+  if (why == DropReason::kNone && ring_->push(data, bytes, clock_.now_ns(), f.sequence)) return;
   callback_incomplete_.fetch_add(1);
   pending_incomplete_.fetch_add(1);
 }
@@ -124,7 +153,9 @@ FrameStatus UvcStereoCamera::grab(StereoFrame& frame, std::int64_t timeout_ns) {
   std::uint64_t sequence = 0;
   std::int64_t stamp = 0;
   ring_->pop([&](const std::uint8_t* data, std::size_t bytes, std::int64_t ts, std::uint64_t seq) {
-    split = split_yuyv_side_by_side(data, bytes, spec_.width, spec_.height, frame.left, frame.right);
+    split = spec_.format == UvcFormat::kMjpeg
+                ? split_grey_side_by_side(data, bytes, spec_.width, spec_.height, frame.left, frame.right)
+                : split_yuyv_side_by_side(data, bytes, spec_.width, spec_.height, frame.left, frame.right);
     sequence = seq;
     stamp = ts;
   });

@@ -1,5 +1,6 @@
-// The uvc: StereoCamera over a UvcDevice: frames checked (format, size) on the device's thread and
-// copied into a preallocated ring; grab() splits YUYV side by side into the caller's Mono8 views;
+// The uvc: StereoCamera over a UvcDevice: frames checked (format, size) on the device's thread,
+// MJPEG decoded there too (never on the grab()/control thread), and copied into a preallocated
+// ring; grab() splits the luma side by side into the caller's Mono8 views;
 // a lost device is reported as kDisconnected and reconnected on later grabs (at most once per
 // second on the injected clock).
 #pragma once
@@ -11,6 +12,7 @@
 
 #include "stereonav/hal/camera.h"
 #include "stereonav/hal/clock.h"
+#include "mjpeg_decoder.h"
 #include "uvc_device.h"
 #include "uvc_frame_ring.h"
 #include "uvc_spec.h"
@@ -32,6 +34,8 @@ class UvcStereoCamera final : public StereoCamera {
   void stop() override;
   FrameStatus grab(StereoFrame& frame, std::int64_t timeout_ns) override;
   CameraCounters counters() const override;
+  // MJPEG frames the decoder refused (corrupt, truncated, another size): counted as incomplete too.
+  std::uint64_t mjpeg_rejected() const { return mjpeg_rejected_.load(); }
 
  private:
   static void on_frame(void* user, const RawFrame& f);
@@ -44,7 +48,10 @@ class UvcStereoCamera final : public StereoCamera {
   std::unique_ptr<UvcDevice> device_;
   const Clock& clock_;
   CameraInfo info_;
-  std::size_t expected_bytes_ = 0;
+  std::size_t expected_bytes_ = 0;  // of a ring slot: the YUYV frame, or the decoded grey one
+  std::size_t max_jpeg_bytes_ = 0;  // MJPEG: a frame larger than raw YUYV is not a JPEG of it
+  std::unique_ptr<MjpegDecoder> decoder_;  // MJPEG only; used on the device's streaming thread
+  std::unique_ptr<std::uint8_t[]> grey_;   // its output, before the ring copy
   std::unique_ptr<FrameRing> ring_;
   bool opened_ = false;
   bool started_ = false;
@@ -53,6 +60,7 @@ class UvcStereoCamera final : public StereoCamera {
   CameraCounters counters_;                            // grab()'s thread
   std::atomic<std::uint64_t> callback_incomplete_{0};  // the device's streaming thread
   std::atomic<std::uint64_t> pending_incomplete_{0};
+  std::atomic<std::uint64_t> mjpeg_rejected_{0};  // of those: JPEGs the decoder refused
   bool have_sequence_ = false;
   std::uint64_t last_sequence_ = 0;
 };

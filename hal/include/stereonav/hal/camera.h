@@ -74,6 +74,8 @@ struct CameraInfo {
   double disparity_scale = 16.0;      // kDisparity16 only: raw value per pixel of disparity
   double nominal_fps = 0.0;           // 0 when the camera does not say
   std::string description;            // model / serial / address, for logs
+  std::string wire_format;            // what the camera sends on the wire where it differs from
+                                      // `format` (uvc: "yuyv" or "mjpeg"), else empty
   std::string calibration_file;       // a calibration file shipped with the source (replay), else empty
 };
 

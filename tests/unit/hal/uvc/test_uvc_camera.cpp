@@ -1,5 +1,5 @@
 // The uvc: backend without a USB device: URI parsing, the YUYV side-by-side split, the frame ring
-// between libuvc's thread and grab(), and open() failing cleanly (no device, MJPEG requested).
+// between libuvc's thread and grab(), and open() failing cleanly (no device; MJPEG without the decoder).
 #include <gtest/gtest.h>
 
 #include <cstdint>
@@ -181,13 +181,19 @@ TEST(UvcCamera, OpenWithoutTheDeviceFailsCleanly) {
   EXPECT_EQ(cam->counters().frames_ok, 0u);
 }
 
-TEST(UvcCamera, MjpegIsRefusedAtOpenWithAClearMessage) {
+// With libjpeg-turbo, format=mjpeg opens like yuyv (here: no such device); without it, it is
+// refused at open with what to install.
+TEST(UvcCamera, MjpegOpensWithTheDecoderAndIsRefusedWithoutIt) {
   std::string error;
   auto cam = make_uvc_camera("2b03:f582?format=mjpeg", CameraOptions{}, &error);
   ASSERT_NE(cam, nullptr) << error;
   EXPECT_FALSE(cam->open(&error));
+#if defined(STEREONAV_HAVE_TURBOJPEG)
+  EXPECT_CONTAINS(error, "no UVC device 2b03:f582 found");
+#else
   EXPECT_CONTAINS(error, "format=mjpeg is not supported");
-  EXPECT_CONTAINS(error, "use format=yuyv");
+  EXPECT_CONTAINS(error, "libturbojpeg0-dev");
+#endif
 }
 
 }  // namespace

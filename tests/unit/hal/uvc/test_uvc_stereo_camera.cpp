@@ -12,6 +12,7 @@
 
 #include "stereonav/hal/alloc_guard.h"
 #include "stereonav/hal/clock.h"
+#include "scripted_uvc_device.h"
 
 namespace stereonav::hal::uvc {
 namespace {
@@ -19,45 +20,6 @@ namespace {
 constexpr int kW = 8;  // whole side-by-side image: two 4x2 eyes
 constexpr int kH = 2;
 constexpr std::int64_t kSecond = 1'000'000'000;
-
-// A device whose connect/start results and unplugging the test decides; frames are fed by calling
-// deliver() (standing in for the streaming thread).
-class ScriptedDevice final : public UvcDevice {
- public:
-  DeviceResult connect(std::string* error) override {
-    ++connects;
-    if (connect_result != DeviceResult::kOk) *error = "scripted connect failure";
-    return connect_result;
-  }
-  DeviceResult start(RawFrameSink s, void* u, std::string* error) override {
-    ++starts;
-    if (start_result != DeviceResult::kOk) {
-      *error = "scripted start failure";
-      return start_result;
-    }
-    sink = s;
-    user = u;
-    streaming = true;
-    return DeviceResult::kOk;
-  }
-  void stop() override { streaming = false; }
-  void disconnect() override { ++disconnects; }
-  bool gone() const override { return unplugged; }
-
-  void deliver(const RawFrame& f) const {
-    if (streaming) sink(user, f);
-  }
-
-  DeviceResult connect_result = DeviceResult::kOk;
-  DeviceResult start_result = DeviceResult::kOk;
-  bool unplugged = false;
-  bool streaming = false;
-  int connects = 0;
-  int starts = 0;
-  int disconnects = 0;
-  RawFrameSink sink = nullptr;
-  void* user = nullptr;
-};
 
 // A YUYV side-by-side frame whose luma at (x, y) is base + 10*y + x.
 std::vector<std::uint8_t> yuyv(std::uint8_t base) {
