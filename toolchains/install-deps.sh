@@ -24,8 +24,9 @@ test_only=(
   libgtest-dev libgmock-dev libbenchmark-dev aravis-tools systemd
 )
 hil=(
-  # hardware-in-the-loop: a qemu VM with Debian's kernel (CAN modules), busybox, can-utils
-  qemu-system-x86 linux-image-amd64 busybox-static can-utils iproute2 cpio
+  # hardware-in-the-loop: a qemu VM with Debian's kernel (CAN, vhci-hcd), busybox, can-utils;
+  # usbip and udev for the USB camera scenarios
+  qemu-system-x86 linux-image-amd64 busybox-static can-utils iproute2 cpio usbip udev
 )
 packages=("${demo[@]}" "${test_only[@]}" "${hil[@]}")
 case "${1:-}" in

@@ -3,9 +3,11 @@
 // UvcStereoCamera checks them with the same size rule as our payload assembler.
 #include <libusb.h>
 #include <libuvc/libuvc.h>
+#include <libuvc/libuvc_config.h>
 
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "stereonav/hal/clock.h"
 #include "stereonav/hal/uvc/uvc_camera.h"
@@ -24,7 +26,9 @@ class LibuvcDevice final : public UvcDevice {
   ~LibuvcDevice() override {
     stop();
     disconnect();
-    if (ctx_ != nullptr) uvc_exit(ctx_);
+    // uvc_exit closes every handle still open, the abandoned ones too (see lost()): left to the
+    // process's exit instead.
+    if (ctx_ != nullptr && abandoned_.empty()) uvc_exit(ctx_);
   }
 
   DeviceResult connect(std::string* error) override {
@@ -97,6 +101,33 @@ class LibuvcDevice final : public UvcDevice {
     dev_ = nullptr;
   }
 
+  // An unplugged camera. Closing it cleanly needs libusb >= 1.0.27 and libuvc >= 0.0.7 (Debian 12
+  // has 1.0.26 and 0.0.6, seen in the HIL VM's USB/IP camera, docs/hil.md): libusb 1.0.26 aborts
+  // the process in libusb_close of a handle whose device is gone once
+  // libusb_set_interface_alt_setting ran on it (it unlocks the handle's mutex without locking it,
+  // libusb issue 1199; uvc_stream_close and uvc_close make that call), and libuvc 0.0.6's
+  // uvc_stream_stop waits for ever for transfers whose resubmission failed at the unplug. Below
+  // those versions the handles are left as they are, never stopped or closed (no transfer is alive
+  // on a device that is gone, so nothing calls back): a few kB per unplug, at most kMaxAbandoned.
+  void lost() override {
+    if (!close_is_safe()) {
+      if (devh_ != nullptr) abandoned_.push_back(Abandoned{dev_, devh_, strmh_});
+      strmh_ = nullptr;
+      devh_ = nullptr;
+      dev_ = nullptr;
+      return;
+    }
+    stop();
+    disconnect();
+  }
+  bool can_reconnect(std::string* error) const override {
+    if (abandoned_.size() < kMaxAbandoned) return true;
+    *error = "UVC device " + spec_.id() + " was unplugged " + std::to_string(abandoned_.size()) +
+             " times: this libusb (before 1.0.27) cannot close a handle to an unplugged device, so no more reconnects; "
+             "restart the process";
+    return false;
+  }
+
   // libuvc's callback API does not report a lost device; libusb does when asked.
   bool gone() const override {
     if (devh_ == nullptr) return true;
@@ -121,7 +152,20 @@ class LibuvcDevice final : public UvcDevice {
     self->sink_(self->user_, raw);
   }
 
+  static constexpr std::size_t kMaxAbandoned = 64;
+  static bool close_is_safe() {
+    const libusb_version* v = libusb_get_version();
+    const bool usb_ok = v->major > 1 || (v->major == 1 && (v->minor > 0 || v->micro >= 27));
+    return usb_ok && LIBUVC_VERSION_GTE(0, 0, 7);
+  }
+  struct Abandoned {
+    uvc_device_t* dev;
+    uvc_device_handle_t* devh;
+    uvc_stream_handle_t* strmh;
+  };
+
   UvcSpec spec_;
+  std::vector<Abandoned> abandoned_;
   uvc_context_t* ctx_ = nullptr;
   uvc_device_t* dev_ = nullptr;
   uvc_device_handle_t* devh_ = nullptr;

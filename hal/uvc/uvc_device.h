@@ -34,8 +34,15 @@ class UvcDevice {
   virtual void stop() = 0;
   // Closes the device (after stop()).
   virtual void disconnect() = 0;
+  // The device was found unplugged: stop and let go of it, so that connect() can open it again.
+  virtual void lost() {
+    stop();
+    disconnect();
+  }
   // True when the device is known to be unplugged (asked after a timeout).
   virtual bool gone() const = 0;
+  // Whether a reconnect may be tried after lost() (false with the reason: no more).
+  virtual bool can_reconnect(std::string* /*error*/) const { return true; }
 };
 
 }  // namespace stereonav::hal::uvc

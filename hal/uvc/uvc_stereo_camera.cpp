@@ -1,5 +1,7 @@
 #include "uvc_stereo_camera.h"
 
+#include <algorithm>
+
 #include "uvc_payload_assembler.h"
 
 namespace stereonav::hal::uvc {
@@ -108,8 +110,8 @@ void UvcStereoCamera::on_lost() {
   if (lost_) return;
   lost_ = true;
   ++counters_.disconnects;
-  stop();
-  device_->disconnect();
+  if (device_) device_->lost();  // stops streaming (no callback after it) and lets the device go
+  started_ = false;
   if (ring_) ring_->clear();
   next_reconnect_ns_ = clock_.now_ns();
 }
@@ -120,7 +122,7 @@ bool UvcStereoCamera::try_reconnect() {
   if (now < next_reconnect_ns_) return false;
   next_reconnect_ns_ = now + kReconnectPeriodNs;
   std::string error;
-  if (device_->connect(&error) != DeviceResult::kOk) return false;
+  if (!device_->can_reconnect(&error) || device_->connect(&error) != DeviceResult::kOk) return false;
   if (device_->start(&UvcStereoCamera::on_frame, this, &error) != DeviceResult::kOk) {
     device_->disconnect();
     return false;
@@ -134,7 +136,16 @@ bool UvcStereoCamera::try_reconnect() {
 
 FrameStatus UvcStereoCamera::grab(StereoFrame& frame, std::int64_t timeout_ns) {
   const std::int64_t deadline = clock_.now_ns() + timeout_ns;
-  if (lost_ && !try_reconnect()) return FrameStatus::kDisconnected;
+  if (lost_ && !try_reconnect()) {
+    // Until the next reconnect attempt, within this grab's timeout: a grab of a camera that is gone
+    // takes its time like one that waits for a frame, instead of returning at once.
+    const std::int64_t until = std::min(deadline, next_reconnect_ns_);
+    if (ring_ && until > clock_.now_ns()) {
+      ring_->clear();  // nothing from before the loss counts
+      (void)ring_->wait(clock_, until);
+    }
+    if (!try_reconnect()) return FrameStatus::kDisconnected;
+  }
   if (!started_ || !ring_) return FrameStatus::kTimeout;
   // Damaged frames seen on the streaming thread are reported one per grab.
   std::uint64_t pending = pending_incomplete_.load();

@@ -21,7 +21,17 @@ find_package(ZLIB REQUIRED)
 add_executable(hil-replay-floor replay_floor_main.cpp)
 target_link_libraries(hil-replay-floor PRIVATE ZLIB::ZLIB stereonav_warnings)
 
-set(_hil_programs socketcan_hil_test stereonav-sim-odrive hil-odrive-drive hil-check-candump hil-replay-floor)
+# A UVC stereo camera in user space, imported by the VM's vhci-hcd over USB/IP (and the checker of
+# the frames `grab --save` wrote from it).
+add_executable(stereonav-uvc-usbip uvc_usbip_camera.cpp)
+target_link_libraries(stereonav-uvc-usbip PRIVATE stereonav_io stereonav_warnings)
+if(TARGET PkgConfig::TURBOJPEG)
+  target_link_libraries(stereonav-uvc-usbip PRIVATE PkgConfig::TURBOJPEG)
+  target_compile_definitions(stereonav-uvc-usbip PRIVATE STEREONAV_HIL_MJPEG=1)
+endif()
+
+set(_hil_programs socketcan_hil_test stereonav-sim-odrive hil-odrive-drive hil-check-candump hil-replay-floor
+    stereonav-uvc-usbip)
 
 # Every program, the app included (app/ is added before tests/), is offered to every scenario; a
 # scenario copies into its VM only the ones it names in HIL_PROGRAMS (the run_* ones name stereonav).

@@ -9,6 +9,8 @@
 # FILE is a shell file defining (see tests/hil/scenarios/ and docs/hil.md):
 #   HIL_PROGRAMS="a b"   our programs it needs inside the VM (NAMEs given with --program)
 #   HIL_INCLUDE="lib/x.sh"  optional: helper files beside it, shared with other scenarios
+#   HIL_MODULES="vhci-hcd"  optional: more kernel modules to load (with their dependencies)
+#   HIL_TOOLS="usbip:usbip"  optional: more host tools to copy in, as NAME:DEBIAN-PACKAGE
 #   hil_inside()         run inside the VM by busybox sh, in /results (helpers: hil_candump,
 #                        hil_garbage_burst, hil_stop)
 #   hil_check()          run on the host after the VM, in DIR/results, PATH has every --program's dir
@@ -69,10 +71,14 @@ moddir="/lib/modules/$kver"
 
 # Our scenario's programs.
 # shellcheck source=/dev/null
-HIL_PROGRAMS=""; HIL_INCLUDE=""; source "$scenario"
+HIL_PROGRAMS=""; HIL_INCLUDE=""; HIL_MODULES=""; HIL_TOOLS=""; source "$scenario"
 declare -F hil_inside >/dev/null || fail "$scenario defines no hil_inside()"
 for p in $HIL_PROGRAMS; do
   [[ -n "${programs[$p]:-}" && -x "${programs[$p]}" ]] || fail "program '$p' wanted by $scenario was not given or not built"
+done
+for t in $HIL_TOOLS; do
+  PATH="$PATH:/usr/sbin:/sbin" command -v "${t%%:*}" >/dev/null ||
+    fail "'${t%%:*}' not found: install $(need_pkg "${t%%:*}" "${t#*:}")"
 done
 
 # --- the initramfs ---------------------------------------------------------------------------
@@ -92,6 +98,7 @@ copy_with_libs() {  # copy an executable to $root/bin and the shared libraries l
 }
 cp "$busybox" "$root/bin/busybox"
 for tool in ip candump cansend cangen; do copy_with_libs "$(command -v "$tool")"; done
+for t in $HIL_TOOLS; do copy_with_libs "$(PATH="$PATH:/usr/sbin:/sbin" command -v "${t%%:*}")"; done
 for p in $HIL_PROGRAMS; do copy_with_libs "${programs[$p]}"; done
 
 # Modules and their dependencies from modules.dep, dependencies first; .ko.xz / .ko.zst unpacked
@@ -106,7 +113,7 @@ resolve() {  # $1: path relative to $moddir
   for dep in ${line#*:}; do resolve "$dep"; done
   modorder+=("$rel")
 }
-for m in can-raw vcan virtio_blk virtio_pci; do
+for m in can-raw vcan virtio_blk virtio_pci $HIL_MODULES; do
   rel="$(grep -m1 -E "(^|/)${m//_/[-_]}\.ko(\.xz|\.zst|\.gz)?:" "$moddir/modules.dep" | cut -d: -f1 || true)"
   if [[ -z "$rel" ]]; then
     grep -q -E "/${m//_/[-_]}\.ko" "$moddir/modules.builtin" 2>/dev/null && continue  # built in

@@ -31,6 +31,14 @@ class ScriptedDevice final : public UvcDevice {
   void stop() override { streaming = false; }
   void disconnect() override { ++disconnects; }
   bool gone() const override { return unplugged; }
+  void lost() override {
+    ++losts;
+    UvcDevice::lost();
+  }
+  bool can_reconnect(std::string* error) const override {
+    if (!reconnect_allowed) *error = "scripted: no more reconnects";
+    return reconnect_allowed;
+  }
 
   void deliver(const RawFrame& f) const {
     if (streaming) sink(user, f);
@@ -39,6 +47,8 @@ class ScriptedDevice final : public UvcDevice {
   DeviceResult connect_result = DeviceResult::kOk;
   DeviceResult start_result = DeviceResult::kOk;
   bool unplugged = false;
+  bool reconnect_allowed = true;
+  int losts = 0;
   bool streaming = false;
   int connects = 0;
   int starts = 0;

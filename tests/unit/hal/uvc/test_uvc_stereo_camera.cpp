@@ -183,6 +183,29 @@ TEST_F(UvcStereoCameraTest, UnplugThenReconnectAtMostOnceASecond) {
   EXPECT_EQ(camera_->counters().disconnects, 1u);
 }
 
+// The device layer is told once that the device was lost (libuvc's layer then keeps the handle
+// where closing it would abort the process, uvc_camera.cpp), and when it says no more reconnects,
+// the camera stays disconnected without trying.
+TEST_F(UvcStereoCameraTest, ALossIsReportedToTheDeviceOnceAndItsNoMoreReconnectsIsKept) {
+  open_and_start();
+  device_->unplugged = true;
+  device_->reconnect_allowed = false;
+  EXPECT_EQ(grab(), FrameStatus::kDisconnected);
+  EXPECT_EQ(device_->losts, 1);
+  const int connects = device_->connects;
+  device_->unplugged = false;
+  for (int k = 0; k < 3; ++k) {
+    clock_.advance_ns(2 * kSecond);
+    EXPECT_EQ(grab(), FrameStatus::kDisconnected);
+  }
+  EXPECT_EQ(device_->connects, connects);
+  EXPECT_EQ(device_->losts, 1);
+  device_->reconnect_allowed = true;
+  clock_.advance_ns(2 * kSecond);
+  EXPECT_EQ(grab(), FrameStatus::kTimeout);  // reconnected
+  EXPECT_EQ(camera_->counters().reconnects, 1u);
+}
+
 TEST_F(UvcStereoCameraTest, DeviceGoneAtStartIsADisconnect) {
   std::string error;
   ASSERT_TRUE(camera_->open(&error)) << error;
