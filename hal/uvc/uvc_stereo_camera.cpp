@@ -110,7 +110,9 @@ void UvcStereoCamera::on_lost() {
   if (lost_) return;
   lost_ = true;
   ++counters_.disconnects;
-  if (device_) device_->lost();  // stops streaming (no callback after it) and lets the device go
+  // Stops streaming and lets the device go (or keeps its dead handles, uvc_camera.cpp: a device
+  // that is gone sends no frame either way).
+  if (device_) device_->lost();
   started_ = false;
   if (ring_) ring_->clear();
   next_reconnect_ns_ = clock_.now_ns();
