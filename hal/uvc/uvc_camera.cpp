@@ -108,7 +108,8 @@ class LibuvcDevice final : public UvcDevice {
   // libusb issue 1199; uvc_stream_close and uvc_close make that call), and libuvc 0.0.6's
   // uvc_stream_stop waits for ever for transfers whose resubmission failed at the unplug. Below
   // those versions the handles are left as they are, never stopped or closed (no transfer is alive
-  // on a device that is gone, so nothing calls back): a few kB per unplug, at most kMaxAbandoned.
+  // on a device that is gone, so nothing calls back). That keeps libuvc's stream buffers, at least two
+  // frames (7.4 MB at 2560x720 YUYV) per unplug, hence at most kMaxAbandoned unplugs per process.
   void lost() override {
     if (!close_is_safe()) {
       if (devh_ != nullptr) abandoned_.push_back(Abandoned{dev_, devh_, strmh_});
@@ -123,7 +124,7 @@ class LibuvcDevice final : public UvcDevice {
   bool can_reconnect(std::string* error) const override {
     if (abandoned_.size() < kMaxAbandoned) return true;
     *error = "UVC device " + spec_.id() + " was unplugged " + std::to_string(abandoned_.size()) +
-             " times: this libusb (before 1.0.27) cannot close a handle to an unplugged device, so no more reconnects; "
+             " times: this libusb (< 1.0.27) or libuvc (< 0.0.7) cannot close an unplugged device, so no more reconnects; "
              "restart the process";
     return false;
   }
@@ -152,7 +153,7 @@ class LibuvcDevice final : public UvcDevice {
     self->sink_(self->user_, raw);
   }
 
-  static constexpr std::size_t kMaxAbandoned = 64;
+  static constexpr std::size_t kMaxAbandoned = 8;
   static bool close_is_safe() {
     const libusb_version* v = libusb_get_version();
     const bool usb_ok = v->major > 1 || (v->major == 1 && (v->minor > 0 || v->micro >= 27));
